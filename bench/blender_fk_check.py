@@ -136,7 +136,9 @@ def pick_frames(spec: str, count: int) -> list[int]:
     return sorted(set(frames))
 
 
-def compare(bvh_path: str, blender: str, frame_spec: str, keep: str | None) -> dict:
+def compare(bvh_path: str, blender: str, frame_spec: str, keep: str | None, presume_unsupported: bool = True) -> dict:
+    """One table row; ``presume_unsupported=False`` runs Blender even on a file it is known
+    to fail on, to record how it fails."""
     import os
     import subprocess
     import tempfile
@@ -148,7 +150,7 @@ def compare(bvh_path: str, blender: str, frame_spec: str, keep: str | None) -> d
     motion = tui_mocap.load(bvh_path)
     skeleton = motion.skeleton
     row = {"file": bvh_path, "size": skeleton.size()}
-    reason = blender_unsupported(motion)
+    reason = blender_unsupported(motion) if presume_unsupported else None
     if reason:
         row["skipped"] = reason
         return row

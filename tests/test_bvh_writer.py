@@ -35,7 +35,7 @@ def assert_same_motion(a: Motion, b: Motion, atol: float) -> None:
 def test_corpus_round_trip(path, tmp_path) -> None:
     original = load(path)
     out = tmp_path / "copy.bvh"
-    save(original, out)
+    save(original, out, channels="exact")
     assert_same_motion(original, load(out), atol=5e-7)
 
 

@@ -5,6 +5,7 @@ A crash mid-write never leaves a half-written file, and readers never see one.
 
 from __future__ import annotations
 
+import errno
 import os
 import stat
 import tempfile
@@ -37,9 +38,43 @@ def replace_with_usual_mode(temp: str | Path, path: Path) -> None:
     os.replace(temp, path)
 
 
-def atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` through a synced temporary file and a rename."""
-    path = Path(path)
+class NotAFileError(OSError):
+    """The target exists and is not a regular file (a device, a fifo, a folder): a rename
+    would replace it, e.g. ``/dev/null`` for root, so nothing is written."""
+
+
+def _kind(mode: int) -> str | None:
+    """What a non-regular file is, or None for a regular one.
+
+    >>> _kind(stat.S_IFCHR), _kind(stat.S_IFREG) is None
+    ('a device', True)
+    """
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    if stat.S_ISFIFO(mode):
+        return "a fifo"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def refuse_special(path: Path) -> None:
+    """Raise :class:`NotAFileError` if ``path`` exists and is not a regular file."""
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return
+    kind = _kind(mode)
+    if kind is not None:
+        raise NotAFileError(errno.EEXIST, f"is {kind}, not a file to write" if kind.startswith("a ") else f"is {kind}", str(path))
+
+
+def _staged(path: Path, data: bytes) -> str:
+    """A synced temporary file beside ``path`` holding ``data``."""
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -47,11 +82,72 @@ def atomic_write_bytes(path: Path, data: bytes) -> None:
             stream.write(data)
             stream.flush()
             os.fsync(stream.fileno())
-        replace_with_usual_mode(temp, path)
     except BaseException:
-        if os.path.exists(temp):
+        os.unlink(temp)
+        raise
+    return temp
+
+
+_NOTHING_BEFORE = ""
+
+
+def _keep_old(path: Path) -> str | None:
+    """A hard link to the file about to be replaced, so a failed pair can put it back;
+    ``_NOTHING_BEFORE`` if there is none, None if it cannot be kept."""
+    if not os.path.exists(path):
+        return _NOTHING_BEFORE
+    backup = f"{path.parent}/.{path.name}.{os.getpid()}.old"
+    try:
+        if os.path.lexists(backup):
+            os.unlink(backup)
+        os.link(path, backup)
+    except OSError:  # no hard links here: the pair is still staged first, just not undone
+        return None
+    return backup
+
+
+def atomic_write_files(files: list[tuple[Path, bytes]]) -> None:
+    """Write several files all or nothing: every temporary file is complete and synced
+    before the first rename, so a full disk or a failed write replaces none of them; a
+    rename that fails puts back the ones already made.
+
+    Symbolic links are written through (the file they name is replaced, the link stays).
+    """
+    targets = [Path(os.path.realpath(path)) for path, _ in files]
+    for target in targets:
+        refuse_special(target)
+    staged: list[str] = []
+    try:
+        for target, (_, data) in zip(targets, files):
+            staged.append(_staged(target, data))
+    except BaseException:
+        for temp in staged:
             os.unlink(temp)
         raise
+    done: list[tuple[Path, str | None]] = []
+    try:
+        for target, temp in zip(targets, staged):
+            backup = _keep_old(target) if len(files) > 1 else None
+            replace_with_usual_mode(temp, target)
+            done.append((target, backup))
+    except BaseException:
+        for temp in staged[len(done):]:
+            if os.path.exists(temp):
+                os.unlink(temp)
+        for target, backup in reversed(done):
+            if backup == _NOTHING_BEFORE:
+                os.unlink(target)
+            elif backup is not None:
+                os.replace(backup, target)
+        raise
+    for _, backup in done:
+        if backup:
+            os.unlink(backup)
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` through a synced temporary file and a rename."""
+    atomic_write_files([(Path(path), data)])
 
 
 def atomic_write_text(path: Path, text: str) -> None:

@@ -9,6 +9,7 @@ import argparse
 import csv
 import io
 import json
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -75,10 +76,11 @@ def _load(path: str | None, args: argparse.Namespace | None = None):
     return load(path, **options)
 
 
-def _refuse_folder(output: str | None) -> None:
-    """An output that names a folder is refused before any reading or drawing."""
-    if output not in (None, "-") and Path(output).is_dir():
-        raise MotionFileError(output, 0, 0, "is a folder, not a file to write")
+def _refuse_folder(output: str | None, *inputs: str | None) -> None:
+    """An output that names a folder, a device or an input is refused before any reading or drawing."""
+    from .write_targets import refuse_unsafe_output
+
+    refuse_unsafe_output(output, inputs)
 
 
 def _write_output(text: str, output: str | None) -> None:
@@ -147,7 +149,7 @@ def cmd_info(args: argparse.Namespace) -> int:
 def cmd_positions(args: argparse.Namespace) -> int:
     from .kinematics import positions
 
-    _refuse_folder(args.output)
+    _refuse_folder(args.output, args.file, args.skeleton)
     motion = _load(args.file, args)
     frames = parse_frame_range(args.frames, motion.frame_count) if args.frames else slice(0, motion.frame_count)
     points = positions(motion, frames)
@@ -201,15 +203,59 @@ def cmd_convert(args: argparse.Namespace) -> int:
     from . import save
     from .reorder import with_rotation_order
 
-    _refuse_folder(args.output)
+    _refuse_folder(args.output, *_convert_inputs(args))
+    if args.skeleton_out:
+        _refuse_folder(args.skeleton_out, *_convert_inputs(args))
     motion = _load_for_convert(args)
     if args.rotation_order:
         motion = with_rotation_order(motion, args.rotation_order)
-    options = {"precision": args.precision} if Path(args.output).suffix.lower() in (".bvh", ".asf", ".amc") else {}
-    save(motion, args.output, **options)
+    suffix = ".bvh" if args.output == "-" else Path(args.output).suffix.lower()
+    if args.skeleton_out and suffix != ".amc":
+        raise UsageError("--skeleton-out names the .asf written beside an .amc output")
+    options: dict[str, object] = {"precision": args.precision} if suffix in (".bvh", ".asf", ".amc") else {}
+    if suffix == ".bvh":
+        from .formats.portable import writing_notes
+
+        options["channels"] = args.channels
+        motion.warnings.extend(writing_notes(motion, args.channels))
+    if suffix == ".amc":
+        options.update(force=args.force, skeleton_out=args.skeleton_out)
+    if args.output == "-":
+        from .formats.bvh import format_bvh
+        from .formats.portable import with_channel_layout
+
+        sys.stdout.write(format_bvh(with_channel_layout(motion, args.channels), args.precision))
+    else:
+        save(motion, args.output, **options)
     for warning in motion.warnings:
         print(f"warning: {warning}", file=sys.stderr)
+    if args.skeleton_out:
+        _tell_where_the_skeleton_is(Path(args.output), Path(args.skeleton_out))
     return EXIT_OK
+
+
+def _convert_inputs(args: argparse.Namespace) -> list[str]:
+    """The files ``convert`` reads: the input, and its skeleton (given, or an .amc's .asf)."""
+    inputs = [args.input] + ([args.skeleton] if args.skeleton else [])
+    if not args.skeleton and Path(args.input).suffix.lower() == ".amc":
+        from .formats.amc import find_skeleton
+
+        try:
+            inputs.append(str(find_skeleton(Path(args.input))))
+        except MotionFileError:
+            pass  # reading the input says so, with the reason
+    return inputs
+
+
+def _tell_where_the_skeleton_is(amc: Path, skeleton: Path) -> None:
+    from .formats.amc import find_skeleton
+
+    try:
+        found = find_skeleton(amc)
+    except MotionFileError:
+        found = None
+    if found is None or not os.path.samefile(found, skeleton):
+        print(f"note: {amc} reads with --skeleton {skeleton}", file=sys.stderr)
 
 
 def cmd_export(args: argparse.Namespace) -> int:
@@ -232,8 +278,13 @@ def cmd_validate(args: argparse.Namespace) -> int:
             print(f"error    {error}")
             continue
         sizes = f"{counted(motion.frame_count, 'frame')}, {counted(len(motion.skeleton.joints), 'joint')}"
-        if motion.warnings:
-            print(f"warning  {path}: {sizes}; " + "; ".join(motion.warnings))
+        warnings = list(motion.warnings)
+        if motion.format == "bvh":
+            from .formats.portable import portability_warnings
+
+            warnings += portability_warnings(motion)
+        if warnings:
+            print(f"warning  {path}: {sizes}; " + "; ".join(warnings))
         else:
             print(f"ok       {path}: {sizes}")
     return EXIT_INVALID if failed else EXIT_OK
@@ -348,7 +399,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise UsageError(str(error)) from None
     if args.file is None and not args.demo:
         raise UsageError("give a FILE, or --demo for the bundled procedural horse")
-    _refuse_folder(args.output)
+    _refuse_folder(args.output, args.file, args.skeleton)
     motion = _load(None if args.demo else args.file, args)
     frames = parse_frame_range(args.frames, motion.frame_count) if args.frames else None
     from .progress import ProgressBar
@@ -421,7 +472,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     convert = commands.add_parser("convert", help="re-write a motion file (e.g. to BVH)")
     convert.add_argument("input")
-    convert.add_argument("-o", "--output", required=True)
+    convert.add_argument("-o", "--output", required=True, metavar="OUT",
+                         help="OUT.bvh, OUT.asf or OUT.amc (with OUT.asf beside it); - writes BVH to standard output")
+    convert.add_argument("--channels", choices=["portable", "exact"], default="portable",
+                         help="BVH: portable (default) gives every joint 3 rotation channels so every importer reads it; "
+                              "exact keeps the source's channels")
+    convert.add_argument("--force", action="store_true",
+                         help="AMC: replace an existing .asf beside OUT.amc that differs (it may serve other takes)")
+    convert.add_argument("--skeleton-out", metavar="FILE.asf", help="AMC: write the skeleton here instead of beside OUT.amc")
     convert.add_argument("--rotation-order", type=_rotation_order, metavar="ORDER",
                          help="re-express every rotation in this order, e.g. ZXY")
     convert.add_argument("--precision", type=_precision, default=6, help="decimals written, 0 to 17 (default 6)")

@@ -20,7 +20,7 @@ from ..motion import Motion
 from .acclaim import CMU_FRAME_TIME, AcclaimConversionError, acclaim_to_motion, motion_to_acclaim
 from .acclaim_model import ROOT_NAME, ROTATION_DOFS, AmcMotion, AsfSkeleton
 from .asf import format_asf, read_asf_skeleton
-from ..atomic import atomic_write_text
+from ..atomic import NotAFileError, atomic_write_files, refuse_special
 from .text import describe_bad_number, floats_or_none, is_number, read_text, tokens_with_columns
 
 
@@ -263,13 +263,48 @@ def read_amc(path: str | Path, skeleton: str | Path | None = None) -> Motion:
     return motion
 
 
-def write_amc(motion: Motion, path: str | Path, precision: int = 6) -> None:
-    """Write the frames to ``path`` and the skeleton to the same-stem .asf beside it,
-    which is where :func:`find_skeleton` looks first."""
+def write_amc(motion: Motion, path: str | Path, precision: int = 6, force: bool = False,
+              skeleton_out: str | Path | None = None) -> None:
+    """Write the frames to ``path`` and the skeleton to the same-stem .asf beside it (where
+    :func:`find_skeleton` looks first), or to ``skeleton_out``.
+
+    The .asf was not named by the user, and may be the skeleton of other takes (CMU's
+    ``01.asf`` serves every ``01_*.amc``): one that exists and differs is an error unless
+    ``force``; one that is the same is left as it is. The pair is written all or nothing.
+    """
     path = Path(path)
+    asf_path = Path(skeleton_out) if skeleton_out is not None else path.with_suffix(".asf")
     try:
         skeleton, values = motion_to_acclaim(motion, name=path.stem)
     except AcclaimConversionError as exc:
         raise AmcError(path, 0, 0, f"cannot write AMC: {exc}") from None
-    atomic_write_text(path.with_suffix(".asf"), format_asf(skeleton, precision))
-    atomic_write_text(path, format_amc(values, skeleton, precision, motion.frame_time))
+    asf_bytes = format_asf(skeleton, precision).encode("utf-8")
+    amc_bytes = format_amc(values, skeleton, precision, motion.frame_time).encode("utf-8")
+    refuse_special_outputs(path, asf_path)
+    old = _existing_bytes(asf_path)
+    if old == asf_bytes:
+        atomic_write_files([(path, amc_bytes)])
+        return
+    if old is not None and not force and skeleton_out is None:
+        raise AmcError(asf_path, 0, 0, f"exists and differs from the skeleton of {path.name}; not replaced, since other "
+                                       "takes may use it: pass --force to replace it, or --skeleton-out FILE.asf to "
+                                       "write the skeleton elsewhere", expected="a new .asf name, or --force")
+    atomic_write_files([(asf_path, asf_bytes), (path, amc_bytes)])
+
+
+def refuse_special_outputs(*paths: Path) -> None:
+    """A located error for an output that is a device, a fifo or a folder."""
+    for target in paths:
+        try:
+            refuse_special(target)
+        except NotAFileError as error:
+            raise AmcError(target, 0, 0, str(error.strerror)) from None
+
+
+def _existing_bytes(path: Path) -> bytes | None:
+    try:
+        return path.read_bytes()
+    except FileNotFoundError:
+        return None
+    except OSError as error:  # unreadable: certainly not known to be the same
+        return str(error).encode()

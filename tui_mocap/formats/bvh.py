@@ -460,6 +460,12 @@ def in_file_order(motion: Motion) -> Motion:
     return Motion(Skeleton(joints, sites), motion.values[:, columns], motion.frame_time, list(motion.warnings), motion.source, motion.format)
 
 
-def write_bvh(motion: Motion, path: str | Path, precision: int = 6) -> None:
-    """Write atomically: a crash mid-write never leaves a half-written file."""
-    atomic_write_text(Path(path), format_bvh(motion, precision))
+def write_bvh(motion: Motion, path: str | Path, precision: int = 6, channels: str = "portable") -> None:
+    """Write atomically: a crash mid-write never leaves a half-written file.
+
+    ``channels="portable"`` (the default) writes the layout every common importer reads
+    (see :mod:`tui_mocap.formats.portable`); ``"exact"`` keeps the motion's own.
+    """
+    from .portable import with_channel_layout
+
+    atomic_write_text(Path(path), format_bvh(with_channel_layout(motion, channels), precision))
