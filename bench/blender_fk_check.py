@@ -140,6 +140,7 @@ def compare(bvh_path: str, blender: str, frame_spec: str, keep: str | None, pres
     """One table row; ``presume_unsupported=False`` runs Blender even on a file it is known
     to fail on, to record how it fails."""
     import os
+    import re
     import subprocess
     import tempfile
 
@@ -164,7 +165,8 @@ def compare(bvh_path: str, blender: str, frame_spec: str, keep: str | None, pres
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0 or not os.path.exists(out):
             lines = (proc.stderr.strip() or proc.stdout.strip() or "no output").splitlines()
-            row["skipped"] = f"blender failed (exit {proc.returncode}): {lines[-1]}"
+            raised = [line for line in lines if re.match(r"\w*(Error|Exception)\b", line)]  # the traceback's last line
+            row["skipped"] = f"blender failed (exit {proc.returncode}): {(raised or lines)[-1]}"
             return row
         with open(out) as f:
             dump = json.load(f)

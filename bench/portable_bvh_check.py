@@ -77,6 +77,8 @@ def peer_error(reader, path: Path, frames: list[int], expected: np.ndarray, name
         peer_names, points = reader(path, frames)
     except Exception as error:  # a reader refusing the file is what this reports
         return f"FAIL {type(error).__name__}: {str(error)[:60]}"
+    if not frames:
+        return "FAIL no frames to compare"
     if peer_names != names[: len(peer_names)]:
         return f"FAIL names differ ({len(peer_names)} read)"
     return f"{np.abs(points - expected[:, : len(peer_names)]).max() / size:.1e}"
@@ -112,7 +114,7 @@ def main(argv: list[str]) -> int:
                 tui_mocap.save(source, out, channels=layout)
                 written = tui_mocap.load(out)
                 expected_all = tui_mocap.positions(source) if source.frame_count else tui_mocap.positions(written)
-                reread = np.abs(tui_mocap.positions(written) - expected_all).max() / size
+                reread = np.abs(tui_mocap.positions(written) - expected_all).max(initial=0.0) / size
                 frames = pick_frames(args.frames, written.frame_count)
                 expected = expected_all[frames] if source.frame_count else tui_mocap.positions(written)[frames]
                 names = written.skeleton.point_names

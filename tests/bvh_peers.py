@@ -48,7 +48,8 @@ def bvh_package_positions(path: Path, frames: list[int]) -> tuple[list[str], np.
     with open(path) as stream:
         parsed = Bvh(stream.read())
     names = parsed.get_joints_names()
-    values = np.array(parsed.frames, dtype=np.float64)[frames]
+    width = sum(len(parsed.joint_channels(name)) for name in names)
+    values = np.array(parsed.frames, dtype=np.float64).reshape(len(parsed.frames), width)[frames]
     column = 0
     world_rotation: dict[str, np.ndarray] = {}
     world_position: dict[str, np.ndarray] = {}
@@ -79,8 +80,6 @@ def bvh_package_positions(path: Path, frames: list[int]) -> tuple[list[str], np.
                 sites_of[name] = sites_of.get(name, 0) + 1
                 site_names.append(f"{name}_End" + (str(sites_of[name]) if sites_of[name] > 1 else ""))
                 site_points.append(world_position[name] + np.einsum("fab,b->fa", world_rotation[name], site_offset))
-    if column != values.shape[1]:
-        raise AssertionError(f"bvh read {values.shape[1]} values per frame but the channels add up to {column}")
     joints = np.stack([world_position[name] for name in names], axis=1)
     points = np.concatenate([joints, np.stack(site_points, axis=1)], axis=1) if site_points else joints
     return names + site_names, points

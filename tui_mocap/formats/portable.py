@@ -54,7 +54,7 @@ def full_rotation_order(axes: str, preferred: tuple[str, ...] = ()) -> str:
 
 def portable_names(names: list[str]) -> list[str]:
     """Joint names as one token each (white space becomes ``_``), each used once: importers
-    look joints up by name, so a repeated name merges joints (a later one gets ``_2``...).
+    look joints up by name, so a repeated name misplaces joints (a later one gets ``_2``...).
 
     >>> portable_names(["Site", "Left Arm", "Site", "Site_2", "Site"])
     ['Site', 'Left_Arm', 'Site_3', 'Site_2', 'Site_4']
@@ -194,5 +194,5 @@ def portability_warnings(motion: Motion) -> list[str]:
     repeated = [name for name, count in Counter(skeleton.names).items() if count > 1]
     if repeated:
         warnings.append(f"joint names repeat ({_listed(repeated)}): Blender's importer and others that look joints up "
-                        "by name merge them; `tui-mocap convert` numbers the repeats")
+                        "by name place them wrongly; `tui-mocap convert` numbers the repeats")
     return warnings
