@@ -170,6 +170,9 @@ def compare(bvh_path: str, blender: str, frame_spec: str, keep: str | None, pres
             return row
         with open(out) as f:
             dump = json.load(f)
+        if not frames:
+            row["skipped"] = "imported, but there is no frame to compare"
+            return row
         if keep:
             with open(keep, "w") as f:
                 json.dump(dump, f)

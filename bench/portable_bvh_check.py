@@ -5,8 +5,9 @@ Run from the repository root (slow: one Blender start per file)::
     python bench/portable_bvh_check.py [--channels portable|exact|both] [--frames SPEC]
 
 Sources: every BVH of ../shared/corpus (bvh/ and peers/), every ASF/AMC motion and every
-ASF alone (its base pose), and the reconstruction of the procedural horse drawn in 2D (the
-mark-up path's BVH). Each is written with ``tui_mocap.save`` into a temporary folder with
+ASF alone (its base pose), the reconstruction of the procedural horse drawn in 2D (the
+mark-up path's BVH), that horse without frames, and a small motion with every odd layout
+(tests/bvh_peers.py). Each is written with ``tui_mocap.save`` into a temporary folder with
 the given channel layout and then:
 
 - read back by tui-mocap: the largest world-position difference against the source,
@@ -41,6 +42,7 @@ CORPUS = ROOT.parent / "shared" / "corpus"
 def sources() -> list[tuple[str, object]]:
     """(label, loader) for every source: loaders return a Motion."""
     import tui_mocap
+    from bvh_peers import odd_layouts_motion
 
     found: list[tuple[str, object]] = []
     for folder, pattern in (("bvh", "*.bvh"), ("peers", "*.bvh"), ("asfamc", "*.amc"), ("asfamc", "*.asf")):
@@ -48,6 +50,7 @@ def sources() -> list[tuple[str, object]]:
             found.append((str(path.relative_to(CORPUS)), lambda path=path: tui_mocap.load(path)))
     found.append(("reconstruction: procedural horse mark-up", horse_reconstruction))
     found.append(("procedural horse without frames", lambda: _without_frames(trotting_horse_motion())))
+    found.append(("odd layouts (tests/bvh_peers.py)", odd_layouts_motion))
     return found
 
 
@@ -95,6 +98,7 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--frames", default="first,1,mid,last", help="frames given to the importers (default: %(default)s)")
     parser.add_argument("--blender", default=shutil.which("blender"))
     parser.add_argument("--tolerance", type=float, default=1e-5)
+    parser.add_argument("--only", metavar="TEXT", help="only the sources whose label contains TEXT")
     args = parser.parse_args(argv)
     layouts = ["exact", "portable"] if args.channels == "both" else [args.channels]
     if not args.blender:
@@ -106,6 +110,8 @@ def main(argv: list[str]) -> int:
     print("| --- | --- | --- | --- | --- | --- | --- | --- |")
     with tempfile.TemporaryDirectory() as folder:
         for number, (label, load) in enumerate(sources()):
+            if args.only and args.only not in label:
+                continue
             source = in_file_order(load())  # points in the order a BVH file lists them
             size = source.skeleton.size()
             for layout in layouts:
@@ -118,9 +124,7 @@ def main(argv: list[str]) -> int:
                 frames = pick_frames(args.frames, written.frame_count)
                 expected = expected_all[frames] if source.frame_count else tui_mocap.positions(written)[frames]
                 names = written.skeleton.point_names
-                if args.blender and written.frame_count == 0:
-                    blender, blender_ok = "Frames: 0 (not run)", False
-                elif args.blender:
+                if args.blender:
                     row = compare(str(out), args.blender, args.frames, None, presume_unsupported=False)
                     blender = row["skipped"][:60] if "skipped" in row else f"{row['relative']:.1e}"
                     blender_ok = "skipped" not in row and row["relative"] <= args.tolerance and not row["missing"]

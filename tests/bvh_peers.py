@@ -83,3 +83,26 @@ def bvh_package_positions(path: Path, frames: list[int]) -> tuple[list[str], np.
     joints = np.stack([world_position[name] for name in names], axis=1)
     points = np.concatenate([joints, np.stack(site_points, axis=1)], axis=1) if site_points else joints
     return names + site_names, points
+
+
+def odd_layouts_motion():
+    """A small motion with every layout importers stumble on: a root without position
+    channels, ``CHANNELS 0``, one and two rotation channels, position channels only, a
+    leaf joint without End Site, two End Sites on one joint, a name with a space, a
+    repeated name."""
+    from tui_mocap import EndSite, Joint, Motion, Skeleton
+
+    joints = [
+        Joint("root", -1, np.array([1.0, 2.0, 3.0]), ("Zrotation", "Xrotation", "Yrotation")),
+        Joint("hip joint", 0, np.array([0.0, -1.0, 0.5]), ()),
+        Joint("Site", 1, np.array([0.0, -2.0, 0.0]), ("Yrotation",)),
+        Joint("slider", 2, np.array([0.3, -2.0, 0.0]), ("Xposition", "Yposition", "Zposition")),
+        Joint("Site", 3, np.array([0.0, -1.0, 0.4]), ("Xrotation", "Zrotation")),
+        Joint("spine", 0, np.array([0.0, 2.0, 0.0]), ("Zrotation", "Yrotation", "Xrotation")),
+    ]
+    skeleton = Skeleton(joints, [EndSite(5, np.array([0.0, 1.5, 0.0])), EndSite(5, np.array([0.5, 1.0, 0.0]))])
+    rng = np.random.default_rng(3)
+    values = rng.uniform(-170, 170, (6, skeleton.channel_count))
+    slider = int(skeleton.channel_starts[3])
+    values[:, slider : slider + 3] = rng.uniform(-2, 2, (6, 3))
+    return Motion(skeleton, values)

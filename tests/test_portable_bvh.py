@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bvh_peers import bvh_package_positions, bvhio_joint_positions
+from bvh_peers import bvh_package_positions, bvhio_joint_positions, odd_layouts_motion
 from conftest import CORPUS, corpus_file, corpus_files
 from tui_mocap import Joint, Motion, Skeleton, load, positions, save
 from tui_mocap.cli import main
@@ -37,12 +37,14 @@ def horse_reconstruction() -> Motion:
 def source_motion(name: str) -> Motion:
     if name == "reconstruction":
         return horse_reconstruction()
+    if name == "odd layouts":
+        return odd_layouts_motion()
     motion = load(corpus_file(name))
     motion.values = motion.values[:FRAMES]
     return motion
 
 
-SOURCES = (CORPUS_SOURCES or [pytest.param("corpus", marks=pytest.mark.skip(reason="../shared/corpus not found"))]) + ["reconstruction"]
+SOURCES = (CORPUS_SOURCES or [pytest.param("corpus", marks=pytest.mark.skip(reason="../shared/corpus not found"))]) + ["reconstruction", "odd layouts"]
 
 
 @pytest.fixture(scope="module")
