@@ -116,6 +116,9 @@ def test_a_full_disk_on_the_second_file_replaces_neither(horse_file, tmp_path, m
     assert [p.name for p in calls] == ["pair.asf", "pair.amc"]
     assert (tmp_path / "pair.asf").read_bytes() == asf and (tmp_path / "pair.amc").read_bytes() == amc
     assert sorted(p.name for p in tmp_path.iterdir()) == ["horse.bvh", "pair.amc", "pair.asf"]
+    calls.clear()
+    assert main(["convert", str(horse_file), "-o", str(tmp_path / "new.amc")]) == 1  # a new pair: neither appears
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["horse.bvh", "pair.amc", "pair.asf"]
 
 
 def test_a_failed_second_rename_puts_the_first_file_back(tmp_path, monkeypatch) -> None:
