@@ -3,10 +3,11 @@
 BVH lets a joint list any subset of the six channels, and real files do (``CHANNELS 2
 Zrotation Yrotation`` for an ASF bone with two degrees of freedom, ``CHANNELS 0`` for one
 with none). Importers are less tolerant than the format: Blender's (3.4) fails on a joint
-with 1 or 2 rotation channels and on ``Frames: 0``. A portable motion gives every joint
-exactly three rotation channels (zeros where the source has no such degree of freedom)
-and at least one frame. A rotation by zero degrees is the identity wherever it sits in
-the product, so every pose, and so every world position, is unchanged.
+with 1 or 2 rotation channels and on ``Frames: 0``, and readers that look joints up by
+name misplace repeated names. A portable motion gives every joint exactly three rotation
+channels (zeros where the source has no such degree of freedom), names that are single
+tokens used once, and at least one frame. A rotation by zero degrees is the identity
+wherever it sits in the product, so every pose, and so every world position, is unchanged.
 
 :func:`portable_motion` makes the layout; :func:`portability_warnings` says what in a
 motion's own layout an importer would stumble on, for ``validate``.
