@@ -136,8 +136,11 @@ def pick_frames(spec: str, count: int) -> list[int]:
     return sorted(set(frames))
 
 
-def compare(bvh_path: str, blender: str, frame_spec: str, keep: str | None) -> dict:
+def compare(bvh_path: str, blender: str, frame_spec: str, keep: str | None, presume_unsupported: bool = True) -> dict:
+    """One table row; ``presume_unsupported=False`` runs Blender even on a file it is known
+    to fail on, to record how it fails."""
     import os
+    import re
     import subprocess
     import tempfile
 
@@ -148,7 +151,7 @@ def compare(bvh_path: str, blender: str, frame_spec: str, keep: str | None) -> d
     motion = tui_mocap.load(bvh_path)
     skeleton = motion.skeleton
     row = {"file": bvh_path, "size": skeleton.size()}
-    reason = blender_unsupported(motion)
+    reason = blender_unsupported(motion) if presume_unsupported else None
     if reason:
         row["skipped"] = reason
         return row
@@ -162,10 +165,14 @@ def compare(bvh_path: str, blender: str, frame_spec: str, keep: str | None) -> d
         proc = subprocess.run(cmd, capture_output=True, text=True)
         if proc.returncode != 0 or not os.path.exists(out):
             lines = (proc.stderr.strip() or proc.stdout.strip() or "no output").splitlines()
-            row["skipped"] = f"blender failed (exit {proc.returncode}): {lines[-1]}"
+            raised = [line for line in lines if re.match(r"\w*(Error|Exception)\b", line)]  # the traceback's last line
+            row["skipped"] = f"blender failed (exit {proc.returncode}): {(raised or lines)[-1]}"
             return row
         with open(out) as f:
             dump = json.load(f)
+        if not frames:
+            row["skipped"] = "imported, but there is no frame to compare"
+            return row
         if keep:
             with open(keep, "w") as f:
                 json.dump(dump, f)
