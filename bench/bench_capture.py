@@ -46,7 +46,7 @@ def child(video: Path, mode: str, seconds: float, speed: float, report: Path) ->
     """Run inside the pty: the capture app with a scripted workload."""
     from tui_mocap.project import new_project
     from tui_mocap.ui.capture import CaptureApp
-    from tui_mocap.ui.capture.picture import CellPicture
+    from tui_mocap.ui.halfblock import HalfBlockPicture
     from tui_mocap.video.source import open_source
 
     source = open_source(video)
@@ -61,7 +61,7 @@ def child(video: Path, mode: str, seconds: float, speed: float, report: Path) ->
         async def workload(self) -> None:
             await asyncio.sleep(0.5)
             screen = self.screen
-            picture = screen.query_one("#source-picture", CellPicture)
+            picture = screen.query_one("#source-picture", HalfBlockPicture)
             result["picture_cells"] = list(picture.size_shown) if picture.size_shown != (0, 0) else None
             if mode == "play":
                 delivered = [0]
@@ -145,7 +145,7 @@ def run_in_pty(video: Path, cols: int, rows: int, mode: str, seconds: float, spe
 
 
 def pipeline_costs(video: Path, cols: int, rows: int, frames: int = 120) -> dict:
-    from tui_mocap.ui.capture.picture import cells_to_strips
+    from tui_mocap.ui.halfblock import cells_to_strips
     from tui_mocap.video.halfblock import fit_cells, to_cells
     from tui_mocap.video.source import open_source
 

@@ -9,7 +9,7 @@ from videos import write_video
 
 from tui_mocap.project import Project, open_or_create
 from tui_mocap.ui.capture import CaptureApp
-from tui_mocap.ui.capture.picture import CellPicture
+from tui_mocap.ui.halfblock import HalfBlockPicture
 from tui_mocap.ui.capture.screen import CaptureScreen
 from tui_mocap.video.source import open_source
 
@@ -45,7 +45,7 @@ async def settle(pilot, timeout: float = 5.0) -> None:
         if isinstance(screen, CaptureScreen):
             await asyncio.get_running_loop().run_in_executor(None, screen.fetcher.wait_idle, 1.0)
             await pilot.pause()
-            picture = screen.query_one("#saved-picture" if screen.view == "saved" else "#source-picture", CellPicture)
+            picture = screen.query_one("#saved-picture" if screen.view == "saved" else "#source-picture", HalfBlockPicture)
             wanted = _wanted_key(screen)
             if wanted is None or picture.shown_key == wanted:
                 return

@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 from videos import write_video
 
-import tui_mocap.ui.capture as capture_ui
+import tui_mocap.ui.annotate as capture_ui
 from tui_mocap.cli import main
 from tui_mocap.project import load_project
 

@@ -11,7 +11,7 @@ from videos import write_video
 
 from tui_mocap.project import load_project, open_or_create
 from tui_mocap.ui.capture.screen import CaptureScreen
-from tui_mocap.ui.markup.annotate import AnnotateApp
+from tui_mocap.ui.annotate import AnnotateApp
 from tui_mocap.ui.markup.screen import MarkupScreen
 from tui_mocap.video.source import open_source
 

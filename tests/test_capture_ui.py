@@ -3,12 +3,13 @@ from pathlib import Path
 
 import cv2
 from capture_app import make_app, run_async, screen_of, settle
-from textual.widgets import HelpPanel, Input
+from textual.widgets import Input
 from videos import digest, sequential_digests, synthetic_frame, write_video
 
 from tui_mocap.project import load_project
-from tui_mocap.ui.capture.dialogs import ConfirmScreen, GotoFrameScreen, GrabRangeScreen
-from tui_mocap.ui.capture.picture import CellPicture
+from tui_mocap.ui.capture.dialogs import ConfirmScreen, GrabRangeScreen
+from tui_mocap.ui.dialogs import GotoFrameScreen, HelpScreen
+from tui_mocap.ui.halfblock import HalfBlockPicture
 from tui_mocap.ui.capture.scrubber import Scrubber
 from tui_mocap.ui.capture.screen import CAPTURE_BINDINGS
 from tui_mocap.video.source import open_source
@@ -31,13 +32,13 @@ async def test_play_follows_the_clock_and_shows_the_frame(tmp_path: Path) -> Non
     async with app.run_test(size=SIZE) as pilot:
         await settle(pilot)
         screen = screen_of(app)
-        assert screen.query_one("#source-picture", CellPicture).shown_key == ("source", 0)
+        assert screen.query_one("#source-picture", HalfBlockPicture).shown_key == ("source", 0)
         await pilot.press("space")
         app.clock.now += 1.5  # 10 fps
         screen._tick()
         await settle(pilot)
         assert screen.playback.frame == 15
-        assert screen.query_one("#source-picture", CellPicture).shown_key == ("source", 15)
+        assert screen.query_one("#source-picture", HalfBlockPicture).shown_key == ("source", 15)
         assert "Frame 16/40" in status(app) and "playing" in status(app)
         await pilot.press("space")
         assert "paused" in status(app)
@@ -182,7 +183,7 @@ async def test_saved_view_steps_removes_and_undoes_in_source_order(tmp_path: Pat
         await pilot.press("v")
         await settle(pilot)
         assert screen.view == "saved"
-        assert screen.query_one("#saved-picture", CellPicture).shown_key == ("saved", 3)
+        assert screen.query_one("#saved-picture", HalfBlockPicture).shown_key == ("saved", 3)
         await pilot.press("right")
         await settle(pilot)
         assert screen.selected_frame.index == 17 and "Saved 2/3  Frame 18/40" in status(app)
@@ -298,7 +299,7 @@ async def test_the_picture_follows_the_terminal_size(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     async with app.run_test(size=(80, 24)) as pilot:
         await settle(pilot)
-        picture = screen_of(app).query_one("#source-picture", CellPicture)
+        picture = screen_of(app).query_one("#source-picture", HalfBlockPicture)
         small = picture.size_shown
         await pilot.resize_terminal(160, 50)
         await pilot.pause()
@@ -311,10 +312,11 @@ async def test_question_mark_lists_the_keys(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("question_mark")
-        assert app.screen.query(HelpPanel)
+        assert isinstance(app.screen, HelpScreen)
+        assert "Grab this frame" in app.screen.text and "Mark in: the range starts at this frame" in app.screen.text
         await pilot.press("question_mark")
         await pilot.pause()
-        assert not app.screen.query(HelpPanel)
+        assert not isinstance(app.screen, HelpScreen)
         await settle(pilot)
 
 
@@ -330,7 +332,7 @@ async def test_the_palette_reaches_every_action(tmp_path: Path) -> None:
         assert "Undo the last removal" in titles and "Grab this frame" not in titles
         await pilot.press("v")
         grab = next(c for c in app.get_system_commands(app.screen) if c.title == "Grab this frame")
-        await grab.callback()
+        grab.callback()
         await settle(pilot)
         assert saved_indices(tmp_path) == [0]
 
@@ -389,11 +391,11 @@ async def test_a_project_without_its_source_opens_in_the_saved_view(tmp_path: Pa
         await settle(pilot)
         screen = screen_of(app)
         assert screen.view == "saved"
-        assert screen.query_one("#saved-picture", CellPicture).shown_key == ("saved", 6)
+        assert screen.query_one("#saved-picture", HalfBlockPicture).shown_key == ("saved", 6)
         assert any("cannot open the source" in n.message for n in app._notifications)
         await pilot.press("v", "c")
         await settle(pilot)
-        assert "no such file" in screen.query_one("#source-picture", CellPicture).message
+        assert "no such file" in screen.query_one("#source-picture", HalfBlockPicture).message
         assert any("Could not grab" in n.message for n in app._notifications)
 
 

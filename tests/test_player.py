@@ -12,6 +12,7 @@ from textual import events
 from tui_mocap import save
 from tui_mocap.synthetic import trotting_horse
 from tui_mocap.ui.joint_tree import JointTree
+from tui_mocap.ui.keys import title_of
 from tui_mocap.ui.player import PlayerApp, PlayerScreen
 from tui_mocap.ui.skeleton_view import SkeletonView
 from tui_mocap.ui.transport import Scrubber, frame_at
@@ -156,7 +157,7 @@ async def test_go_to_frame_counts_from_one_and_refuses_nonsense() -> None:
     async with h.app.run_test() as pilot:
         await pilot.press("colon")
         await pilot.press("9", "9", "9", "enter")  # replaces the selected current frame; beyond the last
-        assert h.notes[-1] == ("error", "frame 999 is outside 1..96")
+        assert "frame 999 is outside 1..96" in str(h.app.screen.query_one("#problem").render())
         await pilot.press("backspace", "backspace", "backspace", "4", "2", "enter")
         await pilot.pause()
         assert h.screen.frame == 41
@@ -351,10 +352,10 @@ async def test_help_lists_every_key_and_the_palette_every_action() -> None:
         await pilot.pause()
         text = str(h.app.screen.query_one("#help-text").render())
         for binding in PlayerScreen.BINDINGS:
-            assert binding.description in text
+            assert title_of(binding) in text
         await pilot.press("escape")
         commands = {c.title for c in h.app.get_system_commands(h.screen)}
-        assert {b.description for b in PlayerScreen.BINDINGS} <= commands
+        assert {title_of(b) for b in PlayerScreen.BINDINGS} <= commands
         assert {"Play forwards", "Play backwards", "Renderer: matplotlib"} <= commands
         titles = [c.title for c in h.app.get_system_commands(h.screen)]
         assert len(titles) == len(set(titles))  # Textual's own Keys and Quit give way to the player's

@@ -6,7 +6,7 @@ The core (everything outside :mod:`tui_mocap.ui`) imports neither Textual nor Ri
 from __future__ import annotations
 
 from .errors import BvhError, MotionFileError
-from .formats import load, save
+from .motion_files import load, save
 from .kinematics import forward_kinematics, positions
 from .motion import Motion
 from .skeleton import EndSite, Joint, Skeleton

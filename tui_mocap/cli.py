@@ -64,7 +64,7 @@ def _load(path: str | None, args: argparse.Namespace | None = None):
         from .synthetic import trotting_horse
 
         return trotting_horse()
-    from .formats import TAKES_SKELETON
+    from .motion_files import TAKES_SKELETON
 
     options = {}
     skeleton = getattr(args, "skeleton", None) if args is not None else None
@@ -184,7 +184,7 @@ def _load_for_convert(args: argparse.Namespace):
         motion.source = project.path
         return motion
     if Path(args.input).suffix.lower() == ".csv":
-        from .formats.dlc_motion import read_dlc_motion
+        from .reconstruction.from_labels import read_dlc_motion
 
         if not args.skeleton:
             raise UsageError("2D labels (.csv) need --skeleton SKELETON.json")
@@ -335,7 +335,7 @@ def cmd_annotate(args: argparse.Namespace) -> int:
         project = open_or_create(Path(args.project) if args.project else default_project_folder(given), source.info)
     if source.available:
         source.warnings.extend(source_changes(project, source))
-    from .ui.capture import run_capture
+    from .ui.annotate import run_capture
 
     return run_capture(source, project)
 

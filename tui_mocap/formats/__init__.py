@@ -1,4 +1,7 @@
-"""Motion file formats: pick a reader or writer by file extension."""
+"""Motion file formats: pick a reader or writer by file extension.
+
+Only files that hold motion are read here. 2D labels that become motion through the
+reconstruction are opened by :mod:`tui_mocap.motion_files`, which sits above both."""
 
 from __future__ import annotations
 
@@ -7,7 +10,7 @@ from pathlib import Path
 
 from ..errors import UnsupportedFormatError
 from ..motion import Motion
-from . import amc, asf, ask, bva, bvh, dlc_motion, htr
+from . import amc, asf, ask, bva, bvh, htr
 
 Reader = Callable[[Path], Motion]
 Writer = Callable[[Motion, Path], None]
@@ -19,7 +22,6 @@ READERS: dict[str, Reader] = {
     ".bva": bva.read_bva,
     ".ask": ask.read_ask,
     ".htr": htr.read_htr,
-    ".csv": dlc_motion.read_dlc_motion,
 }
 WRITERS: dict[str, Writer] = {
     ".bvh": bvh.write_bvh,
@@ -27,32 +29,25 @@ WRITERS: dict[str, Writer] = {
     ".amc": amc.write_amc,
 }
 # Readers that take a separate skeleton file (``load(path, skeleton=...)``).
-TAKES_SKELETON = {".amc", ".csv"}
+TAKES_SKELETON = {".amc"}
 
 
-# Readers that cannot open a file without being told its skeleton (an .amc finds its .asf).
-NEEDS_SKELETON = {".csv"}
-
-
-def motion_extensions(standalone: bool = False) -> list[str]:
-    """Extensions of every file the readers open; ``standalone``: only those that open
-    with no other file named, as a file picker can offer them."""
-    return sorted(e for e in READERS if not (standalone and e in NEEDS_SKELETON))
-
-
-def load(path: str | Path, **options: object) -> Motion:
-    """Read any supported motion file."""
+def load(path: str | Path, readers: dict[str, Reader] | None = None, takes_skeleton: set[str] | None = None,
+         **options: object) -> Motion:
+    """Read any supported motion file (``readers`` and ``takes_skeleton`` widen the choice)."""
+    readers = READERS if readers is None else readers
+    takes_skeleton = TAKES_SKELETON if takes_skeleton is None else takes_skeleton
     path = Path(path)
     if path.is_dir():
         raise UnsupportedFormatError(path, 0, 0, "is a folder, not a motion file")
-    reader = READERS.get(path.suffix.lower())
+    reader = readers.get(path.suffix.lower())
     if reader is None:
-        known = ", ".join(motion_extensions())
+        known = ", ".join(sorted(readers))
         raise UnsupportedFormatError(path, 0, 0, f"unknown motion file type {path.suffix or '(none)'!r}", expected=known)
     if not path.exists():
         raise UnsupportedFormatError(path, 0, 0, "no such file")
-    if options.get("skeleton") is not None and path.suffix.lower() not in TAKES_SKELETON:
-        raise UnsupportedFormatError(path, 0, 0, f"a separate skeleton file applies only to {', '.join(sorted(TAKES_SKELETON))} files",
+    if options.get("skeleton") is not None and path.suffix.lower() not in takes_skeleton:
+        raise UnsupportedFormatError(path, 0, 0, f"a separate skeleton file applies only to {', '.join(sorted(takes_skeleton))} files",
                                      found=str(options["skeleton"]), expected="no --skeleton")
     options = {key: value for key, value in options.items() if value is not None}
     return reader(path, **options)

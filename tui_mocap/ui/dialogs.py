@@ -1,4 +1,4 @@
-"""Small modal screens: go to frame, and the list of every key."""
+"""Small modal screens every screen shares: go to frame, and the list of every key."""
 
 from __future__ import annotations
 
@@ -7,6 +7,15 @@ from textual.binding import Binding
 from textual.containers import Vertical, VerticalScroll
 from textual.screen import ModalScreen
 from textual.widgets import Input, Label, Static
+
+from ..playback import frame_label
+
+_DIALOG_CSS = """
+{name} {{ align: center middle; }}
+{name} > Vertical {{ width: 90%; max-width: {width}; height: auto; max-height: 90%; border: thick $primary;
+                     background: $surface; padding: 0 1; }}
+{name} Label {{ width: 100%; }}
+"""
 
 
 def parse_frame_number(text: str, count: int) -> int:
@@ -17,20 +26,26 @@ def parse_frame_number(text: str, count: int) -> int:
     >>> parse_frame_number("0", 96)
     Traceback (most recent call last):
     ...
-    ValueError: frame 0 is outside 1..96
+    ValueError: frame 0 is outside 1..96: type a number from 1 to 96
     """
     try:
         number = int(text.strip())
     except ValueError:
-        raise ValueError(f"{text.strip()!r} is not a frame number; type 1..{count}") from None
+        raise ValueError(f"{text.strip()!r} is not a frame number: type a number from 1 to {count}") from None
     if not 1 <= number <= count:
-        raise ValueError(f"frame {number} is outside 1..{count}")
+        raise ValueError(f"frame {number} is outside 1..{count}: type a number from 1 to {count}")
     return number - 1
 
 
 class GotoFrameScreen(ModalScreen[int | None]):
-    """Type a frame number (counted from 1, as the transport bar shows it)."""
+    """Type a frame number, counted from 1 as every ``Frame N/M`` counter shows it;
+    dismisses with the 0-based frame, or None."""
 
+    DEFAULT_CSS = _DIALOG_CSS.format(name="GotoFrameScreen", width=60) + """
+    GotoFrameScreen Input { width: 20; }
+    GotoFrameScreen #problem { color: $error; }
+    GotoFrameScreen .hint { color: $text-muted; }
+    """
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
     def __init__(self, frame: int, count: int) -> None:
@@ -38,40 +53,51 @@ class GotoFrameScreen(ModalScreen[int | None]):
         self.frame, self.count = frame, count
 
     def compose(self) -> ComposeResult:
-        with Vertical(id="goto-box", classes="dialog"):
-            yield Label(f"Go to frame (1-{self.count}), Enter to go, Esc to cancel")
-            yield Input(str(self.frame + 1), placeholder=f"1-{self.count}", id="goto-input")
+        with Vertical(id="goto-box"):
+            yield Label(f"Go to frame (1-{self.count}), now {frame_label(self.frame, self.count)}:")
+            yield Input(str(self.frame + 1), placeholder=f"1-{self.count}", id="goto-input", compact=True)
+            yield Label("", id="problem")
+            yield Label("Enter to go, Esc to cancel", classes="hint")
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
         event.stop()
         try:
             self.dismiss(parse_frame_number(event.value, self.count))
         except ValueError as error:
-            self.app.notify(str(error), title="Go to frame", severity="error")
+            self.query_one("#problem", Label).update(str(error))
 
     def action_cancel(self) -> None:
         self.dismiss(None)
 
 
 class HelpScreen(ModalScreen[None]):
-    """Every key of the player, and what the mouse does."""
+    """Every key of the screen it was opened from, and what the mouse does."""
 
+    DEFAULT_CSS = _DIALOG_CSS.format(name="HelpScreen", width=100) + """
+    HelpScreen #help-scroll { height: auto; max-height: 1fr; }
+    HelpScreen #help-text { width: auto; }
+    """
     BINDINGS = [Binding("escape,q,question_mark", "close", "Close")]
 
-    def __init__(self, rows: list[tuple[str, str]]) -> None:
+    def __init__(self, rows: list[tuple[str, str]], title: str = "Keys") -> None:
         super().__init__()
         self.rows = rows
+        self.title_text = title
 
     def compose(self) -> ComposeResult:
         width = max((len(keys) for keys, _ in self.rows), default=4)
         text = "\n".join(f"{keys:<{width}}  {what}" for keys, what in self.rows)
-        with Vertical(id="help-box", classes="dialog"):
-            yield Label("Keys (Esc, q or ? to close)")
+        with Vertical(id="help-box"):
+            yield Label(f"{self.title_text} (Esc, q or ? to close)")
             with VerticalScroll(id="help-scroll"):
                 yield Static(text, id="help-text", markup=False)
 
     def on_mount(self) -> None:
         self.query_one("#help-scroll").focus()  # so up/down and page keys scroll the list
+
+    @property
+    def text(self) -> str:
+        return "\n".join(f"{keys}  {what}" for keys, what in self.rows)
 
     def action_close(self) -> None:
         self.dismiss(None)

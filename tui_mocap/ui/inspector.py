@@ -11,12 +11,19 @@ from .raster_widget import RasterWidget
 
 
 def padded_lines(text: str, columns: int, rows: int) -> list[str]:
-    """``text`` cut or padded to exactly ``rows`` lines of ``columns`` cells.
+    """``text`` cut or padded to exactly ``rows`` lines of ``columns`` cells; the first
+    line (the name) is folded, never cut, so a long name reads in full.
 
     >>> padded_lines("ab\\ncdef", 3, 3)
     ['ab ', 'cde', '   ']
+    >>> padded_lines("abcdefg\\nxy", 3, 4)
+    ['abc', 'def', 'g  ', 'xy ']
     """
-    lines = text.split("\n")[:rows]
+    lines = text.split("\n")
+    if columns > 0 and lines and len(lines[0]) > columns:
+        name = lines[0]
+        lines[:1] = [name[i : i + columns] for i in range(0, len(name), columns)]
+    lines = lines[:rows]
     lines += [""] * (rows - len(lines))
     return [line[:columns].ljust(columns) for line in lines]
 

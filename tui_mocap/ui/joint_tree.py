@@ -2,14 +2,15 @@
 
 from __future__ import annotations
 
-from textual.widgets import Tree
 from textual.widgets.tree import TreeNode
 
 from ..skeleton import Skeleton
+from .names import NameTree
 
 
-class JointTree(Tree[int]):
-    """Each node's data is its point index (joints, then End Sites, as FK numbers them)."""
+class JointTree(NameTree):
+    """Each node's data is its point index (joints, then End Sites, as FK numbers them).
+    A name too long for the panel loses its middle; the inspector shows it in full."""
 
     def __init__(self, skeleton: Skeleton, *, id: str | None = None) -> None:
         super().__init__("skeleton", id=id)

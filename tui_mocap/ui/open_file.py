@@ -16,7 +16,7 @@ from textual.screen import ModalScreen
 from textual.widgets import DirectoryTree, Input, Label, OptionList
 
 from ..errors import MotionFileError
-from ..formats import load, motion_extensions
+from ..motion_files import load, motion_extensions
 from ..motion import Motion
 from ..recent import load_recent
 

@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import dataclasses
 import time
-from collections.abc import Callable, Iterable
-from functools import partial
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 from textual import events
-from textual.app import App, ComposeResult, SystemCommand
+from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
@@ -26,17 +24,18 @@ from ..render.camera import PRESETS, Camera, fit
 from ..render.scene import Scene, trail_points
 from ..wording import counted
 from .curves_view import ChannelCurves
-from .dialogs import GotoFrameScreen, HelpScreen
 from .inspector import JointInspector
 from .joint_tree import JointTree
+from .keys import KeysAction, ShellApp
+from .names import SIDE_PANEL_BINDINGS, SidePanelActions
 from .open_file import OpenFileScreen
 from .skeleton_view import Pose, SkeletonView, viewport_for
 from .transport import BUTTONS, Scrubber, TransportBar
-from .vcr import VCR_BINDINGS
+from .vcr import VCR_BINDINGS, VcrActions
 
 # Timers run a little slow and drop late ticks: asking for 32 a second gives about 30.
 TICK_SECONDS = 1 / 32
-SHORT_ROWS, NARROW_COLUMNS = 22, 72
+SHORT_ROWS = 22
 ORBIT_STEP = 15.0
 PAN_STEP = 0.1
 ZOOM_STEP = 1.25
@@ -58,24 +57,22 @@ CAMERA_BINDINGS: list[Binding] = [
     Binding("W", f"pan(0, {PAN_STEP})", "Pan up", show=False),
     Binding("X", f"pan(0, {-PAN_STEP})", "Pan down", show=False),
     Binding("0", "fit", "Fit to motion", show=False),
-    Binding("f", "follow", "Follow"),
+    Binding("f", "follow", "Follow", tooltip="Camera follows the root (on / off)"),
     Binding("t", "trail", "Root trail", show=False),
     Binding("v", "next_renderer", "Next renderer", show=False),
 ]
 PLAYER_BINDINGS: list[Binding] = [
-    Binding("o", "open", "Open"),
-    Binding("question_mark", "help", "Keys"),
-    Binding("q", "quit", "Quit"),
+    Binding("o", "open", "Open", tooltip="Open a motion file..."),
+    Binding("question_mark", "keys", "Keys", tooltip="Show every key of this screen"),
+    Binding("q", "quit", "Quit", tooltip="Quit"),
 ]
-# Help rows for what is not a screen binding: the tree's own keys, the mouse, the palette.
+# Help rows for what is not a screen binding: the tree's own keys, the mouse.
 OTHER_HELP = [
     ("up / down", "move through the skeleton tree: selects the joint"),
     ("click joint", "select it (also in the tree)"),
     ("drag view", "orbit the camera"),
     ("wheel", "zoom"),
     ("click scrubber", "go to that frame (drag to scrub)"),
-    ("ctrl+p", "command palette: every action by name"),
-    ("ctrl+q", "quit, from any dialog too"),
 ]
 # Actions that have no key of their own but belong in the command palette.
 EXTRA_COMMANDS: list[tuple[str, str]] = [
@@ -85,10 +82,12 @@ EXTRA_COMMANDS: list[tuple[str, str]] = [
 ] + [(f"Renderer: {name}", f"renderer('{name}')") for name in RENDERERS]
 
 
-class PlayerScreen(Screen[None]):
+class PlayerScreen(VcrActions, KeysAction, SidePanelActions, Screen[None]):
     """Key bindings live here, not on the App, so dialogs' text inputs get every letter."""
 
-    BINDINGS = VCR_BINDINGS + CAMERA_BINDINGS + PLAYER_BINDINGS
+    BINDINGS = VCR_BINDINGS + CAMERA_BINDINGS + SIDE_PANEL_BINDINGS + PLAYER_BINDINGS
+    HELP_EXTRA = OTHER_HELP
+    EXTRA_COMMANDS = EXTRA_COMMANDS
 
     def __init__(self, motion: Motion, renderer: str = "braille", clock: Callable[[], float] = time.monotonic,
                  autoplay: bool = True, follow: bool = False, start_directory: Path | None = None,
@@ -140,9 +139,9 @@ class PlayerScreen(Screen[None]):
         yield Footer(compact=True)
 
     def on_resize(self, event: events.Resize) -> None:
-        # Small terminals: the curves make way for the skeleton, the side panel narrows.
+        # Small terminals: the curves make way for the skeleton; the side panel follows the width.
         self.set_class(event.size.height < SHORT_ROWS, "short")
-        self.set_class(event.size.width < NARROW_COLUMNS, "narrow")
+        self.apply_side_width()
 
     def on_mount(self) -> None:
         self.show_titles()
@@ -275,55 +274,12 @@ class PlayerScreen(Screen[None]):
             event.stop()
             await self.run_action(action)
 
-    # -- VCR actions (the shared vocabulary in ui/vcr.py)
-    def _vcr(self, change: Callable[[], object]) -> None:
-        change()
+    # -- VCR (the actions are the shared ones of ui/vcr.py)
+    def vcr_playback(self) -> Playback:
+        return self.playback
+
+    def vcr_show(self) -> None:
         self.sync()
-
-    def action_vcr_toggle(self) -> None:
-        self._vcr(self.playback.toggle)
-
-    def action_vcr_play(self, direction: int) -> None:
-        def play() -> None:
-            if self.playback.direction != direction:
-                self.playback.reverse()
-            self.playback.play()
-
-        self._vcr(play)
-
-    def action_vcr_pause(self) -> None:
-        self._vcr(self.playback.pause)
-
-    def action_vcr_reverse(self) -> None:
-        self._vcr(self.playback.reverse)
-
-    def action_vcr_step(self, frames: int) -> None:
-        self._vcr(partial(self.playback.step, frames))
-
-    def action_vcr_first(self) -> None:
-        self._vcr(self.playback.first)
-
-    def action_vcr_last(self) -> None:
-        self._vcr(self.playback.last)
-
-    def action_vcr_slower(self) -> None:
-        self._vcr(self.playback.slower)
-
-    def action_vcr_faster(self) -> None:
-        self._vcr(self.playback.faster)
-
-    def action_vcr_loop(self) -> None:
-        self._vcr(self.playback.toggle_loop)
-
-    def action_vcr_stop(self) -> None:
-        self._vcr(self.playback.stop)
-
-    def action_vcr_goto(self) -> None:
-        def go(frame: int | None) -> None:
-            if frame is not None:
-                self._vcr(partial(self.playback.seek, frame))
-
-        self.app.push_screen(GotoFrameScreen(self.frame, self.motion.frame_count), go)
 
     # -- camera actions
     def _camera(self, camera: Camera) -> None:
@@ -393,31 +349,12 @@ class PlayerScreen(Screen[None]):
         self.show_warnings()
         self.app.notify(note, title=motion.source.name if motion.source else "Opened", timeout=3)
 
-    def key_display(self, binding: Binding) -> str:
-        """``home / g`` for a binding of several keys, each as the terminal user types it."""
-        keys = [key.strip() for key in binding.key.split(",")]
-        return " / ".join(self.app.get_key_display(dataclasses.replace(binding, key=key)) for key in keys)
-
-    def key_rows(self) -> list[tuple[str, str]]:
-        rows = [(self.key_display(b), b.description) for b in self.BINDINGS]
-        return rows + OTHER_HELP
-
-    def action_help(self) -> None:
-        self.app.push_screen(HelpScreen(self.key_rows()))
-
     async def action_quit(self) -> None:
         # Nothing in the player can be lost: quit without asking.
         self.app.exit()
 
-    def commands(self) -> Iterable[tuple[str, str, str]]:
-        """(title, help, action) for every action, for the command palette."""
-        for binding in self.BINDINGS:
-            yield binding.description, f"key: {self.key_display(binding)}", binding.action
-        for title, action in EXTRA_COMMANDS:
-            yield title, "", action
 
-
-class PlayerApp(App[None]):
+class PlayerApp(ShellApp):
     """``tui-mocap play FILE`` and ``tui-mocap demo``."""
 
     CSS_PATH = "player.tcss"
@@ -431,14 +368,6 @@ class PlayerApp(App[None]):
 
     def get_default_screen(self) -> Screen:
         return self.player
-
-    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
-        ours = list(screen.commands()) if isinstance(screen, PlayerScreen) else []
-        titles = {title for title, _, _ in ours}
-        # Textual's own "Keys" and "Quit" would stand next to the player's of the same name.
-        yield from (command for command in super().get_system_commands(screen) if command.title not in titles)
-        for title, help_text, action in ours:
-            yield SystemCommand(title, help_text, partial(self.call_later, screen.run_action, action))
 
 
 def run_player(motion: Motion, renderer: str = "braille", points: np.ndarray | None = None) -> int:

@@ -9,15 +9,24 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 
-from ..project import GrabbedFrame, Project, write_frame_image
 from . import selection
 from .source import FrameSource
 
 # progress(done, total, what): called often; cheap callbacks only.
 Progress = Callable[[int, int, str], None]
+
+
+class FrameSink(Protocol):
+    """Where grabbed frames go: a project. The project knows about its video source,
+    never the other way round, so video code names only what it calls."""
+
+    def has(self, index: int) -> bool: ...
+
+    def add(self, index: int, image_bgr: np.ndarray, source_name: str | None = None) -> bool: ...
 
 
 def _no_progress(done: int, total: int, what: str) -> None:
@@ -107,7 +116,7 @@ def decode_selected(source: FrameSource, indices: Sequence[int], progress: Progr
             yield index, frame
 
 
-def grab_into(project: Project, source: FrameSource, indices: Sequence[int], progress: Progress = _no_progress,
+def grab_into(project: FrameSink, source: FrameSource, indices: Sequence[int], progress: Progress = _no_progress,
               cancelled: Callable[[], bool] = lambda: False) -> list[int]:
     """Write every wanted frame not yet in the project and record it; returns those added.
 
@@ -117,7 +126,6 @@ def grab_into(project: Project, source: FrameSource, indices: Sequence[int], pro
     missing = [index for index in sorted(set(indices)) if not project.has(index)]
     added = []
     for index, frame in decode_selected(source, missing, progress, cancelled):
-        write_frame_image(project.folder, index, frame)
-        project.record(GrabbedFrame(index, source.info.time_of(index), source.frame_name(index)))
-        added.append(index)
+        if project.add(index, frame, source.frame_name(index)):
+            added.append(index)
     return added

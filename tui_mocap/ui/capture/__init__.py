@@ -1,5 +1,5 @@
 """The capture screen of ``tui-mocap annotate``: source view, saved view, grabbing."""
 
-from .app import CaptureApp, run_capture
+from .app import CaptureApp
 
-__all__ = ["CaptureApp", "run_capture"]
+__all__ = ["CaptureApp"]

@@ -1,4 +1,4 @@
-"""Small modal forms of the capture screen: go to frame, grab a range, confirm."""
+"""Small modal forms of the capture screen: grab a range, confirm."""
 
 from __future__ import annotations
 
@@ -32,34 +32,6 @@ def parse_whole_number(text: str, low: int, high: int) -> int | None:
     except ValueError:
         return None
     return value if low <= value <= high else None
-
-
-class GotoFrameScreen(ModalScreen[int | None]):
-    """Asks for a frame number as the counter shows it (1-based); returns it 0-based."""
-
-    DEFAULT_CSS = _DIALOG_CSS.format(name="GotoFrameScreen")
-    BINDINGS = [Binding("escape", "cancel", "Cancel")]
-
-    def __init__(self, frame_count: int, current: int) -> None:
-        super().__init__()
-        self.frame_count = frame_count
-        self.current = current
-
-    def compose(self) -> ComposeResult:
-        with Vertical():
-            yield Label(f"Go to frame (1-{self.frame_count}):")
-            yield Input(str(self.current + 1), id="frame", type="integer", compact=True)
-            yield Label("", id="problem")
-
-    def on_input_submitted(self, event: Input.Submitted) -> None:
-        value = parse_whole_number(event.value, 1, self.frame_count)
-        if value is None:
-            self.query_one("#problem", Label).update(f"Type a whole number from 1 to {self.frame_count}.")
-            return
-        self.dismiss(value - 1)
-
-    def action_cancel(self) -> None:
-        self.dismiss(None)
 
 
 METHOD_LABELS = {"step": "every K-th frame", "uniform": "N frames, spread uniformly", "kmeans": "N frames, picked for variety (k-means)"}

@@ -30,20 +30,22 @@ from ...video.extract import RangeRequest, choose_frames, decode_selected
 from ...video.fetcher import PictureFetcher, PictureRequest
 from ...video.halfblock import CellImage, fit_cells
 from ...video.source import FrameSource, open_source
-from ..vcr import VCR_BINDINGS
-from .dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GotoFrameScreen, GrabRangeScreen
-from .picture import CellPicture, cells_to_strips
+from ..halfblock import HalfBlockPicture, cells_to_strips
+from ..keys import KeysAction
+from ..names import HeaderLine
+from ..vcr import VCR_BINDINGS, VcrActions
+from .dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GrabRangeScreen
 from .scrubber import Scrubber
 from .strip import SavedStrip
 
 SAVED_REVIEW_FPS = 4.0  # playing the saved view steps through grabbed frames this fast
-_QUIET_IN_FOOTER = {"vcr_reverse", "vcr_goto"}  # still in `?` and the palette; the footer is narrow
 
 # Every key is a priority binding, like the VCR keys: a priority binding acts as soon as its
 # key arrives while the others wait in the screen's queue, so `c` then `right` arriving in one
 # read (over SSH, key repeat) would otherwise step first and grab the next frame.
+# The Footer shows the keys with show=True; at 80 columns every one of them reads in full.
 CAPTURE_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
-    *(replace(b, show=False) if b.action in _QUIET_IN_FOOTER else b for b in VCR_BINDINGS),
+    *VCR_BINDINGS,
     Binding("i", "mark_in", "In", tooltip="Mark in: the range starts at this frame"),
     Binding("o", "mark_out", "Out", tooltip="Mark out: the range ends at this frame"),
     Binding("c", "grab", "Grab", tooltip="Grab this frame"),
@@ -54,7 +56,7 @@ CAPTURE_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
     Binding("u", "undo_remove", "Undo", tooltip="Undo the last removal"),
     Binding("escape", "stop_grab", "Stop grab", show=False, tooltip="Stop the running grab"),
     Binding("ctrl+s", "save", "Save", show=False, tooltip="Save the project now (it autosaves too)"),
-    Binding("question_mark", "keys", "Keys", tooltip="Show or hide the list of keys"),
+    Binding("question_mark", "keys", "Keys", tooltip="Show every key of this screen"),
     Binding("q", "quit_capture", "Quit", tooltip="Quit (the project is saved)"),
 ]]
 _SOURCE_ONLY = {"mark_in", "mark_out", "grab", "grab_range"}
@@ -75,12 +77,12 @@ class PictureResized(Message):
     pass
 
 
-class ResizingPicture(CellPicture):
+class ResizingPicture(HalfBlockPicture):
     def on_resize(self) -> None:
         self.post_message(PictureResized())
 
 
-class CaptureScreen(Screen):
+class CaptureScreen(VcrActions, KeysAction, Screen):
     BINDINGS = CAPTURE_BINDINGS
     DEFAULT_CSS = """
     CaptureScreen #info, CaptureScreen #status { height: 1; background: $panel; color: $text; padding: 0 1; }
@@ -106,7 +108,7 @@ class CaptureScreen(Screen):
 
     # -- layout
     def compose(self) -> ComposeResult:
-        yield Static(self._info_text(), id="info")
+        yield HeaderLine(id="info")
         with ContentSwitcher(initial=f"{self.view}-view"):
             with Vertical(id="source-view"):
                 yield ResizingPicture(id="source-picture")
@@ -117,16 +119,21 @@ class CaptureScreen(Screen):
         yield Static("", id="status")
         yield Footer(compact=True)
 
-    def _info_text(self) -> str:
+    def _show_header(self) -> None:
+        """The project first, in full; then the source, its middle elided if need be; then
+        what fits of its details."""
         info = self.source.info
         if info.kind == "images":
-            what = f"{info.path.name}/  {info.frame_count} images  {info.width}x{info.height}  shown at {info.fps:g} fps"
+            source = f"{info.path.name}/"
+            details = [f"{info.frame_count} images", f"{info.width}x{info.height}", f"shown at {info.fps:g} fps"]
         else:
-            codec = f"  {info.codec}" if info.codec else ""
-            what = f"{info.path.name}  {info.width}x{info.height}  {info.fps:.4g} fps{codec}  {info.frame_count} frames"
-        return f"{what}  → {self.project.folder.name}"
+            source = info.path.name
+            details = [f"{info.width}x{info.height}", f"{info.fps:.4g} fps", *([info.codec] if info.codec else []),
+                       f"{info.frame_count} frames"]
+        self.query_one(HeaderLine).set_parts(self.project.folder.name, f"← {source}", details)
 
     def on_mount(self) -> None:
+        self._show_header()
         for warning in self.source.warnings:
             self.notify(warning, title=self.source.info.path.name, severity="warning", timeout=10)
         # Ticks twice per frame of a 30 fps video, so a late tick does not skip a frame; a
@@ -198,7 +205,7 @@ class CaptureScreen(Screen):
     # -- pictures
     def _request_picture(self) -> None:
         if self.view == "saved":
-            picture = self.query_one("#saved-picture", CellPicture)
+            picture = self.query_one("#saved-picture", HalfBlockPicture)
             selected = self.selected_frame
             if selected is None:
                 picture.show_message("No frames grabbed yet. Press v for the source, c to grab a frame.")
@@ -207,7 +214,7 @@ class CaptureScreen(Screen):
             path = self.project.folder / selected.file
             load = lambda: _read_image(path)  # noqa: E731 - bound late on purpose
         else:
-            picture = self.query_one("#source-picture", CellPicture)
+            picture = self.query_one("#source-picture", HalfBlockPicture)
             index = self.playback.frame
             key = ("source", index)
             load = lambda: self.source.read(index)  # noqa: E731
@@ -221,7 +228,7 @@ class CaptureScreen(Screen):
 
     def on_picture_ready(self, message: PictureReady) -> None:
         kind = message.key[0] if isinstance(message.key, tuple) else ""
-        picture = self.query_one("#saved-picture" if kind == "saved" else "#source-picture", CellPicture)
+        picture = self.query_one("#saved-picture" if kind == "saved" else "#source-picture", HalfBlockPicture)
         if message.error:
             picture.show_message(message.error, message.key)
         else:
@@ -230,64 +237,29 @@ class CaptureScreen(Screen):
     def on_picture_resized(self, message: PictureResized) -> None:
         self._request_picture()
 
-    # -- VCR
-    def _moved(self) -> None:
+    # -- VCR (the actions are the shared ones of ui/vcr.py)
+    def vcr_playback(self) -> Playback:
+        return self.active
+
+    def vcr_show(self) -> None:
         self._refresh_all()
 
-    def action_vcr_toggle(self) -> None:
-        self.active.toggle()
-        self._moved()
+    def vcr_goto_frame(self) -> tuple[int, int]:
+        # Frames are numbered as in the source in both views.
+        selected = self.selected_frame
+        current = selected.index if self.view == "saved" and selected is not None else self.playback.frame
+        return current, self.source.info.frame_count
 
-    def action_vcr_reverse(self) -> None:
-        self.active.reverse()
-        self._moved()
-
-    def action_vcr_step(self, frames: int) -> None:
-        self.active.step(frames)
-        self._moved()
-
-    def action_vcr_first(self) -> None:
-        self.active.first()
-        self._moved()
-
-    def action_vcr_last(self) -> None:
-        self.active.last()
-        self._moved()
-
-    def action_vcr_slower(self) -> None:
-        self.notify(f"Speed {self.active.slower():g}x", timeout=1.5)
-        self._moved()
-
-    def action_vcr_faster(self) -> None:
-        self.notify(f"Speed {self.active.faster():g}x", timeout=1.5)
-        self._moved()
-
-    def action_vcr_loop(self) -> None:
-        self.notify("Loop on" if self.active.toggle_loop() else "Loop off", timeout=1.5)
-        self._moved()
-
-    def action_vcr_stop(self) -> None:
-        self.active.stop()
-        self._moved()
-
-    def action_vcr_goto(self) -> None:
-        current = self.selected_frame.index if self.view == "saved" and self.selected_frame else self.playback.frame
-        self.app.push_screen(GotoFrameScreen(self.source.info.frame_count, current), self._went_to)
-
-    def _went_to(self, frame: int | None) -> None:
-        if frame is None:
-            return
+    def vcr_seek(self, frame: int) -> None:
         if self.view == "saved" and self.project.frames:
             # The grabbed frame nearest the one asked for: the saved view only holds those.
-            indices = self.project.indices
-            self.saved_playback.seek(min(range(len(indices)), key=lambda i: abs(indices[i] - frame)))
+            self._select_nearest_saved(frame)
         else:
             self.playback.seek(frame)
-        self._moved()
 
     def on_scrubber_seek(self, message: Scrubber.Seek) -> None:
         self.playback.seek(message.frame)
-        self._moved()
+        self._refresh_all()
 
     # -- marks
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
@@ -501,12 +473,6 @@ class CaptureScreen(Screen):
         self._changed(f"Put back {what}")
 
     # -- leaving
-    def action_keys(self) -> None:
-        if self.query("HelpPanel"):
-            self.app.action_hide_help_panel()
-        else:
-            self.app.action_show_help_panel()
-
     async def action_quit_capture(self) -> None:
         if self.grabbing:
             self.app.push_screen(

@@ -6,13 +6,12 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from textual.app import App
-
 from ...markup_editor.session import MarkupSession
+from ..keys import ShellApp
 from .screen import MarkupScreen
 
 
-class MarkupApp(App[int]):
+class MarkupApp(ShellApp):
     TITLE = "tui-mocap mark-up"
 
     def __init__(self, session: MarkupSession, clock: Callable[[], float] = time.monotonic) -> None:

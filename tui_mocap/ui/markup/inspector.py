@@ -6,7 +6,6 @@ from rich.table import Table
 from textual.widgets import Static
 
 
-
 class JointInspector(Static):
     DEFAULT_CSS = """
     JointInspector { height: auto; border: round $primary-darken-2; border-title-color: $text-muted; padding: 0 1; }
@@ -19,7 +18,8 @@ class JointInspector(Static):
     def show(self, details: dict[str, str]) -> None:
         table = Table.grid(padding=(0, 1))
         table.add_column(style="dim", no_wrap=True, min_width=6)
-        table.add_column(no_wrap=True, overflow="ellipsis", ratio=1)
+        # Folded, not cut: the full joint name is here when the tree has to shorten it.
+        table.add_column(overflow="fold", ratio=1)
         get = details.get
         review = "  review!" if get("review") == "yes" else ""
         rows = (

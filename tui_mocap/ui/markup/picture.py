@@ -3,38 +3,19 @@ points (the core's viewport does the mapping)."""
 
 from __future__ import annotations
 
-from rich.segment import Segment
-from rich.style import Style
+from itertools import count
+
 from textual import events
 from textual.message import Message
-from textual.strip import Strip
-from textual.widget import Widget
 
 from ...markup_editor.overlay import SkeletonOverlay, render_markup_view
 from ...markup_editor.viewport import Viewport
-from ...video.halfblock import UPPER_HALF_BLOCK, CellImage, key_colours
+from ..halfblock import HalfBlockPicture, cells_to_strips
 
-_styles: dict[int, Style] = {}
-_STYLE_CACHE_LIMIT = 50_000
-
-
-def _cell_style(key: int) -> Style:
-    style = _styles.get(key)
-    if style is None:
-        if len(_styles) > _STYLE_CACHE_LIMIT:
-            _styles.clear()
-        (tr, tg, tb), (br, bg, bb) = key_colours(key)
-        style = _styles[key] = Style.parse(f"#{tr:02x}{tg:02x}{tb:02x} on #{br:02x}{bg:02x}{bb:02x}")
-    return style
+_pictures = count()
 
 
-def cells_to_strips(cells: CellImage) -> list[Strip]:
-    """One Strip per row, runs of equal cells merged into one segment."""
-    return [Strip([Segment(UPPER_HALF_BLOCK * length, _cell_style(key)) for key, length in cells.runs(row)], cells.cols)
-            for row in range(cells.rows)]
-
-
-class MarkupPicture(Widget):
+class MarkupPicture(HalfBlockPicture):
     """Paints what :func:`render_markup_view` gives for the current frame and view."""
 
     DEFAULT_CSS = """
@@ -67,14 +48,13 @@ class MarkupPicture(Widget):
         self.view = Viewport(image_width, image_height, 1, 1)
         self._image = None
         self._overlay: SkeletonOverlay | None = None
-        self._strips: list[Strip] = []
         self._dragging = False
 
     @property
     def has_image(self) -> bool:
         return self._image is not None
 
-    def show(self, image, overlay: SkeletonOverlay | None) -> None:
+    def show_frame(self, image, overlay: SkeletonOverlay | None) -> None:
         self._image, self._overlay = image, overlay
         self._rebuild()
 
@@ -88,17 +68,12 @@ class MarkupPicture(Widget):
             return
         if (self.view.cols, self.view.rows) != (width, height):
             self.view = self.view.resized(width, height)
-        self._strips = cells_to_strips(render_markup_view(self._image, self.view, self._overlay))
-        self.refresh()
+        cells = render_markup_view(self._image, self.view, self._overlay)
+        self.show(next(_pictures), cells_to_strips(cells), cells.cols)
 
     def on_resize(self, event: events.Resize) -> None:
         self._rebuild()
         self.post_message(self.Resized())
-
-    def render_line(self, y: int) -> Strip:
-        if 0 <= y < len(self._strips):
-            return self._strips[y]
-        return Strip.blank(self.size.width, self.rich_style)
 
     def _source_point(self, event: events.MouseEvent) -> tuple[float, float] | None:
         offset = event.get_content_offset(self)

@@ -7,7 +7,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
-from textual import work
+from textual import events, work
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
@@ -18,8 +18,9 @@ from ...errors import MotionFileError
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline import frame_states
 from ...playback import Playback
-from ..vcr import VCR_BINDINGS
-from .commands import MarkupCommands
+from ..keys import KeysAction
+from ..names import SIDE_PANEL_BINDINGS, SidePanelActions
+from ..vcr import VCR_BINDINGS_BESIDE_A_CURSOR, VcrActions
 from .dialogs import ChoicePrompt, NamePrompt
 from .inspector import JointInspector
 from .picture import MarkupPicture
@@ -27,33 +28,29 @@ from .timeline import Timeline
 from .tree import SkeletonTree
 
 PLAY_TICK = 1 / 15
-BIG_STEP = 10
 
 # The arrows move the placing cursor here, so frames step with , and . (< and > by ten).
-_VCR_KEPT = [b for b in VCR_BINDINGS if not b.action.startswith("vcr_step")]
-_VCR_TITLES = {"vcr_toggle": "Play / pause", "vcr_reverse": "Play in reverse", "vcr_first": "First frame",
-               "vcr_last": "Last frame", "vcr_slower": "Slower", "vcr_faster": "Faster", "vcr_loop": "Loop on / off",
-               "vcr_stop": "Stop (back to the first frame)", "vcr_goto": "Go to frame"}
+_FOOTER_STEPS = {"vcr_step(-1)": "Prev", "vcr_step(1)": "Next"}
+_VCR_SHOWN = [replace(b, show=True, description=_FOOTER_STEPS[b.action]) for b in VCR_BINDINGS_BESIDE_A_CURSOR
+              if b.action in _FOOTER_STEPS]
+_VCR_QUIET = [replace(b, show=False) for b in VCR_BINDINGS_BESIDE_A_CURSOR if b.action not in _FOOTER_STEPS]
 
 MARKUP_BINDINGS: list[Binding] = [
     # Shown in the Footer, most needed first (80 columns show the first eight).
     Binding("enter", "place", "Place", priority=True, tooltip="Place the selected joint (or, building, a new one) at the cursor"),
     Binding("j", "joint(1)", "Joint", tooltip="Select the next joint"),
-    Binding("comma", "vcr_step(-1)", "Prev", key_display=",", priority=True, tooltip="Previous frame"),
-    Binding("full_stop", "vcr_step(1)", "Next", key_display=".", priority=True,
-            tooltip="Next frame (an empty frame gets the skeleton carried over)"),
+    *_VCR_SHOWN,
     Binding("z", "zoom(1)", "Zoom", tooltip="Zoom in around the cursor (up to 8x)"),
     Binding("u,ctrl+z", "undo", "Undo", key_display="u", tooltip="Undo the last edit"),
-    Binding("question_mark", "keys", "Keys", key_display="?", tooltip="Show every key"),
+    Binding("question_mark", "keys", "Keys", key_display="?", tooltip="Show every key of this screen"),
     Binding("q", "quit_markup", "Quit", tooltip="Quit (everything is already saved)"),
     Binding("v", "visibility", "Visible", tooltip="Visibility of the joint here: visible, occluded, absent"),
     Binding("t", "track", "Track", tooltip="Track: fill every frame from the points you placed"),
     Binding("d", "depth_sign", "Depth", tooltip="Flip the depth sign of the selected bone (towards / away from the camera)"),
     Binding("w", "write_bvh", "BVH", tooltip="Write the BVH file (3D reconstruction of every frame)"),
     # Not in the Footer; all are in ? and the command palette.
-    *(replace(b, show=False, tooltip=b.tooltip or _VCR_TITLES.get(b.action, "")) for b in _VCR_KEPT),
-    Binding("less_than_sign", "vcr_step(-10)", "-10", key_display="<", show=False, priority=True, tooltip="Back 10 frames"),
-    Binding("greater_than_sign", "vcr_step(10)", "+10", key_display=">", show=False, priority=True, tooltip="Forward 10 frames"),
+    *_VCR_QUIET,
+    *SIDE_PANEL_BINDINGS,
     Binding("left", "cursor(-1, 0)", "Cursor left", show=False, priority=True),
     Binding("right", "cursor(1, 0)", "Cursor right", show=False, priority=True),
     Binding("up", "cursor(0, -1)", "Cursor up", show=False, priority=True),
@@ -84,14 +81,23 @@ MARKUP_BINDINGS: list[Binding] = [
 ]
 
 
-class MarkupScreen(Screen):
+HELP_EXTRA = [
+    ("click", "place the selected joint there (building: add a joint)"),
+    ("drag joint", "move a placed joint"),
+    ("wheel", "zoom around the mouse"),
+    ("click timeline", "go to that frame"),
+    ("click tree", "select that joint"),
+]
+
+
+class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
     BINDINGS = MARKUP_BINDINGS
-    COMMANDS = {MarkupCommands}
+    HELP_EXTRA = HELP_EXTRA
     DEFAULT_CSS = """
     MarkupScreen #info, MarkupScreen #prompt { height: 1; background: $panel; color: $text; padding: 0 1; }
     MarkupScreen #prompt { color: $warning; }
     MarkupScreen #main { height: 1fr; }
-    MarkupScreen #side { width: 30%; min-width: 28; max-width: 44; height: 1fr; }
+    MarkupScreen #side { width: 28; height: 1fr; }
     """
 
     def __init__(self, session: MarkupSession, clock: Callable[[], float] = time.monotonic,
@@ -121,6 +127,9 @@ class MarkupScreen(Screen):
     def on_mount(self) -> None:
         self.redraw()
 
+    def on_resize(self, event: events.Resize) -> None:
+        self.apply_side_width()
+
     @property
     def picture(self) -> MarkupPicture:
         return self.query_one(MarkupPicture)
@@ -129,7 +138,7 @@ class MarkupScreen(Screen):
         session = self.session
         picture = self.picture
         picture.set_view(picture.view.following(*session.cursor))
-        picture.show(session.image(), session.overlay())
+        picture.show_frame(session.image(), session.overlay())
         self._info()
         if picture_only:
             return
@@ -365,57 +374,26 @@ class MarkupScreen(Screen):
         self.playback.seek(event.frame)
         self._go_to(event.frame)
 
+    # The VCR actions are the shared ones of ui/vcr.py; the session holds the frame.
+    def vcr_playback(self) -> Playback:
+        if not self.playback.playing:
+            self.playback.frame = self.session.frame
+        return self.playback
+
+    def vcr_show(self) -> None:
+        if self.playback.frame != self.session.frame:
+            self.session.select_frame(self.playback.frame)
+            self._selection_changed()
+        self._playing_changed()
+        self.redraw()
+
+    def vcr_goto_frame(self) -> tuple[int, int]:
+        return self.session.frame, self.session.frame_count
+
     def action_vcr_step(self, frames: int) -> None:
-        self.playback.frame = self.session.frame
-        self._go_to(self.playback.step(frames))
+        super().action_vcr_step(frames)
         if frames == 1:
             self._say(self._attempt(self.session.carry_forward))
-
-    def action_vcr_first(self) -> None:
-        self._go_to(self.playback.first())
-
-    def action_vcr_last(self) -> None:
-        self._go_to(self.playback.last())
-
-    def action_vcr_toggle(self) -> None:
-        self.playback.frame = self.session.frame
-        self.playback.toggle()
-        self._playing_changed()
-
-    def action_vcr_stop(self) -> None:
-        self.playback.stop()
-        self._playing_changed()
-        self._go_to(0)
-
-    def action_vcr_reverse(self) -> None:
-        self.playback.reverse()
-        self._info()
-
-    def action_vcr_slower(self) -> None:
-        self.notify(f"speed {self.playback.slower():g}x", timeout=2)
-
-    def action_vcr_faster(self) -> None:
-        self.notify(f"speed {self.playback.faster():g}x", timeout=2)
-
-    def action_vcr_loop(self) -> None:
-        self.notify("loop on" if self.playback.toggle_loop() else "loop off", timeout=2)
-
-    def action_vcr_goto(self) -> None:
-        count = self.session.frame_count
-        self.app.push_screen(NamePrompt(f"Go to frame (1-{count}):", str(self.session.frame + 1)), self._goto_typed)
-
-    def _goto_typed(self, text: str | None) -> None:
-        if text is None:
-            return
-        try:
-            number = int(text.strip())
-        except ValueError:
-            number = 0
-        if not 1 <= number <= self.session.frame_count:
-            self.notify(f"type a frame number from 1 to {self.session.frame_count}", severity="warning")
-            return
-        self.playback.seek(number - 1)
-        self._go_to(number - 1)
 
     def _playing_changed(self) -> None:
         if self.playback.playing and self._play_timer is None:
@@ -435,12 +413,6 @@ class MarkupScreen(Screen):
             self._playing_changed()
 
     # ---- leaving ----------------------------------------------------------------------------------
-
-    def action_keys(self) -> None:
-        if self.query("HelpPanel"):
-            self.app.action_hide_help_panel()
-        else:
-            self.app.action_show_help_panel()
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         if action == "back":

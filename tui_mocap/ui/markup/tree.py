@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from rich.text import Text
-from textual.widgets import Tree
 from textual.widgets.tree import TreeNode
+
+from ..names import NameTree
 
 STATE_GLYPHS = {"visible": ("●", "green3"), "occluded": ("○", "dark_orange"), "absent": ("·", "grey50")}
 
 
-class SkeletonTree(Tree[int]):
-    """Not focusable: the arrows belong to the cursor; joints are picked with j/J or a click."""
+class SkeletonTree(NameTree):
+    """Not focusable: the arrows belong to the cursor; joints are picked with j/J or a click.
+    A name too long for the panel loses its middle; the inspector shows it in full."""
 
     can_focus = False
     DEFAULT_CSS = """

@@ -1,4 +1,7 @@
-"""A BVH motion from another tool's 2D labels: a DeepLabCut CSV and a SKELETON.json."""
+"""A BVH motion from another tool's 2D labels: a DeepLabCut CSV and a SKELETON.json.
+
+It lives with the reconstruction, not with the file formats: reading the CSV is a format's
+job (:mod:`tui_mocap.formats.dlc_csv`), turning its points into rotations is this one's."""
 
 from __future__ import annotations
 
@@ -9,8 +12,9 @@ import numpy as np
 from ..annotation.skeleton_definition import SkeletonDefinition
 from ..annotation.skeleton_json import read_skeleton
 from ..errors import LabelsFileError
+from ..formats.dlc_csv import DEFAULT_LIKELIHOOD_THRESHOLD, Labels, read_dlc_csv
 from ..motion import Motion
-from .dlc_csv import DEFAULT_LIKELIHOOD_THRESHOLD, Labels, read_dlc_csv
+from .from_points import ReconstructionError, ReconstructionOptions, reconstruct
 
 
 def points_for_skeleton(labels: Labels, definition: SkeletonDefinition,
@@ -33,8 +37,6 @@ def read_dlc_motion(path: str | Path, skeleton: str | Path | None = None,
                     scale: float | None = None, side_on_frame: int | None = None, smoothing: int = 0) -> Motion:
     """Reconstruct the motion in a DeepLabCut CSV with the joints of ``skeleton``
     (``scale``, ``side_on_frame`` and ``smoothing`` as in ReconstructionOptions)."""
-    from ..reconstruction.from_points import ReconstructionError, ReconstructionOptions, reconstruct
-
     path = Path(path)
     if skeleton is None:
         raise LabelsFileError(path, 0, 0, "2D labels need a skeleton to become motion: add --skeleton SKELETON.json")

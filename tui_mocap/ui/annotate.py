@@ -8,23 +8,21 @@ A project that already has frames opens in mark-up.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 
-from textual.app import SystemCommand
 from textual.binding import Binding
-from textual.screen import Screen
 
-from ...markup_editor.session import MarkupActionError, MarkupSession
-from ...project import Project
-from ...video.source import FrameSource
-from ..capture.app import CaptureApp
-from ..capture.screen import CaptureScreen
-from .screen import MarkupScreen
+from ..markup_editor.session import MarkupActionError, MarkupSession
+from ..project import Project
+from ..video.source import FrameSource
+from .capture.app import CaptureApp
+from .capture.screen import CaptureScreen
+from .markup.screen import MarkupScreen
 
 
 class AnnotateApp(CaptureApp):
     TITLE = "tui-mocap annotate"
-    BINDINGS = [Binding("m", "markup", "Mark-up", tooltip="Mark up the skeleton on the grabbed frames")]
+    BINDINGS = [Binding("m", "markup", "Mark up", tooltip="Mark up the skeleton on the grabbed frames")]
 
     def __init__(self, source: FrameSource, project: Project, clock: Callable[[], float] = time.monotonic,
                  open_markup: bool = False) -> None:
@@ -49,7 +47,12 @@ class AnnotateApp(CaptureApp):
             return
         self.push_screen(MarkupScreen(session, self.clock, can_go_back=True))
 
-    def get_system_commands(self, screen: Screen) -> Iterable[SystemCommand]:
-        yield from super().get_system_commands(screen)
-        if isinstance(screen, CaptureScreen):
-            yield SystemCommand("Mark up the skeleton on the grabbed frames", "key: m", self.action_markup)
+
+def run_capture(source: FrameSource, project: Project) -> int:
+    """Run the capture screen until the user quits; the project is saved throughout.
+    The app also holds the mark-up screen (``m``); a project with frames opens there."""
+    try:
+        result = AnnotateApp(source, project, open_markup=bool(project.frames)).run()
+    finally:
+        source.close()
+    return result or 0

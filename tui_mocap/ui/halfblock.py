@@ -1,4 +1,6 @@
-"""A widget showing a :class:`CellImage` as half blocks, centred and letterboxed.
+"""The one half-block painter: a widget showing a :class:`CellImage` as half blocks,
+centred and letterboxed. The capture view paints video frames with it, the mark-up its
+frame with the skeleton drawn in.
 
 Strips are built once per picture (in the decoding thread) from runs of equal cells with
 one cached Style per colour pair; painting a line is then a lookup, which keeps video at
@@ -14,7 +16,7 @@ from rich.style import Style
 from textual.strip import Strip
 from textual.widget import Widget
 
-from ...video.halfblock import UPPER_HALF_BLOCK, CellImage, key_colours
+from ..video.halfblock import UPPER_HALF_BLOCK, CellImage, key_colours
 
 _STYLE_CACHE_LIMIT = 100_000
 _styles: dict[int, Style] = {}
@@ -40,11 +42,11 @@ def cells_to_strips(cells: CellImage) -> list[Strip]:
     return strips
 
 
-class CellPicture(Widget):
+class HalfBlockPicture(Widget):
     """Shows the strips of one picture, or a one-line message when there is none."""
 
     DEFAULT_CSS = """
-    CellPicture { height: 1fr; width: 1fr; background: black; color: $text-muted; }
+    HalfBlockPicture { height: 1fr; width: 1fr; background: black; color: $text-muted; }
     """
 
     def __init__(self, *, id: str | None = None) -> None:
