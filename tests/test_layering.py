@@ -1,0 +1,100 @@
+"""The layers of the package, checked from the source: every import statement (at the top
+of a module or inside a function, so an import made on use still counts) is read with
+``ast`` and resolved to the tui_mocap module it names."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+from conftest import REPO
+
+PACKAGE = REPO / "tui_mocap"
+
+
+def module_name(path: Path) -> str:
+    parts = list(path.relative_to(REPO).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts.pop()
+    return ".".join(parts)
+
+
+def imported_modules(path: Path) -> set[str]:
+    """The tui_mocap modules (and packages) ``path`` imports."""
+    name = module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), str(path))):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - (node.level - 1)]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            found.add(target)
+            # ``from . import amc`` imports the module tui_mocap.formats.amc.
+            found.update(f"{target}.{alias.name}" for alias in node.names)
+    return {module for module in found if module == "tui_mocap" or module.startswith("tui_mocap.")}
+
+
+def import_graph() -> dict[str, set[str]]:
+    """Each module and the modules it imports (names that are not modules, such as the
+    classes of ``from .x import Class``, are left out)."""
+    graph = {module_name(path): imported_modules(path) for path in sorted(PACKAGE.rglob("*.py"))}
+    return {module: {target for target in targets if target in graph} for module, targets in graph.items()}
+
+
+GRAPH = import_graph()
+
+
+def inside(module: str, layer: str) -> bool:
+    return module == layer or module.startswith(layer + ".")
+
+
+def offending_imports(importers: str, imported: str, graph: dict[str, set[str]] = GRAPH) -> list[str]:
+    """``A imports B`` for every module A in ``importers`` that imports one in ``imported``."""
+    return sorted(f"{module} imports {target}" for module, targets in graph.items() if inside(module, importers)
+                  for target in targets if inside(target, imported))
+
+
+def test_the_graph_sees_relative_and_function_level_imports() -> None:
+    assert "tui_mocap.formats.bvh" in GRAPH["tui_mocap.formats"]
+    assert "tui_mocap.reconstruction.from_labels" in GRAPH["tui_mocap.motion_files"]  # imported on use
+
+
+CORE = ["annotation", "formats", "kinematics", "markup_editor", "motion", "playback", "project", "reconstruction",
+        "render", "skeleton", "tracking", "video"]
+
+
+@pytest.mark.parametrize("layer", CORE)
+def test_the_core_never_imports_the_ui(layer: str) -> None:
+    assert offending_imports(f"tui_mocap.{layer}", "tui_mocap.ui") == []
+
+
+def test_nothing_but_the_command_line_imports_the_ui() -> None:
+    outside = {module for module in GRAPH if not inside(module, "tui_mocap.ui")} - {"tui_mocap.cli", "tui_mocap.__main__"}
+    assert sorted(f"{module} imports {target}" for module in outside for target in GRAPH[module]
+                  if inside(target, "tui_mocap.ui")) == []
+
+
+@pytest.mark.parametrize("higher", ["annotation", "reconstruction", "markup_editor", "project", "video", "tracking"])
+def test_formats_never_import_what_is_built_on_them(higher: str) -> None:
+    assert offending_imports("tui_mocap.formats", f"tui_mocap.{higher}") == []
+
+
+def test_the_project_may_know_its_video_but_video_never_the_project() -> None:
+    assert offending_imports("tui_mocap.video", "tui_mocap.project") == []
+
+
+@pytest.mark.parametrize("one, other", [("capture", "markup"), ("markup", "capture")])
+def test_the_capture_and_mark_up_screens_do_not_import_each_other(one: str, other: str) -> None:
+    assert offending_imports(f"tui_mocap.ui.{one}", f"tui_mocap.ui.{other}") == []
+
+
+def test_the_check_finds_a_forbidden_import() -> None:
+    graph = {"tui_mocap.formats.x": {"tui_mocap.annotation.markup"}, "tui_mocap.annotation.markup": set()}
+    assert offending_imports("tui_mocap.formats", "tui_mocap.annotation", graph) == [
+        "tui_mocap.formats.x imports tui_mocap.annotation.markup"]
