@@ -1,6 +1,6 @@
-"""One source for every list of keys: the ``?`` help and the command palette are both
-generated from the current screen's bindings (and the app's own), so neither can drift
-from what the keys do.
+"""One source for every list of keys: the ``?`` help, the command palette and the footer
+are all generated from the current screen's bindings (and the app's own), so none can
+drift from what the keys do.
 
 A screen may add ``HELP_EXTRA`` rows (the mouse, keys of a widget) and ``EXTRA_COMMANDS``
 (actions that have no key, such as the player's renderers) as class attributes.
@@ -12,9 +12,12 @@ import dataclasses
 from collections.abc import Iterable, Iterator
 from functools import partial
 
-from textual.app import App, SystemCommand
+from rich.cells import cell_len
+from textual import events
+from textual.app import App, ComposeResult, SystemCommand
 from textual.binding import Binding
 from textual.screen import Screen
+from textual.widgets import Footer
 
 from .dialogs import HelpScreen
 
@@ -94,3 +97,45 @@ class ShellApp(App):
         for title, help_text, action in ours:
             run = partial(self.run_action, action.removeprefix("app.")) if action.startswith("app.") else partial(screen.run_action, action)
             yield SystemCommand(title, help_text, partial(self.call_later, run))
+
+
+def fitting_keys(widths: list[int], room: int) -> int:
+    """How many footer keys, in order, fit in ``room`` cells (each takes its width and a
+    gap of one): the first ones are the most needed, the rest stay in ``?`` and ctrl+p.
+
+    >>> fitting_keys([10, 8, 9], 20), fitting_keys([10, 8, 9], 30), fitting_keys([], 5)
+    (2, 3, 0)
+    """
+    used = 0
+    for count, width in enumerate(widths):
+        used += width + 1
+        if used > room + 1:  # the last key needs no gap after it
+            return count
+    return len(widths)
+
+
+class FittingFooter(Footer):
+    """A compact Footer that shows only the keys that read in full at this width, so
+    no key is cut ("m Ma") and the palette key keeps its place on the right."""
+
+    PALETTE_CELLS = 12  # "▏^p palette" and a gap
+
+    def __init__(self) -> None:
+        super().__init__(compact=True)
+        self._laid_out_for = 0
+
+    def compose(self) -> ComposeResult:
+        widgets = list(super().compose())
+        # Footer yields FooterKey widgets (key_display, description); the palette's is docked right.
+        keys = [w for w in widgets if hasattr(w, "key_display") and not w.has_class("-command-palette")]
+        others = [w for w in widgets if w not in keys]
+        width = self.size.width or self.app.size.width
+        self._laid_out_for = width
+        widths = [cell_len(key.key_display) + 1 + cell_len(key.description) for key in keys]
+        shown = fitting_keys(widths, width - self.PALETTE_CELLS)
+        yield from keys[:shown]
+        yield from others
+
+    def on_resize(self, event: events.Resize) -> None:
+        if event.size.width != self._laid_out_for:
+            self.call_after_refresh(self.recompose)

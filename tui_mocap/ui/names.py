@@ -100,6 +100,10 @@ class HeaderLine(Static):
 class NameTree(Tree[int]):
     """A Tree whose labels that do not fit lose their middle, not their end."""
 
+    # The scrollbar's column is kept whether it shows or not, so labels laid out before
+    # the tree grew long enough to scroll still fit after.
+    DEFAULT_CSS = "NameTree { scrollbar-gutter: stable; }"
+
     def _room_for(self, node: TreeNode[int]) -> int:
         """Cells the label (icon included) has beside the node's guides."""
         depth = 0
@@ -123,18 +127,18 @@ class NameTree(Tree[int]):
 
 
 # The side panel's width: the user's choice if any, else a share of the terminal.
-SIDE_MIN, SIDE_MAX, SIDE_STEP = 20, 80, 4
+SIDE_MIN, SIDE_MAX, SIDE_STEP = 24, 80, 4
 
 
 def side_width(terminal_width: int, chosen: int | None) -> int:
     """Columns of the side panel: ``chosen`` (kept within bounds and leaving the picture
-    at least half the terminal), or 30% of the terminal between 28 and 48 columns.
+    at least half the terminal), or 30% of the terminal between 32 and 48 columns.
 
     >>> side_width(80, None), side_width(120, None), side_width(250, None), side_width(80, 60)
-    (28, 36, 48, 40)
+    (32, 36, 48, 40)
     """
     if chosen is None:
-        return max(28, min(48, round(terminal_width * 0.3)))
+        return max(32, min(48, round(terminal_width * 0.3)))
     return max(SIDE_MIN, min(chosen, SIDE_MAX, terminal_width // 2))
 
 

@@ -12,7 +12,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import Button, Footer, Tree
+from textual.widgets import Button, Tree
 
 from ..joint_report import joint_report
 from ..kinematics import positions
@@ -26,7 +26,7 @@ from ..wording import counted
 from .curves_view import ChannelCurves
 from .inspector import JointInspector
 from .joint_tree import JointTree
-from .keys import KeysAction, ShellApp
+from .keys import FittingFooter, KeysAction, ShellApp
 from .names import SIDE_PANEL_BINDINGS, SidePanelActions
 from .open_file import OpenFileScreen
 from .skeleton_view import Pose, SkeletonView, viewport_for
@@ -136,7 +136,7 @@ class PlayerScreen(VcrActions, KeysAction, SidePanelActions, Screen[None]):
                 yield SkeletonView(self.scene, self.renderer, id="view")
                 yield ChannelCurves(id="curves")
         yield TransportBar(id="transport")
-        yield Footer(compact=True)
+        yield FittingFooter()
 
     def on_resize(self, event: events.Resize) -> None:
         # Small terminals: the curves make way for the skeleton; the side panel follows the width.

@@ -21,7 +21,7 @@ from textual.containers import Vertical
 from textual.message import Message
 from textual.screen import Screen
 from textual.strip import Strip
-from textual.widgets import ContentSwitcher, Footer, Static
+from textual.widgets import ContentSwitcher, Static
 
 from ...playback import Playback, frame_label, timecode
 from ...progress import progress_line
@@ -31,7 +31,7 @@ from ...video.fetcher import PictureFetcher, PictureRequest
 from ...video.halfblock import CellImage, fit_cells
 from ...video.source import FrameSource, open_source
 from ..halfblock import HalfBlockPicture, cells_to_strips
-from ..keys import KeysAction
+from ..keys import FittingFooter, KeysAction
 from ..names import HeaderLine
 from ..vcr import VCR_BINDINGS, VcrActions
 from .dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GrabRangeScreen
@@ -117,7 +117,7 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
                 yield ResizingPicture(id="saved-picture")
                 yield SavedStrip(id="strip")
         yield Static("", id="status")
-        yield Footer(compact=True)
+        yield FittingFooter()
 
     def _show_header(self) -> None:
         """The project first, in full; then the source, its middle elided if need be; then

@@ -12,13 +12,13 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
-from textual.widgets import Footer, Static, Tree
+from textual.widgets import Static, Tree
 
 from ...errors import MotionFileError
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline import frame_states
 from ...playback import Playback
-from ..keys import KeysAction
+from ..keys import FittingFooter, KeysAction
 from ..names import SIDE_PANEL_BINDINGS, SidePanelActions
 from ..vcr import VCR_BINDINGS_BESIDE_A_CURSOR, VcrActions
 from .dialogs import ChoicePrompt, NamePrompt
@@ -36,7 +36,7 @@ _VCR_SHOWN = [replace(b, show=True, description=_FOOTER_STEPS[b.action]) for b i
 _VCR_QUIET = [replace(b, show=False) for b in VCR_BINDINGS_BESIDE_A_CURSOR if b.action not in _FOOTER_STEPS]
 
 MARKUP_BINDINGS: list[Binding] = [
-    # Shown in the Footer, most needed first (80 columns show the first eight).
+    # Shown in the Footer, most needed first: it shows as many as read in full at its width.
     Binding("enter", "place", "Place", priority=True, tooltip="Place the selected joint (or, building, a new one) at the cursor"),
     Binding("j", "joint(1)", "Joint", tooltip="Select the next joint"),
     *_VCR_SHOWN,
@@ -122,7 +122,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
                 yield JointInspector(id="inspector")
         yield Static("", id="prompt")
         yield Timeline(id="timeline")
-        yield Footer(compact=True)
+        yield FittingFooter()
 
     def on_mount(self) -> None:
         self.redraw()
