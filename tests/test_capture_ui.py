@@ -489,9 +489,9 @@ async def test_the_saved_view_shows_direction_speed_and_loop(tmp_path: Path) -> 
             app.project.add(index, source.read(index))
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("v", "G", "r", "right_square_bracket", "space")
-        assert "Saved 3/3  Frame 10/40  00:00.900  1.5x  < reverse  loop" in status(app)
+        assert "Saved 3/3  Frame 10/40  00:00.900  1.5x rev  playing  loop" in status(app)
         await pilot.press("space", "l")
-        assert status(app).endswith("1.5x  || paused")
+        assert status(app).endswith("1.5x rev  paused  once")
         await settle(pilot)
 
 

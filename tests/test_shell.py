@@ -14,18 +14,21 @@ from capture_app import FakeClock, make_app, settle
 from markup_projects import horse_project
 from textual.app import App
 from textual.widgets import Input
+from videos import write_video
 
 from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.motion import Motion
+from tui_mocap.project import open_or_create
 from tui_mocap.skeleton import EndSite, Joint, Skeleton
 from tui_mocap.synthetic import trotting_horse
+from tui_mocap.ui.capture import CaptureApp
 from tui_mocap.ui.capture.screen import CaptureScreen
 from tui_mocap.ui.dialogs import GotoFrameScreen, HelpScreen
 from tui_mocap.ui.keys import FittingFooter, screen_bindings, title_of
 from tui_mocap.ui.markup import MarkupApp
-from tui_mocap.ui.markup.screen import MarkupScreen
 from tui_mocap.ui.names import elide_middle
-from tui_mocap.ui.player import PlayerApp, PlayerScreen
+from tui_mocap.ui.player import PlayerApp
+from tui_mocap.video.source import open_source
 
 SCREENS = ["player", "capture", "markup"]
 
@@ -289,21 +292,18 @@ async def test_every_footer_key_reads_in_full(kind: str, width: int, tmp_path: P
 
 
 async def test_the_capture_header_shows_the_project_name_in_full_at_80_columns(tmp_path: Path) -> None:
-    from videos import write_video
-
     video = write_video(tmp_path / "a_very_long_name_for_a_clip_of_a_horse_trotting_left_to_right.avi", count=5)
-    folder = tmp_path / "trot_session_from_the_left.mocap"
-    app = make_app(tmp_path, source_path=video, project=None)
-    app.project.folder  # noqa: B018 - the default folder is next to the clip
-    from tui_mocap.project import open_or_create
-
-    app.project = open_or_create(folder, app.source.info)
+    source = open_source(video)
+    app = CaptureApp(source, open_or_create(tmp_path / "trot_session_from_the_left.mocap", source.info), FakeClock())
     async with app.run_test(size=(80, 24)) as pilot:
         await settle(pilot)
-        header = str(app.screen.query_one("#info").render())
+        header = str(app.screen.query_one("#info").render()).rstrip()
         assert header.startswith("trot_session_from_the_left.mocap  ← a_very")
-        assert header.rstrip().endswith("right.avi") or "right.avi" in header
-        assert "…" in header and len(header.rstrip()) <= 78
+        assert header.endswith("left_to_right.avi") and "…" in header and len(header) <= 78
+        await pilot.resize_terminal(160, 30)
+        await settle(pilot)
+        header = str(app.screen.query_one("#info").render())
+        assert "← a_very_long_name_for_a_clip_of_a_horse_trotting_left_to_right.avi  96x64  10 fps" in header
         await settle(pilot)
 
 

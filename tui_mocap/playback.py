@@ -1,4 +1,4 @@
-"""Playback state shared by the player and the capture view: VCR semantics, no UI.
+"""Playback state shared by the player, the capture view and the mark-up: VCR semantics, no UI.
 
 The shown frame is derived from a clock times the speed, never from counting timer
 ticks, so playback keeps real time and drops frames when the terminal is slow. The
@@ -180,11 +180,20 @@ class Playback:
         return self.frame / self.fps if self.fps else 0.0
 
     def state_text(self) -> str:
-        """``1x  > playing  loop``: speed, direction and play state, loop."""
-        arrow = (">" if self.direction > 0 else "<") if self.playing else "||"
-        state = ("playing" if self.direction > 0 else "reverse") if self.playing else "paused"
-        return f"{self.speed:g}x  {arrow} {state}" + ("  loop" if self.loop else "")
+        """Speed and direction, playing or paused, looping or once: the words every
+        screen's counter uses.
+
+        >>> Playback(frame_count=96, fps=30.0, speed=1.5, direction=-1, loop=False).state_text()
+        '1.5x rev  paused  once'
+        """
+        direction = "fwd" if self.direction > 0 else "rev"
+        state = "playing" if self.playing else "paused"
+        return f"{self.speed:g}x {direction}  {state}  {'loop' if self.loop else 'once'}"
 
     def status(self) -> str:
-        """``Frame 12/96  00:00.367  1x  > playing  loop``."""
+        """``Frame N/M``, time and :meth:`state_text`, always, playing or not.
+
+        >>> Playback(frame_count=96, fps=30.0).status()
+        'Frame 1/96  00:00.000  1x fwd  paused  loop'
+        """
         return f"{frame_label(self.frame, self.frame_count)}  {timecode(self.time)}  {self.state_text()}"

@@ -9,23 +9,24 @@ from textual.containers import Horizontal
 from textual.widget import Widget
 from textual.widgets import Button, Static
 
-from ..playback import Playback, frame_label, scrubber_column, timecode
+from ..playback import Playback, scrubber_column
 from ..playback import scrubber_frame as frame_at
 from .messages import FrameSeek
 
-# Button id -> the action it runs on the player screen; the same actions the keys run.
+# Button id -> the action it runs on the player screen: the same actions (and words) as
+# the keys of ui/vcr.py.
 BUTTONS: list[tuple[str, str, str, str]] = [
     ("first", "|<", "vcr_first", "First frame (g, Home)"),
-    ("back", "-1", "vcr_step(-1)", "Step back (left)"),
+    ("back", "-1", "vcr_step(-1)", "Previous frame (left)"),
     ("play-backward", "<", "vcr_play(-1)", "Play backwards"),
-    ("pause", "||", "vcr_pause", "Pause (space)"),
+    ("pause", "||", "vcr_pause", "Pause (space plays / pauses)"),
     ("play-forward", ">", "vcr_play(1)", "Play forwards"),
-    ("forward", "+1", "vcr_step(1)", "Step forward (right)"),
+    ("forward", "+1", "vcr_step(1)", "Next frame (right)"),
     ("last", ">|", "vcr_last", "Last frame (G, End)"),
     ("slower", "slower", "vcr_slower", "Slower ([)"),
     ("faster", "faster", "vcr_faster", "Faster (])"),
-    ("loop", "loop", "vcr_loop", "Loop on/off (l)"),
-    ("goto", "go to", "vcr_goto", "Go to frame (:)"),
+    ("loop", "loop", "vcr_loop", "Loop on / off (l)"),
+    ("goto", "go to", "vcr_goto", "Go to frame... (:)"),
 ]
 
 
@@ -74,18 +75,6 @@ class Scrubber(Widget):
         self.release_mouse()
 
 
-def transport_status(playback: Playback) -> str:
-    """``Frame N/M``, time, speed and direction always, playing or not.
-
-    >>> transport_status(Playback(frame_count=96, fps=30.0))
-    'Frame 1/96  00:00.000  1x fwd  paused  loop'
-    """
-    direction = "fwd" if playback.direction > 0 else "rev"
-    state = "playing" if playback.playing else "paused"
-    return (f"{frame_label(playback.frame, playback.frame_count)}  {timecode(playback.time)}  "
-            f"{playback.speed:g}x {direction}  {state}  {'loop' if playback.loop else 'once'}")
-
-
 def widest_status(frame_count: int, fps: float) -> int:
     """Characters the status needs at most for this motion, so it never moves the scrubber.
 
@@ -93,7 +82,7 @@ def widest_status(frame_count: int, fps: float) -> int:
     (48, 54)
     """
     widest = Playback(frame_count, fps, frame=max(frame_count - 1, 0), playing=True, speed=0.25)
-    return len(transport_status(widest))
+    return len(widest.status())
 
 
 STATUS_MIN_WIDTH = 52  # the stylesheet's width of #status, padding included
@@ -119,7 +108,7 @@ class TransportBar(Widget):
                 yield button
 
     def show(self, playback: Playback) -> None:
-        status = transport_status(playback)
+        status = playback.status()
         if (playback.frame_count, playback.fps) != self._sized_for:
             # Long files have longer counters: widen the status rather than cut its end off.
             self._sized_for = (playback.frame_count, playback.fps)

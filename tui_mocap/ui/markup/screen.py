@@ -155,7 +155,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         view = self.picture.view
         x, y = session.cursor
         mode = "  building" if session.building else ""
-        playing = "  > playing" if self.playback.playing else ""
+        playing = f"  {self.playback.state_text()}" if self.playback.playing else ""
         tracking = "  tracking..." if self.tracking else ""
         missing = "" if self.picture.has_image else f"  (cannot read {session.project.frames[session.frame].file})"
         self.query_one("#info", Static).update(
