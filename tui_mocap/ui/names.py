@@ -71,6 +71,16 @@ def header_line(first: str, second: str, details: list[str], width: int) -> str:
     return line
 
 
+def tighten(line: str, width: int) -> str:
+    """A status line whose fields are two spaces apart, with single spaces when that is
+    what makes it fit.
+
+    >>> tighten("Frame 1/9  paused  loop", 40), tighten("Frame 1/9  paused  loop", 20)
+    ('Frame 1/9  paused  loop', 'Frame 1/9 paused loop')
+    """
+    return line if len(line) <= width or width <= 0 else line.replace("  ", " ")
+
+
 class HeaderLine(Static):
     """A one-line header laid out again for every width (see :func:`header_line`)."""
 

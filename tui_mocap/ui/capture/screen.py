@@ -32,7 +32,7 @@ from ...video.halfblock import CellImage, fit_cells
 from ...video.source import FrameSource, open_source
 from ..halfblock import HalfBlockPicture, cells_to_strips
 from ..keys import FittingFooter, KeysAction
-from ..names import HeaderLine
+from ..names import HeaderLine, tighten
 from ..vcr import VCR_BINDINGS, VcrActions
 from .dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GrabRangeScreen
 from .scrubber import Scrubber
@@ -141,6 +141,9 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         self.set_interval(1 / 60, self._tick)
         self._refresh_all()
 
+    def on_resize(self) -> None:
+        self._show_status()
+
     def on_unmount(self) -> None:
         self.fetcher.close()
 
@@ -171,11 +174,12 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         self._request_picture()
 
     def _show_status(self) -> None:
-        text = self._status_text()
+        status = self.query_one("#status", Static)
+        text = tighten(self._status_text(), status.content_size.width)
         if text != self._status_shown:
             self._status_shown = text
             # One line that never changes height: skip the layout pass, it costs frames.
-            self.query_one("#status", Static).update(text, layout=False)
+            status.update(text, layout=False)
 
     def _status_text(self) -> str:
         project, info = self.project, self.source.info
