@@ -272,7 +272,7 @@ async def test_the_side_panel_widens_with_the_terminal_and_with_braces(kind: str
 
 
 @pytest.mark.parametrize("kind", SCREENS)
-@pytest.mark.parametrize("width", [80, 120])
+@pytest.mark.parametrize("width", [60, 80, 120])
 async def test_every_footer_key_reads_in_full(kind: str, width: int, tmp_path: Path) -> None:
     s = subject(kind, tmp_path)
     async with s.app.run_test(size=(width, 24)) as pilot:

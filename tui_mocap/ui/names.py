@@ -144,11 +144,11 @@ def side_width(terminal_width: int, chosen: int | None) -> int:
     """Columns of the side panel: ``chosen`` (kept within bounds and leaving the picture
     at least half the terminal), or 30% of the terminal between 32 and 48 columns.
 
-    >>> side_width(80, None), side_width(120, None), side_width(250, None), side_width(80, 60)
-    (32, 36, 48, 40)
+    >>> side_width(80, None), side_width(120, None), side_width(250, None), side_width(80, 60), side_width(56, None)
+    (32, 36, 48, 40, 28)
     """
     if chosen is None:
-        return max(32, min(48, round(terminal_width * 0.3)))
+        return min(max(32, min(48, round(terminal_width * 0.3))), max(SIDE_MIN, terminal_width // 2))
     return max(SIDE_MIN, min(chosen, SIDE_MAX, terminal_width // 2))
 
 
