@@ -221,6 +221,10 @@ async def test_the_player_tree_keeps_name_ends_and_the_inspector_shows_the_whole
         eye, site = [line.rstrip() for line in widget_lines(tree, 5)[3:]]
         assert "…" in eye and "…" in site and eye != site
         assert eye.endswith("Lid_03") and site.endswith("_03_End")
+        tree.hover_line = 4  # the mouse over the End Site's line shows its whole name
+        assert tree.tooltip == "DEF_BN_Eye_Lower_Lid_03_End"
+        tree.hover_line = 0
+        assert tree.tooltip is None
         screen.select_point(4)
         await pilot.pause()
         name_and_parent = "".join(line.strip() for line in widget_lines(screen.query_one("#inspector"), 3))
@@ -242,8 +246,11 @@ async def test_the_markup_inspector_folds_a_long_name_the_tree_elides(tmp_path: 
         screen.session.rename(long_name)
         screen.redraw()
         await pilot.pause()
-        tree = "".join(widget_lines(screen.query_one("#tree"), 30))
-        assert long_name not in tree and "…_side_horse" in tree
+        tree = screen.query_one("#tree")
+        lines = widget_lines(tree, 30)
+        assert not any(long_name in line for line in lines) and any("…_side_horse" in line for line in lines)
+        tree.hover_line = int(tree.scroll_y) + next(y for y, line in enumerate(lines) if "_side_horse" in line)
+        assert tree.tooltip == long_name  # the mouse over the shortened name shows it whole
         inspector = "".join(line.strip("│ ") for line in widget_lines(screen.query_one("#inspector"), 6))
         assert long_name in inspector.replace("joint", "", 1).replace(" ", "")
 

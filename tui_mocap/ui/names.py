@@ -129,11 +129,25 @@ class NameTree(Tree[int]):
         room = self._room_for(node)
         if room <= 0 or label.cell_len <= room:
             return label
-        icon = len(self.ICON_NODE_EXPANDED) if node.allow_expand else 0
+        icon = self._icon_width(node)
         return Text.assemble(label[:icon], elide_text_middle(label[icon:], max(room - icon, 1)))
 
     def on_resize(self, event: events.Resize) -> None:
         self._invalidate()  # labels were laid out for the old width
+
+    def watch_hover_line(self, previous_hover_line: int, hover_line: int) -> None:
+        super().watch_hover_line(previous_hover_line, hover_line)
+        # The mouse over a shortened name shows it whole.
+        node = self.get_node_at_line(hover_line) if hover_line >= 0 else None
+        cut = node is not None and node.label.cell_len > self._room_for(node) - self._icon_width(node)
+        self.tooltip = self.full_name(node) if cut and node is not None else None
+
+    def full_name(self, node: TreeNode[int]) -> str:
+        """What the tooltip of a shortened label says."""
+        return node.label.plain
+
+    def _icon_width(self, node: TreeNode[int]) -> int:
+        return len(self.ICON_NODE_EXPANDED) if node.allow_expand else 0
 
 
 # The side panel's width: the user's choice if any, else a share of the terminal.

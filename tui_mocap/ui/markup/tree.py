@@ -28,8 +28,13 @@ class SkeletonTree(NameTree):
         self.border_title = "Skeleton"
         self._joint_nodes: list[TreeNode[int]] = []
         self._joint_shape: tuple = ()
+        self._names: list[str] = []
+
+    def full_name(self, node: TreeNode[int]) -> str:
+        return self._names[node.data] if node.data is not None and node.data < len(self._names) else node.label.plain
 
     def show(self, names: list[str], parents: list[int], states: list[str], review: list[bool], selected: int) -> None:
+        self._names = list(names)
         shape = (tuple(names), tuple(parents))
         if shape != self._joint_shape:
             self._joint_shape = shape
