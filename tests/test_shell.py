@@ -317,3 +317,25 @@ async def test_the_capture_header_shows_the_project_name_in_full_at_80_columns(t
 def test_elide_middle_keeps_the_end_that_tells_names_apart() -> None:
     joint, site = elide_middle("DEF_BN_Eye_L_03", 10), elide_middle("DEF_BN_Eye_L_03_End", 10)
     assert joint != site and site.endswith("_End") and len(site) == 10
+
+
+async def test_the_apps_own_keys_are_in_the_help_and_palette_of_the_screens_they_serve(tmp_path: Path) -> None:
+    from tui_mocap.ui.annotate import AnnotateApp
+
+    video = write_video(tmp_path / "clip.avi", count=6)
+    source = open_source(video)
+    app = AnnotateApp(source, open_or_create(tmp_path / "clip.mocap", source.info), FakeClock())
+    mark_up = "Mark up the skeleton on the grabbed frames"
+    async with app.run_test(size=(100, 30)) as pilot:
+        await settle(pilot)
+        commands = {c.title: c for c in app.get_system_commands(app.screen)}
+        assert commands[mark_up].help == "key: m"
+        await pilot.press("question_mark")
+        assert mark_up in app.screen.text
+        await pilot.press("escape", "c")
+        await settle(pilot)
+        commands[mark_up].callback()  # runs the app's action, as the key does
+        await pilot.pause()
+        await pilot.pause()
+        assert type(app.screen).__name__ == "MarkupScreen"
+        assert mark_up not in {c.title for c in app.get_system_commands(app.screen)}
