@@ -3,7 +3,7 @@ from pathlib import Path
 import pytest
 from videos import write_video
 
-import tui_mocap.ui.annotate as capture_ui
+import tui_mocap.ui.annotate as annotate_ui
 from tui_mocap.cli import main
 from tui_mocap.project import load_project
 
@@ -19,7 +19,7 @@ def opened(monkeypatch) -> list:
         source.close()
         return 0
 
-    monkeypatch.setattr(capture_ui, "run_capture", fake_run)
+    monkeypatch.setattr(annotate_ui, "run_capture", fake_run)
     return calls
 
 
