@@ -48,8 +48,6 @@ VCR_BINDINGS_BESIDE_A_CURSOR: list[Binding] = [
     for b in VCR_BINDINGS
 ]
 
-VCR_ACTIONS = {b.action.split("(")[0] for b in VCR_BINDINGS} | {"vcr_play", "vcr_pause"}
-
 
 def speed_message(speed: float) -> str:
     """What the speed keys say.
@@ -171,4 +169,4 @@ class VcrActions:
         self.app.push_screen(GotoFrameScreen(frame, count), went)  # type: ignore[attr-defined]
 
 
-__all__ = ["BIG_STEP", "VCR_ACTIONS", "VCR_BINDINGS", "VCR_BINDINGS_BESIDE_A_CURSOR", "VcrActions"]
+__all__ = ["BIG_STEP", "VCR_BINDINGS", "VCR_BINDINGS_BESIDE_A_CURSOR", "VcrActions"]
