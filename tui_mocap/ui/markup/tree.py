@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from rich.text import Text
-from textual.widgets import Tree
 from textual.widgets.tree import TreeNode
+
+from ..names import NameTree
 
 STATE_GLYPHS = {"visible": ("●", "green3"), "occluded": ("○", "dark_orange"), "absent": ("·", "grey50")}
 
 
-class SkeletonTree(Tree[int]):
-    """Not focusable: the arrows belong to the cursor; joints are picked with j/J or a click."""
+class SkeletonTree(NameTree):
+    """Not focusable: the arrows belong to the cursor; joints are picked with j/J or a click.
+    A name too long for the panel loses its middle; the inspector shows it in full."""
 
     can_focus = False
     DEFAULT_CSS = """
@@ -26,8 +28,13 @@ class SkeletonTree(Tree[int]):
         self.border_title = "Skeleton"
         self._joint_nodes: list[TreeNode[int]] = []
         self._joint_shape: tuple = ()
+        self._names: list[str] = []
+
+    def full_name(self, node: TreeNode[int]) -> str:
+        return self._names[node.data] if node.data is not None and node.data < len(self._names) else node.label.plain
 
     def show(self, names: list[str], parents: list[int], states: list[str], review: list[bool], selected: int) -> None:
+        self._names = list(names)
         shape = (tuple(names), tuple(parents))
         if shape != self._joint_shape:
             self._joint_shape = shape
