@@ -1,0 +1,367 @@
+"""The camera's own motion, read from the background of a clip.
+
+For every source frame ``f`` of a range, a 3x3 matrix ``transforms[f]`` maps pixel
+coordinates of frame ``f`` into the first frame's image, the world's reference:
+``(u0, v0, 1) ~ transforms[f] @ (u, v, 1)``.
+
+How: Shi-Tomasi corners outside the subject, tracked frame to frame by pyramidal
+Lucas-Kanade through every frame of the range (not only the grabbed ones), and a RANSAC fit
+of the chosen model between the anchor frame's corners and where they are now. Fitting to
+the anchor rather than to the previous frame keeps drift from accumulating each frame: a
+chain link is added only when the anchor is replaced, which happens when too few of its
+corners survive (the subject covers them, they leave the picture, or blur loses them).
+
+A step that cannot be fitted even to fresh corners of the previous frame is a cut in the
+footage: the frame starts a new shot (``status`` CUT, a new ``segment``), with its own
+reference, and is reported, never chained across. Failures on many frames mean the
+background itself moves (water, crowds) and raise :class:`MovingBackgroundError`; too few
+corners anywhere raise :class:`FeaturelessBackgroundError`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+import cv2
+import numpy as np
+
+from .subject_mask import SubjectMask
+
+MODELS = ("similarity", "homography", "rotation")
+WORKING_WIDTH = 640  # wider frames are tracked at this width: as exact for a camera's motion, and faster
+
+# Status of each frame.
+REFERENCE, TRACKED, WEAK, CUT = 0, 1, 2, 3
+STATUS_NAMES = ("reference", "ok", "weak", "cut")
+
+Progress = Callable[[int, int, str], None]
+
+
+class CameraMotionError(ValueError):
+    """The camera's motion cannot be read from this footage; the message says why and what to do."""
+
+    def __init__(self, message: str, frame: int | None = None) -> None:
+        super().__init__(message)
+        self.message = message
+        self.frame = frame
+
+
+class FeaturelessBackgroundError(CameraMotionError):
+    """Too few trackable corners outside the subject."""
+
+
+class MovingBackgroundError(CameraMotionError):
+    """The background's points do not move together as one camera motion would move them."""
+
+
+@dataclass(frozen=True)
+class TrackingSettings:
+    model: str = "similarity"
+    max_corners: int = 400
+    corner_quality: float = 0.01
+    min_corner_distance: int = 8
+    # Corners weaker than this (OpenCV's minimum eigenvalue, blockSize 3, 8-bit grey) are
+    # sensor noise on a blank wall, not texture: they track nowhere.
+    min_corner_strength: float = 0.002
+    min_corners: int = 20
+    window: int = 21
+    levels: int = 3
+    ransac_threshold: float = 1.0  # pixels at the working resolution
+    min_inliers: int = 12
+    min_inlier_fraction: float = 0.4
+    refresh_fraction: float = 0.5  # re-anchor when fewer of the anchor's corners survive than this
+    refresh_count: int = 60
+    max_cut_fraction: float = 0.1  # more failed steps than this (and more than 3): a moving background
+    fov_degrees: float | None = None  # horizontal field of view, for the rotation model
+    working_width: int = WORKING_WIDTH
+
+    def __post_init__(self) -> None:
+        if self.model not in MODELS:
+            raise ValueError(f"model must be one of {', '.join(MODELS)}, not {self.model!r}")
+        if self.model == "rotation" and not (self.fov_degrees and 0 < self.fov_degrees < 180):
+            raise ValueError("the rotation model needs the lens's horizontal field of view (0-180 degrees)")
+
+
+@dataclass
+class CameraMotion:
+    """Per-frame camera motion of source frames ``start .. start + len - 1``."""
+
+    start: int
+    transforms: np.ndarray  # (frames, 3, 3) frame f's pixels -> its shot's first frame's pixels
+    inliers: np.ndarray  # (frames,) int: background points agreeing with the fit
+    residual: np.ndarray  # (frames,) median distance of the inliers from the fit, source pixels
+    status: np.ndarray  # (frames,) int8: REFERENCE, TRACKED, WEAK, CUT
+    segment: np.ndarray  # (frames,) int: which shot (0 up to the first cut)
+    model: str
+    size: tuple[int, int]  # source (width, height)
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def frame_count(self) -> int:
+        return int(self.transforms.shape[0])
+
+    @property
+    def stop(self) -> int:
+        return self.start + self.frame_count
+
+    @property
+    def cuts(self) -> list[int]:
+        """Source indices of frames that start a new shot."""
+        return [self.start + int(i) for i in np.flatnonzero(self.status == CUT)]
+
+    def at(self, frames: Iterable[int]) -> np.ndarray:
+        """The transforms of source ``frames`` ``(n, 3, 3)``."""
+        index = np.asarray(list(frames), np.int64) - self.start
+        if index.size and (index.min() < 0 or index.max() >= self.frame_count):
+            raise IndexError(f"camera motion covers frames {self.start}..{self.stop - 1}")
+        return self.transforms[index]
+
+
+def intrinsics(width: int, height: int, fov_degrees: float) -> np.ndarray:
+    """A pinhole camera matrix K for an image ``width`` x ``height`` whose horizontal field
+    of view is ``fov_degrees``, principal point at the centre.
+
+    >>> intrinsics(200, 100, 90.0).round(3).tolist()
+    [[100.0, 0.0, 100.0], [0.0, 100.0, 50.0], [0.0, 0.0, 1.0]]
+    """
+    focal = (width / 2) / np.tan(np.radians(fov_degrees) / 2)
+    return np.array([[focal, 0.0, width / 2], [0.0, focal, height / 2], [0.0, 0.0, 1.0]])
+
+
+def rotation_homography(source: np.ndarray, target: np.ndarray, camera: np.ndarray) -> np.ndarray:
+    """The homography ``K R K^-1`` of a camera that only turned, fitted to points
+    ``source (n, 2)`` and ``target (n, 2)`` (already free of outliers) by Kabsch on the rays.
+
+    >>> K = intrinsics(640, 360, 60.0)
+    >>> c, s = np.cos(0.05), np.sin(0.05)
+    >>> R = np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+    >>> pts = np.array([[100.0, 50.0], [500.0, 80.0], [320.0, 300.0], [40.0, 200.0]])
+    >>> moved = apply_homography(K @ R @ np.linalg.inv(K), pts)
+    >>> bool(np.allclose(rotation_homography(pts, moved, K), K @ R @ np.linalg.inv(K), atol=1e-9))
+    True
+    """
+    inverse = np.linalg.inv(camera)
+
+    def rays(points: np.ndarray) -> np.ndarray:
+        homogeneous = np.column_stack([points, np.ones(len(points))]) @ inverse.T
+        return homogeneous / np.linalg.norm(homogeneous, axis=1, keepdims=True)
+
+    a, b = rays(np.asarray(source, np.float64)), rays(np.asarray(target, np.float64))
+    u, _, vt = np.linalg.svd(b.T @ a)
+    d = np.sign(np.linalg.det(u @ vt))
+    rotation = u @ np.diag([1.0, 1.0, d]) @ vt
+    return camera @ rotation @ inverse
+
+
+def apply_homography(matrix: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Points ``(..., 2)`` mapped by one 3x3 matrix.
+
+    >>> apply_homography(np.array([[2.0, 0, 1], [0, 2, 0], [0, 0, 1]]), np.array([[1.0, 1.0]])).tolist()
+    [[3.0, 2.0]]
+    """
+    points = np.asarray(points, np.float64)
+    mapped = points @ matrix[:2, :2].T + matrix[:2, 2]
+    w = points @ matrix[2, :2] + matrix[2, 2]
+    return mapped / w[..., None]
+
+
+@dataclass
+class _Fit:
+    matrix: np.ndarray  # maps the tracked points into the anchor's
+    inlier_mask: np.ndarray
+    residual: float
+
+
+def _fit(current: np.ndarray, anchor: np.ndarray, settings: TrackingSettings, camera: np.ndarray | None) -> _Fit | None:
+    """The model mapping ``current`` points onto ``anchor`` points, or None if it fails."""
+    if len(current) < max(settings.min_inliers, 4):
+        return None
+    if settings.model == "similarity":
+        matrix, inliers = cv2.estimateAffinePartial2D(current, anchor, method=cv2.RANSAC,
+                                                      ransacReprojThreshold=settings.ransac_threshold, refineIters=10)
+        if matrix is None:
+            return None
+        matrix = np.vstack([matrix, [0.0, 0.0, 1.0]])
+    else:
+        matrix, inliers = cv2.findHomography(current, anchor, cv2.RANSAC, settings.ransac_threshold)
+        if matrix is None:
+            return None
+        if settings.model == "rotation":
+            keep = inliers.ravel().astype(bool)
+            matrix = rotation_homography(current[keep], anchor[keep], camera)
+    keep = inliers.ravel().astype(bool)
+    errors = np.linalg.norm(apply_homography(matrix, current[keep]) - anchor[keep], axis=1)
+    # The rotation model may not fit the homography's inliers: count only those it explains.
+    agreeing = np.zeros(len(current), bool)
+    agreeing[np.flatnonzero(keep)[errors <= 2 * settings.ransac_threshold]] = True
+    if agreeing.sum() < settings.min_inliers or agreeing.mean() < settings.min_inlier_fraction:
+        return None
+    return _Fit(matrix, agreeing, float(np.median(errors[errors <= 2 * settings.ransac_threshold])))
+
+
+def _grey(frame: np.ndarray, scale: float) -> np.ndarray:
+    grey = cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY) if frame.ndim == 3 else frame
+    if scale != 1.0:
+        grey = cv2.resize(grey, (int(round(grey.shape[1] * scale)), int(round(grey.shape[0] * scale))),
+                          interpolation=cv2.INTER_AREA)
+    return grey
+
+
+class _Tracker:
+    """The loop's state: the anchor frame, its corners, and where they are now."""
+
+    def __init__(self, settings: TrackingSettings, mask: SubjectMask, scale: float, camera: np.ndarray | None) -> None:
+        self.settings = settings
+        self.mask = mask
+        self.scale = scale
+        self.camera = camera
+        self.criteria = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03)
+        self.window = (settings.window, settings.window)
+        self.anchor_points = np.zeros((0, 2), np.float32)
+        self.points = np.zeros((0, 2), np.float32)
+        self.anchor_count = 0
+
+    def allowed(self, frame: int, shape: tuple[int, int]) -> np.ndarray | None:
+        return self.mask.image(frame, (shape[1], shape[0]), self.scale)
+
+    def corners(self, grey: np.ndarray, frame: int) -> np.ndarray:
+        s = self.settings
+        allowed = self.allowed(frame, grey.shape)
+        found = cv2.goodFeaturesToTrack(grey, s.max_corners, s.corner_quality, s.min_corner_distance, mask=allowed, blockSize=3)
+        if found is None:
+            return np.zeros((0, 2), np.float32)
+        found = found.reshape(-1, 2)
+        strength = cv2.cornerMinEigenVal(grey, 3)
+        xs, ys = np.round(found).astype(int).T
+        return found[strength[ys, xs] >= s.min_corner_strength].astype(np.float32)
+
+    def anchor(self, grey: np.ndarray, frame: int) -> int:
+        self.anchor_points = self.corners(grey, frame)
+        self.points = self.anchor_points.copy()
+        self.anchor_count = len(self.points)
+        return self.anchor_count
+
+    def track(self, previous: np.ndarray, grey: np.ndarray, frame: int, points: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """Where ``points`` of ``previous`` are in ``grey``, and which of them are usable."""
+        if len(points) == 0:
+            return points, np.zeros(0, bool)
+        moved, status, _ = cv2.calcOpticalFlowPyrLK(previous, grey, points.reshape(-1, 1, 2), None, winSize=self.window,
+                                                    maxLevel=self.settings.levels, criteria=self.criteria)
+        moved = moved.reshape(-1, 2)
+        height, width = grey.shape
+        ok = status.ravel().astype(bool) & (moved[:, 0] >= 0) & (moved[:, 1] >= 0) & (moved[:, 0] < width - 1) & (moved[:, 1] < height - 1)
+        allowed = self.allowed(frame, grey.shape)
+        if allowed is not None and ok.any():
+            xs, ys = moved[ok].astype(int).T
+            ok[np.flatnonzero(ok)] = allowed[ys, xs] > 0
+        return moved, ok
+
+
+def estimate_camera_motion(frames: Iterable[np.ndarray], frame_count: int, size: tuple[int, int],
+                           subject: SubjectMask | None = None, settings: TrackingSettings | None = None,
+                           start: int = 0, progress: Progress | None = None) -> CameraMotion:
+    """The camera motion of ``frame_count`` consecutive frames (BGR or grey, the source's
+    ``size`` (width, height)); ``start`` is the first frame's source index, which the
+    subject mask's frame numbers refer to.
+
+    Raises :class:`FeaturelessBackgroundError` or :class:`MovingBackgroundError`.
+    """
+    settings = settings or TrackingSettings()
+    subject = subject or SubjectMask()
+    width, height = size
+    scale = min(1.0, settings.working_width / width)
+    scaling = np.diag([scale, scale, 1.0])
+    unscaling = np.diag([1 / scale, 1 / scale, 1.0])
+    camera = None
+    if settings.model == "rotation":
+        camera = scaling @ intrinsics(width, height, settings.fov_degrees)
+    tracker = _Tracker(settings, subject, scale, camera)
+
+    transforms = np.tile(np.eye(3), (frame_count, 1, 1))
+    inliers = np.zeros(frame_count, np.int64)
+    residual = np.zeros(frame_count)
+    status = np.full(frame_count, TRACKED, np.int8)
+    segment = np.zeros(frame_count, np.int64)
+    notes: list[str] = []
+
+    anchor_transform = np.eye(3)  # the anchor frame's pixels -> the shot's reference, working resolution
+    previous: np.ndarray | None = None
+    previous_transform = np.eye(3)
+    shot = 0
+    failures = 0
+    seen = 0
+    for offset, frame in enumerate(frames):
+        if offset >= frame_count:
+            break
+        seen += 1
+        source_index = start + offset
+        grey = _grey(frame, scale)
+        if previous is None:
+            status[0] = REFERENCE
+            found = tracker.anchor(grey, source_index)
+            if found < settings.min_corners:
+                raise _featureless(found, source_index, settings)
+            inliers[0] = found
+        else:
+            moved, ok = tracker.track(previous, grey, source_index, tracker.points)
+            fit = _fit(moved[ok], tracker.anchor_points[ok], settings, camera)
+            if fit is not None:
+                current = anchor_transform @ fit.matrix
+                kept = np.flatnonzero(ok)[fit.inlier_mask]
+                tracker.points, tracker.anchor_points = moved[kept], tracker.anchor_points[kept]
+                inliers[offset], residual[offset] = len(kept), fit.residual / scale
+                status[offset] = TRACKED if len(kept) >= 2 * settings.min_inliers else WEAK
+            else:
+                # The anchor's corners are lost: try the one step from fresh corners of the previous frame.
+                fresh = tracker.corners(previous, source_index - 1)
+                moved, ok = tracker.track(previous, grey, source_index, fresh)
+                step = _fit(moved[ok], fresh[ok], settings, camera)
+                if step is not None:
+                    current = previous_transform @ step.matrix
+                    inliers[offset], residual[offset] = int(step.inlier_mask.sum()), step.residual / scale
+                    status[offset] = WEAK
+                else:
+                    failures += 1
+                    shot += 1
+                    current = np.eye(3)
+                    status[offset] = CUT
+                    notes.append(_cut_note(previous, grey, source_index))
+                tracker.points = np.zeros((0, 2), np.float32)  # re-anchor below
+            segment[offset] = shot
+            transforms[offset] = unscaling @ current @ scaling
+            previous_transform = current
+            if len(tracker.points) < max(settings.refresh_fraction * tracker.anchor_count, settings.refresh_count):
+                found = tracker.anchor(grey, source_index)
+                anchor_transform = current
+                if found < settings.min_corners:
+                    raise _featureless(found, source_index, settings)
+        previous = grey
+        if progress is not None:
+            progress(offset + 1, frame_count, "frames")
+    if seen < frame_count:
+        raise CameraMotionError(f"the footage ended after {seen} of the {frame_count} frames asked for", start + seen)
+    if failures > max(3, settings.max_cut_fraction * frame_count):
+        raise MovingBackgroundError(
+            f"the background does not move as one camera motion would move it: tracking failed on {failures} of "
+            f"{frame_count} frames (first at frame {start + int(np.flatnonzero(status == CUT)[0]) + 1}); "
+            "a moving background (water, crowds, foliage) or a subject filling the picture; paint the moving parts out, "
+            "or turn stabilisation off", start + int(np.flatnonzero(status == CUT)[0]))
+    return CameraMotion(start, transforms, inliers, residual, status, segment, settings.model, (width, height), notes)
+
+
+def _featureless(found: int, frame: int, settings: TrackingSettings) -> FeaturelessBackgroundError:
+    return FeaturelessBackgroundError(
+        f"the background has too few features to follow the camera: {found} trackable corners outside the subject "
+        f"at frame {frame + 1} (at least {settings.min_corners} needed); a plain wall, sky or a blurred background; "
+        "turn stabilisation off, or film against something with texture", frame)
+
+
+def _cut_note(previous: np.ndarray, grey: np.ndarray, frame: int) -> str:
+    """Why a frame starts a new shot, with the picture's change as evidence."""
+    before = cv2.calcHist([previous], [0], None, [32], [0, 256])
+    after = cv2.calcHist([grey], [0], None, [32], [0, 256])
+    similarity = cv2.compareHist(before, after, cv2.HISTCMP_CORREL)
+    how = "the picture changes" if similarity < 0.7 else "the background cannot be followed"
+    return f"cut in the footage before frame {frame + 1}: {how} (brightness histogram correlation {similarity:.2f})"

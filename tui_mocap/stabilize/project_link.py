@@ -1,0 +1,140 @@
+"""The one place stabilisation meets the project folder: the user's setting and the cache.
+
+::
+
+    NAME.mocap/
+        project.json                "reconstruction": {"stabilize": true | false}  (absent: automatic)
+        cache/camera_motion.npz     the camera motion over the grabbed range, with its key
+
+Automatic (the default) means on for a video source whose background can be followed, and
+off, with the reason given, for an image folder (its pictures need not be one continuous
+shot) or a background that cannot be followed. The cache's key is a hash of the grabbed
+frames' source indices, the source's identity (path, size, frame count) and the model, so
+grabbing or removing frames, or another source, computes it again.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..atomic import atomic_write_bytes
+from ..project import Project
+from .camera_motion import CameraMotion, CameraMotionError, Progress, TrackingSettings
+from .subject_mask import SubjectMask
+
+SETTINGS_KEY = "reconstruction"
+STABILIZE_KEY = "stabilize"
+CACHE_FILE = "cache/camera_motion.npz"
+
+
+def stabilize_choice(project: Project) -> bool | None:
+    """The user's setting: True, False, or None for automatic."""
+    block = project.extra.get(SETTINGS_KEY)
+    value = block.get(STABILIZE_KEY) if isinstance(block, dict) else None
+    return value if isinstance(value, bool) else None
+
+
+def set_stabilize_choice(project: Project, value: bool | None) -> None:
+    """Record the setting in the project (saved with it); None returns to automatic."""
+    block = project.extra.get(SETTINGS_KEY)
+    block = dict(block) if isinstance(block, dict) else {}
+    if value is None:
+        block.pop(STABILIZE_KEY, None)
+    else:
+        block[STABILIZE_KEY] = value
+    if block:
+        project.extra[SETTINGS_KEY] = block
+    else:
+        project.extra.pop(SETTINGS_KEY, None)
+
+
+def cache_key(project: Project, settings: TrackingSettings, masked: bool) -> str:
+    """What the cached camera motion was computed from."""
+    source = project.source
+    identity = {"indices": project.indices, "source": [str(source.path), source.kind, source.width, source.height,
+                                                        source.frame_count], "model": settings.model,
+                "fov": settings.fov_degrees, "masked": masked}
+    return hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()
+
+
+def read_cached(project: Project, key: str) -> CameraMotion | None:
+    path = project.folder / CACHE_FILE
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            if str(data["key"]) != key:
+                return None
+            return CameraMotion(int(data["start"]), data["transforms"], data["inliers"], data["residual"], data["status"],
+                                data["segment"], str(data["model"]), tuple(int(v) for v in data["size"]),
+                                [str(n) for n in data["notes"]])
+    except (OSError, KeyError, ValueError):
+        return None  # absent, from an older version or damaged: compute again
+
+
+def write_cached(project: Project, key: str, motion: CameraMotion) -> None:
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, key=np.array(key), start=motion.start, transforms=motion.transforms, inliers=motion.inliers,
+                        residual=motion.residual, status=motion.status, segment=motion.segment,
+                        model=np.array(motion.model), size=np.array(motion.size), notes=np.array(motion.notes, dtype=str))
+    atomic_write_bytes(project.folder / CACHE_FILE, buffer.getvalue())
+
+
+def project_camera_motion(project: Project, subject: SubjectMask | None = None, settings: TrackingSettings | None = None,
+                          progress: Progress | None = None) -> CameraMotion:
+    """The camera motion over the project's grabbed range, from the cache when it is current.
+    Raises :class:`CameraMotionError` (or the source's own error) when it cannot be computed."""
+    from ..video.source import open_source
+    from .source import source_camera_motion
+
+    settings = settings or TrackingSettings()
+    if not project.frames:
+        raise CameraMotionError("no frames grabbed yet")
+    if project.source.kind != "video":
+        raise CameraMotionError("the source is a folder of images, which need not be one continuous shot")
+    subject = subject or SubjectMask()
+    key = cache_key(project, settings, not subject.empty)
+    cached = read_cached(project, key)
+    if cached is not None:
+        return cached
+    indices = project.indices
+    with open_source(project.source.path) as source:
+        motion = source_camera_motion(source, indices[0], indices[-1] + 1, subject, settings, progress)
+    write_cached(project, key, motion)
+    return motion
+
+
+@dataclass
+class Stabilized:
+    points: np.ndarray  # (frames, joints, 2) in the first grabbed frame's image (or as given when off)
+    applied: bool
+    notes: list[str] = field(default_factory=list)
+
+
+def stabilized_points(project: Project, points: np.ndarray, choice: bool | None = None,
+                      settings: TrackingSettings | None = None, progress: Progress | None = None) -> Stabilized:
+    """The mark-up's points ``(frames, joints, 2)``, one row per grabbed frame, with the
+    camera's motion taken out when the setting (``choice``, else the project's) says so.
+
+    Automatic falls back to the points as filmed and says why; an explicit on raises
+    :class:`CameraMotionError` instead.
+    """
+    from .apply import stabilize_points, transforms_for_frames
+    from .subject_mask import subject_mask_from_points
+
+    choice = stabilize_choice(project) if choice is None else choice
+    if choice is False:
+        return Stabilized(points, False)
+    try:
+        subject = subject_mask_from_points(np.array(project.indices), points) if np.isfinite(points).any() else None
+        motion = project_camera_motion(project, subject, settings, progress)
+        transforms = transforms_for_frames(motion, project.indices)
+    except CameraMotionError as error:
+        if choice:
+            raise
+        return Stabilized(points, False, [f"camera motion not taken out: {error.message}"])
+    notes = [f"camera motion taken out over frames {motion.start + 1}-{motion.stop} ({motion.model})"] + motion.notes
+    return Stabilized(stabilize_points(points, transforms), True, notes)
