@@ -63,15 +63,14 @@ class TrackingSettings:
     min_corner_distance: int = 8
     # Corners weaker than this (OpenCV's minimum eigenvalue, blockSize 3, 8-bit grey) are
     # sensor noise on a blank wall, not texture: they track nowhere.
-    min_corner_strength: float = 0.002
-    min_corners: int = 20
+    min_corner_strength: float = 0.001
+    min_corners: int = 15
     window: int = 21
     levels: int = 3
     ransac_threshold: float = 1.0  # pixels at the working resolution
-    min_inliers: int = 12
-    min_inlier_fraction: float = 0.4
+    min_inliers: int = 10
+    min_inlier_fraction: float = 0.25
     refresh_fraction: float = 0.5  # re-anchor when fewer of the anchor's corners survive than this
-    refresh_count: int = 60
     max_cut_fraction: float = 0.1  # more failed steps than this (and more than 3): a moving background
     fov_degrees: float | None = None  # horizontal field of view, for the rotation model
     working_width: int = WORKING_WIDTH
@@ -208,6 +207,16 @@ def _grey(frame: np.ndarray, scale: float) -> np.ndarray:
     return grey
 
 
+@dataclass
+class _Keyframe:
+    grey: np.ndarray
+    points: np.ndarray  # its corners outside the subject
+    transform: np.ndarray  # its pixels -> the shot's reference (working resolution)
+
+
+KEYFRAMES_KEPT = 4  # the shot's reference and the latest anchors
+
+
 class _Tracker:
     """The loop's state: the anchor frame, its corners, and where they are now."""
 
@@ -241,6 +250,31 @@ class _Tracker:
         self.points = self.anchor_points.copy()
         self.anchor_count = len(self.points)
         return self.anchor_count
+
+    def register(self, keyframes: list[_Keyframe], grey: np.ndarray, frame: int, estimate: np.ndarray) -> np.ndarray | None:
+        """``grey``'s transform into the shot's reference, fitted directly to the oldest
+        earlier anchor that still fits (the reference itself while it is in view), so
+        drift does not add up link by link; None if none fits."""
+        for key in keyframes:
+            guess = np.linalg.inv(estimate) @ key.transform  # key's pixels -> this frame's
+            if len(key.points) < self.settings.min_inliers:
+                continue
+            start = apply_homography(guess, key.points).astype(np.float32)
+            moved, status, _ = cv2.calcOpticalFlowPyrLK(
+                key.grey, grey, key.points.reshape(-1, 1, 2), start.reshape(-1, 1, 2), winSize=self.window,
+                maxLevel=1, criteria=self.criteria, flags=cv2.OPTFLOW_USE_INITIAL_FLOW)
+            moved = moved.reshape(-1, 2)
+            height, width = grey.shape
+            ok = status.ravel().astype(bool) & (moved[:, 0] >= 0) & (moved[:, 1] >= 0) & (moved[:, 0] < width - 1) & (moved[:, 1] < height - 1)
+            allowed = self.allowed(frame, grey.shape)
+            if allowed is not None and ok.any():
+                xs, ys = moved[ok].astype(int).T
+                ok[np.flatnonzero(ok)] = allowed[ys, xs] > 0
+            fit = _fit(moved[ok], key.points[ok], self.settings, self.camera)
+            # Half its corners must agree: a keyframe seen only in a corner would tilt the fit.
+            if fit is not None and fit.inlier_mask.sum() >= max(self.settings.refresh_fraction * len(key.points), self.settings.min_inliers):
+                return key.transform @ fit.matrix
+        return None
 
     def track(self, previous: np.ndarray, grey: np.ndarray, frame: int, points: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray]:
@@ -304,6 +338,7 @@ def estimate_camera_motion(frames: Iterable[np.ndarray], frame_count: int, size:
             if found < settings.min_corners:
                 raise _featureless(found, source_index, settings)
             inliers[0] = found
+            keyframes = [_Keyframe(grey, tracker.anchor_points.copy(), np.eye(3))]
         else:
             moved, ok = tracker.track(previous, grey, source_index, tracker.points)
             fit = _fit(moved[ok], tracker.anchor_points[ok], settings, camera)
@@ -328,15 +363,21 @@ def estimate_camera_motion(frames: Iterable[np.ndarray], frame_count: int, size:
                     current = np.eye(3)
                     status[offset] = CUT
                     notes.append(_cut_note(previous, grey, source_index))
+                    keyframes = []
                 tracker.points = np.zeros((0, 2), np.float32)  # re-anchor below
-            segment[offset] = shot
-            transforms[offset] = unscaling @ current @ scaling
-            previous_transform = current
-            if len(tracker.points) < max(settings.refresh_fraction * tracker.anchor_count, settings.refresh_count):
+            if len(tracker.points) < max(settings.refresh_fraction * tracker.anchor_count, settings.min_inliers + 2):
+                if keyframes:
+                    registered = tracker.register(keyframes, grey, source_index, current)
+                    current = current if registered is None else registered
                 found = tracker.anchor(grey, source_index)
                 anchor_transform = current
                 if found < settings.min_corners:
                     raise _featureless(found, source_index, settings)
+                key = _Keyframe(grey, tracker.anchor_points.copy(), current)
+                keyframes = [key] if not keyframes else keyframes[:1] + keyframes[1:][-(KEYFRAMES_KEPT - 2):] + [key]
+            segment[offset] = shot
+            transforms[offset] = unscaling @ current @ scaling
+            previous_transform = current
         previous = grey
         if progress is not None:
             progress(offset + 1, frame_count, "frames")
@@ -346,8 +387,8 @@ def estimate_camera_motion(frames: Iterable[np.ndarray], frame_count: int, size:
         raise MovingBackgroundError(
             f"the background does not move as one camera motion would move it: tracking failed on {failures} of "
             f"{frame_count} frames (first at frame {start + int(np.flatnonzero(status == CUT)[0]) + 1}); "
-            "a moving background (water, crowds, foliage) or a subject filling the picture; paint the moving parts out, "
-            "or turn stabilisation off", start + int(np.flatnonzero(status == CUT)[0]))
+            "a moving background (water, crowds, foliage), a subject filling the picture, or pictures from many "
+            "cameras or shots; paint the moving parts out, or turn stabilisation off", start + int(np.flatnonzero(status == CUT)[0]))
     return CameraMotion(start, transforms, inliers, residual, status, segment, settings.model, (width, height), notes)
 
 
