@@ -177,11 +177,13 @@ def _load_for_convert(args: argparse.Namespace):
         from .reconstruction.from_points import ReconstructionError, reconstruct_markup
 
         project = read_project_markup(args.input)
+        points, notes = _project_points(args, project.markup)
         try:
-            motion = reconstruct_markup(project.markup, project.frame_time).motion
+            motion = reconstruct_markup(project.markup, project.frame_time, points).motion
         except ReconstructionError as error:
             raise MotionFileError(project.path, 0, 0, str(error)) from None
         motion.source = project.path
+        motion.warnings[:0] = notes
         return motion
     if Path(args.input).suffix.lower() == ".csv":
         from .formats.dlc_motion import read_dlc_motion
@@ -192,9 +194,108 @@ def _load_for_convert(args: argparse.Namespace):
             raise UsageError(f"--fps must be positive, got {args.fps:g}")
         if args.scale is not None and not args.scale > 0:
             raise UsageError(f"--scale must be positive, got {args.scale:g}")
+        prepare = None
+        if args.stabilize:
+            if not args.video:
+                raise UsageError("--stabilize for 2D labels needs --video VIDEO, the video the labels came from")
+            from .stabilize.labels import label_stabilizer
+
+            prepare = label_stabilizer(args.input, args.video, progress=_terminal_progress())
+        elif args.video:
+            raise UsageError("--video is used with --stabilize (to take the camera's motion out of the labels)")
         return read_dlc_motion(args.input, args.skeleton, args.likelihood_threshold, args.fps,
-                               args.scale, args.side_on_frame, args.smoothing)
+                               args.scale, args.side_on_frame, args.smoothing, prepare)
+    if args.stabilize is not None or args.video:
+        raise UsageError("--stabilize, --no-stabilize and --video apply to a project folder or 2D labels (.csv)")
     return _load(args.input, args)
+
+
+def _terminal_progress():
+    """A progress bar on standard error when it is a terminal, else None."""
+    if not sys.stderr.isatty():
+        return None
+    from .progress import ProgressBar
+
+    return ProgressBar()
+
+
+def _project_points(args: argparse.Namespace, markup) -> tuple[np.ndarray | None, list[str]]:
+    """The mark-up's points with the camera's motion taken out as the project (or
+    --stabilize / --no-stabilize) says; None to use the mark-up as it is."""
+    from .project import load_project
+    from .stabilize.camera_motion import CameraMotionError
+    from .stabilize.project_link import stabilized_points
+
+    if args.stabilize is False:
+        return None, []
+    project = load_project(args.input)
+    if len(project.frames) != markup.frame_count:
+        return None, [f"camera motion not taken out: the mark-up has {markup.frame_count} frames, the project {len(project.frames)}"]
+    points = np.where(markup.present[..., None], markup.points, np.nan)
+    try:
+        result = stabilized_points(project, points, args.stabilize, progress=_terminal_progress())
+    except CameraMotionError as error:
+        raise MotionFileError(project.folder, 0, 0, f"cannot take the camera's motion out: {error.message}") from None
+    return (result.points if result.applied else None), result.notes
+
+
+def cmd_stabilize(args: argparse.Namespace) -> int:
+    from .stabilize.camera_motion import CameraMotionError, TrackingSettings
+    from .stabilize.source import source_camera_motion
+    from .stabilize.subject_mask import SubjectMask, subject_mask_from_points
+    from .stabilize.table import camera_motion_csv
+    from .video.source import open_source
+
+    _refuse_folder(args.output)
+    if args.model == "rotation" and args.fov is None:
+        raise UsageError("--model rotation needs --fov DEGREES, the lens's horizontal field of view")
+    try:
+        settings = TrackingSettings(model=args.model, fov_degrees=args.fov)
+    except ValueError as error:
+        raise UsageError(str(error)) from None
+    with open_source(args.video) as source:
+        _warn(args.video, source.warnings)
+        count = source.info.frame_count
+        start = args.start or 0
+        stop = count if args.end is None else min(args.end, count)
+        if start >= count:
+            raise UsageError(f"--start {start} is past the end: the video has {count} frames (0-{count - 1})")
+        if stop <= start:
+            raise UsageError(f"empty range: --end {args.end} must be greater than --start {start} (--end is exclusive)")
+        rectangles = tuple(args.exclude or ())
+        if args.labels:
+            from .formats.dlc_csv import read_dlc_csv, row_frame_numbers
+
+            labels = read_dlc_csv(args.labels)
+            subject = subject_mask_from_points(row_frame_numbers(labels, args.labels), labels.points, rectangles=rectangles)
+        else:
+            subject = SubjectMask(rectangles=rectangles)
+        bar = _terminal_progress()
+        try:
+            motion = source_camera_motion(source, start, stop, subject, settings, bar)
+        except CameraMotionError as error:
+            raise MotionFileError(args.video, 0, 0, error.message) from None
+        finally:
+            if bar is not None:
+                bar.finish()
+    _write_output(camera_motion_csv(motion), args.output)
+    for note in motion.notes:
+        print(f"{args.video}:0:0: warning: {note}", file=sys.stderr)
+    cuts = motion.cuts
+    shots = f", {counted(len(cuts), 'cut')} (before frame {', '.join(str(c + 1) for c in cuts)})" if cuts else ""
+    if args.output not in (None, "-"):
+        print(f"{args.output}: {counted(motion.frame_count, 'frame')} ({start + 1}-{stop}), {motion.model}{shots}")
+    return EXIT_OK
+
+
+def _rectangle(text: str) -> tuple[float, float, float, float]:
+    try:
+        x, y, w, h = (float(v) for v in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected X,Y,W,H in source pixels, got {text!r}") from None
+    if not (w > 0 and h > 0):
+        raise argparse.ArgumentTypeError(f"width and height must be positive, got {text!r}")
+    return x, y, w, h
 
 
 def cmd_convert(args: argparse.Namespace) -> int:
@@ -433,7 +534,25 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--side-on-frame", type=int, metavar="N", help="2D labels: a frame (from 0) where the animal is side-on")
     convert.add_argument("--smoothing", type=int, default=0, metavar="FRAMES",
                          help="2D labels: moving-average window over frames before reconstruction (default 0: off)")
+    convert.add_argument("--stabilize", action=argparse.BooleanOptionalAction, default=None,
+                         help="take the hand-held camera's motion out of the 2D points before reconstruction "
+                              "(a project: default from its setting, automatic; 2D labels: needs --video)")
+    convert.add_argument("--video", metavar="VIDEO", help="2D labels: the video they came from; each row's index is its frame number")
     convert.set_defaults(handler=cmd_convert)
+
+    stabilize = commands.add_parser("stabilize", help="write the camera's own motion per frame of a video (CSV), from its background")
+    stabilize.add_argument("video", metavar="VIDEO")
+    stabilize.add_argument("-o", "--output", required=True, metavar="OUT", help="camera.csv (columns: see docs/stabilize.md)")
+    stabilize.add_argument("--model", choices=["similarity", "homography", "rotation"], default="similarity",
+                           help="similarity (default), homography (a camera moving through a flat scene), "
+                                "rotation (a turning pinhole camera; needs --fov)")
+    stabilize.add_argument("--fov", type=float, metavar="DEGREES", help="the lens's horizontal field of view, for --model rotation")
+    stabilize.add_argument("--start", type=_frame_index, metavar="S", help="first frame, 0-based (default 0)")
+    stabilize.add_argument("--end", type=_frame_index, metavar="E", help="stop before this 0-based frame (default: the end)")
+    stabilize.add_argument("--labels", metavar="CSV", help="DeepLabCut CSV of the subject: its points are kept out of the background")
+    stabilize.add_argument("--exclude", type=_rectangle, action="append", metavar="X,Y,W,H",
+                           help="a rectangle (source pixels) kept out of the background on every frame; may repeat")
+    stabilize.set_defaults(handler=cmd_stabilize)
 
     export = commands.add_parser("export", help="write a project's 2D mark-up for other tools")
     export.add_argument("project", metavar="PROJECT", help="a NAME.mocap project folder")

@@ -9,6 +9,7 @@ path, whole or split into folder, video and file name). Empty cells mean absent.
 from __future__ import annotations
 
 import csv
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -134,6 +135,38 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
     points[~np.isfinite(points).all(axis=-1)] = np.nan
     scorer = scorer_row[first].strip() if first < len(scorer_row) else ""
     return Labels(bodyparts, points, likelihood, index, scorer, [n + 1 for n in data_lines], 2)
+
+
+_FRAME_NUMBER = re.compile(r"([0-9]+)(?:\.[A-Za-z0-9]+)?$")
+
+
+def frame_number(index: str) -> int | None:
+    """The video frame a row's index names: a number, or a file name ending in one
+    (``img0123.png``, DeepLabCut's extracted frames); None if it names none.
+
+    >>> frame_number("17"), frame_number("labeled-data/m4s1/img0123.png"), frame_number("frame_a.png"), frame_number("٣")
+    (17, 123, None, None)
+    """
+    last = index.replace("\\", "/").rsplit("/", 1)[-1].strip()
+    match = _FRAME_NUMBER.search(last)
+    return int(match.group(1)) if match else None
+
+
+def row_frame_numbers(labels: Labels, path: str | Path = "<labels>") -> np.ndarray:
+    """Each row's video frame (0-based) from its index, in increasing order, or an error
+    naming the row's line."""
+    numbers = []
+    for row, index in enumerate(labels.index):
+        line = labels.frame_lines[row] if row < len(labels.frame_lines) else 0
+        number = frame_number(index)
+        if number is None:
+            raise LabelsFileError(path, line, 1, "the row's index names no video frame (expected its frame number, "
+                                  "or an image name ending in it such as img0123.png)", found=index)
+        if numbers and number <= numbers[-1]:
+            raise LabelsFileError(path, line, 1, f"rows must be in increasing frame order: frame {number} "
+                                  f"follows frame {numbers[-1]}", found=index)
+        numbers.append(number)
+    return np.array(numbers, np.int64)
 
 
 def read_dlc_csv(path: str | Path, likelihood_threshold: float = DEFAULT_LIKELIHOOD_THRESHOLD) -> Labels:

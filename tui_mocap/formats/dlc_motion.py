@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,8 @@ from ..annotation.skeleton_json import read_skeleton
 from ..errors import LabelsFileError
 from ..motion import Motion
 from .dlc_csv import DEFAULT_LIKELIHOOD_THRESHOLD, Labels, read_dlc_csv
+
+PreparePoints = Callable[[Labels, np.ndarray], tuple[np.ndarray, list[str]]]
 
 
 def points_for_skeleton(labels: Labels, definition: SkeletonDefinition,
@@ -30,9 +33,11 @@ def points_for_skeleton(labels: Labels, definition: SkeletonDefinition,
 
 def read_dlc_motion(path: str | Path, skeleton: str | Path | None = None,
                     likelihood_threshold: float = DEFAULT_LIKELIHOOD_THRESHOLD, fps: float = 30.0,
-                    scale: float | None = None, side_on_frame: int | None = None, smoothing: int = 0) -> Motion:
+                    scale: float | None = None, side_on_frame: int | None = None, smoothing: int = 0,
+                    prepare: PreparePoints | None = None) -> Motion:
     """Reconstruct the motion in a DeepLabCut CSV with the joints of ``skeleton``
-    (``scale``, ``side_on_frame`` and ``smoothing`` as in ReconstructionOptions)."""
+    (``scale``, ``side_on_frame`` and ``smoothing`` as in ReconstructionOptions);
+    ``prepare`` may change the points first (taking the camera's motion out) and add warnings."""
     from ..reconstruction.from_points import ReconstructionError, ReconstructionOptions, reconstruct
 
     path = Path(path)
@@ -44,6 +49,9 @@ def read_dlc_motion(path: str | Path, skeleton: str | Path | None = None,
     definition = read_skeleton(skeleton)
     labels = read_dlc_csv(path, likelihood_threshold)
     points, warnings = points_for_skeleton(labels, definition, path)
+    if prepare is not None:
+        points, notes = prepare(labels, points)
+        warnings = warnings + notes
     if side_on_frame is not None and not 0 <= side_on_frame < points.shape[0]:
         raise LabelsFileError(path, 0, 0, f"side-on frame {side_on_frame} is not among the {points.shape[0]} frames")
     try:

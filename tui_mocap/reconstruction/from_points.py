@@ -158,9 +158,11 @@ def markup_options(markup: Markup, frame_time: float = 1 / 30) -> Reconstruction
                                  signs=markup.depth_signs, typed_depth=markup.typed_depth, frame_time=frame_time)
 
 
-def reconstruct_markup(markup: Markup, frame_time: float = 1 / 30) -> Reconstruction:
-    """Reconstruct a mark-up with the user's signs, typed depths, scale and smoothing."""
-    return reconstruct(markup.points, markup.skeleton, markup.present, markup_options(markup, frame_time))
+def reconstruct_markup(markup: Markup, frame_time: float = 1 / 30, points: np.ndarray | None = None) -> Reconstruction:
+    """Reconstruct a mark-up with the user's signs, typed depths, scale and smoothing;
+    ``points`` replaces the mark-up's own (e.g. with the camera's motion taken out)."""
+    return reconstruct(markup.points if points is None else points, markup.skeleton, markup.present,
+                       markup_options(markup, frame_time))
 
 
 def _warnings(definition: SkeletonDefinition, clamped: np.ndarray, filled: np.ndarray, near: np.ndarray) -> list[str]:
