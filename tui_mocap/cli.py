@@ -222,13 +222,18 @@ def _terminal_progress():
 def _project_points(args: argparse.Namespace, markup) -> tuple[np.ndarray | None, list[str]]:
     """The mark-up's points with the camera's motion taken out as the project (or
     --stabilize / --no-stabilize) says; None to use the mark-up as it is."""
-    from .project import load_project
+    from .project import ProjectError, load_project
     from .stabilize.camera_motion import CameraMotionError
     from .stabilize.project_link import stabilized_points
 
     if args.stabilize is False:
         return None, []
-    project = load_project(args.input)
+    try:
+        project = load_project(args.input)
+    except ProjectError as error:
+        if args.stabilize:
+            raise
+        return None, [f"camera motion not taken out: the project records no source video ({error.message})"]
     if len(project.frames) != markup.frame_count:
         return None, [f"camera motion not taken out: the mark-up has {markup.frame_count} frames, the project {len(project.frames)}"]
     points = np.where(markup.present[..., None], markup.points, np.nan)
