@@ -83,6 +83,25 @@ def write_cached(project: Project, key: str, motion: CameraMotion) -> None:
     atomic_write_bytes(project.folder / CACHE_FILE, buffer.getvalue())
 
 
+def project_subject(project: Project) -> SubjectMask | None:
+    """The subject's mask from the project's mark-up (the points of the grabbed frames), if any."""
+    from ..annotation.markup import markup_from_dict
+    from ..errors import MotionFileError
+    from .subject_mask import subject_mask_from_points
+
+    data = project.extra.get("markup")
+    if data is None:
+        return None
+    try:
+        markup = markup_from_dict(data)
+    except (MotionFileError, ValueError, TypeError, KeyError):
+        return None  # the mark-up screen reports a damaged mark-up; here it only narrows the background
+    if markup.frame_count != len(project.frames):
+        return None
+    points = np.where(markup.present[..., None], markup.points, np.nan)
+    return subject_mask_from_points(np.array(project.indices), points) if np.isfinite(points).any() else None
+
+
 def project_camera_motion(project: Project, subject: SubjectMask | None = None, settings: TrackingSettings | None = None,
                           progress: Progress | None = None) -> CameraMotion:
     """The camera motion over the project's grabbed range, from the cache when it is current.

@@ -34,6 +34,7 @@ from ..vcr import VCR_BINDINGS
 from .dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GotoFrameScreen, GrabRangeScreen
 from .picture import CellPicture, cells_to_strips
 from .scrubber import Scrubber
+from .steady import SteadyPicture
 from .strip import SavedStrip
 
 SAVED_REVIEW_FPS = 4.0  # playing the saved view steps through grabbed frames this fast
@@ -54,6 +55,7 @@ CAPTURE_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
     Binding("u", "undo_remove", "Undo", tooltip="Undo the last removal"),
     Binding("escape", "stop_grab", "Stop grab", show=False, tooltip="Stop the running grab"),
     Binding("ctrl+s", "save", "Save", show=False, tooltip="Save the project now (it autosaves too)"),
+    Binding("S", "steady", "Steady", show=False, tooltip="Steady picture: take the camera's own motion out (on / off)"),
     Binding("question_mark", "keys", "Keys", tooltip="Show or hide the list of keys"),
     Binding("q", "quit_capture", "Quit", tooltip="Quit (the project is saved)"),
 ]]
@@ -103,6 +105,7 @@ class CaptureScreen(Screen):
         self._single_grabs: set[int] = set()  # frames of `c` being written
         self._range_choice = ("step", DEFAULT_AMOUNTS["step"])
         self._status_shown = ""
+        self.steady = SteadyPicture(self)
 
     # -- layout
     def compose(self) -> ComposeResult:
@@ -190,6 +193,8 @@ class CaptureScreen(Screen):
             if marks:
                 text += "  " + " ".join(marks)
             text += f"  {len(project.frames)} grabbed" + (" (this one)" if project.has(self.playback.frame) else "")
+        if self.steady.status():
+            text += f"  {self.steady.status()}"
         if self.grab_progress:
             # First, so that a narrow terminal still shows it (and that escape stops it).
             text = f"{self.grab_progress}  {text}"
@@ -206,11 +211,13 @@ class CaptureScreen(Screen):
             key: Hashable = ("saved", selected.index)
             path = self.project.folder / selected.file
             load = lambda: _read_image(path)  # noqa: E731 - bound late on purpose
+            key, load = self.steady.wrap(key, load, selected.index)
         else:
             picture = self.query_one("#source-picture", CellPicture)
             index = self.playback.frame
             key = ("source", index)
             load = lambda: self.source.read(index)  # noqa: E731
+            key, load = self.steady.wrap(key, load, index)
         cols, rows = fit_cells(self.source.info.width, self.source.info.height, picture.size.width, picture.size.height)
         if cols and rows and (picture.shown_key != key or picture.message or picture.size_shown != (cols, rows)):
             self.fetcher.request(PictureRequest(key, load, cols, rows))
@@ -499,6 +506,17 @@ class CaptureScreen(Screen):
         count = len(restored)
         what = frame_label(restored[0].index, self.source.info.frame_count) if count == 1 else f"{count} frames"
         self._changed(f"Put back {what}")
+
+    # -- the steadied picture
+    def action_steady(self) -> None:
+        self.steady.toggle()
+
+    def refresh_picture(self) -> None:
+        self._show_status()
+        self._request_picture()
+
+    def refresh_status(self) -> None:
+        self._show_status()
 
     # -- leaving
     def action_keys(self) -> None:

@@ -1,0 +1,71 @@
+"""Pilot tests: the capture screen's steadied picture and the mark-up screen's camera-motion setting."""
+
+from __future__ import annotations
+
+import asyncio
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from capture_app import make_app, screen_of
+from test_stabilize_cli import make_project, write_clip
+from tui_mocap.project import load_project
+from tui_mocap.stabilize.project_link import CACHE_FILE, stabilize_choice
+from tui_mocap.synthetic import trotting_horse
+from tui_mocap.synthetic.handheld import handheld_clip
+from tui_mocap.ui.capture.picture import CellPicture
+
+ROWS = np.arange(0, 24, 4)
+
+
+@pytest.fixture(scope="module")
+def clip():
+    return handheld_clip(trotting_horse(frames=24), size=(160, 90), seed=4)
+
+
+async def wait_steady(pilot, screen) -> None:
+    for _ in range(500):
+        await pilot.app.workers.wait_for_complete()
+        await pilot.pause()
+        if not screen.steady.computing:
+            break
+        await asyncio.sleep(0.02)
+    await asyncio.get_running_loop().run_in_executor(None, screen.fetcher.wait_idle, 2.0)
+    await pilot.pause()
+
+
+async def test_s_shows_the_steadied_picture_and_back(clip, tmp_path: Path):
+    video = write_clip(tmp_path / "clip.avi", clip.frames)
+    project = make_project(tmp_path / "clip.mocap", video, clip, ROWS)
+    app = make_app(tmp_path, project=project, source_path=video)
+    async with app.run_test(size=(100, 34)) as pilot:
+        await pilot.pause()
+        screen = screen_of(app)
+        await pilot.press("right", "right", "right")
+        await pilot.press("S")
+        await wait_steady(pilot, screen)
+        picture = screen.query_one("#source-picture", CellPicture)
+        assert screen.steady.on and picture.shown_key == ("source", 3, "steady")
+        assert "steady" in screen.query_one("#status").content
+        assert (project.folder / CACHE_FILE).exists()
+        await pilot.press("S")
+        await wait_steady(pilot, screen)
+        assert not screen.steady.on and picture.shown_key == ("source", 3)
+
+
+async def test_steadying_a_featureless_picture_says_why(tmp_path: Path):
+    plain = handheld_clip(trotting_horse(frames=12), size=(160, 90), background="plain")
+    video = write_clip(tmp_path / "plain.avi", plain.frames)
+    project = make_project(tmp_path / "plain.mocap", video, plain, np.array([0, 6, 11]))
+    app = make_app(tmp_path, project=project, source_path=video)
+    messages = []
+    async with app.run_test(size=(100, 34)) as pilot:
+        await pilot.pause()
+        screen = screen_of(app)
+        original = screen.notify
+        screen.notify = lambda message, **kw: (messages.append(message), original(message, **kw))
+        await pilot.press("S")
+        await wait_steady(pilot, screen)
+        assert not screen.steady.on
+        assert any("too few features" in m for m in messages)

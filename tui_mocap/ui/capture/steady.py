@@ -1,0 +1,106 @@
+"""The capture screen's steadied picture: each frame warped by the camera's motion into the
+first grabbed frame's view, so what is left moving is the subject.
+
+The camera motion is computed (in a thread, with its progress on the status line) over the
+grabbed range and cached in the project folder; frames outside that range are shown as filmed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable
+from typing import TYPE_CHECKING
+
+import cv2
+import numpy as np
+
+from ...progress import progress_line
+from ...stabilize.camera_motion import CameraMotion, CameraMotionError
+from ...stabilize.project_link import project_camera_motion, project_subject
+from ...video.source import SourceError
+
+if TYPE_CHECKING:
+    from .screen import CaptureScreen
+
+Load = Callable[[], np.ndarray]
+
+
+def steadied(image: np.ndarray, transform: np.ndarray) -> np.ndarray:
+    """``image`` as the reference frame's camera saw it (black where it saw nothing)."""
+    height, width = image.shape[:2]
+    return cv2.warpPerspective(image, transform, (width, height), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
+
+
+class SteadyPicture:
+    def __init__(self, screen: CaptureScreen) -> None:
+        self.screen = screen
+        self.on = False
+        self.motion: CameraMotion | None = None
+        self.progress = ""
+
+    @property
+    def computing(self) -> bool:
+        return bool(self.progress)
+
+    def toggle(self) -> None:
+        screen = self.screen
+        if self.on or self.computing:
+            self.on = False
+            screen.notify("Showing the picture as filmed", timeout=3)
+            screen.refresh_picture()
+            return
+        if not screen.project.frames:
+            screen.notify("Grab frames first: the camera's motion is followed over the grabbed frames", severity="warning")
+            return
+        self.progress = "Steadying..."
+        screen.refresh_picture()
+        screen.run_worker(self._compute, thread=True, group="steady", exclusive=True, exit_on_error=False)
+
+    def _compute(self) -> None:
+        app = self.screen.app
+        last = [-1]
+
+        def report(done: int, total: int, _: str) -> None:
+            if done == total or done - last[0] >= 10:
+                last[0] = done
+                app.call_from_thread(self._show_progress, progress_line(done, total, "frames steadied", width=16))
+
+        try:
+            project = self.screen.project
+            result: CameraMotion | str = project_camera_motion(project, project_subject(project), progress=report)
+        except (CameraMotionError, SourceError) as error:
+            result = f"Cannot steady the picture: {error.message}"
+        app.call_from_thread(self._done, result)
+
+    def _show_progress(self, text: str) -> None:
+        if self.progress:
+            self.progress = text
+            self.screen.refresh_status()
+
+    def _done(self, result: CameraMotion | str) -> None:
+        was_wanted = bool(self.progress)
+        self.progress = ""
+        if isinstance(result, str):
+            self.screen.notify(result, severity="warning", timeout=10)
+            self.screen.refresh_status()
+            return
+        self.motion = result
+        self.on = was_wanted
+        if self.on:
+            first, last = result.start + 1, result.stop
+            cuts = f"; the footage cuts before frame {', '.join(str(c + 1) for c in result.cuts)}" if result.cuts else ""
+            self.screen.notify(f"Steadied picture: the camera's motion taken out over frames {first}-{last}{cuts}", timeout=5)
+        self.screen.refresh_picture()
+
+    def status(self) -> str:
+        return self.progress or ("steady" if self.on else "")
+
+    def wrap(self, key: Hashable, load: Load, index: int) -> tuple[Hashable, Load]:
+        """The picture request for source frame ``index``, steadied when the toggle is on
+        and the frame is in the computed range."""
+        motion = self.motion
+        if not self.on or motion is None or not motion.start <= index < motion.stop:
+            return key, load
+        offset = index - motion.start
+        first = int(np.searchsorted(motion.segment, motion.segment[offset]))  # the shot's own reference
+        transform = np.linalg.inv(motion.transforms[first]) @ motion.transforms[offset] if first else motion.transforms[offset]
+        return (*key, "steady"), lambda: steadied(load(), transform)
