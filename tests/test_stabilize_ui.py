@@ -69,3 +69,36 @@ async def test_steadying_a_featureless_picture_says_why(tmp_path: Path):
         await wait_steady(pilot, screen)
         assert not screen.steady.on
         assert any("too few features" in m for m in messages)
+
+
+async def test_c_cycles_the_camera_setting_and_w_writes_a_steadied_bvh(clip, tmp_path: Path):
+    from tui_mocap import load
+    from tui_mocap.markup_editor.session import MarkupSession
+    from tui_mocap.ui.markup.app import MarkupApp
+
+    video = write_clip(tmp_path / "clip.avi", clip.frames)
+    project = make_project(tmp_path / "clip.mocap", video, clip, ROWS)
+    session = MarkupSession.open(project.folder)
+    assert session.camera_setting() == "automatic" and session.camera_motion_needed()
+    app = MarkupApp(session)
+    async with app.run_test(size=(110, 34)) as pilot:
+        await pilot.pause()
+        screen = app.screen
+        await pilot.press("C")
+        assert stabilize_choice(load_project(project.folder)) is True  # saved at once
+        await pilot.press("C")
+        assert stabilize_choice(load_project(project.folder)) is False
+        await pilot.press("C")
+        assert stabilize_choice(load_project(project.folder)) is None
+        await pilot.press("w")  # automatic, not cached yet: follows the camera in a thread
+        for _ in range(500):
+            await app.workers.wait_for_complete()
+            await pilot.pause()
+            if not screen.following_camera:
+                break
+            await asyncio.sleep(0.02)
+        assert not session.camera_motion_needed()
+    motion = load(session.default_bvh_path())
+    travel = motion.values[:, 0] - motion.values[0, 0]
+    static = clip.static_points[ROWS, 0, 0] - clip.static_points[0, 0, 0]
+    assert np.abs(travel - static).max() < 1.0

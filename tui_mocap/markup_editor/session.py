@@ -636,15 +636,53 @@ class MarkupSession:
         stem = folder.name[: -len(".mocap")] if folder.name.endswith(".mocap") else folder.name
         return folder / f"{stem or 'motion'}.bvh"
 
-    def write_bvh(self, path: str | Path | None = None) -> tuple[Path, list[str]]:
-        """Reconstruct the 3D motion and write it; returns the file and the warnings."""
+    def camera_motion_needed(self) -> bool:
+        """Whether writing the BVH must first follow the camera through the source (slow)."""
+        from ..stabilize.project_link import camera_motion_pending
+
+        return camera_motion_pending(self.project, self._marked_points())
+
+    def _marked_points(self) -> np.ndarray:
+        return np.where(self.markup.present[..., None], self.markup.points, np.nan)
+
+    def camera_setting(self) -> str:
+        from ..stabilize.project_link import stabilize_choice
+
+        return {None: "automatic", True: "on", False: "off"}[stabilize_choice(self.project)]
+
+    def cycle_camera_setting(self) -> str:
+        """Taking the camera's motion out before reconstruction: automatic, on, off, in turn."""
+        from ..stabilize.project_link import set_stabilize_choice, stabilize_choice
+
+        following = {None: True, True: False, False: None}[stabilize_choice(self.project)]
+        set_stabilize_choice(self.project, following)
+        self._save()
+        explained = {"automatic": "when the source is a video whose background can be followed",
+                     "on": "the BVH is refused if the background cannot be followed",
+                     "off": "the points are used as filmed"}
+        setting = self.camera_setting()
+        return f"camera motion taken out before reconstruction: {setting} ({explained[setting]})"
+
+    def write_bvh(self, path: str | Path | None = None, progress=None) -> tuple[Path, list[str]]:
+        """Reconstruct the 3D motion and write it; returns the file and the warnings. The
+        camera's motion is taken out first as the project's setting says (``progress``
+        reports following the camera through the source when it is not cached)."""
+        from ..stabilize.camera_motion import CameraMotionError
+        from ..stabilize.project_link import stabilized_points
+
         path = Path(path) if path is not None else self.default_bvh_path()
         if len(self.skeleton.joints) < 2:
             raise MarkupActionError("a BVH needs a skeleton of at least two joints: add joints first")
         try:
-            result = reconstruct_markup(self.markup, self.frame_time)
+            steady = stabilized_points(self.project, self._marked_points(), progress=progress)
+        except CameraMotionError as error:
+            raise MarkupActionError(f"cannot take the camera's motion out: {error.message} "
+                                    "(C sets it to automatic or off)") from None
+        try:
+            result = reconstruct_markup(self.markup, self.frame_time, steady.points if steady.applied else None)
         except ReconstructionError as error:
             raise MarkupActionError(f"cannot reconstruct yet: {error}") from None
+        result.warnings[:0] = steady.notes
         try:
             save(result.motion, path)
         except OSError as error:

@@ -87,7 +87,6 @@ def project_subject(project: Project) -> SubjectMask | None:
     """The subject's mask from the project's mark-up (the points of the grabbed frames), if any."""
     from ..annotation.markup import markup_from_dict
     from ..errors import MotionFileError
-    from .subject_mask import subject_mask_from_points
 
     data = project.extra.get("markup")
     if data is None:
@@ -98,15 +97,14 @@ def project_subject(project: Project) -> SubjectMask | None:
         return None  # the mark-up screen reports a damaged mark-up; here it only narrows the background
     if markup.frame_count != len(project.frames):
         return None
-    points = np.where(markup.present[..., None], markup.points, np.nan)
-    return subject_mask_from_points(np.array(project.indices), points) if np.isfinite(points).any() else None
+    return _subject(project, np.where(markup.present[..., None], markup.points, np.nan))
 
 
 def project_camera_motion(project: Project, subject: SubjectMask | None = None, settings: TrackingSettings | None = None,
                           progress: Progress | None = None) -> CameraMotion:
     """The camera motion over the project's grabbed range, from the cache when it is current.
     Raises :class:`CameraMotionError` (or the source's own error) when it cannot be computed."""
-    from ..video.source import open_source
+    from ..video.source import SourceError, open_source
     from .source import source_camera_motion
 
     settings = settings or TrackingSettings()
@@ -120,10 +118,28 @@ def project_camera_motion(project: Project, subject: SubjectMask | None = None, 
     if cached is not None:
         return cached
     indices = project.indices
-    with open_source(project.source.path) as source:
+    try:
+        source = open_source(project.source.path)
+    except SourceError as error:
+        raise CameraMotionError(f"cannot open the source video ({error.message}): {error.path}") from None
+    with source:
         motion = source_camera_motion(source, indices[0], indices[-1] + 1, subject, settings, progress)
     write_cached(project, key, motion)
     return motion
+
+
+def _subject(project: Project, points: np.ndarray) -> SubjectMask | None:
+    from .subject_mask import subject_mask_from_points
+
+    return subject_mask_from_points(np.array(project.indices), points) if np.isfinite(points).any() else None
+
+
+def camera_motion_pending(project: Project, points: np.ndarray, settings: TrackingSettings | None = None) -> bool:
+    """Whether :func:`stabilized_points` would have to compute the camera motion (not cached)."""
+    if stabilize_choice(project) is False or project.source.kind != "video" or not project.frames:
+        return False
+    subject = _subject(project, points) or SubjectMask()
+    return read_cached(project, cache_key(project, settings or TrackingSettings(), not subject.empty)) is None
 
 
 @dataclass
@@ -142,13 +158,12 @@ def stabilized_points(project: Project, points: np.ndarray, choice: bool | None 
     :class:`CameraMotionError` instead.
     """
     from .apply import stabilize_points, transforms_for_frames
-    from .subject_mask import subject_mask_from_points
 
     choice = stabilize_choice(project) if choice is None else choice
     if choice is False:
         return Stabilized(points, False)
     try:
-        subject = subject_mask_from_points(np.array(project.indices), points) if np.isfinite(points).any() else None
+        subject = _subject(project, points)
         motion = project_camera_motion(project, subject, settings, progress)
         transforms = transforms_for_frames(motion, project.indices)
     except CameraMotionError as error:

@@ -18,6 +18,7 @@ from ...errors import MotionFileError
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline import frame_states
 from ...playback import Playback
+from ...progress import progress_line
 from ..vcr import VCR_BINDINGS
 from .commands import MarkupCommands
 from .dialogs import ChoicePrompt, NamePrompt
@@ -78,6 +79,8 @@ MARKUP_BINDINGS: list[Binding] = [
     Binding("i", "insert", "Insert", show=False, tooltip="Insert a joint between the selected joint and its parent"),
     Binding("x,delete", "delete", "Delete", key_display="x", show=False, tooltip="Delete the selected joint"),
     Binding("T", "template", "Template", key_display="T", show=False, tooltip="Use a skeleton template (horse, dog, biped, yours)"),
+    Binding("C", "camera_setting", "Camera motion", key_display="C", show=False,
+            tooltip="Take the hand-held camera's motion out before reconstruction: automatic, on, off"),
     Binding("S", "save_template", "Save template", key_display="S", show=False, tooltip="Save this skeleton as a template"),
     Binding("ctrl+y,U", "redo", "Redo", key_display="^y", show=False, tooltip="Redo what was undone"),
     Binding("escape", "back", "Back", show=False, tooltip="Back to the capture screen"),
@@ -102,6 +105,7 @@ class MarkupScreen(Screen):
         fps = 1.0 / session.frame_time if session.frame_time > 0 else 30.0
         self.playback = Playback(frame_count=session.frame_count, fps=fps, clock=clock, frame=session.frame)
         self.tracking = False
+        self.following_camera = ""  # progress while the camera's motion is computed for the BVH
         self._timer = None  # saves the selection a moment after it changed
         self._play_timer = None
 
@@ -148,6 +152,7 @@ class MarkupScreen(Screen):
         mode = "  building" if session.building else ""
         playing = "  > playing" if self.playback.playing else ""
         tracking = "  tracking..." if self.tracking else ""
+        tracking += f"  {self.following_camera}" if self.following_camera else ""
         missing = "" if self.picture.has_image else f"  (cannot read {session.project.frames[session.frame].file})"
         self.query_one("#info", Static).update(
             f"{session.project.folder.name}  {session.frame_label()}  zoom {view.zoom:g}x  "
@@ -330,8 +335,51 @@ class MarkupScreen(Screen):
             return
         self._say(self._attempt(lambda: self.session.apply_tracking(result)))
 
+    def action_camera_setting(self) -> None:
+        self._say(self._attempt(self.session.cycle_camera_setting, redraw=False))
+
     def action_write_bvh(self) -> None:
-        written = self._attempt(self.session.write_bvh, redraw=False)
+        if self.following_camera:
+            self.notify("following the camera through the source; the BVH is written when it is done", severity="warning")
+            return
+        if self.session.camera_motion_needed():
+            # Following the camera reads every source frame of the grabbed range: in a thread, with progress.
+            self.following_camera = "following the camera..."
+            self._info()
+            self._write_in_background()
+            return
+        self._wrote(self._attempt(self.session.write_bvh, redraw=False))
+
+    @work(thread=True, exclusive=True, group="camera")
+    def _write_in_background(self) -> None:
+        last = [-1]
+
+        def report(done: int, total: int, _: str) -> None:
+            if done == total or done - last[0] >= 10:
+                last[0] = done
+                self.app.call_from_thread(self._following, progress_line(done, total, "frames: following the camera", width=12))
+
+        try:
+            result: object = self.session.write_bvh(progress=report)
+        except (MarkupActionError, MotionFileError) as error:
+            result = error
+        self.app.call_from_thread(self._written_in_background, result)
+
+    def _following(self, text: str) -> None:
+        self.following_camera = text
+        self._info()
+
+    def _written_in_background(self, result: object) -> None:
+        self.following_camera = ""
+        self._info()
+        if isinstance(result, MarkupActionError):
+            self.notify(result.message, severity="warning")
+        elif isinstance(result, MotionFileError):
+            self.notify(str(result), severity="error")
+        else:
+            self._wrote(result)
+
+    def _wrote(self, written: object) -> None:
         if written is None:
             return
         path, warnings = written
