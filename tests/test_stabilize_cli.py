@@ -180,3 +180,19 @@ def test_automatic_says_why_it_is_off_and_explicit_on_refuses(clip, tmp_path, ca
     assert main(["convert", str(project.folder), "--stabilize", "-o", str(tmp_path / "b.bvh")]) == 1
     assert "cannot take the camera's motion out: the background has too few features" in capsys.readouterr().err
     assert project_link.stabilize_choice(project) is None
+
+
+def test_stabilize_keeps_the_labelled_subject_out_and_writes_homographies(clip, video, tmp_path, capsys):
+    labels = write_labels(tmp_path / "labels.csv", clip)
+    out = tmp_path / "camera.csv"
+    assert main(["stabilize", str(video), "-o", str(out), "--labels", str(labels), "--model", "homography",
+                 "--exclude", "0,0,20,20"]) == 0
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith("frame,h11,h12,h13,h21,h22,h23,h31,h32,h33,inliers")
+    last = np.array([float(v) for v in lines[-1].split(",")[1:10]]).reshape(3, 3)
+    corners = np.array([[0.0, 0.0], [320.0, 180.0]])
+    from tui_mocap.stabilize import apply_homography
+
+    assert np.abs(apply_homography(last, corners) - apply_homography(clip.truth[-1], corners)).max() < 1.0
+    assert main(["stabilize", str(video), "-o", str(out), "--model", "rotation"]) == 2
+    assert "needs --fov" in capsys.readouterr().err

@@ -102,3 +102,24 @@ async def test_c_cycles_the_camera_setting_and_w_writes_a_steadied_bvh(clip, tmp
     travel = motion.values[:, 0] - motion.values[0, 0]
     static = clip.static_points[ROWS, 0, 0] - clip.static_points[0, 0, 0]
     assert np.abs(travel - static).max() < 1.0
+
+
+async def test_the_steadied_picture_follows_new_grabs(clip, tmp_path: Path):
+    video = write_clip(tmp_path / "clip.avi", clip.frames)
+    project = make_project(tmp_path / "clip.mocap", video, clip, np.array([0, 8]))
+    app = make_app(tmp_path, project=project, source_path=video)
+    async with app.run_test(size=(100, 34)) as pilot:
+        await pilot.pause()
+        screen = screen_of(app)
+        await pilot.press("S")
+        await wait_steady(pilot, screen)
+        assert screen.steady.motion.stop == 9
+        await pilot.press("G", "c")  # grab the last frame: the range grows
+        await app.workers.wait_for_complete()
+        await pilot.press("left")
+        await wait_steady(pilot, screen)
+        await pilot.press("right")
+        await wait_steady(pilot, screen)
+        assert screen.steady.on and screen.steady.motion.stop == 24
+        picture = screen.query_one("#source-picture", CellPicture)
+        assert picture.shown_key == ("source", 23, "steady")

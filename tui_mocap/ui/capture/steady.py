@@ -31,29 +31,44 @@ def steadied(image: np.ndarray, transform: np.ndarray) -> np.ndarray:
 
 
 class SteadyPicture:
+    """The toggle's state: wanted by the user, and the camera motion once computed."""
+
     def __init__(self, screen: CaptureScreen) -> None:
         self.screen = screen
-        self.on = False
+        self.wanted = False
         self.motion: CameraMotion | None = None
-        self.progress = ""
+        self.progress = ""  # non-empty while the camera motion is computed
+        self._computed_for: list[int] = []  # the grabbed frames the motion was computed over
 
     @property
     def computing(self) -> bool:
         return bool(self.progress)
 
+    @property
+    def on(self) -> bool:
+        return self.wanted and self.motion is not None and not self.computing
+
     def toggle(self) -> None:
         screen = self.screen
-        if self.on or self.computing:
-            self.on = False
+        if self.wanted:
+            self.wanted = False
             screen.notify("Showing the picture as filmed", timeout=3)
             screen.refresh_picture()
             return
         if not screen.project.frames:
             screen.notify("Grab frames first: the camera's motion is followed over the grabbed frames", severity="warning")
             return
+        self.wanted = True
+        if self.motion is not None and self._computed_for == screen.project.indices:
+            screen.refresh_picture()
+        elif not self.computing:
+            self._start()
+
+    def _start(self) -> None:
         self.progress = "Steadying..."
-        screen.refresh_picture()
-        screen.run_worker(self._compute, thread=True, group="steady", exclusive=True, exit_on_error=False)
+        self._computed_for = list(self.screen.project.indices)
+        self.screen.refresh_picture()
+        self.screen.run_worker(self._compute, thread=True, group="steady", exclusive=True, exit_on_error=False)
 
     def _compute(self) -> None:
         app = self.screen.app
@@ -77,15 +92,15 @@ class SteadyPicture:
             self.screen.refresh_status()
 
     def _done(self, result: CameraMotion | str) -> None:
-        was_wanted = bool(self.progress)
         self.progress = ""
         if isinstance(result, str):
+            self.wanted = False
+            self.motion = None
             self.screen.notify(result, severity="warning", timeout=10)
-            self.screen.refresh_status()
+            self.screen.refresh_picture()
             return
         self.motion = result
-        self.on = was_wanted
-        if self.on:
+        if self.wanted:
             first, last = result.start + 1, result.stop
             cuts = f"; the footage cuts before frame {', '.join(str(c + 1) for c in result.cuts)}" if result.cuts else ""
             self.screen.notify(f"Steadied picture: the camera's motion taken out over frames {first}-{last}{cuts}", timeout=5)
@@ -97,6 +112,12 @@ class SteadyPicture:
     def wrap(self, key: Hashable, load: Load, index: int) -> tuple[Hashable, Load]:
         """The picture request for source frame ``index``, steadied when the toggle is on
         and the frame is in the computed range."""
+        if self.wanted and not self.computing and self.screen.project.indices != self._computed_for:
+            if self.screen.project.frames:
+                self._start()  # frames were grabbed or removed: follow the camera over the new range
+            else:
+                self.wanted = False
+            return key, load
         motion = self.motion
         if not self.on or motion is None or not motion.start <= index < motion.stop:
             return key, load
