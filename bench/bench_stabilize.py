@@ -19,8 +19,8 @@ photograph to the next, the frame number in the corner changes), and each is hel
 video frames; it is expected to be refused as pictures from many cameras.
 
 Speed: camera estimation on frames already in memory (decoding not counted), against the
-bare baseline of one ``cv2.calcOpticalFlowPyrLK`` call per frame on 400 fixed corners with
-the same window and levels. Target: >= 100 frames/s.
+bare baseline of one ``cv2.calcOpticalFlowPyrLK`` call per frame on as many fixed corners as
+the estimation starts from (200), with the same window and levels. Target: >= 100 frames/s.
 """
 
 from __future__ import annotations
@@ -137,8 +137,8 @@ def bench_static_videos(frames: int) -> None:
 
 def bench_speed(frames: np.ndarray) -> None:
     greys = [cv2.cvtColor(f, cv2.COLOR_BGR2GRAY) for f in frames]
-    corners = cv2.goodFeaturesToTrack(greys[0], 400, 0.01, 8).astype(np.float32)
     settings = TrackingSettings()
+    corners = cv2.goodFeaturesToTrack(greys[0], settings.max_corners, 0.01, 8).astype(np.float32)
     criteria = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 20, 0.03)
 
     def baseline() -> None:
@@ -159,7 +159,7 @@ def bench_speed(frames: np.ndarray) -> None:
     base, mine = best(baseline), best(ours)
     steps = len(frames) - 1
     print(f"speed at 640x360 (frames in memory): camera estimation {len(frames) / mine:.0f} frames/s (target >= 100); "
-          f"bare calcOpticalFlowPyrLK on 400 corners {steps / base:.0f} frames/s; ours takes {mine / len(frames) / (base / steps):.2f}x "
+          f"bare calcOpticalFlowPyrLK on {len(corners)} corners {steps / base:.0f} frames/s; ours takes {mine / len(frames) / (base / steps):.2f}x "
           "the baseline's time per frame")
 
 

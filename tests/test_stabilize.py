@@ -116,3 +116,13 @@ def test_frames_of_the_wrong_size_or_too_few_are_reported():
     clip = _clip()
     with pytest.raises(CameraMotionError, match="ended after 40 of the 50"):
         estimate_camera_motion(clip.frames, 50, clip.size, _mask(clip))
+
+
+def test_a_static_camera_comes_out_still_without_a_mask():
+    from tui_mocap.synthetic.handheld import CameraPath
+
+    clip = _clip(path=CameraPath(roll_degrees=0.0, shake_pixels=0.0, pan=False), subject_fraction=0.7)
+    motion = estimate_camera_motion(clip.frames, len(clip.frames), clip.size)
+    corners = np.array([[0.0, 0.0], [SIZE[0], 0.0], [0.0, SIZE[1]], [SIZE[0], SIZE[1]]])
+    drift = max(np.abs(apply_homography(m, corners) - corners).max() for m in motion.transforms)
+    assert motion.cuts == [] and drift < 0.5

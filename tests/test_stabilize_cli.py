@@ -109,7 +109,8 @@ def test_stabilize_writes_one_row_per_frame(video, tmp_path, capsys):
 def test_stabilize_refuses_a_featureless_background(tmp_path, capsys):
     plain = handheld_clip(trotting_horse(frames=6), size=(160, 90), background="plain")
     video = write_clip(tmp_path / "plain.avi", plain.frames)
-    assert main(["stabilize", str(video), "-o", str(tmp_path / "c.csv"), "--exclude", "0,0,1,1"]) == 1
+    labels = write_labels(tmp_path / "labels.csv", plain, rows=np.arange(6))
+    assert main(["stabilize", str(video), "-o", str(tmp_path / "c.csv"), "--labels", str(labels)]) == 1
     assert f"{video}:0:0: error: the background has too few features" in capsys.readouterr().err
 
 

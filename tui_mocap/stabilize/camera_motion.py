@@ -58,13 +58,13 @@ class MovingBackgroundError(CameraMotionError):
 @dataclass(frozen=True)
 class TrackingSettings:
     model: str = "similarity"
-    max_corners: int = 400
+    max_corners: int = 200
     corner_quality: float = 0.01
     min_corner_distance: int = 8
     # Corners weaker than this (OpenCV's minimum eigenvalue, blockSize 3, 8-bit grey) are
     # sensor noise on a blank wall, not texture: they track nowhere.
-    min_corner_strength: float = 0.001
-    min_corners: int = 15
+    min_corner_strength: float = 0.0005
+    min_corners: int = 12
     window: int = 21
     levels: int = 3
     ransac_threshold: float = 1.0  # pixels at the working resolution
@@ -172,31 +172,48 @@ class _Fit:
     residual: float
 
 
-def _fit(current: np.ndarray, anchor: np.ndarray, settings: TrackingSettings, camera: np.ndarray | None) -> _Fit | None:
-    """The model mapping ``current`` points onto ``anchor`` points, or None if it fails."""
+def _fit(current: np.ndarray, anchor: np.ndarray, settings: TrackingSettings, camera: np.ndarray | None,
+         prior: np.ndarray | None = None) -> _Fit | None:
+    """The model mapping ``current`` points onto ``anchor`` points, or None if it fails.
+
+    With a ``prior`` (the motion predicted from the previous frames) the fit is first
+    sought among the points that agree with it: a static or smoothly moving background is
+    then preferred to a subject that moves rigidly and has more corners than the background.
+    """
     if len(current) < max(settings.min_inliers, 4):
         return None
+    if prior is not None:
+        near = np.linalg.norm(apply_homography(prior, current) - anchor, axis=1) <= GUIDE_RADIUS
+        if near.sum() >= settings.min_inliers:
+            fit = _fit_among(current, anchor, near, settings, camera)
+            if fit is not None:
+                return fit
+    return _fit_among(current, anchor, np.ones(len(current), bool), settings, camera)
+
+
+def _fit_among(current: np.ndarray, anchor: np.ndarray, among: np.ndarray, settings: TrackingSettings,
+               camera: np.ndarray | None) -> _Fit | None:
+    """RANSAC over the points ``among``; the result is judged on every point."""
+    source, target = current[among], anchor[among]
     if settings.model == "similarity":
-        matrix, inliers = cv2.estimateAffinePartial2D(current, anchor, method=cv2.RANSAC,
+        matrix, inliers = cv2.estimateAffinePartial2D(source, target, method=cv2.RANSAC,
                                                       ransacReprojThreshold=settings.ransac_threshold, refineIters=10)
         if matrix is None:
             return None
         matrix = np.vstack([matrix, [0.0, 0.0, 1.0]])
     else:
-        matrix, inliers = cv2.findHomography(current, anchor, cv2.RANSAC, settings.ransac_threshold)
+        matrix, inliers = cv2.findHomography(source, target, cv2.RANSAC, settings.ransac_threshold)
         if matrix is None:
             return None
         if settings.model == "rotation":
             keep = inliers.ravel().astype(bool)
-            matrix = rotation_homography(current[keep], anchor[keep], camera)
-    keep = inliers.ravel().astype(bool)
-    errors = np.linalg.norm(apply_homography(matrix, current[keep]) - anchor[keep], axis=1)
-    # The rotation model may not fit the homography's inliers: count only those it explains.
-    agreeing = np.zeros(len(current), bool)
-    agreeing[np.flatnonzero(keep)[errors <= 2 * settings.ransac_threshold]] = True
+            matrix = rotation_homography(source[keep], target[keep], camera)
+    errors = np.linalg.norm(apply_homography(matrix, current) - anchor, axis=1)
+    # Judged on every point (the rotation model may not explain all of the homography's inliers).
+    agreeing = errors <= 2 * settings.ransac_threshold
     if agreeing.sum() < settings.min_inliers or agreeing.mean() < settings.min_inlier_fraction:
         return None
-    return _Fit(matrix, agreeing, float(np.median(errors[errors <= 2 * settings.ransac_threshold])))
+    return _Fit(matrix, agreeing, float(np.median(errors[agreeing])))
 
 
 def _grey(frame: np.ndarray, scale: float) -> np.ndarray:
@@ -215,6 +232,35 @@ class _Keyframe:
 
 
 KEYFRAMES_KEPT = 4  # the shot's reference and the latest anchors
+STILL_DIFFERENCE = 2.0  # mean grey levels between two frames below which the picture did not change
+MOVED_THRESHOLD = 25  # grey levels of change, once the camera's motion is out, that mean something moved
+MOVED_REACH = 8  # pixels round what moved where no corner is taken
+GUIDE_RADIUS = 3.0  # pixels (working resolution) from the predicted motion that count as agreeing with it
+REGISTRATION_SPREAD = 0.25  # of the picture's area, covered by the corners a registration agrees on
+
+
+def holding_still_explains(previous: np.ndarray, grey: np.ndarray, step: np.ndarray) -> bool:
+    """Whether ``grey`` looks more like ``previous`` as it is than like ``previous`` moved by
+    ``step`` (``grey``'s pixels into ``previous``'s): compared at a quarter of the size."""
+    small = (max(grey.shape[1] // 4, 1), max(grey.shape[0] // 4, 1))
+    before, now = cv2.resize(previous, small, interpolation=cv2.INTER_AREA), cv2.resize(grey, small, interpolation=cv2.INTER_AREA)
+    quarter = np.diag([0.25, 0.25, 1.0])
+    moved = cv2.warpPerspective(before, quarter @ step @ np.linalg.inv(quarter), small, flags=cv2.WARP_INVERSE_MAP | cv2.INTER_LINEAR,
+                                borderMode=cv2.BORDER_REPLICATE)
+    return float(cv2.absdiff(now, before).mean()) <= float(cv2.absdiff(now, moved).mean())
+
+
+def still_since(grey: np.ndarray, transform: np.ndarray, key: _Keyframe) -> np.ndarray:
+    """A uint8 mask, 255 where ``grey`` (whose pixels ``transform`` maps into the shot's
+    reference) looks as it did in ``key`` once the camera's motion is taken out, 0 near
+    what moved (grown by ``MOVED_REACH`` pixels)."""
+    height, width = grey.shape
+    key_to_here = np.linalg.inv(transform) @ key.transform
+    seen = cv2.warpPerspective(key.grey, key_to_here, (width, height), dst=grey.copy(), borderMode=cv2.BORDER_TRANSPARENT)
+    change = cv2.absdiff(cv2.blur(grey, (3, 3)), cv2.blur(seen, (3, 3)))
+    moved = (change > MOVED_THRESHOLD).astype(np.uint8)
+    moved = cv2.dilate(moved, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * MOVED_REACH + 1,) * 2))
+    return np.where(moved > 0, 0, 255).astype(np.uint8)
 
 
 class _Tracker:
@@ -234,9 +280,15 @@ class _Tracker:
     def allowed(self, frame: int, shape: tuple[int, int]) -> np.ndarray | None:
         return self.mask.image(frame, (shape[1], shape[0]), self.scale)
 
-    def corners(self, grey: np.ndarray, frame: int) -> np.ndarray:
+    def corners(self, grey: np.ndarray, frame: int, transform: np.ndarray | None = None,
+                since: _Keyframe | None = None) -> np.ndarray:
+        """Shi-Tomasi corners of ``grey`` outside the subject's mask and, given its transform
+        and an earlier keyframe, outside what moved since then: a subject nobody marked."""
         s = self.settings
         allowed = self.allowed(frame, grey.shape)
+        if transform is not None and since is not None:
+            still = still_since(grey, transform, since)
+            allowed = still if allowed is None else cv2.bitwise_and(allowed, still)
         found = cv2.goodFeaturesToTrack(grey, s.max_corners, s.corner_quality, s.min_corner_distance, mask=allowed, blockSize=3)
         if found is None:
             return np.zeros((0, 2), np.float32)
@@ -245,8 +297,8 @@ class _Tracker:
         xs, ys = np.round(found).astype(int).T
         return found[strength[ys, xs] >= s.min_corner_strength].astype(np.float32)
 
-    def anchor(self, grey: np.ndarray, frame: int) -> int:
-        self.anchor_points = self.corners(grey, frame)
+    def anchor(self, corners: np.ndarray) -> int:
+        self.anchor_points = corners
         self.points = self.anchor_points.copy()
         self.anchor_count = len(self.points)
         return self.anchor_count
@@ -270,9 +322,14 @@ class _Tracker:
             if allowed is not None and ok.any():
                 xs, ys = moved[ok].astype(int).T
                 ok[np.flatnonzero(ok)] = allowed[ys, xs] > 0
-            fit = _fit(moved[ok], key.points[ok], self.settings, self.camera)
-            # Half its corners must agree: a keyframe seen only in a corner would tilt the fit.
-            if fit is not None and fit.inlier_mask.sum() >= max(self.settings.refresh_fraction * len(key.points), self.settings.min_inliers):
+            fit = _fit(moved[ok], key.points[ok], self.settings, self.camera, np.linalg.inv(guess))
+            if fit is None:
+                continue
+            # The agreeing corners must spread over a quarter of the picture: a keyframe that
+            # overlaps only in a corner would tilt the fit.
+            agreeing = moved[ok][fit.inlier_mask]
+            spread = np.prod(agreeing.max(axis=0) - agreeing.min(axis=0)) / (width * height)
+            if spread >= REGISTRATION_SPREAD and len(agreeing) >= max(self.settings.refresh_fraction * len(key.points), self.settings.min_inliers):
                 return key.transform @ fit.matrix
         return None
 
@@ -322,9 +379,11 @@ def estimate_camera_motion(frames: Iterable[np.ndarray], frame_count: int, size:
 
     anchor_transform = np.eye(3)  # the anchor frame's pixels -> the shot's reference, working resolution
     previous: np.ndarray | None = None
-    previous_transform = np.eye(3)
+    previous_transform = np.eye(3)  # the last frame's, and the one before: the camera's last step
+    earlier_transform = np.eye(3)
     shot = 0
     failures = 0
+    starved: list[int] = []  # frames where too few corners were found to anchor on
     seen = 0
     for offset, frame in enumerate(frames):
         if offset >= frame_count:
@@ -334,29 +393,43 @@ def estimate_camera_motion(frames: Iterable[np.ndarray], frame_count: int, size:
         grey = _grey(frame, scale)
         if previous is None:
             status[0] = REFERENCE
-            found = tracker.anchor(grey, source_index)
+            found = tracker.anchor(tracker.corners(grey, source_index))
             if found < settings.min_corners:
                 raise _featureless(found, source_index, settings)
             inliers[0] = found
             keyframes = [_Keyframe(grey, tracker.anchor_points.copy(), np.eye(3))]
         else:
             moved, ok = tracker.track(previous, grey, source_index, tracker.points)
-            fit = _fit(moved[ok], tracker.anchor_points[ok], settings, camera)
+            # The camera is predicted to repeat its last step.
+            predicted = previous_transform @ np.linalg.inv(earlier_transform) @ previous_transform
+            fit = _fit(moved[ok], tracker.anchor_points[ok], settings, camera, np.linalg.inv(anchor_transform) @ predicted)
             if fit is not None:
                 current = anchor_transform @ fit.matrix
                 kept = np.flatnonzero(ok)[fit.inlier_mask]
                 tracker.points, tracker.anchor_points = moved[kept], tracker.anchor_points[kept]
                 inliers[offset], residual[offset] = len(kept), fit.residual / scale
                 status[offset] = TRACKED if len(kept) >= 2 * settings.min_inliers else WEAK
+                if status[offset] == WEAK and holding_still_explains(previous, grey, np.linalg.inv(previous_transform) @ current):
+                    current = previous_transform  # a fit on few corners that explains the picture worse than no motion
             else:
+                lost = True
                 # The anchor's corners are lost: try the one step from fresh corners of the previous frame.
-                fresh = tracker.corners(previous, source_index - 1)
+                fresh = tracker.corners(previous, source_index - 1, previous_transform, keyframes[-1] if keyframes else None)
                 moved, ok = tracker.track(previous, grey, source_index, fresh)
-                step = _fit(moved[ok], fresh[ok], settings, camera)
+                step = _fit(moved[ok], fresh[ok], settings, camera, np.linalg.inv(previous_transform) @ predicted)
                 if step is not None:
                     current = previous_transform @ step.matrix
                     inliers[offset], residual[offset] = int(step.inlier_mask.sum()), step.residual / scale
                     status[offset] = WEAK
+                elif keyframes and (registered := tracker.register(keyframes, grey, source_index, predicted)) is not None:
+                    current = registered  # the shot's first frame or a recent anchor still fits: no cut
+                    status[offset] = WEAK
+                elif float(cv2.absdiff(previous, grey).mean()) < STILL_DIFFERENCE:
+                    # Nothing to follow, but the picture did not change either: not a cut; the camera held
+                    # still, and the anchor's corners are where they were.
+                    current = previous_transform
+                    status[offset] = WEAK
+                    lost = False
                 else:
                     failures += 1
                     shot += 1
@@ -364,25 +437,40 @@ def estimate_camera_motion(frames: Iterable[np.ndarray], frame_count: int, size:
                     status[offset] = CUT
                     notes.append(_cut_note(previous, grey, source_index))
                     keyframes = []
-                tracker.points = np.zeros((0, 2), np.float32)  # re-anchor below
+                if lost:
+                    tracker.points = np.zeros((0, 2), np.float32)  # re-anchor below
             if len(tracker.points) < max(settings.refresh_fraction * tracker.anchor_count, settings.min_inliers + 2):
                 if keyframes:
                     registered = tracker.register(keyframes, grey, source_index, current)
                     current = current if registered is None else registered
-                found = tracker.anchor(grey, source_index)
-                anchor_transform = current
-                if found < settings.min_corners:
-                    raise _featureless(found, source_index, settings)
-                key = _Keyframe(grey, tracker.anchor_points.copy(), current)
-                keyframes = [key] if not keyframes else keyframes[:1] + keyframes[1:][-(KEYFRAMES_KEPT - 2):] + [key]
+                fresh = tracker.corners(grey, source_index, current, keyframes[-1] if keyframes else None)
+                if len(fresh) >= settings.min_corners:
+                    tracker.anchor(fresh)
+                    anchor_transform = current
+                    key = _Keyframe(grey, fresh.copy(), current)
+                    keyframes = [key] if not keyframes else keyframes[:1] + keyframes[1:][-(KEYFRAMES_KEPT - 2):] + [key]
+                elif len(tracker.points) < settings.min_inliers:
+                    # Too few corners here (the subject over them, or a blank stretch): follow what there
+                    # is; the next frames hold still, or count as failures.
+                    starved.append(source_index)
+                    tracker.anchor(fresh)
+                    anchor_transform = current
+                # else keep to the old anchor's corners that are left
             segment[offset] = shot
             transforms[offset] = unscaling @ current @ scaling
+            earlier_transform = current if status[offset] == CUT else previous_transform
             previous_transform = current
         previous = grey
         if progress is not None:
             progress(offset + 1, frame_count, "frames")
     if seen < frame_count:
         raise CameraMotionError(f"the footage ended after {seen} of the {frame_count} frames asked for", start + seen)
+    if failures > max(3, settings.max_cut_fraction * frame_count) and 2 * len(starved) >= failures:
+        raise FeaturelessBackgroundError(
+            f"the background has too few features to follow the camera from frame {starved[0] + 1} on: fewer than "
+            f"{settings.min_corners} trackable corners outside the subject on {len(starved)} frames, and tracking "
+            f"failed on {failures} of {frame_count}; turn stabilisation off, or film against something with texture",
+            starved[0])
     if failures > max(3, settings.max_cut_fraction * frame_count):
         raise MovingBackgroundError(
             f"the background does not move as one camera motion would move it: tracking failed on {failures} of "
