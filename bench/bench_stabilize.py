@@ -81,13 +81,15 @@ def bench_synthetic(frames: int) -> np.ndarray:
     clip = handheld_clip(motion, size=(640, 360), frames=frames, seed=1)
     keys = np.arange(0, len(clip.frames), 5)
     mask = subject_mask_from_points(keys, clip.points[keys])
+    started = time.perf_counter()
     camera = estimate_camera_motion(clip.frames, len(clip.frames), clip.size, mask)
+    masked_rate = len(clip.frames) / (time.perf_counter() - started)
     stabilized = stabilize_points(clip.points, camera.transforms)
     root_error = np.linalg.norm(stabilized[:, 0] - clip.static_points[:, 0], axis=1)
     filmed_error = np.linalg.norm(clip.points[:, 0] - clip.static_points[:, 0], axis=1)
     size = clip.subject_size
     print(f"synthetic hand-held clip: {label}, {len(clip.frames)} frames 640x360, subject {size:.0f} px, "
-          f"{len(clip.definition.joints)} points, cuts {camera.cuts}")
+          f"{len(clip.definition.joints)} points, cuts {camera.cuts}, {masked_rate:.0f} frames/s with the subject mask")
     print(f"  root path RMS  stabilised {rms(root_error):.2f} px = {100 * rms(root_error) / size:.3f}% of the subject "
           f"(target <= 2%); as filmed {rms(filmed_error):.1f} px = {100 * rms(filmed_error) / size:.1f}%")
     corners = np.array([[0.0, 0.0], [640.0, 0.0], [0.0, 360.0], [640.0, 360.0]])

@@ -276,9 +276,14 @@ class _Tracker:
         self.anchor_points = np.zeros((0, 2), np.float32)
         self.points = np.zeros((0, 2), np.float32)
         self.anchor_count = 0
+        self._allowed_for: tuple[int, tuple[int, int]] | None = None
+        self._allowed: np.ndarray | None = None
 
     def allowed(self, frame: int, shape: tuple[int, int]) -> np.ndarray | None:
-        return self.mask.image(frame, (shape[1], shape[0]), self.scale)
+        if self._allowed_for != (frame, shape):  # asked for several times per frame
+            self._allowed_for = (frame, shape)
+            self._allowed = self.mask.image(frame, (shape[1], shape[0]), self.scale)
+        return self._allowed
 
     def corners(self, grey: np.ndarray, frame: int, transform: np.ndarray | None = None,
                 since: _Keyframe | None = None) -> np.ndarray:

@@ -5,8 +5,9 @@ as ``a, b, tx, ty``: the matrix ``[[a, -b, tx], [b, a, ty], [0, 0, 1]]`` (a scal
 roll ``t`` give ``a = s cos t``, ``b = s sin t``); a homography or rotation model as its
 nine entries ``h11 .. h33`` row by row. Either maps frame pixels into the pixels of the
 shot's first frame. ``inliers`` counts the background points that agree, ``residual`` is
-their median misfit in pixels, ``status`` is ``reference``, ``ok``, ``weak`` (few points; the
-frame was fitted from the previous frame alone) or ``cut`` (a new shot starts here, its
+their median misfit in pixels, ``status`` is ``reference``, ``ok``, ``weak`` (fewer than 20
+points agree, the frame was fitted from the previous frame or the shot's first frame alone,
+or it held still for want of anything to follow) or ``cut`` (a new shot starts here, its
 own reference), and ``shot`` numbers the shots from 0.
 """
 
