@@ -197,3 +197,14 @@ def test_stabilize_keeps_the_labelled_subject_out_and_writes_homographies(clip, 
     assert np.abs(apply_homography(last, corners) - apply_homography(clip.truth[-1], corners)).max() < 1.0
     assert main(["stabilize", str(video), "-o", str(out), "--model", "rotation"]) == 2
     assert "needs --fov" in capsys.readouterr().err
+
+
+def test_painted_out_rectangles_reach_the_mask_and_the_cache_key(clip, video, tmp_path):
+    from tui_mocap.stabilize.camera_motion import TrackingSettings
+    from tui_mocap.stabilize.project_link import cache_key, project_subject
+
+    project = make_project(tmp_path / "clip.mocap", video, clip)
+    before = cache_key(project, TrackingSettings(), True)
+    project.extra["reconstruction"] = {"stabilize_exclude": [[10, 20, 30, 40]]}
+    assert project_subject(project).rectangles == ((10.0, 20.0, 30.0, 40.0),)
+    assert cache_key(project, TrackingSettings(), True) != before

@@ -3,7 +3,8 @@
 ::
 
     NAME.mocap/
-        project.json                "reconstruction": {"stabilize": true | false}  (absent: automatic)
+        project.json                "reconstruction": {"stabilize": true | false,  (absent: automatic)
+                                                   "stabilize_exclude": [[x, y, w, h], ...]}
         cache/camera_motion.npz     the camera motion over the grabbed range, with its key
 
 Automatic (the default) means on for a video source whose background can be followed, and
@@ -18,6 +19,7 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+from pathlib import Path
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,6 +31,7 @@ from .subject_mask import SubjectMask
 
 SETTINGS_KEY = "reconstruction"
 STABILIZE_KEY = "stabilize"
+EXCLUDE_KEY = "stabilize_exclude"
 CACHE_FILE = "cache/camera_motion.npz"
 
 
@@ -58,7 +61,7 @@ def cache_key(project: Project, settings: TrackingSettings, masked: bool) -> str
     source = project.source
     identity = {"indices": project.indices, "source": [str(source.path), source.kind, source.width, source.height,
                                                         source.frame_count], "model": settings.model,
-                "fov": settings.fov_degrees, "masked": masked}
+                "fov": settings.fov_degrees, "masked": masked, "excluded": excluded_rectangles(project)}
     return hashlib.sha256(json.dumps(identity, sort_keys=True).encode()).hexdigest()
 
 
@@ -128,10 +131,33 @@ def project_camera_motion(project: Project, subject: SubjectMask | None = None, 
     return motion
 
 
+def excluded_rectangles(project: Project) -> tuple[tuple[float, float, float, float], ...]:
+    """Rectangles ``[x, y, width, height]`` (source pixels) the user painted out of the
+    background, kept in the project's reconstruction settings; malformed entries are skipped.
+
+    >>> from tui_mocap.video.source import SourceInfo
+    >>> project = Project(Path("p.mocap"), SourceInfo(Path("v.mp4"), "video", 64, 48, 10, 25.0))
+    >>> project.extra["reconstruction"] = {"stabilize_exclude": [[0, 0, 10, 5], "junk", [1, 2]]}
+    >>> excluded_rectangles(project)
+    ((0.0, 0.0, 10.0, 5.0),)
+    """
+    block = project.extra.get(SETTINGS_KEY)
+    entries = block.get(EXCLUDE_KEY) if isinstance(block, dict) else None
+    rectangles = []
+    for entry in entries if isinstance(entries, list) else []:
+        if (isinstance(entry, list) and len(entry) == 4 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in entry)
+                and entry[2] > 0 and entry[3] > 0):
+            rectangles.append(tuple(float(v) for v in entry))
+    return tuple(rectangles)
+
+
 def _subject(project: Project, points: np.ndarray) -> SubjectMask | None:
     from .subject_mask import subject_mask_from_points
 
-    return subject_mask_from_points(np.array(project.indices), points) if np.isfinite(points).any() else None
+    rectangles = excluded_rectangles(project)
+    if np.isfinite(points).any():
+        return subject_mask_from_points(np.array(project.indices), points, rectangles=rectangles)
+    return SubjectMask(rectangles=rectangles) if rectangles else None
 
 
 def camera_motion_pending(project: Project, points: np.ndarray, settings: TrackingSettings | None = None) -> bool:
