@@ -355,6 +355,130 @@ class _Tracker:
         return moved, ok
 
 
+class _Chain:
+    """Per-frame results and the state carried from frame to frame (working resolution)."""
+
+    def __init__(self, tracker: _Tracker, settings: TrackingSettings, frame_count: int, start: int) -> None:
+        self.tracker, self.settings, self.start = tracker, settings, start
+        self.transforms = np.tile(np.eye(3), (frame_count, 1, 1))  # working resolution until the end
+        self.inliers = np.zeros(frame_count, np.int64)
+        self.residual = np.zeros(frame_count)
+        self.status = np.full(frame_count, TRACKED, np.int8)
+        self.segment = np.zeros(frame_count, np.int64)
+        self.notes: list[str] = []
+        self.anchor_transform = np.eye(3)  # the anchor frame's pixels -> the shot's reference
+        self.previous_transform = np.eye(3)  # the last frame's, and the one before: the camera's last step
+        self.earlier_transform = np.eye(3)
+        self.keyframes: list[_Keyframe] = []
+        self.shot = 0
+        self.failures = 0
+        self.starved: list[int] = []  # frames where too few corners were found to anchor on
+
+    def first(self, grey: np.ndarray) -> None:
+        found = self.tracker.anchor(self.tracker.corners(grey, self.start))
+        if found < self.settings.min_corners:
+            raise _featureless(found, self.start, self.settings)
+        self.status[0] = REFERENCE
+        self.inliers[0] = found
+        self.keyframes = [_Keyframe(grey, self.tracker.anchor_points.copy(), np.eye(3))]
+
+    def step(self, offset: int, previous: np.ndarray, grey: np.ndarray, scale: float) -> None:
+        """Frame ``offset``: fitted to the anchor, else by the fallbacks; re-anchored if need be."""
+        tracker, settings = self.tracker, self.settings
+        frame = self.start + offset
+        moved, ok = tracker.track(previous, grey, frame, tracker.points)
+        # The camera is predicted to repeat its last step.
+        predicted = self.previous_transform @ np.linalg.inv(self.earlier_transform) @ self.previous_transform
+        fit = _fit(moved[ok], tracker.anchor_points[ok], settings, tracker.camera, np.linalg.inv(self.anchor_transform) @ predicted)
+        if fit is not None:
+            current = self.anchor_transform @ fit.matrix
+            kept = np.flatnonzero(ok)[fit.inlier_mask]
+            tracker.points, tracker.anchor_points = moved[kept], tracker.anchor_points[kept]
+            self.inliers[offset], self.residual[offset] = len(kept), fit.residual / scale
+            self.status[offset] = TRACKED if len(kept) >= 2 * settings.min_inliers else WEAK
+            if self.status[offset] == WEAK and holding_still_explains(previous, grey, np.linalg.inv(self.previous_transform) @ current):
+                current = self.previous_transform  # a fit on few corners that explains the picture worse than no motion
+        else:
+            current = self._recover(offset, previous, grey, predicted, scale)
+        if len(tracker.points) < max(settings.refresh_fraction * tracker.anchor_count, settings.min_inliers + 2):
+            current = self._reanchor(grey, frame, current)
+        self.segment[offset] = self.shot
+        self.transforms[offset] = current
+        self.earlier_transform = current if self.status[offset] == CUT else self.previous_transform
+        self.previous_transform = current
+
+    def _recover(self, offset: int, previous: np.ndarray, grey: np.ndarray, predicted: np.ndarray, scale: float) -> np.ndarray:
+        """The anchor's corners are lost: the one step from fresh corners of the previous
+        frame, else a registration to the shot's first frame or a recent anchor, else
+        holding still if the picture did not change, else a cut."""
+        tracker, settings = self.tracker, self.settings
+        frame = self.start + offset
+        newest = self.keyframes[-1] if self.keyframes else None
+        fresh = tracker.corners(previous, frame - 1, self.previous_transform, newest)
+        moved, ok = tracker.track(previous, grey, frame, fresh)
+        step = _fit(moved[ok], fresh[ok], settings, tracker.camera, np.linalg.inv(self.previous_transform) @ predicted)
+        self.status[offset] = WEAK
+        lost = True
+        if step is not None:
+            current = self.previous_transform @ step.matrix
+            self.inliers[offset], self.residual[offset] = int(step.inlier_mask.sum()), step.residual / scale
+        elif self.keyframes and (registered := tracker.register(self.keyframes, grey, frame, predicted)) is not None:
+            current = registered  # the shot's first frame or a recent anchor still fits: no cut
+        elif float(cv2.absdiff(previous, grey).mean()) < STILL_DIFFERENCE:
+            # Nothing to follow, but the picture did not change either: the camera held still,
+            # and the anchor's corners are where they were.
+            current, lost = self.previous_transform, False
+        else:
+            self.failures += 1
+            self.shot += 1
+            current = np.eye(3)
+            self.status[offset] = CUT
+            self.notes.append(_cut_note(previous, grey, frame))
+            self.keyframes = []
+        if lost:
+            tracker.points = np.zeros((0, 2), np.float32)  # re-anchored by the caller
+        return current
+
+    def _reanchor(self, grey: np.ndarray, frame: int, current: np.ndarray) -> np.ndarray:
+        """Make this frame the anchor, registered first against earlier keyframes so the
+        chain gains no link where one of them still fits; returns the frame's transform."""
+        tracker, settings = self.tracker, self.settings
+        if self.keyframes:
+            registered = tracker.register(self.keyframes, grey, frame, current)
+            current = current if registered is None else registered
+        fresh = tracker.corners(grey, frame, current, self.keyframes[-1] if self.keyframes else None)
+        if len(fresh) >= settings.min_corners:
+            tracker.anchor(fresh)
+            self.anchor_transform = current
+            key = _Keyframe(grey, fresh.copy(), current)
+            self.keyframes = [key] if not self.keyframes else self.keyframes[:1] + self.keyframes[1:][-(KEYFRAMES_KEPT - 2):] + [key]
+        elif len(tracker.points) < settings.min_inliers:
+            # Too few corners here (the subject over them, or a blank stretch): follow what
+            # there is; the next frames hold still, or count as failures.
+            self.starved.append(frame)
+            tracker.anchor(fresh)
+            self.anchor_transform = current
+        # else keep to the old anchor's corners that are left
+        return current
+
+    def refuse_if_unfollowable(self, frame_count: int) -> None:
+        settings, failures, starved = self.settings, self.failures, self.starved
+        if failures <= max(3, settings.max_cut_fraction * frame_count):
+            return
+        first = self.start + int(np.flatnonzero(self.status == CUT)[0])
+        if 2 * len(starved) >= failures:
+            raise FeaturelessBackgroundError(
+                f"the background has too few features to follow the camera from frame {starved[0] + 1} on: fewer than "
+                f"{settings.min_corners} trackable corners outside the subject on {len(starved)} frames, and tracking "
+                f"failed on {failures} of {frame_count}; turn stabilisation off, or film against something with texture",
+                starved[0])
+        raise MovingBackgroundError(
+            f"the background does not move as one camera motion would move it: tracking failed on {failures} of "
+            f"{frame_count} frames (first at frame {first + 1}); "
+            "a moving background (water, crowds, foliage), a subject filling the picture, or pictures from many "
+            "cameras or shots; paint the moving parts out, or turn stabilisation off", first)
+
+
 def estimate_camera_motion(frames: Iterable[np.ndarray], frame_count: int, size: tuple[int, int],
                            subject: SubjectMask | None = None, settings: TrackingSettings | None = None,
                            start: int = 0, progress: Progress | None = None) -> CameraMotion:
@@ -365,124 +489,31 @@ def estimate_camera_motion(frames: Iterable[np.ndarray], frame_count: int, size:
     Raises :class:`FeaturelessBackgroundError` or :class:`MovingBackgroundError`.
     """
     settings = settings or TrackingSettings()
-    subject = subject or SubjectMask()
     width, height = size
     scale = min(1.0, settings.working_width / width)
     scaling = np.diag([scale, scale, 1.0])
-    unscaling = np.diag([1 / scale, 1 / scale, 1.0])
-    camera = None
-    if settings.model == "rotation":
-        camera = scaling @ intrinsics(width, height, settings.fov_degrees)
-    tracker = _Tracker(settings, subject, scale, camera)
-
-    transforms = np.tile(np.eye(3), (frame_count, 1, 1))
-    inliers = np.zeros(frame_count, np.int64)
-    residual = np.zeros(frame_count)
-    status = np.full(frame_count, TRACKED, np.int8)
-    segment = np.zeros(frame_count, np.int64)
-    notes: list[str] = []
-
-    anchor_transform = np.eye(3)  # the anchor frame's pixels -> the shot's reference, working resolution
+    camera = scaling @ intrinsics(width, height, settings.fov_degrees) if settings.model == "rotation" else None
+    chain = _Chain(_Tracker(settings, subject or SubjectMask(), scale, camera), settings, frame_count, start)
     previous: np.ndarray | None = None
-    previous_transform = np.eye(3)  # the last frame's, and the one before: the camera's last step
-    earlier_transform = np.eye(3)
-    shot = 0
-    failures = 0
-    starved: list[int] = []  # frames where too few corners were found to anchor on
     seen = 0
     for offset, frame in enumerate(frames):
         if offset >= frame_count:
             break
         seen += 1
-        source_index = start + offset
         grey = _grey(frame, scale)
         if previous is None:
-            status[0] = REFERENCE
-            found = tracker.anchor(tracker.corners(grey, source_index))
-            if found < settings.min_corners:
-                raise _featureless(found, source_index, settings)
-            inliers[0] = found
-            keyframes = [_Keyframe(grey, tracker.anchor_points.copy(), np.eye(3))]
+            chain.first(grey)
         else:
-            moved, ok = tracker.track(previous, grey, source_index, tracker.points)
-            # The camera is predicted to repeat its last step.
-            predicted = previous_transform @ np.linalg.inv(earlier_transform) @ previous_transform
-            fit = _fit(moved[ok], tracker.anchor_points[ok], settings, camera, np.linalg.inv(anchor_transform) @ predicted)
-            if fit is not None:
-                current = anchor_transform @ fit.matrix
-                kept = np.flatnonzero(ok)[fit.inlier_mask]
-                tracker.points, tracker.anchor_points = moved[kept], tracker.anchor_points[kept]
-                inliers[offset], residual[offset] = len(kept), fit.residual / scale
-                status[offset] = TRACKED if len(kept) >= 2 * settings.min_inliers else WEAK
-                if status[offset] == WEAK and holding_still_explains(previous, grey, np.linalg.inv(previous_transform) @ current):
-                    current = previous_transform  # a fit on few corners that explains the picture worse than no motion
-            else:
-                lost = True
-                # The anchor's corners are lost: try the one step from fresh corners of the previous frame.
-                fresh = tracker.corners(previous, source_index - 1, previous_transform, keyframes[-1] if keyframes else None)
-                moved, ok = tracker.track(previous, grey, source_index, fresh)
-                step = _fit(moved[ok], fresh[ok], settings, camera, np.linalg.inv(previous_transform) @ predicted)
-                if step is not None:
-                    current = previous_transform @ step.matrix
-                    inliers[offset], residual[offset] = int(step.inlier_mask.sum()), step.residual / scale
-                    status[offset] = WEAK
-                elif keyframes and (registered := tracker.register(keyframes, grey, source_index, predicted)) is not None:
-                    current = registered  # the shot's first frame or a recent anchor still fits: no cut
-                    status[offset] = WEAK
-                elif float(cv2.absdiff(previous, grey).mean()) < STILL_DIFFERENCE:
-                    # Nothing to follow, but the picture did not change either: not a cut; the camera held
-                    # still, and the anchor's corners are where they were.
-                    current = previous_transform
-                    status[offset] = WEAK
-                    lost = False
-                else:
-                    failures += 1
-                    shot += 1
-                    current = np.eye(3)
-                    status[offset] = CUT
-                    notes.append(_cut_note(previous, grey, source_index))
-                    keyframes = []
-                if lost:
-                    tracker.points = np.zeros((0, 2), np.float32)  # re-anchor below
-            if len(tracker.points) < max(settings.refresh_fraction * tracker.anchor_count, settings.min_inliers + 2):
-                if keyframes:
-                    registered = tracker.register(keyframes, grey, source_index, current)
-                    current = current if registered is None else registered
-                fresh = tracker.corners(grey, source_index, current, keyframes[-1] if keyframes else None)
-                if len(fresh) >= settings.min_corners:
-                    tracker.anchor(fresh)
-                    anchor_transform = current
-                    key = _Keyframe(grey, fresh.copy(), current)
-                    keyframes = [key] if not keyframes else keyframes[:1] + keyframes[1:][-(KEYFRAMES_KEPT - 2):] + [key]
-                elif len(tracker.points) < settings.min_inliers:
-                    # Too few corners here (the subject over them, or a blank stretch): follow what there
-                    # is; the next frames hold still, or count as failures.
-                    starved.append(source_index)
-                    tracker.anchor(fresh)
-                    anchor_transform = current
-                # else keep to the old anchor's corners that are left
-            segment[offset] = shot
-            transforms[offset] = unscaling @ current @ scaling
-            earlier_transform = current if status[offset] == CUT else previous_transform
-            previous_transform = current
+            chain.step(offset, previous, grey, scale)
         previous = grey
         if progress is not None:
             progress(offset + 1, frame_count, "frames")
     if seen < frame_count:
         raise CameraMotionError(f"the footage ended after {seen} of the {frame_count} frames asked for", start + seen)
-    if failures > max(3, settings.max_cut_fraction * frame_count) and 2 * len(starved) >= failures:
-        raise FeaturelessBackgroundError(
-            f"the background has too few features to follow the camera from frame {starved[0] + 1} on: fewer than "
-            f"{settings.min_corners} trackable corners outside the subject on {len(starved)} frames, and tracking "
-            f"failed on {failures} of {frame_count}; turn stabilisation off, or film against something with texture",
-            starved[0])
-    if failures > max(3, settings.max_cut_fraction * frame_count):
-        raise MovingBackgroundError(
-            f"the background does not move as one camera motion would move it: tracking failed on {failures} of "
-            f"{frame_count} frames (first at frame {start + int(np.flatnonzero(status == CUT)[0]) + 1}); "
-            "a moving background (water, crowds, foliage), a subject filling the picture, or pictures from many "
-            "cameras or shots; paint the moving parts out, or turn stabilisation off", start + int(np.flatnonzero(status == CUT)[0]))
-    return CameraMotion(start, transforms, inliers, residual, status, segment, settings.model, (width, height), notes)
+    chain.refuse_if_unfollowable(frame_count)
+    transforms = np.linalg.inv(scaling) @ chain.transforms @ scaling
+    return CameraMotion(start, transforms, chain.inliers, chain.residual, chain.status, chain.segment, settings.model,
+                        (width, height), chain.notes)
 
 
 def _featureless(found: int, frame: int, settings: TrackingSettings) -> FeaturelessBackgroundError:
