@@ -19,7 +19,6 @@ from __future__ import annotations
 import hashlib
 import io
 import json
-from pathlib import Path
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -135,6 +134,7 @@ def excluded_rectangles(project: Project) -> tuple[tuple[float, float, float, fl
     """Rectangles ``[x, y, width, height]`` (source pixels) the user painted out of the
     background, kept in the project's reconstruction settings; malformed entries are skipped.
 
+    >>> from pathlib import Path
     >>> from tui_mocap.video.source import SourceInfo
     >>> project = Project(Path("p.mocap"), SourceInfo(Path("v.mp4"), "video", 64, 48, 10, 25.0))
     >>> project.extra["reconstruction"] = {"stabilize_exclude": [[0, 0, 10, 5], "junk", [1, 2]]}
