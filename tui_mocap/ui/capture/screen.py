@@ -36,6 +36,7 @@ from ..names import HeaderLine, tighten
 from ..vcr import VCR_BINDINGS, VcrActions
 from .dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GrabRangeScreen
 from .scrubber import Scrubber
+from .steady import SteadyPicture
 from .strip import SavedStrip
 
 SAVED_REVIEW_FPS = 4.0  # playing the saved view steps through grabbed frames this fast
@@ -56,6 +57,7 @@ CAPTURE_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
     Binding("u", "undo_remove", "Undo", tooltip="Undo the last removal"),
     Binding("escape", "stop_grab", "Stop grab", show=False, tooltip="Stop the running grab"),
     Binding("ctrl+s", "save", "Save", show=False, tooltip="Save the project now (it autosaves too)"),
+    Binding("S", "steady", "Steady", show=False, tooltip="Steady picture: take the camera's own motion out (on / off)"),
     Binding("question_mark", "keys", "Keys", tooltip="Show every key of this screen"),
     Binding("q", "quit_capture", "Quit", tooltip="Quit (the project is saved)"),
 ]]
@@ -105,6 +107,7 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         self._single_grabs: set[int] = set()  # frames of `c` being written
         self._range_choice = ("step", DEFAULT_AMOUNTS["step"])
         self._status_shown = ""
+        self.steady = SteadyPicture(self)
 
     # -- layout
     def compose(self) -> ComposeResult:
@@ -201,6 +204,8 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
             if marks:
                 text += "  " + " ".join(marks)
             text += f"  {len(project.frames)} grabbed" + (" (this one)" if project.has(self.playback.frame) else "")
+        if self.steady.status():
+            text += f"  {self.steady.status()}"
         if self.grab_progress:
             # First, so that a narrow terminal still shows it (and that escape stops it).
             text = f"{self.grab_progress}  {text}"
@@ -217,11 +222,13 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
             key: Hashable = ("saved", selected.index)
             path = self.project.folder / selected.file
             load = lambda: _read_image(path)  # noqa: E731 - bound late on purpose
+            key, load = self.steady.wrap(key, load, selected.index)
         else:
             picture = self.query_one("#source-picture", HalfBlockPicture)
             index = self.playback.frame
             key = ("source", index)
             load = lambda: self.source.read(index)  # noqa: E731
+            key, load = self.steady.wrap(key, load, index)
         cols, rows = fit_cells(self.source.info.width, self.source.info.height, picture.size.width, picture.size.height)
         if cols and rows and (picture.shown_key != key or picture.message or picture.size_shown != (cols, rows)):
             self.fetcher.request(PictureRequest(key, load, cols, rows))
@@ -475,6 +482,17 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         count = len(restored)
         what = frame_label(restored[0].index, self.source.info.frame_count) if count == 1 else f"{count} frames"
         self._changed(f"Put back {what}")
+
+    # -- the steadied picture
+    def action_steady(self) -> None:
+        self.steady.toggle()
+
+    def refresh_picture(self) -> None:
+        self._show_status()
+        self._request_picture()
+
+    def refresh_status(self) -> None:
+        self._show_status()
 
     # -- leaving
     async def action_quit_capture(self) -> None:
