@@ -21,7 +21,10 @@ from .acclaim import CMU_FRAME_TIME, AcclaimConversionError, acclaim_to_motion, 
 from .acclaim_model import ROOT_NAME, ROTATION_DOFS, AmcMotion, AsfSkeleton
 from .asf import format_asf, read_asf_skeleton
 from ..atomic import atomic_write_text
-from .text import describe_bad_number, floats_or_none, is_number, read_text, tokens_with_columns
+from .text import (
+    MAX_WHOLE_NUMBER, describe_bad_number, floats_or_none, is_frame_time, is_number, read_text, tokens_with_columns,
+    whole_number, whole_number_expected,
+)
 
 
 def _header_end(lines: list[str]) -> int:
@@ -46,9 +49,18 @@ def frame_time_comment(lines: list[str]) -> float | None:
     """
     for line in lines:
         match = _FRAME_TIME_COMMENT.match(line.strip())
-        if match and is_number(match.group(1)) and float(match.group(1)) > 0:
+        if match and is_number(match.group(1)) and is_frame_time(float(match.group(1))):
             return float(match.group(1))
     return None
+
+
+def _is_ascii_whole(text: str) -> bool:
+    """A frame number line of the fast path: ASCII digits only (``str.isdigit`` takes '²' too).
+
+    >>> _is_ascii_whole("12"), _is_ascii_whole("\u00b2"), _is_ascii_whole("")
+    (True, False, False)
+    """
+    return text.isascii() and text.isdigit()
 
 
 def _dof_counts(skeleton: AsfSkeleton) -> dict[str, int]:
@@ -60,18 +72,20 @@ def _parse_regular(lines: list[str], start: int, skeleton: AsfSkeleton) -> AmcMo
     body = lines[start:]
     while body and not body[-1].strip():
         body.pop()
-    if not body or not body[0].strip().isdigit():
+    if not body or not _is_ascii_whole(body[0].strip()):
         return None
     per_frame = 1
-    while per_frame < len(body) and not body[per_frame].strip().isdigit():
+    while per_frame < len(body) and not _is_ascii_whole(body[per_frame].strip()):
         per_frame += 1
     if len(body) % per_frame:
         return None
     frames = len(body) // per_frame
     number_lines = body[0::per_frame]
     frame_numbers = floats_or_none(" ".join(number_lines))
-    if frame_numbers is None or frame_numbers.size != frames or not all(line.strip().isdigit() for line in number_lines):
+    if frame_numbers is None or frame_numbers.size != frames or not all(_is_ascii_whole(line.strip()) for line in number_lines):
         return None
+    if frame_numbers.max() > MAX_WHOLE_NUMBER:
+        return None  # the line parser says which frame number is out of range
     counts = _dof_counts(skeleton)
     values: dict[str, np.ndarray] = {}
     for slot in range(1, per_frame):
@@ -122,10 +136,13 @@ class _LineParser:
                 continue
             number = index + 1
             first, first_column = tokens[0]
-            if len(tokens) == 1 and first.isdigit():
+            if len(tokens) == 1 and first.isdigit():  # any Unicode digit: a frame number was meant
+                frame_number = whole_number(first)
+                if frame_number is None:
+                    raise self.error(number, first_column, "expected a frame number", found=first, expected=whole_number_expected())
                 frames.append({})
                 frame_lines.append(number)
-                frame_numbers.append(int(first))
+                frame_numbers.append(frame_number)
                 continue
             if first.startswith(":"):
                 raise self.error(number, first_column, "header keyword inside the motion data", found=first, expected="a bone name or a frame number")

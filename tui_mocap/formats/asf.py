@@ -17,7 +17,7 @@ from ..motion import Motion
 from .acclaim import AcclaimConversionError, acclaim_to_motion, motion_to_acclaim
 from ..atomic import atomic_write_text
 from .acclaim_model import BONE_DOFS, ROOT_NAME, ROOT_TOKENS, AsfBone, AsfSkeleton
-from .text import describe_bad_number, is_number, read_text, tokens_with_columns
+from .text import describe_bad_number, is_number, read_text, tokens_with_columns, whole_number
 
 _SEPARATORS = str.maketrans({",": " ", "(": " ", ")": " "})
 _AXIS_ORDERS = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"}
@@ -212,7 +212,7 @@ def _parse_bone(src: _Reader, begin: _Line, warnings: list[str]) -> AsfBone:
         axis_order=str(fields.get("axis_order", "XYZ")),
         dof=tuple(dof),
         limits=limits,
-        bone_id=int(bone_id) if isinstance(bone_id, str) and bone_id.isdigit() else None,
+        bone_id=whole_number(bone_id) if isinstance(bone_id, str) else None,
         line=begin.number,
     )
 

@@ -18,7 +18,10 @@ import numpy as np
 from ..errors import BvaError
 from ..motion import Motion
 from ..skeleton import EndSite, Joint, Skeleton
-from .text import describe_bad_number, floats_or_none, is_number, read_text, tokens_with_columns
+from .text import (
+    FRAME_TIME_RANGE, describe_bad_number, floats_or_none, parse_frame_time, is_number, read_text, tokens_with_columns,
+    whole_number, whole_number_expected,
+)
 
 LABELS = ("XTRAN", "YTRAN", "ZTRAN", "XROT", "YROT", "ZROT", "XSCALE", "YSCALE", "ZSCALE")
 CHANNELS = ("Xposition", "Yposition", "Zposition", "Zrotation", "Xrotation", "Yrotation")
@@ -73,19 +76,21 @@ def parse_bva(text: str, path: str | Path = "<string>") -> Motion:
         if name in names:
             raise src.error(number, column, f"segment {name!r} appears twice", found=name, expected="a new segment name")
         frames_line, frames_text, frames_column = src.labelled("Frames")
-        if not frames_text.isdigit():
-            raise src.error(frames_line, frames_column, "expected a frame count", found=frames_text or None, expected="a whole number")
-        frames = int(frames_text)
+        frames = whole_number(frames_text)
+        if frames is None:
+            raise src.error(frames_line, frames_column, "expected a frame count", found=frames_text or None, expected=whole_number_expected())
         if frame_count is not None and frames != frame_count:
             raise src.error(frames_line, frames_column, f"segment {name!r} has {frames} frames but the first segment has {frame_count}",
                             found=frames_text, expected=str(frame_count))
         # Biovision's own description spells it "Frames Time:".
         time_line, time_text, time_column = src.labelled("Frame Time", r"Frames?\s*Time")
-        if not is_number(time_text) or float(time_text) <= 0:
-            raise src.error(time_line, time_column, "expected a positive frame time in seconds", found=time_text or None, expected="a number > 0")
+        seconds = parse_frame_time(time_text)
+        if seconds is None:
+            raise src.error(time_line, time_column, f"expected a positive frame time in {FRAME_TIME_RANGE}", found=time_text or None,
+                            expected=FRAME_TIME_RANGE)
         if frame_count is None:
-            frame_count, frame_time = frames, float(time_text)
-        elif abs(float(time_text) - frame_time) > 1e-9:
+            frame_count, frame_time = frames, seconds
+        elif abs(seconds - frame_time) > 1e-9:
             warnings.append(f"line {time_line}: segment {name!r} has frame time {time_text}; the first segment's {frame_time:g} is used")
         columns = _channel_columns(src)
         radians = _rotation_in_radians(src)

@@ -17,10 +17,13 @@ from ..atomic import atomic_write_text
 from ..errors import BvhError
 from ..motion import Motion
 from ..skeleton import CHANNEL_NAMES, EndSite, Joint, Skeleton
-from .text import decode
+from ..bounded_input import read_regular_file
+from .text import (
+    FRAME_TIME_RANGE, MAX_ABS_VALUE, decode, describe_bad_number, is_number, parse_frame_time, whole_number,
+    whole_number_expected,
+)
 
 _TOKEN = re.compile(r"[{}]|[^\s{}]+")
-_FINITE_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 
 
 @dataclass
@@ -51,9 +54,8 @@ def _tokens(lines: list[str], start: int, stop: int):
 def _number(src: _Lines, token: _Token | None, what: str) -> float:
     if token is None:
         raise src.error(len(src.lines), 1, f"unexpected end of file, expected {what}", expected=what)
-    if not _FINITE_NUMBER.fullmatch(token.text):
-        kind = "a non-finite value" if token.text.lower().lstrip("+-") in ("nan", "inf", "infinity") else "a malformed number"
-        raise src.error(token.line, token.column, f"{kind}, expected {what}", found=token.text, expected=what)
+    if not is_number(token.text):
+        raise src.error(token.line, token.column, f"{describe_bad_number(token.text)}, expected {what}", found=token.text, expected=what)
     return float(token.text)
 
 
@@ -150,9 +152,9 @@ def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
             if not stack or stack[-1][0] == "end":
                 raise src.error(token.line, token.column, "CHANNELS outside a joint", found=word, expected="OFFSET or }")
             count_token = next_token("a channel count")
-            if not count_token.text.isdigit():
+            count = whole_number(count_token.text)
+            if count is None:
                 raise src.error(count_token.line, count_token.column, "expected a channel count", found=count_token.text, expected="a whole number 0-6")
-            count = int(count_token.text)
             channels: list[str] = []
             token = next(tokens, None)
             while token is not None and (token.text in CHANNEL_NAMES or _looks_like_channel(token.text)):
@@ -252,21 +254,21 @@ def _row_token_counts(block: bytes) -> np.ndarray:
 
 def _bad_value(src: _Lines, line: str, number: int) -> BvhError | None:
     for match in re.finditer(r"\S+", line):
-        if not _FINITE_NUMBER.fullmatch(match.group()):
-            kind = "a non-finite value" if match.group().lower().lstrip("+-") in ("nan", "inf", "infinity") else "a malformed number"
-            return src.error(number + 1, match.start() + 1, f"{kind} in the motion data", found=match.group(), expected="a finite number")
+        if not is_number(match.group()):
+            return src.error(number + 1, match.start() + 1, f"{describe_bad_number(match.group())} in the motion data", found=match.group(), expected="a finite number")
     return None
 
 
 def _parse_motion(src: _Lines, cursor: _LineCursor, channel_count: int, warnings: list[str]) -> tuple[np.ndarray, float]:
     frames_text, frames_col, frames_line = _header_value(src, cursor, "Frames")
-    if not frames_text.isdigit():
-        raise src.error(frames_line + 1, frames_col, "expected a frame count", found=frames_text or "nothing", expected="a whole number")
-    declared = int(frames_text)
+    declared = whole_number(frames_text)
+    if declared is None:
+        raise src.error(frames_line + 1, frames_col, "expected a frame count", found=frames_text or "nothing", expected=whole_number_expected())
     time_text, time_col, time_line = _header_value(src, cursor, "Frame Time")
-    if not _FINITE_NUMBER.fullmatch(time_text) or float(time_text) <= 0:
-        raise src.error(time_line + 1, time_col, "expected a positive frame time in seconds", found=time_text or "nothing", expected="a number > 0")
-    frame_time = float(time_text)
+    seconds = parse_frame_time(time_text)
+    if seconds is None:
+        raise src.error(time_line + 1, time_col, f"expected a positive frame time in {FRAME_TIME_RANGE}", found=time_text or "nothing",
+                        expected=f"{FRAME_TIME_RANGE}")
     # Latin-1 with replacement keeps one byte per character, so offsets match the text.
     body = src.text[cursor.offset:].encode("latin-1", "replace")
     first_line = cursor.line
@@ -279,7 +281,12 @@ def _parse_motion(src: _Lines, cursor: _LineCursor, channel_count: int, warnings
         return body_lines[row_line]
 
     if channel_count == 0:  # every frame is an empty line: nothing to read
-        return np.zeros((declared, 0)), frame_time
+        # ...but the lines must be there, or a huge count would size every later array.
+        lines_left = body.count(b"\n") + 1
+        if declared > lines_left:
+            raise src.error(frames_line + 1, frames_col, f"'Frames: {declared}' declared but only {lines_left} lines follow",
+                            found=f"{lines_left} lines", expected=f"{declared} (empty) frame lines")
+        return np.zeros((declared, 0)), seconds
     counts = _row_token_counts(body)
     nonblank = np.flatnonzero(counts)
     # Only lines that exist are parsed, so a huge declared count allocates nothing.
@@ -303,7 +310,8 @@ def _parse_motion(src: _Lines, cursor: _LineCursor, channel_count: int, warnings
     else:
         # count= stops after the declared frames, so trailing lines need no slicing.
         flat = _fromstring(body, declared * channel_count)
-        if flat is None or flat.size != declared * channel_count or not np.isfinite(flat).all():
+        # The comparison also fails on NaN: one pass refuses non-finite and absurd values alike.
+        if flat is None or flat.size != declared * channel_count or not (np.abs(flat) <= MAX_ABS_VALUE).all():
             for row_line in rows.tolist():
                 error = _bad_value(src, line_text(row_line), first_line + row_line)
                 if error is not None:
@@ -324,7 +332,7 @@ def _parse_motion(src: _Lines, cursor: _LineCursor, channel_count: int, warnings
             warnings.append(f"{numeric_rows} data line(s) after the {declared} declared frames were ignored (Frames: says {declared})")
         if junk_line is not None:
             warnings.append(f"line {junk_line}: trailing lines after the motion data were ignored")
-    return values, frame_time
+    return values, seconds
 
 
 def _fromstring(block: bytes, count: int) -> np.ndarray | None:
@@ -360,11 +368,7 @@ def parse_bvh(text: str, path: str | Path = "<string>") -> Motion:
 
 def read_bvh(path: str | Path) -> Motion:
     path = Path(path)
-    try:
-        text = decode(path.read_bytes())
-    except OSError as exc:
-        raise BvhError(path, 0, 0, f"cannot read file: {exc.strerror or exc}") from None
-    return parse_bvh(text, path)
+    return parse_bvh(decode(read_regular_file(path, BvhError)), path)
 
 
 # ---------------------------------------------------------------- writing

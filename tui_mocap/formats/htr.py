@@ -26,7 +26,10 @@ from ..errors import HtrError
 from ..motion import Motion
 from ..rotations import euler_to_matrix, matrix_to_euler_continuous
 from ..skeleton import EndSite, Joint, Skeleton
-from .text import describe_bad_number, floats_or_none, is_number, read_text, tokens_with_columns
+from .text import (
+    FRAME_TIME_RANGE, describe_bad_number, floats_or_none, is_frame_time, is_number, read_text, tokens_with_columns,
+    whole_number, whole_number_expected,
+)
 
 _ORDERS = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"}
 _REQUIRED = ("NumSegments", "NumFrames", "DataFrameRate", "EulerRotationOrder", "RotationUnits", "BoneLengthAxis")
@@ -112,9 +115,10 @@ def _header(src: _Sections, source: _Source) -> dict[str, tuple[str, _Line]]:
 
 def _whole(header: dict[str, tuple[str, _Line]], key: str, source: _Source) -> int:
     text, line = header[key.lower()]
-    if not text.isdigit():
-        raise source.error(line.number, line.tokens[1][1], f"expected a whole number for {key}", found=text, expected="a whole number")
-    return int(text)
+    value = whole_number(text)
+    if value is None:
+        raise source.error(line.number, line.tokens[1][1], f"expected a whole number for {key}", found=text, expected=whole_number_expected())
+    return value
 
 
 def _numbers(line: _Line, start: int, count: int, what: str, source: _Source) -> list[float]:
@@ -137,8 +141,10 @@ def parse_htr(text: str, path: str | Path = "<string>") -> Motion:
     segment_count = _whole(header, "NumSegments", source)
     frame_count = _whole(header, "NumFrames", source)
     rate_text, rate_line = header["dataframerate"]
-    if not is_number(rate_text) or float(rate_text) <= 0:
-        raise source.error(rate_line.number, rate_line.tokens[1][1], "expected a positive frame rate", found=rate_text, expected="frames per second > 0")
+    rate = float(rate_text) if is_number(rate_text) else 0.0
+    if not (rate > 0 and is_frame_time(1.0 / rate)):
+        raise source.error(rate_line.number, rate_line.tokens[1][1], "expected a positive frame rate", found=rate_text,
+                           expected=f"frames per second > 0 (one frame every {FRAME_TIME_RANGE})")
     order_text, order_line = header["eulerrotationorder"]
     order = order_text.upper()
     if order not in _ORDERS:
@@ -203,7 +209,7 @@ def parse_htr(text: str, path: str | Path = "<string>") -> Motion:
         if name not in parent_of:
             raise source.error(title.number, title.tokens[0][1], "motion block of an unknown segment", found=f"[{name}]", expected="a segment from the hierarchy")
 
-    return _to_motion(order_of, parent_of, base, frames, order, to_degrees, "XYZ".index(axis_text.upper()), scale, float(rate_text), Path(path))
+    return _to_motion(order_of, parent_of, base, frames, order, to_degrees, "XYZ".index(axis_text.upper()), scale, rate, Path(path))
 
 
 def _parents_first(listed: list[str], parent_of: dict[str, str]) -> list[str] | None:
@@ -228,6 +234,7 @@ def _frame_block(title: _Line, rows: list[_Line], frame_count: int, name: str, s
     if values is None or values.size != frame_count * 8:
         for row in rows:
             _numbers(row, 0, 8, f"a frame of {name} (Fr Tx Ty Tz Rx Ry Rz SF)", source)
+        raise source.error(title.number, title.tokens[0][1], f"the frames of segment {name!r} could not be read", expected="numbers")
     return values.reshape(frame_count, 8) if frame_count else np.zeros((0, 8))
 
 

@@ -1,0 +1,210 @@
+"""Input that may be hostile: regular files only, a size cap, JSON with bounded nesting and numbers.
+
+Every reader and loader opens its file through :func:`read_regular_file`, so a fifo, a
+device or a folder is refused with a message instead of blocking or reading /dev/zero
+until memory runs out; the file's size is checked before a byte is read.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import stat
+from pathlib import Path
+
+from .errors import MotionFileError
+
+# Sixteen times the largest mocap file we know of (LAFAN1, 63 MB) fits with room to spare.
+DEFAULT_MAX_INPUT_BYTES = 2 * 1024**3
+MAX_INPUT_BYTES_VARIABLE = "TUI_MOCAP_MAX_INPUT_BYTES"
+MAX_JSON_DEPTH = 64
+MAX_JSON_NUMBER_DIGITS = 40
+_READ_CHUNK = 1 << 20
+
+
+def max_input_bytes() -> int:
+    """The size cap for one input file (``TUI_MOCAP_MAX_INPUT_BYTES`` overrides the default)."""
+    text = os.environ.get(MAX_INPUT_BYTES_VARIABLE, "")
+    return int(text) if re.fullmatch(r"[0-9]{1,18}", text) else DEFAULT_MAX_INPUT_BYTES
+
+
+def human_size(size: int) -> str:
+    """``size`` bytes for a message.
+
+    >>> human_size(2 * 1024**3), human_size(3_500_000), human_size(12)
+    ('2 GiB', '3.3 MiB', '12 bytes')
+    """
+    for unit, scale in (("GiB", 1024**3), ("MiB", 1024**2), ("KiB", 1024)):
+        if size >= scale:
+            return f"{size / scale:.1f}".removesuffix(".0") + f" {unit}"
+    return f"{size} bytes"
+
+
+def special_file_kind(mode: int) -> str | None:
+    """What a non-regular file is, for a message; None for a regular file.
+
+    >>> special_file_kind(stat.S_IFIFO), special_file_kind(stat.S_IFREG) is None
+    ('a named pipe (fifo)', True)
+    """
+    if stat.S_ISREG(mode):
+        return None
+    if stat.S_ISDIR(mode):
+        return "a folder"
+    if stat.S_ISFIFO(mode):
+        return "a named pipe (fifo)"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def regular_file_problem(path: str | Path, what: str = "file") -> str | None:
+    """Why ``path`` cannot be read as an input file (missing, special, too large), or None.
+
+    Only ``stat`` is called: nothing here can block on a fifo or a device.
+    """
+    try:
+        status = os.stat(path)
+    except FileNotFoundError:
+        return "no such file"
+    except OSError as exc:
+        return f"cannot read {what}: {exc.strerror or exc}"
+    return _status_problem(status, what)
+
+
+def _status_problem(status: os.stat_result, what: str) -> str | None:
+    kind = special_file_kind(status.st_mode)
+    if kind is not None:
+        return f"is {kind}, not a {what}: only regular files are read"
+    limit = max_input_bytes()
+    if status.st_size > limit:
+        return (f"is {human_size(status.st_size)}, over the {human_size(limit)} limit for an input file "
+                f"(set {MAX_INPUT_BYTES_VARIABLE} to raise it)")
+    return None
+
+
+def read_regular_file(path: str | Path, error: type[MotionFileError] = MotionFileError, what: str = "file") -> bytes:
+    """The bytes of a regular file no larger than :func:`max_input_bytes`; else ``error`` says why.
+
+    The path is checked with ``stat`` first and the open descriptor again with ``fstat``
+    (the path may be swapped in between); opening with ``O_NONBLOCK`` means even a fifo
+    slipped in at that moment cannot block.
+    """
+    problem = regular_file_problem(path, what)
+    if problem is not None:
+        raise error(path, 0, 0, problem)
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0) | getattr(os, "O_CLOEXEC", 0)
+    try:
+        descriptor = os.open(path, flags)
+    except OSError as exc:
+        raise error(path, 0, 0, f"cannot read {what}: {exc.strerror or exc}") from None
+    try:
+        with os.fdopen(descriptor, "rb", closefd=True) as stream:
+            status = os.fstat(stream.fileno())
+            problem = _status_problem(status, what)
+            if problem is not None:
+                raise error(path, 0, 0, problem)
+            return _read_capped(stream, status.st_size, path, error)
+    except OSError as exc:
+        raise error(path, 0, 0, f"cannot read {what}: {exc.strerror or exc}") from None
+
+
+def _read_capped(stream, size: int, path: str | Path, error: type[MotionFileError]) -> bytes:
+    data = stream.read(size)
+    more = stream.read(1)
+    if not more:
+        return data
+    # The file grew while being read (or reports no size, as /proc files do): go on in
+    # chunks, never past the cap.
+    limit = max_input_bytes()
+    parts = [data, more]
+    total = len(data) + 1
+    while chunk := stream.read(_READ_CHUNK):
+        total += len(chunk)
+        if total > limit:
+            raise error(path, 0, 0, f"grew past the {human_size(limit)} limit for an input file while being read")
+        parts.append(chunk)
+    return b"".join(parts)
+
+
+# ---------------------------------------------------------------- JSON
+
+_JSON_STRUCTURE = re.compile(r'"(?:[^"\\]|\\.)*"?|[\[\]{}]', re.DOTALL)
+
+
+class JsonInputError(ValueError):
+    """JSON that parses but holds what no loader accepts; ``offset`` is where, ``message`` why."""
+
+    def __init__(self, offset: int, message: str, literal: str = "") -> None:
+        super().__init__(message)
+        self.offset = offset
+        self.message = message
+        self.literal = literal
+
+
+def json_nesting_problem(text: str, max_depth: int = MAX_JSON_DEPTH) -> JsonInputError | None:
+    """Where ``text`` nests deeper than ``max_depth`` (``json.loads`` would hit the recursion limit).
+
+    >>> json_nesting_problem('[[["]]]]]"]]]', 3) is None
+    True
+    >>> json_nesting_problem('{"a": [[[1]]]}', 3).offset
+    8
+    """
+    depth = 0
+    for match in _JSON_STRUCTURE.finditer(text):
+        token = match.group()
+        if token in "[{":
+            depth += 1
+            if depth > max_depth:
+                return JsonInputError(match.start(), f"JSON nested more than {max_depth} levels deep")
+        elif token in "]}":
+            depth -= 1
+    return None
+
+
+def _refuse_constant(text: str) -> float:
+    raise JsonInputError(-1, f"{text} is not a finite number", text)
+
+
+def _bounded_int(text: str) -> int:
+    digits = len(text.lstrip("-"))
+    if digits > MAX_JSON_NUMBER_DIGITS:
+        raise JsonInputError(-1, f"a number of {digits} digits (at most {MAX_JSON_NUMBER_DIGITS} are read)", text)
+    return int(text)
+
+
+def _bounded_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise JsonInputError(-1, f"the number {text[:40]} is out of range", text)
+    return value
+
+
+def loads_bounded_json(text: str) -> object:
+    """``json.loads`` that cannot raise RecursionError or a plain ValueError on hostile input:
+    nesting, digit counts and finiteness are checked first or by the parser's hooks; every
+    refusal is a :class:`json.JSONDecodeError` (malformed) or a :class:`JsonInputError`.
+
+    >>> loads_bounded_json('{"length": 1.5}')
+    {'length': 1.5}
+    >>> loads_bounded_json('[1, 1e999]')
+    Traceback (most recent call last):
+    ...
+    tui_mocap.bounded_input.JsonInputError: the number 1e999 is out of range
+    """
+    problem = json_nesting_problem(text)
+    if problem is not None:
+        raise problem
+    try:
+        return json.loads(text, parse_constant=_refuse_constant, parse_int=_bounded_int, parse_float=_bounded_float)
+    except JsonInputError as error:
+        # The hooks are not told where they are: the literal's first occurrence is close enough.
+        error.offset = max(text.find(error.literal), 0)
+        raise
+    except RecursionError:
+        raise JsonInputError(0, f"JSON nested more than {MAX_JSON_DEPTH} levels deep") from None
