@@ -185,10 +185,11 @@ def _bounded_float(text: str) -> float:
     return value
 
 
-def loads_bounded_json(text: str) -> object:
+def loads_bounded_json(text: str, allow_non_finite: bool = False) -> object:
     """``json.loads`` that cannot raise RecursionError or a plain ValueError on hostile input:
     nesting, digit counts and finiteness are checked first or by the parser's hooks; every
     refusal is a :class:`json.JSONDecodeError` (malformed) or a :class:`JsonInputError`.
+    ``allow_non_finite`` keeps Python's ``NaN``/``Infinity`` (our own project files may hold them).
 
     >>> loads_bounded_json('{"length": 1.5}')
     {'length': 1.5}
@@ -201,7 +202,8 @@ def loads_bounded_json(text: str) -> object:
     if problem is not None:
         raise problem
     try:
-        return json.loads(text, parse_constant=_refuse_constant, parse_int=_bounded_int, parse_float=_bounded_float)
+        return json.loads(text, parse_constant=float if allow_non_finite else _refuse_constant, parse_int=_bounded_int,
+                          parse_float=float if allow_non_finite else _bounded_float)
     except JsonInputError as error:
         # The hooks are not told where they are: the literal's first occurrence is close enough.
         error.offset = max(text.find(error.literal), 0)

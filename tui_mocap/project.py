@@ -25,6 +25,7 @@ import cv2
 import numpy as np
 
 from .atomic import atomic_write_bytes
+from .bounded_input import JsonInputError, loads_bounded_json, read_regular_file
 from .errors import MotionFileError
 from .playback import frame_label
 from .video.source import FrameSource, SourceInfo
@@ -204,14 +205,18 @@ def load_project(folder: str | Path) -> Project:
     """Read ``folder/project.json``; errors name the file, line and column."""
     folder = Path(folder)
     path = folder / PROJECT_FILE
+    if not path.exists():
+        raise ProjectError(path, 0, 0, "no project.json here: not a tui-mocap project folder")
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ProjectError(path, 0, 0, "no project.json here: not a tui-mocap project folder") from None
-    try:
-        data = json.loads(text)
+        text = read_regular_file(path, ProjectError, "project file").decode("utf-8")
+        data = loads_bounded_json(text, allow_non_finite=True)
+    except UnicodeDecodeError as error:
+        raise ProjectError(path, 0, 0, f"not UTF-8 text ({error.reason})") from None
     except json.JSONDecodeError as error:
         raise ProjectError(path, error.lineno, error.colno, error.msg) from None
+    except JsonInputError as error:
+        line = text.count("\n", 0, error.offset) + 1
+        raise ProjectError(path, line, error.offset - text.rfind("\n", 0, error.offset), error.message) from None
     if not isinstance(data, dict) or data.get("format") != FORMAT_NAME:
         raise ProjectError(path, 1, 1, f'not a tui-mocap project (expected "format": "{FORMAT_NAME}")')
     version = data.get("version")

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..bounded_input import JsonInputError, loads_bounded_json, read_regular_file
 from ..errors import MarkupError
 from .markup import Markup, markup_from_dict, markup_to_dict
 
@@ -39,11 +40,16 @@ def load_project_data(folder: str | Path) -> tuple[dict, Path]:
     path = project_file(folder)
     if not path.exists():
         raise MarkupError(path, 0, 0, "no project.json here; expected a NAME.mocap project folder")
-    text = path.read_text(encoding="utf-8")
     try:
-        data = json.loads(text)
+        text = read_regular_file(path, MarkupError, "project file").decode("utf-8")
+        data = loads_bounded_json(text, allow_non_finite=True)
+    except UnicodeDecodeError as error:
+        raise MarkupError(path, 0, 0, f"not UTF-8 text ({error.reason})") from None
     except json.JSONDecodeError as error:
         raise MarkupError(path, error.lineno, error.colno, f"invalid JSON: {error.msg}") from None
+    except JsonInputError as error:
+        line = text.count("\n", 0, error.offset) + 1
+        raise MarkupError(path, line, error.offset - text.rfind("\n", 0, error.offset), f"refused JSON: {error.message}") from None
     if not isinstance(data, dict):
         raise MarkupError(path, 1, 1, "expected a JSON object")
     return data, path

@@ -10,10 +10,17 @@ Errors name the line and column of the joint at fault.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
+from ..bounded_input import JsonInputError, loads_bounded_json, read_regular_file
 from ..errors import SkeletonFileError
 from .skeleton_definition import DEFAULT_ROTATION_ORDER, JointSpec, SkeletonDefinition, definition_problem
+
+
+# Bone lengths beyond this are not measurements; refusing them keeps the reconstruction's
+# least squares and SVD away from overflow (a 1e308 length made them fail or spin for minutes).
+MAX_LENGTH = 1e12
 
 
 def definition_to_dict(definition: SkeletonDefinition) -> dict:
@@ -68,8 +75,9 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
             raise fail(index, f"joint {index + 1}: expected \"name\": a string")
         if parent is not None and not isinstance(parent, str):
             raise fail(index, f"joint {name!r}: expected \"parent\": a joint name or null")
-        if length is not None and (isinstance(length, bool) or not isinstance(length, (int, float))):
-            raise fail(index, f"joint {name!r}: expected \"length\": a positive number")
+        if length is not None and (isinstance(length, bool) or not isinstance(length, (int, float))
+                                   or not 0 < length <= MAX_LENGTH or not math.isfinite(length)):
+            raise fail(index, f"joint {name!r}: expected \"length\": a positive number up to {MAX_LENGTH:g}")
         order = entry.get("rotation_order")
         joints.append(JointSpec(name, parent, None if length is None else float(length), order))
     order = data.get("rotation_order", DEFAULT_ROTATION_ORDER)
@@ -94,9 +102,11 @@ def parse_skeleton_json(text: str, path: str | Path = "<skeleton>") -> SkeletonD
     tui_mocap.errors.SkeletonFileError: <skeleton>:2:2: error: joint 'b': parent 'c' must be a joint listed before it
     """
     try:
-        data = json.loads(text)
+        data = loads_bounded_json(text)
     except json.JSONDecodeError as error:
         raise SkeletonFileError(path, error.lineno, error.colno, f"invalid JSON: {error.msg}") from None
+    except JsonInputError as error:
+        raise SkeletonFileError(path, *line_and_column(text, error.offset), f"refused JSON: {error.message}") from None
     starts = joint_offsets(text)
 
     def locate(index: int) -> tuple[int, int]:
@@ -109,9 +119,7 @@ def parse_skeleton_json(text: str, path: str | Path = "<skeleton>") -> SkeletonD
 def read_skeleton(path: str | Path) -> SkeletonDefinition:
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SkeletonFileError(path, 0, 0, "no such file") from None
+        text = read_regular_file(path, SkeletonFileError, "skeleton file").decode("utf-8")
     except UnicodeDecodeError as error:
         raise SkeletonFileError(path, 0, 0, f"not UTF-8 text ({error.reason})") from None
     return parse_skeleton_json(text, path)

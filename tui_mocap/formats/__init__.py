@@ -5,7 +5,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from ..errors import UnsupportedFormatError
+import numpy as np
+
+from ..errors import MotionFileError, UnsupportedFormatError
 from ..motion import Motion
 from . import amc, asf, ask, bva, bvh, dlc_motion, htr
 
@@ -66,4 +68,22 @@ def save(motion: Motion, path: str | Path, **options: object) -> None:
     writer = WRITERS.get(path.suffix.lower())
     if writer is None:
         raise UnsupportedFormatError(path, 0, 0, f"cannot write {path.suffix or '(none)'!r} files", expected=", ".join(sorted(WRITERS)))
+    problem = unwritable(motion)
+    if problem is not None:
+        raise MotionFileError(path, 0, 0, f"cannot write {path.suffix.lower()}: {problem}")
     writer(motion, path, **options)
+
+
+def unwritable(motion: Motion) -> str | None:
+    """Why ``motion`` would make a file no reader accepts (``inf`` values, ``Frame Time: inf``), or None."""
+    from .text import FRAME_TIME_RANGE, is_frame_time
+
+    if not is_frame_time(motion.frame_time):
+        return f"the frame time {motion.frame_time:g} s is outside {FRAME_TIME_RANGE}"
+    if not np.isfinite(motion.values).all():
+        frame, column = np.argwhere(~np.isfinite(motion.values))[0]
+        return f"frame {frame + 1}, channel {column + 1} is {motion.values[frame, column]} (not a finite number)"
+    offsets = [joint.offset for joint in motion.skeleton.joints] + [site.offset for site in motion.skeleton.end_sites]
+    if offsets and not np.isfinite(offsets).all():
+        return "an OFFSET is not a finite number"
+    return None

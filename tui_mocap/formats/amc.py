@@ -284,6 +284,8 @@ def write_amc(motion: Motion, path: str | Path, precision: int = 6) -> None:
     """Write the frames to ``path`` and the skeleton to the same-stem .asf beside it,
     which is where :func:`find_skeleton` looks first."""
     path = Path(path)
+    if motion.frame_count == 0:  # an AMC without frames is refused by every reader, ours too
+        raise AmcError(path, 0, 0, "cannot write AMC: the motion has no frames, and an AMC file holds at least one")
     try:
         skeleton, values = motion_to_acclaim(motion, name=path.stem)
     except AcclaimConversionError as exc:

@@ -14,7 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
+from ..bounded_input import read_regular_file
 from ..errors import LabelsFileError
+from .text import describe_bad_number, is_number
 
 DEFAULT_LIKELIHOOD_THRESHOLD = 0.9
 HEADER_ROWS = ("scorer", "bodyparts", "coords")
@@ -47,8 +49,18 @@ def cell_starts(line: str) -> list[int]:
     return starts
 
 
-def _cells(line: str) -> list[str]:
-    return next(csv.reader([line])) if line else []
+def _cells(line: str, path: str | Path = "<labels>", number: int = 0) -> list[str]:
+    """The cells of one CSV line; a cell over the csv module's field limit is a located error."""
+    if not line:
+        return []
+    try:
+        return next(csv.reader([line]))
+    except csv.Error as error:
+        starts = cell_starts(line)
+        lengths = [b - a for a, b in zip(starts, starts[1:] + [len(line) + 2])]
+        widest = max(range(len(starts)), key=lengths.__getitem__)
+        raise LabelsFileError(path, number, starts[widest], f"unreadable CSV cell ({error}; at most {csv.field_size_limit() // 1024} KiB a cell)",
+                              found=line[starts[widest] - 1:starts[widest] + 39]) from None
 
 
 def parse_dlc_csv(text: str, path: str | Path = "<labels>",
@@ -66,7 +78,7 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
 
     rows: list[list[str]] = []
     for number, name in enumerate(HEADER_ROWS):
-        cells = _cells(lines[number]) if number < len(lines) else []
+        cells = _cells(lines[number], path, number + 1) if number < len(lines) else []
         if not cells or cells[0].strip().lower() != name:
             if number == 1 and cells and cells[0].strip().lower() == "individuals":
                 raise fail(2, 1, "multi-animal files (an 'individuals' row) are not supported; export one animal")
@@ -111,7 +123,7 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
     values = np.full((len(data_lines), needed), np.nan)
     index: list[str] = []
     for row, number in enumerate(data_lines):
-        cells = _cells(lines[number])
+        cells = _cells(lines[number], path, number + 1)
         if len(cells) > needed and any(c.strip() for c in cells[needed:]):
             raise fail(number + 1, cell_starts(lines[number])[needed], f"expected {needed} cells, found {len(cells)}")
         index.append("/".join(c.strip() for c in cells[:index_columns] if c.strip()))
@@ -119,14 +131,14 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
             cell = cells[column].strip()
             if not cell:
                 continue
-            try:
-                value = float(cell)
-            except ValueError:
-                raise fail(number + 1, cell_starts(lines[number])[column], f"expected a number ({bodypart_row[column]} {coord_row[column]})",
-                           found=cell) from None
-            if not np.isfinite(value):
-                raise fail(number + 1, cell_starts(lines[number])[column], "expected a finite number", found=cell)
-            values[row, column] = value
+            # ASCII numbers of a sane size only: float() takes '\u0663' and '1_0', and a 1e308
+            # coordinate would send the reconstruction's SVD into overflow.
+            if not is_number(cell):
+                problem = describe_bad_number(cell)
+                what = f"expected a number ({bodypart_row[column]} {coord_row[column]})" if problem == "a malformed number" else \
+                    f"{problem}, expected a finite number ({bodypart_row[column]} {coord_row[column]})"
+                raise fail(number + 1, cell_starts(lines[number])[column], what, found=cell)
+            values[row, column] = float(cell)
     points = np.stack([values[:, x_cols], values[:, y_cols]], axis=-1)
     likelihood = values[:, l_cols] if with_likelihood else None
     if likelihood is not None:
@@ -139,7 +151,7 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
 def read_dlc_csv(path: str | Path, likelihood_threshold: float = DEFAULT_LIKELIHOOD_THRESHOLD) -> Labels:
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_regular_file(path, LabelsFileError, "labels file").decode("utf-8")
     except UnicodeDecodeError as error:
         raise LabelsFileError(path, 0, 0, f"not UTF-8 text ({error.reason})") from None
     return parse_dlc_csv(text, path, likelihood_threshold)

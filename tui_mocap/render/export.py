@@ -48,6 +48,9 @@ def frame_step(frame_time: float, max_fps: float) -> int:
     return max(1, math.ceil(fps / max_fps - 1e-3))
 
 
+GIF_MAX_DELAY_MS = 655350
+
+
 def gif_delays(count: int, seconds_per_frame: float) -> list[int]:
     """Per-frame GIF delays in ms: whole hundredths that add up to real time.
 
@@ -57,7 +60,8 @@ def gif_delays(count: int, seconds_per_frame: float) -> list[int]:
     ([30, 20, 30, 20], [30, 40, 30])
     """
     ticks = [math.floor(k * seconds_per_frame * 100 + 0.5) for k in range(count + 1)]
-    return [max((b - a) * 10, 20) for a, b in zip(ticks, ticks[1:])]
+    # A GIF delay is 16 bits of hundredths: a longer frame is shown for the longest it can say.
+    return [min(max((b - a) * 10, 20), GIF_MAX_DELAY_MS) for a, b in zip(ticks, ticks[1:])]
 
 
 def output_frames(motion: Motion, frames: slice, suffix: str) -> range:

@@ -19,6 +19,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from ..bounded_input import special_file_kind
 from ..errors import MotionFileError
 
 # FFmpeg's own log lines ("moov atom not found") would print over the terminal UI and
@@ -232,7 +233,9 @@ class ImageFolderSource(FrameSource):
             key=lambda p: natural_key(p.name),
         )
         self._files: list[Path] = []
-        warnings = []
+        warnings = [f"{p.name}: {special_file_kind(p.stat().st_mode)}, not an image file, skipped"
+                    for p in sorted(folder.iterdir(), key=lambda p: natural_key(p.name))
+                    if p.suffix.lower() in IMAGE_SUFFIXES and p.exists() and not p.is_file() and not p.is_dir()]
         size = None
         for path in candidates:
             shape = _image_shape(path)
@@ -292,10 +295,17 @@ def _image_shape(path: Path) -> tuple[int, int] | None:
 def open_source(path: str | Path) -> FrameSource:
     """A video file or an image folder; raises :class:`SourceError` with a reason."""
     path = Path(path)
-    if not path.exists():
-        raise SourceError(path, "no such file or folder")
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        raise SourceError(path, "no such file or folder") from None
+    except OSError as exc:
+        raise SourceError(path, f"cannot open: {exc.strerror or exc}") from None
     if path.is_dir():
         return ImageFolderSource(path)
+    kind = special_file_kind(mode)
+    if kind is not None:  # OpenCV would block forever on a fifo, or read a device until it ends
+        raise SourceError(path, f"is {kind}, not a video file or a folder of images")
     if path.suffix.lower() in IMAGE_SUFFIXES:
         raise SourceError(path, "a single image is not a video; give the folder that holds the images")
     if path.is_file() and path.stat().st_size == 0:
