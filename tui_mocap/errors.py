@@ -25,7 +25,9 @@ class MotionFileError(Exception):
         super().__init__(str(self))
 
     def __str__(self) -> str:
-        text = f"{self.path}:{self.line}:{self.column}: error: {self.message}"
+        # A message quotes the file (a key, a name): a hostile file must not make it a megabyte.
+        message = self.message if len(self.message) <= 400 else self.message[:397] + "..."
+        text = f"{self.path}:{self.line}:{self.column}: error: {message}"
         if self.found is not None:
             shown = self.found if len(self.found) <= 40 else self.found[:37] + "..."
             text += f", found {shown!r}"

@@ -49,6 +49,17 @@ def cell_starts(line: str) -> list[int]:
     return starts
 
 
+def cell_column(line: str, index: int) -> int:
+    """1-based column of cell ``index`` of ``line``; the last cell's when quotes make the count differ
+    from the csv module's (a stray quote inside a cell).
+
+    >>> cell_column('a,"b,c",d', 2), cell_column('a,b"c,d', 3)
+    (9, 3)
+    """
+    starts = cell_starts(line)
+    return starts[min(index, len(starts) - 1)]
+
+
 def _cells(line: str, path: str | Path = "<labels>", number: int = 0) -> list[str]:
     """The cells of one CSV line; a cell over the csv module's field limit is a located error."""
     if not line:
@@ -91,22 +102,21 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
     if first is None:
         raise fail(3, 1, "the coords row names no x, y or likelihood column")
     index_columns = first
-    starts = cell_starts(lines[2])
     bodyparts: list[str] = []
     columns: dict[str, dict[str, int]] = {}
     for column in range(first, len(coords)):
         part = bodypart_row[column].strip() if column < len(bodypart_row) else ""
         coord = coords[column]
         if coord not in ("x", "y", "likelihood"):
-            raise fail(3, starts[column], "expected x, y or likelihood", found=coord_row[column])
+            raise fail(3, cell_column(lines[2], column), "expected x, y or likelihood", found=coord_row[column])
         if not part:
-            raise fail(2, cell_starts(lines[1])[min(column, len(bodypart_row) - 1)] if column < len(bodypart_row) else 1,
+            raise fail(2, cell_column(lines[1], column) if column < len(bodypart_row) else 1,
                        f"no body part named above column {column + 1}")
         if part not in columns:
             bodyparts.append(part)
             columns[part] = {}
         if coord in columns[part]:
-            raise fail(3, starts[column], f"body part {part!r} has two {coord} columns")
+            raise fail(3, cell_column(lines[2], column), f"body part {part!r} has two {coord} columns")
         columns[part][coord] = column
     for part in bodyparts:
         if "x" not in columns[part] or "y" not in columns[part]:
@@ -125,7 +135,7 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
     for row, number in enumerate(data_lines):
         cells = _cells(lines[number], path, number + 1)
         if len(cells) > needed and any(c.strip() for c in cells[needed:]):
-            raise fail(number + 1, cell_starts(lines[number])[needed], f"expected {needed} cells, found {len(cells)}")
+            raise fail(number + 1, cell_column(lines[number], needed), f"expected {needed} cells, found {len(cells)}")
         index.append("/".join(c.strip() for c in cells[:index_columns] if c.strip()))
         for column in range(index_columns, min(len(cells), needed)):
             cell = cells[column].strip()
@@ -137,7 +147,7 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
                 problem = describe_bad_number(cell)
                 what = f"expected a number ({bodypart_row[column]} {coord_row[column]})" if problem == "a malformed number" else \
                     f"{problem}, expected a finite number ({bodypart_row[column]} {coord_row[column]})"
-                raise fail(number + 1, cell_starts(lines[number])[column], what, found=cell)
+                raise fail(number + 1, cell_column(lines[number], column), what, found=cell)
             values[row, column] = float(cell)
     points = np.stack([values[:, x_cols], values[:, y_cols]], axis=-1)
     likelihood = values[:, l_cols] if with_likelihood else None

@@ -18,7 +18,9 @@ import numpy as np
 from ..bounded_input import read_regular_file
 from ..errors import MotionFileError
 
-FINITE_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?", re.ASCII)
+# Written so that no digit can be matched two ways: ``\d+\.?\d*`` backtracks quadratically,
+# and a token of 20,000 digits followed by junk took 25 s to refuse.
+FINITE_NUMBER = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
 # Larger magnitudes are not measurements: refused, so arithmetic on them cannot overflow to inf.
 MAX_ABS_VALUE = 1e12
 # Counts and frame numbers: far above any real file, exact in float64 and int64 (2**64 is not).
