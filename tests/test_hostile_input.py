@@ -322,9 +322,11 @@ def test_info_never_prints_infinite_fps(tmp_path, capsys):
 
 def test_save_never_writes_inf(tmp_path):
     motion = parse_bvh(BVH)
-    huge = motion.values.copy()
-    huge[1, 2] = np.inf
-    for broken in (Motion(motion.skeleton, motion.values, float("inf")), Motion(motion.skeleton, huge)):
+    infinite, beyond = motion.values.copy(), motion.values.copy()
+    infinite[1, 2] = np.inf
+    beyond[1, 2] = 2e12  # finite, but past what the readers take: the file would not read back
+    for broken in (Motion(motion.skeleton, motion.values, float("inf")), Motion(motion.skeleton, infinite),
+                   Motion(motion.skeleton, beyond)):
         for suffix in (".bvh", ".asf", ".amc"):
             error = refused(save, broken, tmp_path / f"out{suffix}")
             assert "cannot write" in error.message
@@ -348,6 +350,7 @@ def test_largest_frame_time_round_trips_and_renders(tmp_path):
     path = tmp_path / "slow.bvh"
     path.write_text(text)
     assert main(["render", str(path), "-o", str(tmp_path / "slow.gif"), "--size", "32x32"]) == 0
+    assert main(["render", str(path), "-o", str(tmp_path / "slow.mp4"), "--size", "32x32"]) == 0
 
 
 def test_cli_prints_path_line_column(tmp_path, capsys):

@@ -75,15 +75,17 @@ def save(motion: Motion, path: str | Path, **options: object) -> None:
 
 
 def unwritable(motion: Motion) -> str | None:
-    """Why ``motion`` would make a file no reader accepts (``inf`` values, ``Frame Time: inf``), or None."""
-    from .text import FRAME_TIME_RANGE, is_frame_time
+    """Why ``motion`` would make a file our own readers refuse (``inf``, ``Frame Time: inf``, a value
+    beyond their bound), or None."""
+    from .text import FRAME_TIME_RANGE, MAX_ABS_VALUE, is_frame_time
 
     if not is_frame_time(motion.frame_time):
         return f"the frame time {motion.frame_time:g} s is outside {FRAME_TIME_RANGE}"
-    if not np.isfinite(motion.values).all():
-        frame, column = np.argwhere(~np.isfinite(motion.values))[0]
-        return f"frame {frame + 1}, channel {column + 1} is {motion.values[frame, column]} (not a finite number)"
+    bad = ~(np.abs(motion.values) <= MAX_ABS_VALUE)  # NaN fails the comparison too
+    if bad.any():
+        frame, column = np.argwhere(bad)[0]
+        return f"frame {frame + 1}, channel {column + 1} is {motion.values[frame, column]:g} (readers take finite values up to ±{MAX_ABS_VALUE:g})"
     offsets = [joint.offset for joint in motion.skeleton.joints] + [site.offset for site in motion.skeleton.end_sites]
-    if offsets and not np.isfinite(offsets).all():
-        return "an OFFSET is not a finite number"
+    if offsets and not (np.abs(offsets) <= MAX_ABS_VALUE).all():
+        return f"an OFFSET is not a finite number up to ±{MAX_ABS_VALUE:g}"
     return None

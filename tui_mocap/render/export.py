@@ -49,6 +49,7 @@ def frame_step(frame_time: float, max_fps: float) -> int:
 
 
 GIF_MAX_DELAY_MS = 655350
+MP4_MIN_FPS = 0.05
 
 
 def gif_delays(count: int, seconds_per_frame: float) -> list[int]:
@@ -127,6 +128,10 @@ def _write_mp4(output: Path, images, seconds_per_frame: float, size: tuple[int, 
     import cv2
 
     fps = 1.0 / seconds_per_frame if seconds_per_frame > 0 else 30.0
+    # The encoder refuses rates under about 0.01 fps: a slower motion shows each picture
+    # several times at a rate it takes, so the clip still lasts as long as the motion.
+    repeat = math.ceil(MP4_MIN_FPS / fps) if fps < MP4_MIN_FPS else 1
+    fps *= repeat
     temporary = output.with_name(output.stem + ".part.mp4")
     # mp4v is the MPEG-4 codec the headless OpenCV wheel can write; H.264 writing fails there.
     writer = cv2.VideoWriter(str(temporary), cv2.VideoWriter_fourcc(*"mp4v"), fps, size)
@@ -135,7 +140,9 @@ def _write_mp4(output: Path, images, seconds_per_frame: float, size: tuple[int, 
     count = 0
     try:
         for image in images:
-            writer.write(cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+            picture = cv2.cvtColor(image, cv2.COLOR_RGB2BGR)
+            for _ in range(repeat):
+                writer.write(picture)
             count += 1
         writer.release()
         temporary.replace(output)
