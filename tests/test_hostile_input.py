@@ -360,3 +360,12 @@ def test_cli_prints_path_line_column(tmp_path, capsys):
     assert f"{path}:12:9: error: expected a frame count, found '²'" in capsys.readouterr().out
     assert main(["convert", str(path), "-o", str(tmp_path / "out.bvh")]) == 1
     assert capsys.readouterr().err.startswith(f"{path}:12:9: error:")
+
+
+@pytest.mark.parametrize("option", [["--scale", "1e308"], ["--scale", "inf"], ["--fps", "1e-320"], ["--fps", "inf"], ["--fps", "nan"]])
+def test_convert_of_labels_refuses_absurd_options_before_reconstruction(tmp_path, capsys, option):
+    (tmp_path / "SKELETON.json").write_text(json.dumps(SKELETON))
+    (tmp_path / "labels.csv").write_text(CSV)
+    out = tmp_path / "out.bvh"
+    assert main(["convert", str(tmp_path / "labels.csv"), "--skeleton", str(tmp_path / "SKELETON.json"), "-o", str(out)] + option) == 2
+    assert "must be positive" in capsys.readouterr().err and not out.exists()

@@ -188,10 +188,12 @@ def _load_for_convert(args: argparse.Namespace):
 
         if not args.skeleton:
             raise UsageError("2D labels (.csv) need --skeleton SKELETON.json")
-        if not args.fps > 0:
-            raise UsageError(f"--fps must be positive, got {args.fps:g}")
-        if args.scale is not None and not args.scale > 0:
-            raise UsageError(f"--scale must be positive, got {args.scale:g}")
+        from .formats.text import MAX_ABS_VALUE, MAX_FRAME_TIME, MIN_FRAME_TIME
+
+        if not 1 / MAX_FRAME_TIME <= args.fps <= 1 / MIN_FRAME_TIME:
+            raise UsageError(f"--fps must be positive, from {1 / MAX_FRAME_TIME:.3g} to {1 / MIN_FRAME_TIME:g}, got {args.fps:g}")
+        if args.scale is not None and not 0 < args.scale <= MAX_ABS_VALUE:
+            raise UsageError(f"--scale must be positive, up to {MAX_ABS_VALUE:g}, got {args.scale:g}")
         return read_dlc_motion(args.input, args.skeleton, args.likelihood_threshold, args.fps,
                                args.scale, args.side_on_frame, args.smoothing)
     return _load(args.input, args)
