@@ -268,7 +268,13 @@ def test_loaders_and_sources_refuse_a_fifo_without_blocking(tmp_path):
     asf_fifo = tmp_path / "walk.asf"
     os.mkfifo(asf_fifo)
     (tmp_path / "walk.amc").write_text(AMC)
-    assert isinstance(finishes(load, tmp_path / "walk.amc"), MotionFileError)  # the .asf it finds is the fifo
+    assert isinstance(finishes(load, tmp_path / "walk.amc"), MotionFileError)  # the .asf beside it is the fifo
+    error = finishes(load_with_skeleton, tmp_path / "walk.amc", asf_fifo)
+    assert isinstance(error, MotionFileError) and "named pipe" in error.message
+
+
+def load_with_skeleton(path: Path, skeleton: Path) -> Motion:
+    return load(path, skeleton=skeleton)
 
 
 @needs_fifo
@@ -369,3 +375,21 @@ def test_convert_of_labels_refuses_absurd_options_before_reconstruction(tmp_path
     out = tmp_path / "out.bvh"
     assert main(["convert", str(tmp_path / "labels.csv"), "--skeleton", str(tmp_path / "SKELETON.json"), "-o", str(out)] + option) == 2
     assert "must be positive" in capsys.readouterr().err and not out.exists()
+
+
+@needs_fifo
+def test_image_folder_skips_a_fifo_named_like_an_image_and_says_so(tmp_path):
+    import cv2
+
+    cv2.imwrite(str(tmp_path / "img1.png"), np.zeros((8, 8, 3), np.uint8))
+    os.mkfifo(tmp_path / "img2.png")
+    source = finishes_with_result(open_source, tmp_path)
+    assert source.info.frame_count == 1
+    assert any("img2.png" in warning and "named pipe" in warning for warning in source.warnings)
+
+
+def finishes_with_result(function, *args, timeout: float = 20.0):
+    result: list = []
+    error = finishes(lambda: result.append(function(*args)), timeout=timeout)
+    assert error is None, error
+    return result[0]

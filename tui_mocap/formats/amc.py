@@ -227,7 +227,7 @@ def find_skeleton(amc_path: Path, explicit: Path | None = None) -> Path:
     """The ASF that goes with ``amc_path``: ``explicit``, else a same-stem .asf, else the CMU
     subject's (``01_01.amc`` -> ``01.asf``), else the only .asf in the folder."""
     if explicit is not None:
-        if not explicit.is_file():
+        if not explicit.exists():  # a folder or a fifo is refused by the reader, saying what it is
             raise AmcError(explicit, 0, 0, "skeleton file not found", expected="an existing .asf file")
         return explicit
     folder = amc_path.parent
