@@ -209,6 +209,13 @@ def test_csv_cell_of_200_kib_is_a_located_error():
     assert (error.line, error.column) == (4, 16) and "KiB" in error.message
 
 
+def test_csv_header_of_100_000_columns_over_short_rows_is_refused_not_allocated():
+    pairs = 50_000
+    header = "scorer" + ",me" * 2 * pairs + "\nbodyparts" + "".join(f",p{n},p{n}" for n in range(pairs)) + "\ncoords" + ",x,y" * pairs + "\n"
+    error = refused(parse_dlc_csv, header + "img.png\n" * 2000, error=LabelsFileError)
+    assert error.line == 3 and "far shorter" in error.message
+
+
 def test_convert_of_labels_with_1e308_coordinate_exits_1(tmp_path):
     (tmp_path / "SKELETON.json").write_text(json.dumps(SKELETON))
     (tmp_path / "labels.csv").write_text(CSV.replace("3,4", "3,1e308"))

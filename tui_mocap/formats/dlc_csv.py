@@ -19,6 +19,7 @@ from ..errors import LabelsFileError
 from .text import describe_bad_number, is_number
 
 DEFAULT_LIKELIHOOD_THRESHOLD = 0.9
+_TABLE_SLACK = 1_000_000  # cells allowed beyond the file's length (rows may stop after the last label)
 HEADER_ROWS = ("scorer", "bodyparts", "coords")
 
 
@@ -70,7 +71,8 @@ def _cells(line: str, path: str | Path = "<labels>", number: int = 0) -> list[st
         starts = cell_starts(line)
         lengths = [b - a for a, b in zip(starts, starts[1:] + [len(line) + 2])]
         widest = max(range(len(starts)), key=lengths.__getitem__)
-        raise LabelsFileError(path, number, starts[widest], f"unreadable CSV cell ({error}; at most {csv.field_size_limit() // 1024} KiB a cell)",
+        limit = f"; at most {csv.field_size_limit() // 1024} KiB a cell" if "field limit" in str(error) else ""
+        raise LabelsFileError(path, number, starts[widest], f"unreadable CSV cell ({error}{limit})",
                               found=line[starts[widest] - 1:starts[widest] + 39]) from None
 
 
@@ -130,6 +132,11 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
     l_cols = [columns[p]["likelihood"] for p in bodyparts] if with_likelihood else []
     needed = max(x_cols + y_cols + l_cols) + 1
     data_lines = [n for n in range(3, len(lines)) if lines[n].strip()]
+    # Complete rows hold a comma per column, so a real file never needs a table much larger
+    # than itself; short rows under a huge header would make one of many gigabytes.
+    if len(data_lines) * (needed - 1) > len(text) + _TABLE_SLACK:
+        raise fail(3, 1, f"the header names {needed} columns but the {len(data_lines)} rows are far shorter",
+                   found=f"{len(text)} characters")
     values = np.full((len(data_lines), needed), np.nan)
     index: list[str] = []
     for row, number in enumerate(data_lines):

@@ -27,7 +27,7 @@ from ..motion import Motion
 from ..rotations import euler_to_matrix, matrix_to_euler_continuous
 from ..skeleton import EndSite, Joint, Skeleton
 from .text import (
-    FRAME_TIME_RANGE, describe_bad_number, floats_or_none, is_frame_time, is_number, read_text, tokens_with_columns,
+    MAX_FRAME_TIME, MIN_FRAME_TIME, describe_bad_number, floats_or_none, is_frame_time, is_number, read_text, tokens_with_columns,
     whole_number, whole_number_expected,
 )
 
@@ -144,7 +144,7 @@ def parse_htr(text: str, path: str | Path = "<string>") -> Motion:
     rate = float(rate_text) if is_number(rate_text) else 0.0
     if not (rate > 0 and is_frame_time(1.0 / rate)):
         raise source.error(rate_line.number, rate_line.tokens[1][1], "expected a positive frame rate", found=rate_text,
-                           expected=f"frames per second > 0 (one frame every {FRAME_TIME_RANGE})")
+                           expected=f"frames per second from {1 / MAX_FRAME_TIME:.3g} to {1 / MIN_FRAME_TIME:g}")
     order_text, order_line = header["eulerrotationorder"]
     order = order_text.upper()
     if order not in _ORDERS:
