@@ -21,7 +21,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
 
-from fuzzing import Seed, _read, corpus_seeds, describe, generated_seeds, run_cases  # noqa: E402
+from fuzzing import Seed, corpus_seeds, describe, generated_seeds, read_seed, run_cases  # noqa: E402
 
 
 def baseline_seconds(seeds: list[Seed]) -> float:
@@ -37,7 +37,7 @@ def baseline_seconds(seeds: list[Seed]) -> float:
             path.write_bytes(seed.data)
             start = time.perf_counter()
             try:
-                _read(seed, path)
+                read_seed(seed, path)
             except Exception:  # noqa: BLE001 - a seed that does not read is a refusal too
                 pass
             total += time.perf_counter() - start

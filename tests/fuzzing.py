@@ -247,7 +247,7 @@ class Outcome:
     detail: str = ""
 
 
-def _read(seed: Seed, path: Path) -> object:
+def read_seed(seed: Seed, path: Path) -> object:
     if seed.reader == "skeleton":
         return read_skeleton(path)
     if seed.reader == "labels":
@@ -284,7 +284,7 @@ def run_case(seed: Seed, case: int, base_seed: int, folder: Path, timeout: float
 
     def read() -> None:
         try:
-            problem = _motion_problem(_read(seed, path))
+            problem = _motion_problem(read_seed(seed, path))
             box.append(("failed", problem) if problem else ("read", ""))
         except MotionFileError as error:
             box.append(("refused", str(error)))
