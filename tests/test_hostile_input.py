@@ -400,3 +400,15 @@ def finishes_with_result(function, *args, timeout: float = 20.0):
     error = finishes(lambda: result.append(function(*args)), timeout=timeout)
     assert error is None, error
     return result[0]
+
+
+def test_recent_files_list_nested_deep_or_a_fifo_reads_as_empty(tmp_path):
+    from tui_mocap.recent import load_recent
+
+    store = tmp_path / "recent.json"
+    store.write_text('{"files": ' + "[" * 3000 + "]" * 3000 + "}")
+    assert load_recent(store) == []
+    if hasattr(os, "mkfifo"):
+        fifo = tmp_path / "fifo.json"
+        os.mkfifo(fifo)
+        assert finishes_with_result(load_recent, fifo) == []

@@ -25,9 +25,12 @@ def recent_file() -> Path:
 def load_recent(store: Path | None = None) -> list[Path]:
     """Most recent first; a missing or damaged list is an empty one."""
     store = store or recent_file()
+    from .bounded_input import loads_bounded_json, read_regular_file
+    from .errors import MotionFileError
+
     try:
-        entries = json.loads(store.read_text(encoding="utf-8")).get("files", [])
-    except (OSError, ValueError, AttributeError):
+        entries = loads_bounded_json(read_regular_file(store).decode("utf-8"), allow_non_finite=True).get("files", [])
+    except (OSError, ValueError, AttributeError, MotionFileError):  # a fifo or deep nesting too: the list is only a convenience
         return []
     return [Path(entry) for entry in entries if isinstance(entry, str)][:RECENT_LIMIT]
 
