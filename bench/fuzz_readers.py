@@ -1,6 +1,6 @@
 """Many more fuzz cases than the test suite runs: seeded mutations through every reader.
 
-    python bench/fuzz_readers.py [--cases N] [--seed S] [--corpus-bytes B] [--timeout T] [--only NAME]
+    python bench/fuzz_readers.py [--cases N] [--seed S] [--corpus-bytes B] [--timeout T] [--only NAME] [--isolate]
 
 ``--cases`` is per seed file (default 300); seeds are the generated files of
 tests/fuzzing.py plus corpus files up to ``--corpus-bytes`` (default 400 kB). Prints, per
@@ -51,6 +51,8 @@ def main() -> int:
     parser.add_argument("--corpus-bytes", type=int, default=400_000, help="largest corpus file used (default 400 kB)")
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds before a case counts as hung (default 60)")
     parser.add_argument("--only", metavar="NAME", help="only the seed file of this name")
+    parser.add_argument("--isolate", action="store_true",
+                        help="run each case in a child process killed at the timeout (slower; survives cases that hang)")
     args = parser.parse_args()
 
     seeds = generated_seeds() + corpus_seeds(args.corpus_bytes)
@@ -60,7 +62,7 @@ def main() -> int:
             parser.error(f"no seed file named {args.only!r}")
     base = baseline_seconds(seeds)
     start = time.perf_counter()
-    outcomes = run_cases(seeds, args.cases, args.seed, args.timeout)
+    outcomes = run_cases(seeds, args.cases, args.seed, args.timeout, args.isolate)
     elapsed = time.perf_counter() - start
 
     print(f"{len(outcomes)} cases over {len(seeds)} seed files, base seed {args.seed}: {elapsed:.1f} s "

@@ -302,14 +302,39 @@ def run_case(seed: Seed, case: int, base_seed: int, folder: Path, timeout: float
     return Outcome(seed.name, case, mutations, seconds, result, detail)
 
 
-def run_cases(seeds: list[Seed], cases_per_seed: int, base_seed: int = 0, timeout: float = 30.0) -> list[Outcome]:
+def run_cases(seeds: list[Seed], cases_per_seed: int, base_seed: int = 0, timeout: float = 30.0,
+              isolate: bool = False) -> list[Outcome]:
+    """Every case of every seed; ``isolate`` runs each in a child process that is killed at the
+    timeout (a case that hangs inside C code holding the GIL would stall a thread-run loop)."""
     outcomes = []
+    case_runner = run_isolated_case if isolate else run_case
     with tempfile.TemporaryDirectory(prefix="tui-mocap-fuzz-") as scratch:
         for number, seed in enumerate(seeds):
             folder = Path(scratch) / str(number)
             folder.mkdir()
-            outcomes.extend(run_case(seed, case, base_seed, folder, timeout) for case in range(cases_per_seed))
+            outcomes.extend(case_runner(seed, case, base_seed, folder, timeout) for case in range(cases_per_seed))
     return outcomes
+
+
+def run_isolated_case(seed: Seed, case: int, base_seed: int, folder: Path, timeout: float) -> Outcome:
+    """:func:`run_case` in a forked child, killed if it outlives ``timeout``."""
+    import multiprocessing
+
+    context = multiprocessing.get_context("fork")
+    results = context.SimpleQueue()
+    child = context.Process(target=lambda: results.put(run_case(seed, case, base_seed, folder, timeout)), daemon=True)
+    start = time.perf_counter()
+    child.start()
+    child.join(timeout + 5)
+    if child.is_alive():
+        child.kill()
+        child.join()
+        rng = random.Random(f"{base_seed}:{seed.name}:{case}")
+        _, mutations = mutate(seed.data, rng)
+        return Outcome(seed.name, case, mutations, time.perf_counter() - start, "failed", f"killed after {timeout + 5:g} s")
+    if results.empty():
+        return Outcome(seed.name, case, [], time.perf_counter() - start, "failed", f"the child died (exit code {child.exitcode})")
+    return results.get()
 
 
 def describe(outcome: Outcome) -> str:
