@@ -412,3 +412,10 @@ def test_recent_files_list_nested_deep_or_a_fifo_reads_as_empty(tmp_path):
         fifo = tmp_path / "fifo.json"
         os.mkfifo(fifo)
         assert finishes_with_result(load_recent, fifo) == []
+
+
+@pytest.mark.skipif(not os.path.exists("/proc/self/status"), reason="no /proc here")
+def test_a_file_that_reports_no_size_is_read_to_its_end_under_the_cap(monkeypatch):
+    assert b"Name:" in read_regular_file("/proc/self/status")  # st_size is 0 for /proc files
+    monkeypatch.setenv(MAX_INPUT_BYTES_VARIABLE, "16")
+    assert "over the 16 bytes limit" in refused(read_regular_file, "/proc/self/status").message

@@ -127,7 +127,7 @@ def _read_capped(stream, size: int, path: str | Path, error: type[MotionFileErro
     while chunk := stream.read(_READ_CHUNK):
         total += len(chunk)
         if total > limit:
-            raise error(path, 0, 0, f"grew past the {human_size(limit)} limit for an input file while being read")
+            raise error(path, 0, 0, f"is over the {human_size(limit)} limit for an input file (it held more than its size said)")
         parts.append(chunk)
     return b"".join(parts)
 
