@@ -8,7 +8,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from ..errors import UnsupportedFormatError
+import numpy as np
+
+from ..errors import MotionFileError, UnsupportedFormatError
 from ..motion import Motion
 from . import amc, asf, ask, bva, bvh, htr
 
@@ -61,4 +63,24 @@ def save(motion: Motion, path: str | Path, **options: object) -> None:
     writer = WRITERS.get(path.suffix.lower())
     if writer is None:
         raise UnsupportedFormatError(path, 0, 0, f"cannot write {path.suffix or '(none)'!r} files", expected=", ".join(sorted(WRITERS)))
+    problem = unwritable(motion)
+    if problem is not None:
+        raise MotionFileError(path, 0, 0, f"cannot write {path.suffix.lower()}: {problem}")
     writer(motion, path, **options)
+
+
+def unwritable(motion: Motion) -> str | None:
+    """Why ``motion`` would make a file our own readers refuse (``inf``, ``Frame Time: inf``, a value
+    beyond their bound), or None."""
+    from .text import FRAME_TIME_RANGE, MAX_ABS_VALUE, is_frame_time
+
+    if not is_frame_time(motion.frame_time):
+        return f"the frame time {motion.frame_time:g} s is outside {FRAME_TIME_RANGE}"
+    bad = ~(np.abs(motion.values) <= MAX_ABS_VALUE)  # NaN fails the comparison too
+    if bad.any():
+        frame, column = np.argwhere(bad)[0]
+        return f"frame {frame + 1}, channel {column + 1} is {motion.values[frame, column]:g} (readers take finite values up to ±{MAX_ABS_VALUE:g})"
+    offsets = [joint.offset for joint in motion.skeleton.joints] + [site.offset for site in motion.skeleton.end_sites]
+    if offsets and not (np.abs(offsets) <= MAX_ABS_VALUE).all():
+        return f"an OFFSET is not a finite number up to ±{MAX_ABS_VALUE:g}"
+    return None

@@ -15,9 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
+from ..bounded_input import read_regular_file
 from ..errors import LabelsFileError
+from .text import describe_bad_number, is_number
 
 DEFAULT_LIKELIHOOD_THRESHOLD = 0.9
+_TABLE_SLACK = 1_000_000  # cells allowed beyond the file's length (rows may stop after the last label)
 HEADER_ROWS = ("scorer", "bodyparts", "coords")
 
 
@@ -48,8 +51,30 @@ def cell_starts(line: str) -> list[int]:
     return starts
 
 
-def _cells(line: str) -> list[str]:
-    return next(csv.reader([line])) if line else []
+def cell_column(line: str, index: int) -> int:
+    """1-based column of cell ``index`` of ``line``; the last cell's when quotes make the count differ
+    from the csv module's (a stray quote inside a cell).
+
+    >>> cell_column('a,"b,c",d', 2), cell_column('a,b"c,d', 3)
+    (9, 3)
+    """
+    starts = cell_starts(line)
+    return starts[min(index, len(starts) - 1)]
+
+
+def _cells(line: str, path: str | Path = "<labels>", number: int = 0) -> list[str]:
+    """The cells of one CSV line; a cell over the csv module's field limit is a located error."""
+    if not line:
+        return []
+    try:
+        return next(csv.reader([line]))
+    except csv.Error as error:
+        starts = cell_starts(line)
+        lengths = [b - a for a, b in zip(starts, starts[1:] + [len(line) + 2])]
+        widest = max(range(len(starts)), key=lengths.__getitem__)
+        limit = f"; at most {csv.field_size_limit() // 1024} KiB a cell" if "field limit" in str(error) else ""
+        raise LabelsFileError(path, number, starts[widest], f"unreadable CSV cell ({error}{limit})",
+                              found=line[starts[widest] - 1:starts[widest] + 39]) from None
 
 
 def parse_dlc_csv(text: str, path: str | Path = "<labels>",
@@ -67,7 +92,7 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
 
     rows: list[list[str]] = []
     for number, name in enumerate(HEADER_ROWS):
-        cells = _cells(lines[number]) if number < len(lines) else []
+        cells = _cells(lines[number], path, number + 1) if number < len(lines) else []
         if not cells or cells[0].strip().lower() != name:
             if number == 1 and cells and cells[0].strip().lower() == "individuals":
                 raise fail(2, 1, "multi-animal files (an 'individuals' row) are not supported; export one animal")
@@ -80,22 +105,21 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
     if first is None:
         raise fail(3, 1, "the coords row names no x, y or likelihood column")
     index_columns = first
-    starts = cell_starts(lines[2])
     bodyparts: list[str] = []
     columns: dict[str, dict[str, int]] = {}
     for column in range(first, len(coords)):
         part = bodypart_row[column].strip() if column < len(bodypart_row) else ""
         coord = coords[column]
         if coord not in ("x", "y", "likelihood"):
-            raise fail(3, starts[column], "expected x, y or likelihood", found=coord_row[column])
+            raise fail(3, cell_column(lines[2], column), "expected x, y or likelihood", found=coord_row[column])
         if not part:
-            raise fail(2, cell_starts(lines[1])[min(column, len(bodypart_row) - 1)] if column < len(bodypart_row) else 1,
+            raise fail(2, cell_column(lines[1], column) if column < len(bodypart_row) else 1,
                        f"no body part named above column {column + 1}")
         if part not in columns:
             bodyparts.append(part)
             columns[part] = {}
         if coord in columns[part]:
-            raise fail(3, starts[column], f"body part {part!r} has two {coord} columns")
+            raise fail(3, cell_column(lines[2], column), f"body part {part!r} has two {coord} columns")
         columns[part][coord] = column
     for part in bodyparts:
         if "x" not in columns[part] or "y" not in columns[part]:
@@ -109,25 +133,30 @@ def parse_dlc_csv(text: str, path: str | Path = "<labels>",
     l_cols = [columns[p]["likelihood"] for p in bodyparts] if with_likelihood else []
     needed = max(x_cols + y_cols + l_cols) + 1
     data_lines = [n for n in range(3, len(lines)) if lines[n].strip()]
+    # Complete rows hold a comma per column, so a real file never needs a table much larger
+    # than itself; short rows under a huge header would make one of many gigabytes.
+    if len(data_lines) * (needed - 1) > len(text) + _TABLE_SLACK:
+        raise fail(3, 1, f"the header names {needed} columns but the {len(data_lines)} rows are far shorter",
+                   found=f"{len(text)} characters")
     values = np.full((len(data_lines), needed), np.nan)
     index: list[str] = []
     for row, number in enumerate(data_lines):
-        cells = _cells(lines[number])
+        cells = _cells(lines[number], path, number + 1)
         if len(cells) > needed and any(c.strip() for c in cells[needed:]):
-            raise fail(number + 1, cell_starts(lines[number])[needed], f"expected {needed} cells, found {len(cells)}")
+            raise fail(number + 1, cell_column(lines[number], needed), f"expected {needed} cells, found {len(cells)}")
         index.append("/".join(c.strip() for c in cells[:index_columns] if c.strip()))
         for column in range(index_columns, min(len(cells), needed)):
             cell = cells[column].strip()
             if not cell:
                 continue
-            try:
-                value = float(cell)
-            except ValueError:
-                raise fail(number + 1, cell_starts(lines[number])[column], f"expected a number ({bodypart_row[column]} {coord_row[column]})",
-                           found=cell) from None
-            if not np.isfinite(value):
-                raise fail(number + 1, cell_starts(lines[number])[column], "expected a finite number", found=cell)
-            values[row, column] = value
+            # ASCII numbers of a sane size only: float() takes '\u0663' and '1_0', and a 1e308
+            # coordinate would send the reconstruction's SVD into overflow.
+            if not is_number(cell):
+                problem = describe_bad_number(cell)
+                what = f"expected a number ({bodypart_row[column]} {coord_row[column]})" if problem == "a malformed number" else \
+                    f"{problem}, expected a finite number ({bodypart_row[column]} {coord_row[column]})"
+                raise fail(number + 1, cell_column(lines[number], column), what, found=cell)
+            values[row, column] = float(cell)
     points = np.stack([values[:, x_cols], values[:, y_cols]], axis=-1)
     likelihood = values[:, l_cols] if with_likelihood else None
     if likelihood is not None:
@@ -172,7 +201,7 @@ def row_frame_numbers(labels: Labels, path: str | Path = "<labels>") -> np.ndarr
 def read_dlc_csv(path: str | Path, likelihood_threshold: float = DEFAULT_LIKELIHOOD_THRESHOLD) -> Labels:
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_regular_file(path, LabelsFileError, "labels file").decode("utf-8")
     except UnicodeDecodeError as error:
         raise LabelsFileError(path, 0, 0, f"not UTF-8 text ({error.reason})") from None
     return parse_dlc_csv(text, path, likelihood_threshold)

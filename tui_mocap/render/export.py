@@ -48,6 +48,10 @@ def frame_step(frame_time: float, max_fps: float) -> int:
     return max(1, math.ceil(fps / max_fps - 1e-3))
 
 
+GIF_MAX_DELAY_MS = 655350
+MP4_MIN_FPS = 0.05
+
+
 def gif_delays(count: int, seconds_per_frame: float) -> list[int]:
     """Per-frame GIF delays in ms: whole hundredths that add up to real time.
 
@@ -57,7 +61,8 @@ def gif_delays(count: int, seconds_per_frame: float) -> list[int]:
     ([30, 20, 30, 20], [30, 40, 30])
     """
     ticks = [math.floor(k * seconds_per_frame * 100 + 0.5) for k in range(count + 1)]
-    return [max((b - a) * 10, 20) for a, b in zip(ticks, ticks[1:])]
+    # A GIF delay is 16 bits of hundredths: a longer frame is shown for the longest it can say.
+    return [min(max((b - a) * 10, 20), GIF_MAX_DELAY_MS) for a, b in zip(ticks, ticks[1:])]
 
 
 def output_frames(motion: Motion, frames: slice, suffix: str) -> range:
@@ -123,6 +128,10 @@ def _write_mp4(output: Path, images, seconds_per_frame: float, size: tuple[int, 
     import cv2
 
     fps = 1.0 / seconds_per_frame if seconds_per_frame > 0 else 30.0
+    # The encoder refuses rates under about 0.01 fps: a slower motion shows each picture
+    # several times at a rate it takes, so the clip still lasts as long as the motion.
+    repeat = math.ceil(MP4_MIN_FPS / fps) if fps < MP4_MIN_FPS else 1
+    fps *= repeat
     temporary = output.with_name(output.stem + ".part.mp4")
     # mp4v is the MPEG-4 codec the headless OpenCV wheel can write; H.264 writing fails there.
     writer = cv2.VideoWriter(str(temporary), cv2.VideoWriter_fourcc(*"mp4v"), fps, size)
@@ -131,7 +140,9 @@ def _write_mp4(output: Path, images, seconds_per_frame: float, size: tuple[int, 
     count = 0
     try:
         for image in images:
-            writer.write(cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+            picture = cv2.cvtColor(image, cv2.COLOR_RGB2BGR)
+            for _ in range(repeat):
+                writer.write(picture)
             count += 1
         writer.release()
         temporary.replace(output)
