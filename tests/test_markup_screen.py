@@ -346,9 +346,10 @@ async def _test_visibility_and_depth(tmp_path: Path) -> None:
         assert session.markup.visibility[1, joint] == 2  # occluded: the point stays, as a guess
         await pilot.press("v")
         assert session.markup.visibility[1, joint] == 0 and not session.markup.present[1, joint]
-        await pilot.press("v")  # nothing to make visible: told so, nothing changes
-        assert session.markup.visibility[1, joint] == 0
-        await pilot.press("u")
+        await pilot.press("v")  # round the cycle: visible again, where it was
+        assert session.markup.visibility[1, joint] == 1 and session.markup.present[1, joint]
+        assert session.markup.points[1, joint].tolist() == pytest.approx(truth[1, joint].tolist(), abs=1e-6)
+        await pilot.press("u", "u")
         assert session.markup.visibility[1, joint] == 2
 
 

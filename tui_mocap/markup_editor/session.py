@@ -95,6 +95,7 @@ class MarkupSession:
         self.cursor: tuple[float, float] = self._start_cursor()
         self._images: OrderedDict[int, np.ndarray | None] = OrderedDict()
         self._drag: tuple[int, int, np.ndarray] | None = None
+        self._dropped: dict[tuple[int, int], np.ndarray] = {}  # points made absent by v, for the next v
 
     # ---- opening ------------------------------------------------------------------------
 
@@ -192,6 +193,8 @@ class MarkupSession:
             return placement_prompt(name)
         if self.building:
             return f"place: a new joint (parent {self._parent_for_new().replace('_', ' ')}); e: End Site here"
+        if not self._placed_here()[self.joint]:
+            return f"check: {name.replace('_', ' ')} (tracked; enter places it at the cursor)"
         missing = self._next_absent(self.joint)
         if missing is not None:
             return "next: " + placement_prompt(self.skeleton.names[missing])
@@ -221,6 +224,7 @@ class MarkupSession:
             "confidence": f"{markup.confidence[f, j]:.2f}" if present else "-",
             "review": "yes" if markup.review[f, j] else "no",
             "depth": {0: "auto", 1: "towards camera", -1: "away"}[sign] if spec.parent else "-",
+            "typed_depth": f"{markup.typed_depth[f, j]:g}" if spec.parent and np.isfinite(markup.typed_depth[f, j]) else "-",
             "length": "-" if spec.length is None else f"{spec.length:g}",
         }
 
@@ -269,7 +273,7 @@ class MarkupSession:
         self.cursor = (float(x), float(y))
         if self.building and self.markup.present[self.frame, self.joint]:
             return self.add_joint(x, y)
-        was_absent = not self.markup.present[self.frame, self.joint]
+        was_absent = not self._placed_here()[self.joint]
         name = self.joint_name
         self._do(move_point(self.markup, self.frame, self.joint, (float(x), float(y))))
         if was_absent and not self.building:
@@ -336,14 +340,20 @@ class MarkupSession:
         return self.building
 
     def _next_absent(self, after: int) -> int | None:
-        """The first joint after ``after`` (in placing order, wrapping) with no point on this frame."""
-        present = self.markup.present[self.frame]
+        """The first joint after ``after`` (in placing order, wrapping) that the user has not
+        placed on this frame: tracked or suggested points still want the user's eye."""
+        present = self._placed_here()
         count = len(present)
         for step in range(1, count):
             joint = (after + step) % count
             if not present[joint]:
                 return joint
         return None
+
+    def _placed_here(self) -> np.ndarray:
+        """(joints,) the user placed (or moved) the joint on this frame."""
+        f = self.frame
+        return self.markup.present[f] & (self.markup.source[f] == PointSource.USER)
 
     # ---- dragging: one undo step for the whole drag ---------------------------------------
 
@@ -373,13 +383,20 @@ class MarkupSession:
     # ---- per-point and per-frame edits -------------------------------------------------------
 
     def cycle_visibility(self) -> str:
-        """visible -> occluded -> absent -> visible (absent drops the point; undo brings it back)."""
+        """visible -> occluded -> absent -> visible. Absent drops the point; the next press
+        puts it back where it was (or, with nothing to go back to, at the cursor)."""
         f, j = self.frame, self.joint
-        current = Visibility(int(self.markup.visibility[f, j]))
+        current = Visibility(int(self.markup.visibility[f, j])) if self.markup.present[f, j] else Visibility.ABSENT
         following = {Visibility.VISIBLE: Visibility.OCCLUDED, Visibility.OCCLUDED: Visibility.ABSENT,
                      Visibility.ABSENT: Visibility.VISIBLE}[current]
-        if following == Visibility.VISIBLE and not np.isfinite(self.markup.points[f, j]).all():
-            raise MarkupActionError(f"{self.joint_name} has no point here: place it (enter or click) to make it visible")
+        if following == Visibility.ABSENT:
+            self._dropped[(f, j)] = self.markup.points[f, j].copy()
+        if following == Visibility.VISIBLE:
+            dropped = self._dropped.pop((f, j), None)
+            x, y = self.cursor if dropped is None else (float(dropped[0]), float(dropped[1]))
+            self.cursor = (x, y)
+            self._do(move_point(self.markup, f, j, (x, y), Visibility.VISIBLE))
+            return f"{self.joint_name}: visible" + (" at the cursor" if dropped is None else "")
         self._do(set_visibility(self.markup, f, j, following))
         return f"{self.joint_name}: {following.name.lower()}"
 

@@ -19,6 +19,7 @@ class FrameState(IntEnum):
     KEYFRAME = 2  # done, and the user marked it as a keyframe
     PARTIAL = 3  # some joints have points
     REVIEW = 4  # a point is flagged for review (low tracking confidence, near the image plane)
+    KEYFRAME_REVIEW = 5  # a keyframe that needs review: it must not vanish from the timeline
 
 
 GLYPHS = {
@@ -27,9 +28,10 @@ GLYPHS = {
     FrameState.KEYFRAME: "◆",
     FrameState.PARTIAL: "▫",
     FrameState.REVIEW: "!",
+    FrameState.KEYFRAME_REVIEW: "◈",
 }
 
-LEGEND = "■ done  ◆ keyframe  ▫ partial  ! review  · empty"
+LEGEND = "■ done ◆ keyframe ▫ partial ! review ◈ both · empty"  # ◈: a keyframe to review
 
 
 def frame_states(present: np.ndarray, keyframes: np.ndarray, review: np.ndarray) -> np.ndarray:
@@ -39,6 +41,8 @@ def frame_states(present: np.ndarray, keyframes: np.ndarray, review: np.ndarray)
     >>> present = np.array([[True, True], [True, False], [False, False]])
     >>> frame_states(present, np.array([True, False, False]), np.zeros((3, 2), bool)).tolist()
     [2, 3, 0]
+    >>> frame_states(present, np.array([True, True, False]), np.ones((3, 2), bool)).tolist()
+    [5, 5, 4]
     """
     frames = present.shape[0]
     states = np.full(frames, int(FrameState.EMPTY), np.int8)
@@ -49,7 +53,9 @@ def frame_states(present: np.ndarray, keyframes: np.ndarray, review: np.ndarray)
         states[done] = FrameState.DONE
         states[done & keyframes] = FrameState.KEYFRAME
         states[keyframes & ~done & some] = FrameState.PARTIAL
-        states[review.any(axis=1)] = FrameState.REVIEW
+        needs_review = review.any(axis=1)
+        states[needs_review] = FrameState.REVIEW
+        states[needs_review & keyframes] = FrameState.KEYFRAME_REVIEW
     return states
 
 
@@ -77,8 +83,8 @@ def column_frames(frame_count: int, width: int) -> list[range]:
 def timeline_cells(states: np.ndarray, width: int, current: int) -> list[tuple[str, FrameState, bool]]:
     """(glyph, state, is_current) per column.
 
-    >>> [g for g, _, _ in timeline_cells(np.array([1, 2, 3, 4, 0]), 5, 0)]
-    ['■', '◆', '▫', '!', '·']
+    >>> [g for g, _, _ in timeline_cells(np.array([1, 2, 3, 4, 5, 0]), 6, 0)]
+    ['■', '◆', '▫', '!', '◈', '·']
     """
     cells = []
     for frames in column_frames(len(states), width):

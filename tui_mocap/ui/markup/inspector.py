@@ -28,8 +28,14 @@ class JointInspector(Static):
             ("at", f"{get('x', '-')}, {get('y', '-')}" if get("x", "-") != "-" else "-"),
             ("state", f"{get('state', '')}" + (f", by {get('by')}" if get("by", "-") != "-" else "")),
             ("sure", f"{get('confidence', '-')}{review}"),
-            ("bone", f"depth {get('depth', '-')}, length {get('length', '-')}" if get("parent") != "(root)" else "-"),
+            ("bone", f"depth {self._depth(details)}, length {get('length', '-')}" if get("parent") != "(root)" else "-"),
         )
         for label, value in rows:
             table.add_row(label, value)
         self.update(table)
+
+    @staticmethod
+    def _depth(details: dict[str, str]) -> str:
+        """A typed depth replaces the sign's guess, so it is what the inspector shows."""
+        typed = details.get("typed_depth", "-")
+        return f"typed {typed}" if typed != "-" else details.get("depth", "-")

@@ -17,6 +17,7 @@ STATE_STYLES = {
     FrameState.KEYFRAME: Style(color="deep_sky_blue1", bold=True),
     FrameState.PARTIAL: Style(color="yellow3"),
     FrameState.REVIEW: Style(color="red1", bold=True),
+    FrameState.KEYFRAME_REVIEW: Style(color="red1", bold=True),
 }
 
 
