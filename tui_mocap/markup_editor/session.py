@@ -621,7 +621,8 @@ class MarkupSession:
         if result.points.shape[:2] != self.markup.points.shape[:2]:
             raise MarkupActionError("the skeleton or the frames changed while tracking ran: track again")
         edit = fill_tracked(self.markup, slice(None), result.points, result.confidence.astype(np.float32), result.review)
-        self._do(_flags_only_for(edit, plan_tracking(self.markup).points_from))
+        reached = plan_tracking(self.markup).points_from if result.tracked_into is None else result.tracked_into
+        self._do(_flags_only_for(edit, reached))
         tracked = int(np.isfinite(result.points).all(axis=-1).sum())
         flagged = np.flatnonzero(result.review.any(axis=1))
         note = f"; {flagged.size} frames to review (low confidence), first {frame_label(int(flagged[0]), self.frame_count)}" \

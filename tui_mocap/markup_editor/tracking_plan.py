@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..annotation.markup import Markup, PointSource
+from ..tracking.cuts import Cut, cuts_in
 from ..tracking.tracker import track_between, track_forward
 
 
@@ -50,6 +51,8 @@ class TrackingResult:
     points: np.ndarray  # (frames, joints, 2), NaN where nothing was tracked
     confidence: np.ndarray  # (frames, joints)
     review: np.ndarray  # (frames, joints) low confidence
+    cuts: tuple[Cut, ...] = ()  # cuts or jumps in the footage that stopped a span
+    tracked_into: np.ndarray | None = None  # (frames, joints) a span reached this point (None: as planned)
 
 
 def anchors(markup: Markup) -> np.ndarray:
@@ -85,13 +88,64 @@ def plan_tracking(markup: Markup) -> TrackingPlan:
     return TrackingPlan(spans, np.where(placed[..., None], markup.points, np.nan), frames)
 
 
+def split_at_cuts(spans: tuple[Span, ...], cuts: list[Cut]) -> tuple[tuple[Span, ...], tuple[Cut, ...]]:
+    """The spans stopped at every cut (no track crosses from ``cut.frame - 1`` to
+    ``cut.frame``): a span between two anchors becomes one span from each anchor up to its
+    nearest cut. Returns the spans and the cuts that stopped one.
+
+    >>> cut = Cut(3, "a jump", 20.0, 0.1, 0.3)
+    >>> spans, used = split_at_cuts((Span(1, 5, (0,), True), Span(5, 8, (0,), False)), [cut])
+    >>> [(s.start, s.stop, s.between) for s in spans], [c.frame for c in used]
+    ([(1, 3, False), (5, 2, False), (5, 8, False)], [3])
+    """
+    result: list[Span] = []
+    used: dict[int, Cut] = {}
+    for span in spans:
+        low, high = sorted((span.start, span.stop))
+        inside = [cut for cut in cuts if low < cut.frame <= high]
+        if span.stop < span.start:  # backwards: the last frame reached may be cut.frame itself
+            inside = [cut for cut in cuts if span.stop + 1 < cut.frame <= span.start]
+        if not inside:
+            result.append(span)
+            continue
+        if span.between or span.stop > span.start:
+            result.append(Span(span.start, inside[0].frame, span.joints, False))
+            used[inside[0].frame] = inside[0]
+        if span.between:
+            result.append(Span(span.stop, inside[-1].frame - 1, span.joints, False))
+            used[inside[-1].frame] = inside[-1]
+        elif span.stop < span.start:
+            result.append(Span(span.start, inside[-1].frame - 1, span.joints, False))
+            used[inside[-1].frame] = inside[-1]
+    kept = tuple(span for span in result if span.between or abs(span.stop - span.start) > 1)
+    return kept, tuple(used[frame] for frame in sorted(used))
+
+
+def _span_frames(span: Span) -> range:
+    """The frames a span reads, its start included."""
+    if span.between:
+        return range(span.start, span.stop + 1)
+    return range(span.start, span.stop) if span.stop > span.start else range(span.stop + 1, span.start + 1)
+
+
+def _frames_spanned(spans: tuple[Span, ...]) -> range:
+    ranges = [_span_frames(span) for span in spans]
+    return range(min(r.start for r in ranges), max(r.stop for r in ranges)) if ranges else range(0)
+
+
 def run_tracking(plan: TrackingPlan, frame_image: Callable[[int], np.ndarray]) -> TrackingResult:
-    """Run the tracker over every span (slow part: call it off the UI thread)."""
+    """Run the tracker over every span (slow part: call it off the UI thread). Tracking
+    stops at cuts and jumps in the footage (see :mod:`tui_mocap.tracking.cuts`)."""
     frames, joints = plan.points.shape[:2]
     points = np.full((frames, joints, 2), np.nan)
     confidence = np.zeros((frames, joints))
     review = np.zeros((frames, joints), bool)
-    for span in plan.spans:
+    spans, cuts = split_at_cuts(plan.spans, cuts_in(frame_image, _frames_spanned(plan.spans)))
+    tracked_into = np.zeros((frames, joints), bool)
+    for span in spans:
+        reached = _span_frames(span)
+        tracked_into[max(reached.start, 0):reached.stop, list(span.joints)] = True
+    for span in spans:
         columns = list(span.joints)
         if span.between:
             track = track_between(frame_image, span.start, span.stop, plan.points[span.start, columns],
@@ -104,4 +158,4 @@ def run_tracking(plan: TrackingPlan, frame_image: Callable[[int], np.ndarray]) -
             points[rows, joint] = track.points[inner, column_index]
             confidence[rows, joint] = track.confidence[inner, column_index]
             review[rows, joint] = track.review[inner, column_index]
-    return TrackingResult(points, confidence, review)
+    return TrackingResult(points, confidence, review, cuts, tracked_into)

@@ -17,7 +17,8 @@ from textual.widgets import Footer, Static, Tree
 from ...errors import MotionFileError
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline import frame_states
-from ...playback import Playback
+from ...playback import Playback, frame_label
+from ...tracking.cuts import Cut
 from ..vcr import VCR_BINDINGS
 from .commands import MarkupCommands
 from .dialogs import ChoicePrompt, NamePrompt
@@ -82,6 +83,14 @@ MARKUP_BINDINGS: list[Binding] = [
     Binding("ctrl+y,U", "redo", "Redo", key_display="^y", show=False, tooltip="Redo what was undone"),
     Binding("escape", "back", "Back", show=False, tooltip="Back to the capture screen"),
 ]
+
+
+def cut_message(cuts: tuple[Cut, ...], frame_count: int) -> str:
+    """Tracking stopped at cuts or jumps in the footage: where, why, and what to do."""
+    first = cuts[0]
+    more = f" ({len(cuts) - 1} more later)" if len(cuts) > 1 else ""
+    return (f"tracking stopped before {frame_label(first.frame, frame_count)}{more}: {first.reason}. "
+            "Place the joints after the cut to track on from there.")
 
 
 class MarkupScreen(Screen):
@@ -329,6 +338,8 @@ class MarkupScreen(Screen):
             self._info()
             return
         self._say(self._attempt(lambda: self.session.apply_tracking(result)))
+        if result.cuts:
+            self.notify(cut_message(result.cuts, self.session.frame_count), severity="warning", timeout=10)
 
     def action_write_bvh(self) -> None:
         written = self._attempt(self.session.write_bvh, redraw=False)

@@ -1,0 +1,149 @@
+"""Cuts and jumps in the footage: where tracking from one frame to the next means nothing.
+
+A cut (another shot) or a jump (old footage such as Muybridge's that holds each photograph
+for a couple of frames, then shows the next one) moves every point at once by more than
+the tracker can follow; points tracked across it land on garbage that still looks
+confident. Each step between two frames is measured twice, on small grey copies:
+
+- ``change``: the mean absolute grey-level difference after the camera's own motion is
+  taken out (a similarity transform fitted to corners followed by Lucas-Kanade), so a pan
+  of a hand-held camera is not a jump;
+- ``failed``: the share of those corners that fail the forward-backward check.
+
+A step is a jump when its change is many times the typical change of the steps around
+it (the median of a window), and above what compression noise gives; it is a cut when
+most corners cannot be followed there and back.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from .lucas_kanade import to_gray
+
+MEASURE_WIDTH = 320  # pixels: steps are measured on copies this wide (cheap, and noise averages out)
+CORNERS = 200
+ROUND_TRIP_PX = 1.0  # at the measuring size: a corner back further than this failed
+JUMP_RATIO = 6.0  # a step's change this many times its neighbours' typical change is a jump
+MIN_CHANGE = 3.0  # grey levels: below this nothing is a jump (noise, flicker, compression)
+CUT_FAILED = 0.6  # share of corners failing the round trip that makes a cut
+WINDOW = 7  # steps around a step that say what is typical there
+
+
+@dataclass(frozen=True)
+class StepChange:
+    change: float  # mean |difference| in grey levels after removing the camera's motion
+    failed: float  # 0..1 share of corners that failed the forward-backward check (NaN: no corners)
+
+
+@dataclass(frozen=True)
+class Cut:
+    """Tracking must not cross from ``frame - 1`` to ``frame`` (mark-up rows)."""
+
+    frame: int  # the first frame after the cut or jump
+    reason: str  # what was measured, in words
+    change: float
+    typical: float  # the typical change of the steps around it
+    failed: float
+
+
+def _small(image: np.ndarray) -> np.ndarray:
+    gray = to_gray(image)
+    height, width = gray.shape
+    if width > MEASURE_WIDTH:
+        gray = cv2.resize(gray, (MEASURE_WIDTH, max(1, round(height * MEASURE_WIDTH / width))), interpolation=cv2.INTER_AREA)
+    return cv2.GaussianBlur(gray, (3, 3), 0)
+
+
+def measure_step(previous: np.ndarray, following: np.ndarray) -> StepChange:
+    """How much the picture changes from ``previous`` to ``following`` (images of one size).
+
+    >>> flat = np.full((40, 60), 100, np.uint8)
+    >>> measure_step(flat, flat).change, measure_step(flat, flat + 50).change
+    (0.0, 50.0)
+    """
+    a, b = _small(previous), _small(following)
+    failed = float("nan")
+    warped, valid = a, np.ones(a.shape, bool)
+    corners = cv2.goodFeaturesToTrack(a, CORNERS, 0.01, 5)
+    if corners is not None and len(corners) >= 3:
+        params = dict(winSize=(21, 21), maxLevel=2)
+        ahead, ok_ahead, _ = cv2.calcOpticalFlowPyrLK(a, b, corners, None, **params)
+        back, ok_back, _ = cv2.calcOpticalFlowPyrLK(b, a, ahead, None, **params)
+        round_trip = np.linalg.norm((back - corners).reshape(-1, 2), axis=1)
+        ok = (ok_ahead.ravel() == 1) & (ok_back.ravel() == 1) & (round_trip < ROUND_TRIP_PX)
+        failed = float(1.0 - ok.mean())
+        if ok.sum() >= 6:
+            motion, _ = cv2.estimateAffinePartial2D(corners[ok], ahead[ok], method=cv2.RANSAC, ransacReprojThreshold=1.0)
+            if motion is not None:
+                size = (a.shape[1], a.shape[0])
+                warped = cv2.warpAffine(a, motion, size, flags=cv2.INTER_LINEAR)
+                valid = cv2.warpAffine(np.ones(a.shape, np.uint8), motion, size, flags=cv2.INTER_NEAREST) > 0
+    difference = np.abs(warped.astype(np.float32) - b.astype(np.float32))[valid]
+    return StepChange(float(difference.mean()) if difference.size else 0.0, failed)
+
+
+def measure_steps(frames: Callable[[int], np.ndarray] | Sequence[np.ndarray], numbers: Sequence[int]) -> list[StepChange]:
+    """The change of each step ``numbers[i - 1] -> numbers[i]`` (one fewer than ``numbers``);
+    each frame is read once."""
+    get = frames if callable(frames) else frames.__getitem__
+    steps = []
+    previous = None
+    for number in numbers:
+        current = get(int(number))
+        if previous is not None:
+            steps.append(measure_step(previous, current))
+        previous = current
+    return steps
+
+
+def typical_changes(changes: np.ndarray, window: int = WINDOW) -> np.ndarray:
+    """Each step's typical change around it: the median of the other steps in a ``window``
+    centred on it (a step is not compared with itself).
+
+    >>> typical_changes(np.array([0.1, 0.1, 20.0, 0.1, 0.2, 19.0, 0.1])).round(2).tolist()
+    [0.1, 0.15, 0.1, 0.15, 0.1, 0.15, 0.2]
+    """
+    count, half = changes.size, window // 2
+    typical = np.zeros(count)
+    for i in range(count):
+        others = np.concatenate([changes[max(0, i - half):i], changes[i + 1:i + half + 1]])
+        typical[i] = float(np.median(others)) if others.size else 0.0
+    return typical
+
+
+def find_cuts(steps: Sequence[StepChange], numbers: Sequence[int]) -> list[Cut]:
+    """Cuts and jumps among the steps between consecutive ``numbers`` (``len(steps) ==
+    len(numbers) - 1``), in order of time.
+
+    >>> held = [StepChange(0.1, 0.0), StepChange(0.1, 0.0), StepChange(21.0, 0.4), StepChange(0.2, 0.0)]
+    >>> [(c.frame, round(c.typical, 2)) for c in find_cuts(held, [10, 11, 12, 13, 14])]
+    [(13, 0.1)]
+    >>> [c.frame for c in find_cuts([StepChange(8.0, 0.9)], [4, 5])]
+    [5]
+    """
+    if not steps:
+        return []
+    typical = typical_changes(np.array([s.change for s in steps]))
+    cuts = []
+    for i, step in enumerate(steps):
+        frame = int(numbers[i + 1])
+        failed = step.failed if np.isfinite(step.failed) else 0.0
+        if failed >= CUT_FAILED and step.change >= MIN_CHANGE:
+            reason = f"a cut: {failed:.0%} of the picture's corners cannot be followed there and back"
+        elif step.change >= MIN_CHANGE and step.change >= JUMP_RATIO * typical[i]:
+            reason = (f"a jump: the picture changes by {step.change:.1f} grey levels, "
+                      f"{step.change / max(typical[i], 1e-3):.0f} times the frames around it")
+        else:
+            continue
+        cuts.append(Cut(frame, reason, step.change, float(typical[i]), step.failed))
+    return cuts
+
+
+def cuts_in(frames: Callable[[int], np.ndarray] | Sequence[np.ndarray], numbers: Sequence[int]) -> list[Cut]:
+    """Measure and find the cuts between consecutive ``numbers`` (the slow part: it reads every frame)."""
+    return find_cuts(measure_steps(frames, numbers), numbers)
