@@ -183,6 +183,7 @@ def _load_for_convert(args: argparse.Namespace):
             motion = reconstruct_markup(project.markup, project.frame_time).motion
         except ReconstructionError as error:
             raise MotionFileError(project.path, 0, 0, str(error)) from None
+        motion = _at_source_rate(motion, args.input)
         motion.source = project.path
         return motion
     if Path(args.input).suffix.lower() == ".csv":
@@ -197,6 +198,24 @@ def _load_for_convert(args: argparse.Namespace):
         return read_dlc_motion(args.input, args.skeleton, args.likelihood_threshold, args.fps,
                                args.scale, args.side_on_frame, args.smoothing)
     return _load(args.input, args)
+
+
+def _at_source_rate(motion, folder: str):
+    """A project's motion with irregularly grabbed frames written at the source's rate (the
+    frames between interpolated, and a warning saying how many); unchanged when the
+    project does not record every frame's source index."""
+    from .annotation.project import load_project_data
+    from .reconstruction.resample import at_source_rate
+
+    data, _ = load_project_data(folder)
+    frames = data.get("frames") if isinstance(data.get("frames"), list) else []
+    indices = [entry.get("index") for entry in frames if isinstance(entry, dict)]
+    source = data.get("source") if isinstance(data.get("source"), dict) else {}
+    fps = source.get("fps")
+    if (len(indices) != motion.frame_count or not all(type(i) is int for i in indices)
+            or any(b <= a for a, b in zip(indices, indices[1:]))):
+        return motion
+    return at_source_rate(motion, indices, fps if isinstance(fps, (int, float)) and not isinstance(fps, bool) else None).motion
 
 
 def cmd_convert(args: argparse.Namespace) -> int:

@@ -31,6 +31,7 @@ from ..errors import MotionFileError
 from ..formats import save
 from ..playback import frame_label
 from ..reconstruction import ReconstructionError, reconstruct_markup
+from ..reconstruction.resample import Resampled, at_source_rate
 from ..project import PROJECT_FILE, Project, load_project
 from .overlay import SkeletonOverlay
 from .tracking_plan import TrackingPlan, TrackingResult, plan_tracking, run_tracking
@@ -96,6 +97,7 @@ class MarkupSession:
         self._images: OrderedDict[int, np.ndarray | None] = OrderedDict()
         self._drag: tuple[int, int, np.ndarray] | None = None
         self._dropped: dict[tuple[int, int], np.ndarray] = {}  # points made absent by v, for the next v
+        self.written: Resampled | None = None  # the last BVH written: source frames, which were interpolated
 
     # ---- opening ------------------------------------------------------------------------
 
@@ -663,12 +665,15 @@ class MarkupSession:
             result = reconstruct_markup(self.markup, self.frame_time)
         except ReconstructionError as error:
             raise MarkupActionError(f"cannot reconstruct yet: {error}") from None
+        # Irregular grabs are written at the source's rate, the frames between interpolated.
+        timed = at_source_rate(result.motion, self.project.indices, self.project.source.fps)
         try:
-            save(result.motion, path)
+            save(timed.motion, path)
         except OSError as error:
             raise MarkupActionError(f"cannot write {path}: {error.strerror or error}") from None
+        self.written = timed
         self._flag_for_review(result.near_plane | result.clamped)
-        return path, list(result.warnings)
+        return path, timed.notes + list(result.warnings)
 
     def _flag_for_review(self, doubtful: np.ndarray) -> None:
         """Bones near the image plane (the depth sign is a guess there) and bones drawn
