@@ -125,3 +125,15 @@ async def _test_the_mark_up_screen_says_where_tracking_stopped(tmp_path: Path, s
         assert messages and messages[0].severity == "warning"
         assert f"before Frame {CUT_AT + 1}/11" in messages[0].message
         assert not session.markup.review[CUT_AT - 1].all()  # frames by the cut are tracked, not flagged lost
+
+
+def test_stepping_onto_the_frame_after_a_cut_does_not_carry_the_skeleton(tmp_path: Path, spliced) -> None:
+    session = _spliced_session(tmp_path, spliced)
+    session.select_frame(CUT_AT - 1)
+    for joint in range(len(session.skeleton.joints)):
+        session.select_joint(joint)
+        session.place(*spliced[1][CUT_AT - 1, joint])
+    session.select_frame(CUT_AT)
+    message = session.carry_forward()
+    assert message is not None and message.startswith("not carried over") and "cut" in message
+    assert not session.markup.present[CUT_AT].any()

@@ -35,12 +35,14 @@ from ..reconstruction.resample import Resampled, at_source_rate
 from ..project import PROJECT_FILE, Project, load_project
 from .overlay import SkeletonOverlay
 from .tracking_plan import TrackingPlan, TrackingResult, plan_tracking, run_tracking
+from ..tracking.cuts import cuts_in
 from .viewport import Viewport
 
 EDITOR_KEY = "editor"  # inside the mark-up: how to continue building, which source frames the rows are
 ROOT_NAME = "root"
 IMAGE_CACHE_SIZE = 8
 GRAB_RADIUS_CELLS = 1.5  # a mouse press this close to a joint grabs it instead of placing
+CUT_CONTEXT = 3  # frames each side that say whether stepping onto a frame crosses a cut
 
 
 class MarkupActionError(Exception):
@@ -637,6 +639,10 @@ class MarkupSession:
         f = self.frame
         if f == 0 or self.markup.present[f].any() or not self.markup.present[f - 1].any():
             return None
+        around = range(max(0, f - CUT_CONTEXT), min(self.frame_count, f + CUT_CONTEXT + 1))
+        cut = next((cut for cut in cuts_in(self._read_frame, around) if cut.frame == f), None)
+        if cut is not None:  # tracked across a cut, the skeleton would land on garbage
+            return f"not carried over from the previous frame: {cut.reason}; place the joints here"
         edit = track_from_previous(self.markup, self._read_frame, f)
         carried = np.zeros(self.markup.present.shape, bool)
         carried[f] = self.markup.present[f - 1]

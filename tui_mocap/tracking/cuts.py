@@ -11,8 +11,13 @@ confident. Each step between two frames is measured twice, on small grey copies:
 - ``failed``: the share of those corners that fail the forward-backward check.
 
 A step is a jump when its change is many times the typical change of the steps around
-it (the median of a window), and above what compression noise gives; it is a cut when
-most corners cannot be followed there and back.
+it (the median of the other steps in a window), and above what compression noise gives;
+it is a cut when most corners cannot be followed there and back.
+
+Measured (tests/test_cuts.py): Muybridge's gallop holds a photograph for 2-3 frames, with
+changes of 0.0-0.2 grey levels, and jumps by 14-29 (every new photograph found, nothing
+else); a rendered textured trot changes by 0.4-1.0 per step and a spliced-in shot by 9.0
+with 78% of corners failing; a steady 5-6 px/frame pan stays at 0.5-1.0.
 """
 
 from __future__ import annotations
@@ -112,7 +117,7 @@ def typical_changes(changes: np.ndarray, window: int = WINDOW) -> np.ndarray:
     typical = np.zeros(count)
     for i in range(count):
         others = np.concatenate([changes[max(0, i - half):i], changes[i + 1:i + half + 1]])
-        typical[i] = float(np.median(others)) if others.size else 0.0
+        typical[i] = float(np.median(others)) if others.size else np.nan
     return typical
 
 
@@ -125,6 +130,8 @@ def find_cuts(steps: Sequence[StepChange], numbers: Sequence[int]) -> list[Cut]:
     [(13, 0.1)]
     >>> [c.frame for c in find_cuts([StepChange(8.0, 0.9)], [4, 5])]
     [5]
+    >>> find_cuts([StepChange(8.0, 0.1)], [4, 5])  # one step alone: nothing to call it a jump against
+    []
     """
     if not steps:
         return []
@@ -135,7 +142,7 @@ def find_cuts(steps: Sequence[StepChange], numbers: Sequence[int]) -> list[Cut]:
         failed = step.failed if np.isfinite(step.failed) else 0.0
         if failed >= CUT_FAILED and step.change >= MIN_CHANGE:
             reason = f"a cut: {failed:.0%} of the picture's corners cannot be followed there and back"
-        elif step.change >= MIN_CHANGE and step.change >= JUMP_RATIO * typical[i]:
+        elif np.isfinite(typical[i]) and step.change >= MIN_CHANGE and step.change >= JUMP_RATIO * typical[i]:
             reason = (f"a jump: the picture changes by {step.change:.1f} grey levels, "
                       f"{step.change / max(typical[i], 1e-3):.0f} times the frames around it")
         else:
