@@ -467,6 +467,7 @@ class MarkupSession:
         except (ValueError, KeyError) as error:
             raise MarkupActionError(str(error).strip("'\"")) from None
         self._do(skeleton_edit(self.markup, label, definition, came_from))
+        self._dropped.clear()  # keyed by joint number, which a skeleton edit may change
 
     def rename(self, new_name: str) -> str:
         old = self.joint_name

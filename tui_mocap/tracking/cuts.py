@@ -30,8 +30,8 @@ import numpy as np
 
 from .lucas_kanade import to_gray
 
-MEASURE_WIDTH = 320  # pixels: steps are measured on copies this wide (cheap, and noise averages out)
-CORNERS = 200
+MEASURE_WIDTH = 240  # pixels: steps are measured on copies this wide (cheap, and noise averages out)
+CORNERS = 100
 ROUND_TRIP_PX = 1.0  # at the measuring size: a corner back further than this failed
 JUMP_RATIO = 6.0  # a step's change this many times its neighbours' typical change is a jump
 MIN_CHANGE = 3.0  # grey levels: below this nothing is a jump (noise, flicker, compression)
