@@ -33,9 +33,9 @@ from ..playback import frame_label
 from ..reconstruction import ReconstructionError, reconstruct_markup
 from ..reconstruction.resample import Resampled, at_source_rate
 from ..project import PROJECT_FILE, Project, load_project
+from ..tracking.cuts import cuts_in
 from .overlay import SkeletonOverlay
 from .tracking_plan import TrackingPlan, TrackingResult, plan_tracking, run_tracking
-from ..tracking.cuts import cuts_in
 from .viewport import Viewport
 
 EDITOR_KEY = "editor"  # inside the mark-up: how to continue building, which source frames the rows are
