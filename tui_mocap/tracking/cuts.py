@@ -14,10 +14,11 @@ A step is a jump when its change is many times the typical change of the steps a
 it (the median of the other steps in a window), and above what compression noise gives;
 it is a cut when most corners cannot be followed there and back.
 
-Measured (tests/test_cuts.py): Muybridge's gallop holds a photograph for 2-3 frames, with
-changes of 0.0-0.2 grey levels, and jumps by 14-29 (every new photograph found, nothing
-else); a rendered textured trot changes by 0.4-1.0 per step and a spliced-in shot by 9.0
-with 78% of corners failing; a steady 5-6 px/frame pan stays at 0.5-1.0.
+Measured at 240 pixels wide (tests/test_cuts.py): Muybridge's gallop (540 frames) holds
+each photograph for 2-3 frames with changes of 0.0-0.5 grey levels and jumps by 12-30; all
+224 new photographs are found and nothing else. A rendered textured trot at 480x270
+changes by 1.2-2.5 per step, a spliced-in shot by 11.8 with 80% of corners failing; a
+steady 5 px/frame pan stays at 1.5-3.2, about twice its neighbours at most.
 """
 
 from __future__ import annotations
