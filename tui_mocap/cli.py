@@ -184,6 +184,7 @@ def _load_for_convert(args: argparse.Namespace):
             motion = reconstruct_markup(project.markup, project.frame_time, points).motion
         except ReconstructionError as error:
             raise MotionFileError(project.path, 0, 0, str(error)) from None
+        motion = _at_source_rate(motion, args.input)
         motion.source = project.path
         motion.warnings[:0] = notes
         return motion
@@ -305,6 +306,22 @@ def _rectangle(text: str) -> tuple[float, float, float, float]:
     if not (w > 0 and h > 0):
         raise argparse.ArgumentTypeError(f"width and height must be positive, got {text!r}")
     return x, y, w, h
+def _at_source_rate(motion, folder: str):
+    """A project's motion with irregularly grabbed frames written at the source's rate (the
+    frames between interpolated, and a warning saying how many); unchanged when the
+    project does not record every frame's source index."""
+    from .annotation.project import load_project_data
+    from .reconstruction.resample import at_source_rate
+
+    data, _ = load_project_data(folder)
+    frames = data.get("frames") if isinstance(data.get("frames"), list) else []
+    indices = [entry.get("index") for entry in frames if isinstance(entry, dict)]
+    source = data.get("source") if isinstance(data.get("source"), dict) else {}
+    fps = source.get("fps")
+    if (len(indices) != motion.frame_count or not all(type(i) is int for i in indices)
+            or any(b <= a for a, b in zip(indices, indices[1:]))):
+        return motion
+    return at_source_rate(motion, indices, fps if isinstance(fps, (int, float)) and not isinstance(fps, bool) else None).motion
 
 
 def cmd_convert(args: argparse.Namespace) -> int:

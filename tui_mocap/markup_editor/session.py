@@ -31,7 +31,9 @@ from ..errors import MotionFileError
 from ..formats import save
 from ..playback import frame_label
 from ..reconstruction import ReconstructionError, reconstruct_markup
+from ..reconstruction.resample import Resampled, at_source_rate
 from ..project import PROJECT_FILE, Project, load_project
+from ..tracking.cuts import cuts_in
 from .overlay import SkeletonOverlay
 from .tracking_plan import TrackingPlan, TrackingResult, plan_tracking, run_tracking
 from .viewport import Viewport
@@ -40,6 +42,7 @@ EDITOR_KEY = "editor"  # inside the mark-up: how to continue building, which sou
 ROOT_NAME = "root"
 IMAGE_CACHE_SIZE = 8
 GRAB_RADIUS_CELLS = 1.5  # a mouse press this close to a joint grabs it instead of placing
+CUT_CONTEXT = 3  # frames each side that say whether stepping onto a frame crosses a cut
 
 
 class MarkupActionError(Exception):
@@ -95,6 +98,8 @@ class MarkupSession:
         self.cursor: tuple[float, float] = self._start_cursor()
         self._images: OrderedDict[int, np.ndarray | None] = OrderedDict()
         self._drag: tuple[int, int, np.ndarray] | None = None
+        self._dropped: dict[tuple[int, int], np.ndarray] = {}  # points made absent by v, for the next v
+        self.written: Resampled | None = None  # the last BVH written: source frames, which were interpolated
 
     # ---- opening ------------------------------------------------------------------------
 
@@ -192,6 +197,8 @@ class MarkupSession:
             return placement_prompt(name)
         if self.building:
             return f"place: a new joint (parent {self._parent_for_new().replace('_', ' ')}); e: End Site here"
+        if not self._placed_here()[self.joint]:
+            return f"check: {name.replace('_', ' ')} (tracked; enter places it at the cursor)"
         missing = self._next_absent(self.joint)
         if missing is not None:
             return "next: " + placement_prompt(self.skeleton.names[missing])
@@ -221,6 +228,7 @@ class MarkupSession:
             "confidence": f"{markup.confidence[f, j]:.2f}" if present else "-",
             "review": "yes" if markup.review[f, j] else "no",
             "depth": {0: "auto", 1: "towards camera", -1: "away"}[sign] if spec.parent else "-",
+            "typed_depth": f"{markup.typed_depth[f, j]:g}" if spec.parent and np.isfinite(markup.typed_depth[f, j]) else "-",
             "length": "-" if spec.length is None else f"{spec.length:g}",
         }
 
@@ -269,7 +277,7 @@ class MarkupSession:
         self.cursor = (float(x), float(y))
         if self.building and self.markup.present[self.frame, self.joint]:
             return self.add_joint(x, y)
-        was_absent = not self.markup.present[self.frame, self.joint]
+        was_absent = not self._placed_here()[self.joint]
         name = self.joint_name
         self._do(move_point(self.markup, self.frame, self.joint, (float(x), float(y))))
         if was_absent and not self.building:
@@ -336,14 +344,20 @@ class MarkupSession:
         return self.building
 
     def _next_absent(self, after: int) -> int | None:
-        """The first joint after ``after`` (in placing order, wrapping) with no point on this frame."""
-        present = self.markup.present[self.frame]
+        """The first joint after ``after`` (in placing order, wrapping) that the user has not
+        placed on this frame: tracked or suggested points still want the user's eye."""
+        present = self._placed_here()
         count = len(present)
         for step in range(1, count):
             joint = (after + step) % count
             if not present[joint]:
                 return joint
         return None
+
+    def _placed_here(self) -> np.ndarray:
+        """(joints,) the user placed (or moved) the joint on this frame."""
+        f = self.frame
+        return self.markup.present[f] & (self.markup.source[f] == PointSource.USER)
 
     # ---- dragging: one undo step for the whole drag ---------------------------------------
 
@@ -373,13 +387,20 @@ class MarkupSession:
     # ---- per-point and per-frame edits -------------------------------------------------------
 
     def cycle_visibility(self) -> str:
-        """visible -> occluded -> absent -> visible (absent drops the point; undo brings it back)."""
+        """visible -> occluded -> absent -> visible. Absent drops the point; the next press
+        puts it back where it was (or, with nothing to go back to, at the cursor)."""
         f, j = self.frame, self.joint
-        current = Visibility(int(self.markup.visibility[f, j]))
+        current = Visibility(int(self.markup.visibility[f, j])) if self.markup.present[f, j] else Visibility.ABSENT
         following = {Visibility.VISIBLE: Visibility.OCCLUDED, Visibility.OCCLUDED: Visibility.ABSENT,
                      Visibility.ABSENT: Visibility.VISIBLE}[current]
-        if following == Visibility.VISIBLE and not np.isfinite(self.markup.points[f, j]).all():
-            raise MarkupActionError(f"{self.joint_name} has no point here: place it (enter or click) to make it visible")
+        if following == Visibility.ABSENT:
+            self._dropped[(f, j)] = self.markup.points[f, j].copy()
+        if following == Visibility.VISIBLE:
+            dropped = self._dropped.pop((f, j), None)
+            x, y = self.cursor if dropped is None else (float(dropped[0]), float(dropped[1]))
+            self.cursor = (x, y)
+            self._do(move_point(self.markup, f, j, (x, y), Visibility.VISIBLE))
+            return f"{self.joint_name}: visible" + (" at the cursor" if dropped is None else "")
         self._do(set_visibility(self.markup, f, j, following))
         return f"{self.joint_name}: {following.name.lower()}"
 
@@ -446,6 +467,7 @@ class MarkupSession:
         except (ValueError, KeyError) as error:
             raise MarkupActionError(str(error).strip("'\"")) from None
         self._do(skeleton_edit(self.markup, label, definition, came_from))
+        self._dropped.clear()  # keyed by joint number, which a skeleton edit may change
 
     def rename(self, new_name: str) -> str:
         old = self.joint_name
@@ -604,7 +626,8 @@ class MarkupSession:
         if result.points.shape[:2] != self.markup.points.shape[:2]:
             raise MarkupActionError("the skeleton or the frames changed while tracking ran: track again")
         edit = fill_tracked(self.markup, slice(None), result.points, result.confidence.astype(np.float32), result.review)
-        self._do(_flags_only_for(edit, plan_tracking(self.markup).points_from))
+        reached = plan_tracking(self.markup).points_from if result.tracked_into is None else result.tracked_into
+        self._do(_flags_only_for(edit, reached))
         tracked = int(np.isfinite(result.points).all(axis=-1).sum())
         flagged = np.flatnonzero(result.review.any(axis=1))
         note = f"; {flagged.size} frames to review (low confidence), first {frame_label(int(flagged[0]), self.frame_count)}" \
@@ -617,6 +640,10 @@ class MarkupSession:
         f = self.frame
         if f == 0 or self.markup.present[f].any() or not self.markup.present[f - 1].any():
             return None
+        around = range(max(0, f - CUT_CONTEXT), min(self.frame_count, f + CUT_CONTEXT + 1))
+        cut = next((cut for cut in cuts_in(self._read_frame, around) if cut.frame == f), None)
+        if cut is not None:  # tracked across a cut, the skeleton would land on garbage
+            return f"not carried over from the previous frame: {cut.reason}; place the joints here"
         edit = track_from_previous(self.markup, self._read_frame, f)
         carried = np.zeros(self.markup.present.shape, bool)
         carried[f] = self.markup.present[f - 1]
@@ -683,12 +710,15 @@ class MarkupSession:
         except ReconstructionError as error:
             raise MarkupActionError(f"cannot reconstruct yet: {error}") from None
         result.warnings[:0] = steady.notes
+        # Irregular grabs are written at the source's rate, the frames between interpolated.
+        timed = at_source_rate(result.motion, self.project.indices, self.project.source.fps)
         try:
-            save(result.motion, path)
+            save(timed.motion, path)
         except OSError as error:
             raise MarkupActionError(f"cannot write {path}: {error.strerror or error}") from None
+        self.written = timed
         self._flag_for_review(result.near_plane | result.clamped)
-        return path, list(result.warnings)
+        return path, timed.notes + list(result.warnings)
 
     def _flag_for_review(self, doubtful: np.ndarray) -> None:
         """Bones near the image plane (the depth sign is a guess there) and bones drawn
