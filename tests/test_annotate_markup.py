@@ -53,7 +53,8 @@ async def _capture_then_markup(tmp_path: Path) -> None:
         await pilot.press("m")
         session = app.screen.session
         assert session.frame_count == 3 and session.markup.present[:, 0].tolist() == [True, False, False]
-    assert "markup" in load_project(tmp_path / "clip.mocap").extra
+    stored = load_project(tmp_path / "clip.mocap").markup_view()
+    assert stored is not None and stored.present[:, 0].tolist() == [True, False, False]
 
 
 def test_a_project_with_frames_opens_in_mark_up(tmp_path: Path) -> None:

@@ -54,15 +54,15 @@ def test_project_round_trip_keeps_unknown_keys_and_source_order(tmp_path: Path) 
     project.mark_in, project.mark_out = 2, 9
     project.save()
     data = json.loads((project.folder / "project.json").read_text())
-    assert data["version"] == 1 and [f["index"] for f in data["frames"]] == [2, 5, 9]
+    assert data["version"] == 2 and [f["index"] for f in data["frames"]] == [2, 5, 9]
     assert data["frames"][1] == {"index": 5, "time": 0.5, "file": "frames/frame_000005.png"}
-    data["markup"] = {"skeleton": "horse", "joints": {"5": [[1, 2]]}}
+    data["plugin"] = {"skeleton": "horse", "joints": {"5": [[1, 2]]}}
     data["frames"][0]["note"] = "kept"
     (project.folder / "project.json").write_text(json.dumps(data))
     again = load_project(project.folder)
     again.save()
     saved = json.loads((project.folder / "project.json").read_text())
-    assert saved["markup"] == data["markup"] and saved["frames"][0]["note"] == "kept"
+    assert saved["plugin"] == data["plugin"] and saved["frames"][0]["note"] == "kept"
     assert (again.mark_in, again.mark_out, again.indices) == (2, 9, [2, 5, 9])
     assert not list(project.folder.rglob("*.tmp"))
 
@@ -222,9 +222,9 @@ def test_fetcher_serves_the_newest_request_and_caches() -> None:
 
 @pytest.mark.parametrize(
     ("version", "message"),
-    [("2", "project version 2 is newer than this tui-mocap reads (1)"),
-     ('"1"', 'malformed project: "version" must be a whole number, not "1"'),
-     ("null", 'malformed project: "version" must be a whole number, not null')],
+    [("3", "$.version: project version 3 is newer than this tui-mocap reads (2)"),
+     ('"1"', '$.version: expected a whole number, found a string "1"'),
+     ("null", "$.version: expected a whole number, found null")],
 )
 def test_project_version_problems_are_told_apart(tmp_path: Path, version: str, message: str) -> None:
     folder = tmp_path / "p.mocap"

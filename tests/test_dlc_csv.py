@@ -9,7 +9,8 @@ from conftest import corpus_file
 
 import tui_mocap
 from tui_mocap.annotation.markup import PointSource, Visibility, empty_markup
-from tui_mocap.annotation.project import read_project_markup, write_project_markup
+from tui_mocap.project import GrabbedFrame, new_project, read_project_markup
+from tui_mocap.video.source import SourceInfo
 from tui_mocap.annotation.skeleton_json import write_skeleton
 from tui_mocap.cli import main
 from tui_mocap.formats.dlc_csv import format_dlc_csv, parse_dlc_csv, read_dlc_csv
@@ -42,12 +43,12 @@ def horse_project(tmp_path, frames=12):
     markup.scale = view.pixels_per_unit
     markup.points[5, 3] = np.nan
     markup.visibility[5, 3] = Visibility.ABSENT
-    folder = tmp_path / "trot.mocap"
-    folder.mkdir()
-    names = [f"frames/frame_{n:06d}.png" for n in range(frames)]
-    (folder / "project.json").write_text(json.dumps({"frames": names, "fps": 30}))
-    write_project_markup(folder, markup)
-    return folder, view
+    project = new_project(tmp_path / "trot.mocap", SourceInfo(tmp_path / "clip", "images", 640, 480, frames, 30.0))
+    for n in range(frames):  # frames listed without their images: export and convert read only the mark-up
+        project.record(GrabbedFrame(n, n / 30))
+    project.store_markup(markup)
+    project.save()
+    return project.folder, view
 
 
 def test_three_index_columns_and_empty_cells():
@@ -202,10 +203,10 @@ def test_likelihood_threshold_option(tmp_path, capsys):
 def test_frame_reader_reads_the_projects_frames(tmp_path):
     import cv2
 
-    from tui_mocap.annotation.project import frame_reader
+    from tui_mocap.project import frame_reader
 
     folder, _ = horse_project(tmp_path, frames=8)
-    (folder / "frames").mkdir()
+    (folder / "frames").mkdir(exist_ok=True)
     cv2.imwrite(str(folder / "frames" / "frame_000001.png"), np.full((4, 6, 3), 7, np.uint8))
     read = frame_reader(folder, read_project_markup(folder).frame_names)
     assert read(1).shape == (4, 6, 3) and read(1)[0, 0, 0] == 7

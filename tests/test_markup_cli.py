@@ -35,6 +35,7 @@ def test_convert_writes_the_bvh_of_a_marked_project(tmp_path: Path) -> None:
         for joint in range(len(session.skeleton.joints)):
             session.select_joint(joint)
             session.place(*truth[frame, joint])
+    session.flush()  # saving is debounced: on disk within a second, or at once on flush
     assert main(["convert", str(folder), "-o", str(tmp_path / "out.bvh")]) == 0
     written, from_the_screen = load(tmp_path / "out.bvh"), load(session.write_bvh()[0])
     assert written.frame_count == 3 and written.skeleton.names == from_the_screen.skeleton.names

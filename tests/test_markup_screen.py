@@ -11,7 +11,9 @@ import pytest
 from markup_projects import horse_project, plain_project, tracking_project
 
 from tui_mocap import load, positions
+from tui_mocap.annotation.markup import markup_to_dict
 from tui_mocap.markup_editor.session import MarkupSession
+from tui_mocap.project import load_project
 from tui_mocap.reconstruction import reconstruct_markup
 from tui_mocap.ui.markup import MarkupApp
 from tui_mocap.ui.markup.dialogs import ChoicePrompt
@@ -35,7 +37,10 @@ def open_app(folder: Path, tmp_path: Path) -> MarkupApp:
 
 
 def stored_markup(folder: Path) -> dict:
-    return json.loads((folder / "project.json").read_text())["markup"]
+    """The mark-up on disk (rows of the grabbed frames), in its JSON form."""
+    markup = load_project(folder).markup_view()
+    assert markup is not None, "no mark-up saved"
+    return markup_to_dict(markup)
 
 
 def test_keys_place_joints_one_displayed_pixel_at_a_time(tmp_path: Path) -> None:
@@ -429,7 +434,8 @@ async def _test_typed_depth(tmp_path: Path) -> None:
         assert session.joint_name == "joint_2"
         await pilot.press("D", *"0.5", "enter")
         assert session.markup.typed_depth[0, joint] == 0.5
-        assert stored_markup(folder)  # saved with the edit
+        session.flush()  # the writer saves within a second of the edit; flush makes it now
+        assert stored_markup(folder)["frames"][0]["typed_depth"] == {"joint_2": 0.5}
         reopened = MarkupSession.open(folder)
         assert reopened.markup.typed_depth[0, joint] == 0.5
         result = reconstruct_markup(session.markup, session.frame_time)

@@ -173,7 +173,7 @@ def _is_project(path: str) -> bool:
 def _load_for_convert(args: argparse.Namespace):
     """A motion file, a project folder's mark-up, or 2D labels with a skeleton."""
     if _is_project(args.input):
-        from .annotation.project import read_project_markup
+        from .project import read_project_markup
         from .reconstruction.from_points import ReconstructionError, reconstruct_markup
 
         project = read_project_markup(args.input)
@@ -214,7 +214,7 @@ def cmd_convert(args: argparse.Namespace) -> int:
 
 def cmd_export(args: argparse.Namespace) -> int:
     from .annotation.export import markup_to_dlc_csv
-    from .annotation.project import read_project_markup
+    from .project import read_project_markup
 
     _refuse_folder(args.output)
     project = read_project_markup(args.project)
@@ -279,6 +279,9 @@ def _warn(path: object, messages: Sequence[str]) -> None:
         print(f"{path}:0:0: warning: {message}", file=sys.stderr)
 
 
+SAVE_EVERY_SECONDS = 1.0  # a long grab lists its frames as it goes
+
+
 def cmd_extract(args: argparse.Namespace) -> int:
     from .progress import ProgressBar
     from .project import open_or_create, source_changes
@@ -300,15 +303,20 @@ def cmd_extract(args: argparse.Namespace) -> int:
         else:
             request = RangeRequest(start, stop, "step", args.step or 1)
         project = open_or_create(Path(args.output), source.info)
-        _warn(args.video, source_changes(project, source))
-        bar = ProgressBar()
-        indices = choose_frames(source, request, bar)
-        bar.finish()
+        project.hold_lock("tui-mocap extract " + str(args.output))
         try:
-            added = grab_into(project, source, indices, bar)
-        finally:
+            _warn(args.video, source_changes(project, source) + project.warnings)
+            project.save()  # the folder is a project from the start: an interrupted grab can be run again
+            bar = ProgressBar()
+            indices = choose_frames(source, request, bar)
             bar.finish()
-            project.save()
+            try:
+                added = grab_into(project, source, indices, bar, save_every=SAVE_EVERY_SECONDS)
+            finally:
+                bar.finish()
+                project.save()
+        finally:
+            project.close()
     already = len(indices) - len(added)
     note = f" ({already} {'was' if already == 1 else 'were'} already there)" if already else ""
     print(f"{args.output}: {request.describe()}: added {counted(len(added), 'frame')}{note}, {len(project.frames)} in the project")
@@ -320,10 +328,11 @@ def cmd_annotate(args: argparse.Namespace) -> int:
     from .video.source import SourceError, UnavailableSource, open_source
 
     given = Path(args.source)
+    read_only = args.read_only
     if is_project_folder(given):
         if args.project:
             raise UsageError("SOURCE is already a project folder; -o/--project is for a video or image folder")
-        project = load_project(given)
+        project = load_project(given, read_only)
         try:
             source = open_source(project.source.path)
         except SourceError as error:
@@ -332,12 +341,19 @@ def cmd_annotate(args: argparse.Namespace) -> int:
             source = UnavailableSource(project.source, f"{error.path}: {error.message}")
     else:
         source = open_source(given)
-        project = open_or_create(Path(args.project) if args.project else default_project_folder(given), source.info)
-    if source.available:
-        source.warnings.extend(source_changes(project, source))
-    from .ui.capture import run_capture
+        project = open_or_create(Path(args.project) if args.project else default_project_folder(given), source.info,
+                                 read_only)
+    try:
+        if not read_only:
+            project.hold_lock()
+        if source.available:
+            source.warnings.extend(source_changes(project, source))
+        source.warnings.extend(project.warnings)
+        from .ui.capture import run_capture
 
-    return run_capture(source, project)
+        return run_capture(source, project)
+    finally:
+        project.close()
 
 def cmd_render(args: argparse.Namespace) -> int:
     from .render.export import parse_size, render_motion
@@ -388,13 +404,19 @@ def cmd_play(args: argparse.Namespace) -> int:
 
 def cmd_markup(args: argparse.Namespace) -> int:
     from .markup_editor.session import MarkupActionError
+    from .project import ProjectLock, load_project
 
+    load_project(args.project)  # a located error before anything else, and never a lock on a broken project
+    lock = None if args.read_only else ProjectLock(args.project).acquire()
     try:
         from .ui.markup import run_markup
 
-        return run_markup(args.project)
+        return run_markup(args.project, args.read_only)
     except MarkupActionError as error:
         raise UsageError(f"{args.project}: {error.message}") from None
+    finally:
+        if lock is not None:
+            lock.release()
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -461,6 +483,7 @@ def build_parser() -> argparse.ArgumentParser:
     annotate = commands.add_parser("annotate", help="watch footage, grab frames, edit the sequence (opens the capture screen)")
     annotate.add_argument("source", metavar="SOURCE", help="video file, folder of images, or an existing project folder to resume")
     annotate.add_argument("-o", "--project", metavar="DIR", help="project folder (default: NAME.mocap in the working folder)")
+    annotate.add_argument("--read-only", action="store_true", help="look without changing anything (another session may hold the project)")
     annotate.set_defaults(handler=cmd_annotate)
 
     renderers = ["braille", "ascii", "matplotlib"]
@@ -486,6 +509,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     markup = commands.add_parser("markup", help="mark up the skeleton on a project's frames and write BVH (the mark-up screen)")
     markup.add_argument("project", metavar="PROJECT", help="a NAME.mocap project folder with grabbed frames")
+    markup.add_argument("--read-only", action="store_true", help="look without changing anything (another session may hold the project)")
     markup.set_defaults(handler=cmd_markup)
     return parser
 

@@ -32,6 +32,12 @@ class Edit:
     patches: tuple[Patch, ...] = ()
     markup_before: Markup | None = None  # skeleton edits replace the whole mark-up
     markup_after: Markup | None = None
+    renamed: tuple[tuple[str, str], ...] = ()  # (new name, old name) of joints a skeleton edit renamed
+
+    def came_from(self, forward: bool = True) -> dict[str, str]:
+        """Which old joint each new joint takes its points from (renames only), for the
+        rows of frames this edit did not see; undoing runs it the other way."""
+        return {new: old for new, old in self.renamed} if forward else {old: new for new, old in self.renamed}
 
 
 def _apply_patches(markup: Markup, patches: tuple[Patch, ...], use_after: bool) -> Markup:
@@ -132,7 +138,8 @@ def place_new_joint(markup: Markup, name: str, frame: int, xy: tuple[float, floa
 
 def skeleton_edit(markup: Markup, label: str, skeleton: SkeletonDefinition, came_from: dict[str, str] | None = None) -> Edit:
     """An edit of the skeleton (add, rename, reparent, remove or insert a joint)."""
-    return Edit(label, markup_before=markup, markup_after=with_skeleton(markup, skeleton, came_from))
+    renamed = tuple((new, old) for new, old in (came_from or {}).items() if new != old)
+    return Edit(label, markup_before=markup, markup_after=with_skeleton(markup, skeleton, came_from), renamed=renamed)
 
 
 @dataclass

@@ -1,28 +1,27 @@
-"""One open mark-up: a project folder, its mark-up, the edit history and the editor's state.
+"""One open mark-up: a thin controller over the project document.
 
-Every edit goes through :class:`~tui_mocap.annotation.history.History` (so it can be
-undone) and is saved at once into ``project.json["markup"]`` (atomically, by the project).
-The editor's own state that a user expects back after reopening (the selected frame and
-joint, where a skeleton being built continues) is stored in the same object.
+The rows the editor shows are a view of the project's mark-up (one row per grabbed frame,
+keyed in the document by source frame index). Every edit goes through
+:class:`~tui_mocap.annotation.history.History` (so it can be undone), lands in the
+document at once and reaches the disk from the project's background writer, with the undo
+history, so undo survives reopening. Pictures come from a small cache, tracking from
+:mod:`.tracking_plan`.
 
 Errors the user can act on are raised as :class:`MarkupActionError` with a message to show.
 """
 
 from __future__ import annotations
 
-from collections import OrderedDict
 from dataclasses import replace
 from pathlib import Path
 
-import cv2
 import numpy as np
 
 from ..annotation.history import (
-    ARRAY_FIELDS, Edit, History, array_edit, fill_tracked, move_point, set_typed_depth, set_visibility, skeleton_edit, toggle_depth_sign,
+    Edit, History, array_edit, fill_tracked, move_point, set_typed_depth, set_visibility, skeleton_edit, toggle_depth_sign,
     toggle_keyframe,
 )
-from ..annotation.project import MARKUP_KEY, grabbed_frame_time
-from ..annotation.markup import Markup, PointSource, Visibility, empty_markup, markup_from_dict, markup_to_dict, with_skeleton
+from ..annotation.markup import Markup, PointSource, Visibility, empty_markup, with_skeleton
 from ..annotation.assist import track_from_previous
 from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition, placement_prompt
 from ..annotation.skeleton_edits import append_joint, insert_joint, remove_joint, rename_joint, reparent_joint
@@ -31,14 +30,13 @@ from ..errors import MotionFileError
 from ..formats import save
 from ..playback import frame_label
 from ..reconstruction import ReconstructionError, reconstruct_markup
-from ..project import PROJECT_FILE, Project, load_project
+from ..project import HISTORY_FILE, PROJECT_FILE, Project, load_project, project_frame_time, read_history
+from .images import FrameImages
 from .overlay import SkeletonOverlay
 from .tracking_plan import TrackingPlan, TrackingResult, plan_tracking, run_tracking
 from .viewport import Viewport
 
-EDITOR_KEY = "editor"  # inside the mark-up: how to continue building, which source frames the rows are
 ROOT_NAME = "root"
-IMAGE_CACHE_SIZE = 8
 GRAB_RADIUS_CELLS = 1.5  # a mouse press this close to a joint grabs it instead of placing
 
 
@@ -84,34 +82,42 @@ def _descendants(definition: SkeletonDefinition, index: int) -> set[int]:
 class MarkupSession:
     """The mark-up of one project and everything the editor does to it."""
 
-    def __init__(self, project: Project, markup: Markup) -> None:
+    def __init__(self, project: Project, markup: Markup, history: History | None = None) -> None:
         self.project = project
         self.markup = markup
-        self.history = History()
-        state = markup.extra.get(EDITOR_KEY, {}) if isinstance(markup.extra.get(EDITOR_KEY), dict) else {}
-        self.building: bool = bool(state.get("building", self._is_new()))
-        self.choosing_parent: bool = bool(state.get("choosing_parent", False))
-        self.next_parent: str | None = state.get("next_parent") if state.get("next_parent") in markup.skeleton.names else None
+        self.history = history or History()
+        self._indices = project.indices  # the source frame of each row
+        state = project.editor
+        self.building: bool = self._is_new() if state.building is None else state.building
+        self.choosing_parent: bool = state.choosing_parent
+        self.next_parent: str | None = state.next_parent if state.next_parent in markup.skeleton.names else None
         self.cursor: tuple[float, float] = self._start_cursor()
-        self._images: OrderedDict[int, np.ndarray | None] = OrderedDict()
+        self.images = FrameImages(self._frame_path)
         self._drag: tuple[int, int, np.ndarray] | None = None
 
     # ---- opening ------------------------------------------------------------------------
 
     @classmethod
-    def open(cls, folder: str | Path) -> MarkupSession:
-        return cls.for_project(load_project(folder))
+    def open(cls, folder: str | Path, read_only: bool = False) -> MarkupSession:
+        return cls.for_project(load_project(folder, read_only))
 
     @classmethod
     def for_project(cls, project: Project) -> MarkupSession:
+        """The mark-up of the project's grabbed frames; saving goes to the background."""
         if not project.frames:
             raise MarkupActionError("the project has no frames yet: grab some in the capture screen first")
-        stored = project.extra.get(MARKUP_KEY)
-        if stored is None:
+        markup = project.markup_view()
+        history = None
+        if markup is None:
             markup = empty_markup(SkeletonDefinition((JointSpec(ROOT_NAME),)), len(project.frames))
         else:
-            markup = _aligned_to_frames(markup_from_dict(stored, project.folder / PROJECT_FILE), project.indices)
-        return cls(project, markup)
+            history = read_history(project.folder / HISTORY_FILE, project.indices, project.markup_revision)
+        project.start_autosave()
+        return cls(project, markup, history)
+
+    @property
+    def read_only(self) -> bool:
+        return self.project.read_only
 
     def _is_new(self) -> bool:
         return len(self.markup.skeleton.joints) == 1 and not self.markup.present.any()
@@ -146,26 +152,18 @@ class MarkupSession:
 
     @property
     def image_width(self) -> int:
-        return self.project.source.width
+        return self.project.width
 
     @property
     def image_height(self) -> int:
-        return self.project.source.height
+        return self.project.height
 
     def frame_label(self) -> str:
         return frame_label(self.frame, self.frame_count)
 
     def image(self, frame: int | None = None) -> np.ndarray | None:
         """The frame's picture (BGR), or None when its file cannot be read."""
-        frame = self.frame if frame is None else frame
-        if frame in self._images:
-            self._images.move_to_end(frame)
-            return self._images[frame]
-        image = cv2.imread(str(self._frame_path(frame)), cv2.IMREAD_COLOR)
-        self._images[frame] = image
-        while len(self._images) > IMAGE_CACHE_SIZE:
-            self._images.popitem(last=False)
-        return image
+        return self.images(self.frame if frame is None else frame)
 
     def _frame_path(self, frame: int) -> Path:
         return self.project.folder / self.project.frames[frame].file
@@ -536,49 +534,70 @@ class MarkupSession:
     def undo(self) -> str:
         if not self.history.can_undo:
             raise MarkupActionError("nothing to undo")
-        label = self.history.done[-1].label
+        edit = self.history.done[-1]
+        self._refuse_if_read_only()
         self.markup = self.history.undo(self.markup)
-        self._after_change()
-        return f"undid: {label}"
+        self._after_change(edit.came_from(forward=False))
+        return f"undid: {edit.label}"
 
     def redo(self) -> str:
         if not self.history.can_redo:
             raise MarkupActionError("nothing to redo")
-        label = self.history.undone[-1].label
+        edit = self.history.undone[-1]
+        self._refuse_if_read_only()
         self.markup = self.history.redo(self.markup)
-        self._after_change()
-        return f"redid: {label}"
+        self._after_change(edit.came_from())
+        return f"redid: {edit.label}"
+
+    def _refuse_if_read_only(self) -> None:
+        if self.project.read_only:
+            raise MarkupActionError("this project is open read-only (another session holds it): nothing can change")
 
     def _do(self, edit: Edit) -> None:
+        self._refuse_if_read_only()
         self.markup = self.history.do(self.markup, edit)
-        self._after_change()
+        self._after_change(edit.came_from())
 
-    def _after_change(self) -> None:
+    def _after_change(self, came_from: dict[str, str] | None = None) -> None:
         self.markup.selected_joint = min(self.markup.selected_joint, len(self.skeleton.joints) - 1)
         if self.next_parent not in self.skeleton.names:
             self.next_parent = None
-        self._save()
+        self._save(markup_changed=True, came_from=came_from)
 
     # ---- saving ---------------------------------------------------------------------------------
 
-    def _save(self) -> None:
-        """Autosave: the project writes project.json atomically."""
-        self.markup.extra[EDITOR_KEY] = {
-            "frame_indices": self.project.indices,
-            "building": self.building,
-            "choosing_parent": self.choosing_parent,
-            "next_parent": self.next_parent,
-        }
-        self.project.extra[MARKUP_KEY] = markup_to_dict(self.markup)
-        try:
-            self.project.save()
-        except OSError as error:
-            raise MarkupActionError(f"could not save {self.project.folder / PROJECT_FILE}: {error.strerror or error}; "
-                                    "your edits are kept in memory, free some space and edit again to save") from None
+    def _save(self, markup_changed: bool = False, came_from: dict[str, str] | None = None) -> None:
+        """Into the document at once; to disk from the project's writer a moment later."""
+        if self.project.read_only:
+            return
+        if self.project.indices != self._indices:
+            raise MarkupActionError("the project's frames changed under this mark-up: go back and open it again")
+        editor = self.project.editor
+        editor.building, editor.choosing_parent, editor.next_parent = self.building, self.choosing_parent, self.next_parent
+        if markup_changed:
+            self.project.store_markup(self.markup, came_from)
+            self.project.store_history(self.history, self._indices)
+        else:
+            self.project.select(self.markup)
+        self.project.touch()
+        problem = self.project.save_problem()
+        if problem is not None:
+            raise MarkupActionError(f"could not save {self.project.folder}: {problem.strerror or problem}; "
+                                    "your edits are kept in memory and saved again as soon as it works")
 
     def save_selection(self) -> None:
         """Selecting frames and joints is not an edit, but reopening should come back to it."""
         self._save()
+
+    def flush(self) -> None:
+        """Leaving the screen: everything on disk before anything else happens."""
+        if self.project.read_only:
+            return
+        try:
+            self._save()
+            self.project.flush()
+        except OSError as error:
+            raise MarkupActionError(f"could not save {self.project.folder}: {error.strerror or error}") from None
 
     # ---- tracking --------------------------------------------------------------------------------
 
@@ -590,7 +609,7 @@ class MarkupSession:
 
     def _read_frame(self, frame: int) -> np.ndarray:
         """A frame for the tracker; read afresh (no shared cache) so it is safe in a thread."""
-        image = cv2.imread(str(self._frame_path(frame)), cv2.IMREAD_COLOR)
+        image = self.images.read_fresh(frame)
         if image is None:
             raise MarkupActionError(f"cannot read {self.project.frames[frame].file}: the tracker needs every frame's image")
         return image
@@ -629,7 +648,7 @@ class MarkupSession:
     @property
     def frame_time(self) -> float:
         """Seconds between grabbed frames (they may be every k-th frame of the source)."""
-        return grabbed_frame_time([frame.time for frame in self.project.frames], self.project.source.fps)
+        return project_frame_time(self.project)
 
     def default_bvh_path(self) -> Path:
         folder = self.project.folder
@@ -673,28 +692,3 @@ def _flags_only_for(edit: Edit, tracked_from: np.ndarray) -> Edit:
             patch = replace(patch, after=after)
         patches.append(patch)
     return replace(edit, patches=tuple(patches))
-
-
-def _aligned_to_frames(markup: Markup, indices: list[int]) -> Markup:
-    """The mark-up with one row per project frame, matched by source frame index, so frames
-    grabbed or removed in the capture screen after mark-up began keep their points."""
-    state = markup.extra.get(EDITOR_KEY)
-    stored = state.get("frame_indices") if isinstance(state, dict) else None
-    if not isinstance(stored, list) or len(stored) != markup.frame_count:
-        if markup.frame_count == len(indices):
-            return markup
-        stored = list(range(markup.frame_count))  # no record: assume the first rows are the first frames
-    if stored == indices:
-        return markup
-    aligned = empty_markup(markup.skeleton, len(indices))
-    row_of = {int(index): row for row, index in enumerate(stored)}
-    for new_row, index in enumerate(indices):
-        old_row = row_of.get(index)
-        if old_row is None:
-            continue
-        for name in ARRAY_FIELDS:
-            getattr(aligned, name)[new_row] = getattr(markup, name)[old_row]
-    selected_index = stored[markup.selected_frame] if markup.selected_frame < len(stored) else None
-    selected = indices.index(selected_index) if selected_index in indices else 0
-    return replace(aligned, scale=markup.scale, side_on_frame=None, smoothing=markup.smoothing,
-                   selected_frame=selected, selected_joint=markup.selected_joint, extra=dict(markup.extra))

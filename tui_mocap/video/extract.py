@@ -7,6 +7,7 @@ saved as index n is exactly the n-th frame a decoder produces.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -108,16 +109,21 @@ def decode_selected(source: FrameSource, indices: Sequence[int], progress: Progr
 
 
 def grab_into(project: Project, source: FrameSource, indices: Sequence[int], progress: Progress = _no_progress,
-              cancelled: Callable[[], bool] = lambda: False) -> list[int]:
+              cancelled: Callable[[], bool] = lambda: False, save_every: float | None = None) -> list[int]:
     """Write every wanted frame not yet in the project and record it; returns those added.
 
-    The project file is saved after the images, so an interrupted grab leaves at most a
-    few PNGs that ``project.json`` does not list yet, never a listed frame without its PNG.
+    The project file is saved after the images (every ``save_every`` seconds while it
+    runs, when given), so an interrupted grab leaves at most a few PNGs that
+    ``project.json`` does not list yet, never a listed frame without its PNG.
     """
     missing = [index for index in sorted(set(indices)) if not project.has(index)]
     added = []
+    saved_at = time.monotonic()
     for index, frame in decode_selected(source, missing, progress, cancelled):
         write_frame_image(project.folder, index, frame)
         project.record(GrabbedFrame(index, source.info.time_of(index), source.frame_name(index)))
         added.append(index)
+        if save_every is not None and time.monotonic() - saved_at >= save_every:
+            project.save()
+            saved_at = time.monotonic()
     return added

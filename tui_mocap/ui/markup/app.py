@@ -24,7 +24,11 @@ class MarkupApp(App[int]):
         self.push_screen(MarkupScreen(self.session, self.clock))
 
 
-def run_markup(folder: str | Path) -> int:
-    """Open the project's mark-up (errors in the project are raised before the UI starts)."""
-    session = MarkupSession.open(folder)
-    return MarkupApp(session).run() or 0
+def run_markup(folder: str | Path, read_only: bool = False) -> int:
+    """Open the project's mark-up (errors in the project are raised before the UI starts);
+    the caller holds the project's lock."""
+    session = MarkupSession.open(folder, read_only)
+    try:
+        return MarkupApp(session).run() or 0
+    finally:
+        session.project.close()

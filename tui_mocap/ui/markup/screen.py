@@ -145,7 +145,7 @@ class MarkupScreen(Screen):
         session = self.session
         view = self.picture.view
         x, y = session.cursor
-        mode = "  building" if session.building else ""
+        mode = ("  building" if session.building else "") + ("  read-only" if session.read_only else "")
         playing = "  > playing" if self.playback.playing else ""
         tracking = "  tracking..." if self.tracking else ""
         missing = "" if self.picture.has_image else f"  (cannot read {session.project.frames[session.frame].file})"
@@ -448,10 +448,16 @@ class MarkupScreen(Screen):
         return True
 
     def action_back(self) -> None:
-        self._attempt(self.session.save_selection, redraw=False)
+        self._attempt(self.session.flush, redraw=False)
         self.app.pop_screen()
 
     def action_quit_markup(self) -> None:
-        """Every edit is already saved, so quitting never asks."""
-        self._attempt(self.session.save_selection, redraw=False)
+        """Every edit is already saved (or being saved), so quitting never asks."""
+        self._attempt(self.session.flush, redraw=False)
         self.app.exit(0)
+
+    def on_unmount(self) -> None:
+        try:
+            self.session.flush()
+        except MarkupActionError:
+            pass  # the screen is gone; the project's close reports a failed save

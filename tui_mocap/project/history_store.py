@@ -1,0 +1,110 @@
+"""``history.npz``: the mark-up's undo history, so undo reaches past a reopening.
+
+The history belongs to one state of the mark-up: it is written with the mark-up's
+revision and the source frames of the editor's rows, and read back only when both still
+match (a mark-up changed by another tool, or frames grabbed or removed since, start a
+fresh history). The file is derived: deleting it loses the undo steps, nothing else.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import zipfile
+from dataclasses import replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..annotation.history import ARRAY_FIELDS, SETTING_FIELDS, Edit, History, Patch
+from ..annotation.markup import Markup, empty_markup
+from ..annotation.skeleton_json import definition_from_dict, definition_to_dict
+from ..errors import SkeletonFileError
+
+HISTORY_FILE = "history.npz"
+HISTORY_FORMAT = "tui-mocap undo history"
+PERSISTED_EDITS = 200  # the most recent; older undo steps are not kept across a reopening
+
+
+def _index_to_json(index: tuple) -> list:
+    """A numpy index as JSON.
+
+    >>> _index_to_json((3, slice(None), slice(2, 5)))
+    [3, ['slice', None, None, None], ['slice', 2, 5, None]]
+    """
+    return [["slice", part.start, part.stop, part.step] if isinstance(part, slice) else int(part) for part in index]
+
+
+def _index_from_json(parts: list) -> tuple:
+    return tuple(slice(*part[1:]) if isinstance(part, list) else int(part) for part in parts)
+
+
+def encode_history(history: History, frame_indices: list[int], revision: int) -> bytes:
+    arrays: dict[str, np.ndarray] = {}
+    edits = []
+
+    def put_markup(prefix: str, markup: Markup) -> dict:
+        for name in ARRAY_FIELDS:
+            arrays[f"{prefix}.{name}"] = np.asarray(getattr(markup, name))
+        return {"skeleton": definition_to_dict(markup.skeleton), "settings": [getattr(markup, n) for n in SETTING_FIELDS],
+                "selected_joint": markup.selected_joint}
+
+    done = history.done[-PERSISTED_EDITS:]
+    for number, edit in enumerate(done + history.undone):
+        entry: dict[str, Any] = {"label": edit.label, "patches": [], "renamed": [list(pair) for pair in edit.renamed]}
+        for p, patch in enumerate(edit.patches):
+            if patch.field in SETTING_FIELDS:
+                entry["patches"].append({"field": patch.field, "before": patch.before, "after": patch.after})
+            else:
+                arrays[f"e{number}.p{p}.before"] = np.asarray(patch.before)
+                arrays[f"e{number}.p{p}.after"] = np.asarray(patch.after)
+                entry["patches"].append({"field": patch.field, "index": _index_to_json(patch.index)})
+        if edit.markup_before is not None and edit.markup_after is not None:
+            entry["markup_before"] = put_markup(f"e{number}.before", edit.markup_before)
+            entry["markup_after"] = put_markup(f"e{number}.after", edit.markup_after)
+        edits.append(entry)
+    header = {"format": HISTORY_FORMAT, "revision": revision, "frame_indices": [int(i) for i in frame_indices],
+              "done": len(done), "edits": edits}
+    buffer = io.BytesIO()
+    np.savez(buffer, header=np.array(json.dumps(header)), **arrays)
+    return buffer.getvalue()
+
+
+def read_history(path: Path, frame_indices: list[int], revision: int) -> History:
+    """The stored history if it fits this mark-up, else an empty one (never an error:
+    the history is a convenience, the mark-up is the user's work)."""
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            header = json.loads(str(archive["header"]))
+            if (header.get("format") != HISTORY_FORMAT or header.get("revision") != revision
+                    or header.get("frame_indices") != [int(i) for i in frame_indices]):
+                return History()
+            arrays = {name: archive[name] for name in archive.files}
+
+        def get_markup(prefix: str, data: dict) -> Markup:
+            skeleton = definition_from_dict(data["skeleton"], path)
+            markup = empty_markup(skeleton, len(frame_indices))
+            for name in ARRAY_FIELDS:
+                getattr(markup, name)[...] = arrays[f"{prefix}.{name}"]
+            settings = dict(zip(SETTING_FIELDS, data["settings"]))
+            return replace(markup, selected_joint=int(data["selected_joint"]), **settings)
+
+        edits = []
+        for number, entry in enumerate(header["edits"]):
+            patches = []
+            for p, data in enumerate(entry["patches"]):
+                if data["field"] in SETTING_FIELDS:
+                    patches.append(Patch(data["field"], (), data["before"], data["after"]))
+                else:
+                    patches.append(Patch(data["field"], _index_from_json(data["index"]),
+                                         arrays[f"e{number}.p{p}.before"], arrays[f"e{number}.p{p}.after"]))
+            before = get_markup(f"e{number}.before", entry["markup_before"]) if "markup_before" in entry else None
+            after = get_markup(f"e{number}.after", entry["markup_after"]) if "markup_after" in entry else None
+            renamed = tuple((str(new), str(old)) for new, old in entry.get("renamed", []))
+            edits.append(Edit(str(entry["label"]), tuple(patches), before, after, renamed))
+        done = int(header["done"])
+        return History(done=edits[:done], undone=edits[done:])
+    except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError, RecursionError,
+            zipfile.BadZipFile, SkeletonFileError):
+        return History()

@@ -1,0 +1,67 @@
+"""How a project's mark-up becomes 3D: the ``"reconstruction"`` block of ``project.json``.
+
+Every field has a default, so a project that never set one reads the same as one that
+set it to the default. ``side_on_frame`` is a 0-based *source* frame index, like every
+frame reference in the project document.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+from typing import Any
+
+from .. import jsonpath as J
+
+CAMERAS = ("orthographic", "pinhole")
+MAX_SMOOTHING = 1000
+
+
+@dataclass(frozen=True)
+class ReconstructionSettings:
+    """The reconstruction's settings of a project.
+
+    >>> ReconstructionSettings.from_dict({"smoothing": 3}).smoothing
+    3
+    >>> ReconstructionSettings().to_dict()["camera"]
+    'orthographic'
+    """
+
+    scale: float | None = None  # image pixels per length unit; None: estimated from the mark-up
+    side_on_frame: int | None = None  # source frame where the subject is seen side-on (bones at full length)
+    smoothing: int = 0  # frames of temporal smoothing of the 2D points (0: none)
+    camera: str = "orthographic"  # "orthographic" or "pinhole"
+    fov_degrees: float | None = None  # horizontal field of view of a pinhole camera
+    elevation_degrees: float | None = None  # camera above (+) or below (-) the subject; None: estimate
+    stabilize: bool | None = None  # take the camera's own motion out; None: decide from the footage
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Any, path: list[J.Segment] | None = None,
+                  source_frame_count: int | None = None) -> ReconstructionSettings:
+        """Read the block; unknown keys are refused (a typo would silently be ignored)."""
+        path = path if path is not None else ["reconstruction"]
+        if data is None:
+            return cls()
+        data = J.obj(data, path)
+        unknown = sorted(set(data) - set(cls.__dataclass_fields__))
+        if unknown:
+            raise J.Invalid(path + [unknown[0]], f"unknown setting {unknown[0]!r}; expected one of "
+                            + ", ".join(cls.__dataclass_fields__))
+        last = source_frame_count - 1 if source_frame_count else None
+        settings = cls(
+            scale=J.number(data.get("scale"), path + ["scale"], 0.0, optional=True, above=True),
+            side_on_frame=J.whole(data.get("side_on_frame"), path + ["side_on_frame"], 0, last, optional=True),
+            smoothing=J.whole(data.get("smoothing", 0), path + ["smoothing"], 0, MAX_SMOOTHING),
+            camera=J.choice(data.get("camera", "orthographic"), path + ["camera"], CAMERAS),
+            fov_degrees=J.number(data.get("fov_degrees"), path + ["fov_degrees"], 0.0, 179.0, optional=True, above=True),
+            elevation_degrees=J.number(data.get("elevation_degrees"), path + ["elevation_degrees"], -90.0, 90.0, optional=True),
+            stabilize=None if data.get("stabilize") is None else J.boolean(data["stabilize"], path + ["stabilize"]),
+        )
+        if settings.camera == "pinhole" and settings.fov_degrees is None:
+            raise J.Invalid(path + ["fov_degrees"], 'a "pinhole" camera needs fov_degrees (horizontal, in degrees)')
+        return settings
+
+    def with_changes(self, **changes: Any) -> ReconstructionSettings:
+        return replace(self, **changes)
