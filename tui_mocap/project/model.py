@@ -132,6 +132,7 @@ class Project:
     _history: Callable[[], bytes] | None = None
     _writer: BackgroundWriter | None = None
     _lock: ProjectLock | None = None
+    _frames_cache: tuple[tuple, list[dict[str, Any]]] | None = None
 
     # ---- frames -------------------------------------------------------------------------------
 
@@ -278,7 +279,7 @@ class Project:
             },
             "image_size": {"width": self.width, "height": self.height},
             "marks": {"in": self.mark_in, "out": self.mark_out},
-            "frames": [frame.to_json() for frame in self.frames],
+            "frames": self._frames_json(),
             "removed": [[frame.to_json() for frame in group] for group in self.removed],
             "markup": None if self.markup is None else {"file": MARKUP_FILE},
             "reconstruction": self.settings.to_dict(),
@@ -286,6 +287,14 @@ class Project:
             "cache": {"folder": CACHE_FOLDER},
         })
         return data
+
+    def _frames_json(self) -> list[dict[str, Any]]:
+        """The frames list as JSON, rebuilt only when the frames change (an edit of the
+        mark-up saves the document too, and 1000 frames take milliseconds to convert)."""
+        key = tuple((id(frame), frame.index, frame.time, frame.source_name, len(frame.extra)) for frame in self.frames)
+        if self._frames_cache is None or self._frames_cache[0] != key:
+            self._frames_cache = (key, [frame.to_json() for frame in self.frames])
+        return self._frames_cache[1]
 
     def _snapshot(self, document: bool = True) -> Snapshot:
         markup = None
