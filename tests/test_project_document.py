@@ -240,8 +240,13 @@ def corrupted_documents(document: dict) -> list[tuple[str, bytes]]:
     return variants
 
 
-def test_corrupted_projects_give_located_errors_and_are_never_overwritten(tmp_path: Path, capsys) -> None:
-    folder = _valid_v2_project(tmp_path)
+@pytest.mark.parametrize("version", [1, 2])
+def test_corrupted_projects_give_located_errors_and_are_never_overwritten(tmp_path: Path, capsys, version: int) -> None:
+    if version == 2:
+        folder = _valid_v2_project(tmp_path)
+    else:
+        folder = tmp_path / "pony.mocap"
+        write_v1_project(folder, tmp_path / "clip.avi")
     document = json.loads((folder / "project.json").read_text())
     variants = corrupted_documents(document)
     refused = 0
