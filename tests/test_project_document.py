@@ -352,6 +352,31 @@ def test_a_second_process_is_told_who_holds_the_project_and_a_dead_holder_is_tak
     assert not (folder / LOCK_FILE).exists()
 
 
+def test_a_read_only_capture_changes_nothing(tmp_path: Path) -> None:
+    asyncio.run(_read_only_capture(tmp_path))
+
+
+async def _read_only_capture(tmp_path: Path) -> None:
+    from tui_mocap.ui.markup.annotate import AnnotateApp
+
+    video = write_video(tmp_path / "clip.avi", count=10)
+    folder = tmp_path / "clip.mocap"
+    assert main(["extract", str(video), "-o", str(folder), "--count", "2"]) == 0
+    before = (folder / "project.json").read_bytes()
+    source = open_source(video)
+    app = AnnotateApp(source, open_or_create(folder, source.info, read_only=True), FakeClock())
+    async with app.run_test(size=(100, 30)) as pilot:
+        await settle(pilot)
+        await pilot.press("escape")  # a project with frames opens in mark-up: back to capture
+        await pilot.press("right", "c", "v", "x", "u")
+        await settle(pilot)
+        assert len(app.project.indices) == 2  # nothing grabbed, nothing removed
+        assert any("read-only" in str(n.message) for n in app._notifications)
+    source.close()
+    assert (folder / "project.json").read_bytes() == before
+    assert sorted(p.name for p in (folder / "frames").iterdir()) == [f.file.split("/")[1] for f in load_project(folder).frames]
+
+
 # ---- kill -9 ------------------------------------------------------------------------------------
 
 def test_kill_during_the_first_extract_leaves_a_folder_the_command_accepts_again(tmp_path: Path) -> None:

@@ -404,19 +404,13 @@ def cmd_play(args: argparse.Namespace) -> int:
 
 def cmd_markup(args: argparse.Namespace) -> int:
     from .markup_editor.session import MarkupActionError
-    from .project import ProjectLock, load_project
 
-    load_project(args.project)  # a located error before anything else, and never a lock on a broken project
-    lock = None if args.read_only else ProjectLock(args.project).acquire()
     try:
         from .ui.markup import run_markup
 
-        return run_markup(args.project, args.read_only)
+        return run_markup(args.project, args.read_only)  # the session holds the project's lock
     except MarkupActionError as error:
         raise UsageError(f"{args.project}: {error.message}") from None
-    finally:
-        if lock is not None:
-            lock.release()
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -99,7 +99,16 @@ class MarkupSession:
 
     @classmethod
     def open(cls, folder: str | Path, read_only: bool = False) -> MarkupSession:
-        return cls.for_project(load_project(folder, read_only))
+        """The mark-up of the project in ``folder``, holding its lock unless read-only
+        (:class:`~tui_mocap.project.ProjectLockedError` names who holds it)."""
+        project = load_project(folder, read_only)
+        if not read_only:
+            project.hold_lock(f"tui-mocap markup {folder}")
+        try:
+            return cls.for_project(project)
+        except MarkupActionError:
+            project.close()
+            raise
 
     @classmethod
     def for_project(cls, project: Project) -> MarkupSession:

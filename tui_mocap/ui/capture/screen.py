@@ -337,6 +337,12 @@ class CaptureScreen(Screen):
         return self._grab_cancel is not None
 
     def _refuse_while_grabbing(self) -> bool:
+        """Changing the frames waits for a running grab, and never happens in a project
+        opened read-only (another session holds it)."""
+        if self.project.read_only:
+            self.notify("This project is open read-only (another session holds it): nothing can change",
+                        severity="warning", timeout=5)
+            return True
         if self.grabbing:
             self.notify("A grab is running; escape stops it", severity="warning", timeout=3)
         return self.grabbing

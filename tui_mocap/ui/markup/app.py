@@ -25,8 +25,8 @@ class MarkupApp(App[int]):
 
 
 def run_markup(folder: str | Path, read_only: bool = False) -> int:
-    """Open the project's mark-up (errors in the project are raised before the UI starts);
-    the caller holds the project's lock."""
+    """Open the project's mark-up (errors in the project, or another session holding it,
+    are raised before the UI starts)."""
     session = MarkupSession.open(folder, read_only)
     try:
         return MarkupApp(session).run() or 0
