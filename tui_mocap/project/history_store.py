@@ -25,6 +25,26 @@ from ..errors import SkeletonFileError
 HISTORY_FILE = "history.npz"
 HISTORY_FORMAT = "tui-mocap undo history"
 PERSISTED_EDITS = 200  # the most recent; older undo steps are not kept across a reopening
+PERSISTED_BYTES = 16 * 2**20  # ... and no more than this of arrays (a skeleton edit holds two whole mark-ups)
+
+
+def _edit_bytes(edit: Edit) -> int:
+    size = sum(np.asarray(p.before).nbytes + np.asarray(p.after).nbytes for p in edit.patches if p.field not in SETTING_FIELDS)
+    for markup in (edit.markup_before, edit.markup_after):
+        if markup is not None:
+            size += sum(np.asarray(getattr(markup, name)).nbytes for name in ARRAY_FIELDS)
+    return size
+
+
+def _within_budget(edits: list[Edit], budget: int, newest_last: bool = True) -> list[Edit]:
+    """The edits nearest the present that fit ``budget`` bytes (undo needs them in order)."""
+    kept: list[Edit] = []
+    for edit in reversed(edits) if newest_last else edits:
+        budget -= _edit_bytes(edit)
+        if budget < 0:
+            break
+        kept.append(edit)
+    return kept[::-1] if newest_last else kept
 
 
 def _index_to_json(index: tuple) -> list:
@@ -50,8 +70,9 @@ def encode_history(history: History, frame_indices: list[int], revision: int) ->
         return {"skeleton": definition_to_dict(markup.skeleton), "settings": [getattr(markup, n) for n in SETTING_FIELDS],
                 "selected_joint": markup.selected_joint}
 
-    done = history.done[-PERSISTED_EDITS:]
-    for number, edit in enumerate(done + history.undone):
+    done = _within_budget(history.done[-PERSISTED_EDITS:], PERSISTED_BYTES)
+    undone = _within_budget(history.undone[-PERSISTED_EDITS:], PERSISTED_BYTES // 4)  # the last undone is redone first
+    for number, edit in enumerate(done + undone):
         entry: dict[str, Any] = {"label": edit.label, "patches": [], "renamed": [list(pair) for pair in edit.renamed]}
         for p, patch in enumerate(edit.patches):
             if patch.field in SETTING_FIELDS:
