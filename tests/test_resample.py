@@ -103,6 +103,8 @@ def _irregular_project(tmp_path: Path) -> Path:
         for joint in range(len(session.skeleton.joints)):
             session.select_joint(joint)
             session.place(*truth[index, joint])
+    session.flush()
+    session.project.close()  # on disk, the lock let go: as after quitting the mark-up
     return folder
 
 

@@ -10,7 +10,6 @@ import pytest
 
 from tui_mocap import load
 from tui_mocap.annotation.markup import Visibility, empty_markup
-from tui_mocap.annotation.project import write_project_markup
 from tui_mocap.annotation.skeleton_json import write_skeleton
 from tui_mocap.cli import main
 from tui_mocap.errors import LabelsFileError
@@ -123,7 +122,8 @@ def make_project(folder: Path, video: Path, clip, rows=ROWS):
     markup = empty_markup(clip.definition, len(rows))
     markup.points[:] = clip.points[rows]
     markup.visibility[:] = Visibility.VISIBLE
-    write_project_markup(folder, markup)
+    project.store_markup(markup)
+    project.save()
     return load_project(folder)
 
 
@@ -159,7 +159,7 @@ def test_the_setting_is_kept_in_the_project(clip, video, tmp_path):
     set_stabilize_choice(project, False)
     project.save()
     assert stabilize_choice(load_project(project.folder)) is False
-    assert "markup" in load_project(project.folder).extra  # the other keys stay
+    assert load_project(project.folder).markup is not None  # the mark-up stays
 
 
 def test_convert_project_stabilizes_by_default_and_not_when_asked(clip, video, tmp_path, capsys):
@@ -205,6 +205,6 @@ def test_painted_out_rectangles_reach_the_mask_and_the_cache_key(clip, video, tm
 
     project = make_project(tmp_path / "clip.mocap", video, clip)
     before = cache_key(project, TrackingSettings(), True)
-    project.extra["reconstruction"] = {"stabilize_exclude": [[10, 20, 30, 40]]}
+    project.settings = project.settings.with_changes(stabilize_exclude=((10.0, 20.0, 30.0, 40.0),))
     assert project_subject(project).rectangles == ((10.0, 20.0, 30.0, 40.0),)
     assert cache_key(project, TrackingSettings(), True) != before

@@ -85,10 +85,13 @@ async def test_c_cycles_the_camera_setting_and_w_writes_a_steadied_bvh(clip, tmp
         await pilot.pause()
         screen = app.screen
         await pilot.press("C")
-        assert stabilize_choice(load_project(project.folder)) is True  # saved at once
+        session.project.flush()  # the background writer has it on disk within a second; now at once
+        assert stabilize_choice(load_project(project.folder)) is True
         await pilot.press("C")
+        session.project.flush()
         assert stabilize_choice(load_project(project.folder)) is False
         await pilot.press("C")
+        session.project.flush()
         assert stabilize_choice(load_project(project.folder)) is None
         await pilot.press("w")  # automatic, not cached yet: follows the camera in a thread
         for _ in range(500):

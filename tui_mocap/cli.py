@@ -175,16 +175,16 @@ def _is_project(path: str) -> bool:
 def _load_for_convert(args: argparse.Namespace):
     """A motion file, a project folder's mark-up, or 2D labels with a skeleton."""
     if _is_project(args.input):
-        from .annotation.project import read_project_markup
+        from .project import read_project_markup
         from .reconstruction.from_points import ReconstructionError, reconstruct_markup
 
         project = read_project_markup(args.input)
-        points, notes = _project_points(args, project.markup)
+        points, notes = _project_points(args, project)
         try:
             motion = reconstruct_markup(project.markup, project.frame_time, points).motion
         except ReconstructionError as error:
             raise MotionFileError(project.path, 0, 0, str(error)) from None
-        motion = _at_source_rate(motion, args.input)
+        motion = _at_source_rate(motion, project.project)
         motion.source = project.path
         motion.warnings[:0] = notes
         return motion
@@ -224,23 +224,15 @@ def _terminal_progress():
     return ProgressBar()
 
 
-def _project_points(args: argparse.Namespace, markup) -> tuple[np.ndarray | None, list[str]]:
+def _project_points(args: argparse.Namespace, read) -> tuple[np.ndarray | None, list[str]]:
     """The mark-up's points with the camera's motion taken out as the project (or
     --stabilize / --no-stabilize) says; None to use the mark-up as it is."""
-    from .project import ProjectError, load_project
     from .stabilize.camera_motion import CameraMotionError
     from .stabilize.project_link import stabilized_points
 
     if args.stabilize is False:
         return None, []
-    try:
-        project = load_project(args.input)
-    except ProjectError as error:
-        if args.stabilize:
-            raise
-        return None, [f"camera motion not taken out: the project records no source video ({error.message})"]
-    if len(project.frames) != markup.frame_count:
-        return None, [f"camera motion not taken out: the mark-up has {markup.frame_count} frames, the project {len(project.frames)}"]
+    markup, project = read.markup, read.project
     points = np.where(markup.present[..., None], markup.points, np.nan)
     try:
         result = stabilized_points(project, points, args.stabilize, progress=_terminal_progress())
@@ -306,22 +298,12 @@ def _rectangle(text: str) -> tuple[float, float, float, float]:
     if not (w > 0 and h > 0):
         raise argparse.ArgumentTypeError(f"width and height must be positive, got {text!r}")
     return x, y, w, h
-def _at_source_rate(motion, folder: str):
+def _at_source_rate(motion, project):
     """A project's motion with irregularly grabbed frames written at the source's rate (the
-    frames between interpolated, and a warning saying how many); unchanged when the
-    project does not record every frame's source index."""
-    from .annotation.project import load_project_data
+    frames between interpolated, and a warning saying how many)."""
     from .reconstruction.resample import at_source_rate
 
-    data, _ = load_project_data(folder)
-    frames = data.get("frames") if isinstance(data.get("frames"), list) else []
-    indices = [entry.get("index") for entry in frames if isinstance(entry, dict)]
-    source = data.get("source") if isinstance(data.get("source"), dict) else {}
-    fps = source.get("fps")
-    if (len(indices) != motion.frame_count or not all(type(i) is int for i in indices)
-            or any(b <= a for a, b in zip(indices, indices[1:]))):
-        return motion
-    return at_source_rate(motion, indices, fps if isinstance(fps, (int, float)) and not isinstance(fps, bool) else None).motion
+    return at_source_rate(motion, project.indices, project.source.fps).motion
 
 
 def cmd_convert(args: argparse.Namespace) -> int:
@@ -385,7 +367,7 @@ def _tell_where_the_skeleton_is(amc: Path, skeleton: Path) -> None:
 
 def cmd_export(args: argparse.Namespace) -> int:
     from .annotation.export import markup_to_dlc_csv
-    from .annotation.project import read_project_markup
+    from .project import read_project_markup
 
     _refuse_folder(args.output)
     project = read_project_markup(args.project)
@@ -455,6 +437,9 @@ def _warn(path: object, messages: Sequence[str]) -> None:
         print(f"{path}:0:0: warning: {message}", file=sys.stderr)
 
 
+SAVE_EVERY_SECONDS = 1.0  # a long grab lists its frames as it goes
+
+
 def cmd_extract(args: argparse.Namespace) -> int:
     from .progress import ProgressBar
     from .project import open_or_create, source_changes
@@ -476,15 +461,20 @@ def cmd_extract(args: argparse.Namespace) -> int:
         else:
             request = RangeRequest(start, stop, "step", args.step or 1)
         project = open_or_create(Path(args.output), source.info)
-        _warn(args.video, source_changes(project, source))
-        bar = ProgressBar()
-        indices = choose_frames(source, request, bar)
-        bar.finish()
+        project.hold_lock("tui-mocap extract " + str(args.output))
         try:
-            added = grab_into(project, source, indices, bar)
-        finally:
+            _warn(args.video, source_changes(project, source) + project.warnings)
+            project.save()  # the folder is a project from the start: an interrupted grab can be run again
+            bar = ProgressBar()
+            indices = choose_frames(source, request, bar)
             bar.finish()
-            project.save()
+            try:
+                added = grab_into(project, source, indices, bar, save_every=SAVE_EVERY_SECONDS)
+            finally:
+                bar.finish()
+                project.save()
+        finally:
+            project.close()
     already = len(indices) - len(added)
     note = f" ({already} {'was' if already == 1 else 'were'} already there)" if already else ""
     print(f"{args.output}: {request.describe()}: added {counted(len(added), 'frame')}{note}, {len(project.frames)} in the project")
@@ -496,10 +486,11 @@ def cmd_annotate(args: argparse.Namespace) -> int:
     from .video.source import SourceError, UnavailableSource, open_source
 
     given = Path(args.source)
+    read_only = args.read_only
     if is_project_folder(given):
         if args.project:
             raise UsageError("SOURCE is already a project folder; -o/--project is for a video or image folder")
-        project = load_project(given)
+        project = load_project(given, read_only)
         try:
             source = open_source(project.source.path)
         except SourceError as error:
@@ -508,12 +499,19 @@ def cmd_annotate(args: argparse.Namespace) -> int:
             source = UnavailableSource(project.source, f"{error.path}: {error.message}")
     else:
         source = open_source(given)
-        project = open_or_create(Path(args.project) if args.project else default_project_folder(given), source.info)
-    if source.available:
-        source.warnings.extend(source_changes(project, source))
-    from .ui.annotate import run_capture
+        project = open_or_create(Path(args.project) if args.project else default_project_folder(given), source.info,
+                                 read_only)
+    try:
+        if not read_only:
+            project.hold_lock()
+        if source.available:
+            source.warnings.extend(source_changes(project, source))
+        source.warnings.extend(project.warnings)
+        from .ui.annotate import run_capture
 
-    return run_capture(source, project)
+        return run_capture(source, project)
+    finally:
+        project.close()
 
 def cmd_render(args: argparse.Namespace) -> int:
     from .render.export import parse_size, render_motion
@@ -568,7 +566,7 @@ def cmd_markup(args: argparse.Namespace) -> int:
     try:
         from .ui.markup import run_markup
 
-        return run_markup(args.project)
+        return run_markup(args.project, args.read_only)  # the session holds the project's lock
     except MarkupActionError as error:
         raise UsageError(f"{args.project}: {error.message}") from None
 
@@ -662,6 +660,7 @@ def build_parser() -> argparse.ArgumentParser:
     annotate = commands.add_parser("annotate", help="watch footage, grab frames, edit the sequence (opens the capture screen)")
     annotate.add_argument("source", metavar="SOURCE", help="video file, folder of images, or an existing project folder to resume")
     annotate.add_argument("-o", "--project", metavar="DIR", help="project folder (default: NAME.mocap in the working folder)")
+    annotate.add_argument("--read-only", action="store_true", help="look without changing anything (another session may hold the project)")
     annotate.set_defaults(handler=cmd_annotate)
 
     renderers = ["braille", "ascii", "matplotlib"]
@@ -687,6 +686,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     markup = commands.add_parser("markup", help="mark up the skeleton on a project's frames and write BVH (the mark-up screen)")
     markup.add_argument("project", metavar="PROJECT", help="a NAME.mocap project folder with grabbed frames")
+    markup.add_argument("--read-only", action="store_true", help="look without changing anything (another session may hold the project)")
     markup.set_defaults(handler=cmd_markup)
     return parser
 

@@ -3,56 +3,45 @@
 ::
 
     NAME.mocap/
-        project.json                "reconstruction": {"stabilize": true | false,  (absent: automatic)
+        project.json                "reconstruction": {"stabilize": true | false | null (automatic),
                                                    "stabilize_exclude": [[x, y, w, h], ...]}
         cache/camera_motion.npz     the camera motion over the grabbed range, with its key
 
+Both go through the project document (:mod:`tui_mocap.project`): the setting is a field of
+its :class:`~tui_mocap.project.ReconstructionSettings`, the cache one of its derived-data
+files, which reads as absent once frames are grabbed or removed.
+
 Automatic (the default) means on for a video source whose background can be followed, and
 off, with the reason given, for an image folder (its pictures need not be one continuous
-shot) or a background that cannot be followed. The cache's key is a hash of the grabbed
-frames' source indices, the source's identity (path, size, frame count) and the model, so
-grabbing or removing frames, or another source, computes it again.
+shot) or a background that cannot be followed. Besides the frames, the cache's key holds
+the source's identity (path, size, frame count), the model and the mask, so another source
+or another model computes it again.
 """
 
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..atomic import atomic_write_bytes
-from ..project import Project
+from ..project import Project, read_cached as read_project_cache, write_cached as write_project_cache
 from .camera_motion import CameraMotion, CameraMotionError, Progress, TrackingSettings
 from .subject_mask import SubjectMask
 
-SETTINGS_KEY = "reconstruction"
-STABILIZE_KEY = "stabilize"
-EXCLUDE_KEY = "stabilize_exclude"
-CACHE_FILE = "cache/camera_motion.npz"
+CACHE_NAME = "camera_motion"
+CACHE_FILE = f"cache/{CACHE_NAME}.npz"
 
 
 def stabilize_choice(project: Project) -> bool | None:
     """The user's setting: True, False, or None for automatic."""
-    block = project.extra.get(SETTINGS_KEY)
-    value = block.get(STABILIZE_KEY) if isinstance(block, dict) else None
-    return value if isinstance(value, bool) else None
+    return project.settings.stabilize
 
 
 def set_stabilize_choice(project: Project, value: bool | None) -> None:
-    """Record the setting in the project (saved with it); None returns to automatic."""
-    block = project.extra.get(SETTINGS_KEY)
-    block = dict(block) if isinstance(block, dict) else {}
-    if value is None:
-        block.pop(STABILIZE_KEY, None)
-    else:
-        block[STABILIZE_KEY] = value
-    if block:
-        project.extra[SETTINGS_KEY] = block
-    else:
-        project.extra.pop(SETTINGS_KEY, None)
+    """Record the setting in the document (the caller saves it); None returns to automatic."""
+    project.settings = project.settings.with_changes(stabilize=value)
 
 
 def cache_key(project: Project, settings: TrackingSettings, masked: bool) -> str:
@@ -65,40 +54,31 @@ def cache_key(project: Project, settings: TrackingSettings, masked: bool) -> str
 
 
 def read_cached(project: Project, key: str) -> CameraMotion | None:
-    path = project.folder / CACHE_FILE
+    data = read_project_cache(project, CACHE_NAME)
     try:
-        with np.load(path, allow_pickle=False) as data:
-            if str(data["key"]) != key:
-                return None
-            return CameraMotion(int(data["start"]), data["transforms"], data["inliers"], data["residual"], data["status"],
-                                data["segment"], str(data["model"]), tuple(int(v) for v in data["size"]),
-                                [str(n) for n in data["notes"]])
-    except (OSError, KeyError, ValueError):
-        return None  # absent, from an older version or damaged: compute again
+        if data is None or str(data["key"]) != key:
+            return None
+        return CameraMotion(int(data["start"]), data["transforms"], data["inliers"], data["residual"], data["status"],
+                            data["segment"], str(data["model"]), tuple(int(v) for v in data["size"]),
+                            [str(n) for n in data["notes"]])
+    except (KeyError, ValueError, TypeError):
+        return None  # from an older version or damaged: compute again
 
 
 def write_cached(project: Project, key: str, motion: CameraMotion) -> None:
-    buffer = io.BytesIO()
-    np.savez_compressed(buffer, key=np.array(key), start=motion.start, transforms=motion.transforms, inliers=motion.inliers,
-                        residual=motion.residual, status=motion.status, segment=motion.segment,
-                        model=np.array(motion.model), size=np.array(motion.size), notes=np.array(motion.notes, dtype=str))
-    atomic_write_bytes(project.folder / CACHE_FILE, buffer.getvalue())
+    if project.read_only:
+        return  # a read-only session computes, and keeps the result in memory only
+    write_project_cache(project, CACHE_NAME, {
+        "key": np.array(key), "start": np.array(motion.start), "transforms": motion.transforms,
+        "inliers": motion.inliers, "residual": motion.residual, "status": motion.status, "segment": motion.segment,
+        "model": np.array(motion.model), "size": np.array(motion.size), "notes": np.array(motion.notes, dtype=str)})
 
 
 def project_subject(project: Project) -> SubjectMask | None:
     """The subject's mask from the project's mark-up (the points of the grabbed frames), if any."""
-    from ..annotation.markup import markup_from_dict
-    from ..errors import MotionFileError
-
-    data = project.extra.get("markup")
-    if data is None:
-        return None
-    try:
-        markup = markup_from_dict(data)
-    except (MotionFileError, ValueError, TypeError, KeyError):
-        return None  # the mark-up screen reports a damaged mark-up; here it only narrows the background
-    if markup.frame_count != len(project.frames):
-        return None
+    markup = project.markup_view()
+    if markup is None:
+        return _subject(project, np.full((len(project.frames), 0, 2), np.nan))
     return _subject(project, np.where(markup.present[..., None], markup.points, np.nan))
 
 
@@ -131,24 +111,9 @@ def project_camera_motion(project: Project, subject: SubjectMask | None = None, 
 
 
 def excluded_rectangles(project: Project) -> tuple[tuple[float, float, float, float], ...]:
-    """Rectangles ``[x, y, width, height]`` (source pixels) the user painted out of the
-    background, kept in the project's reconstruction settings; malformed entries are skipped.
-
-    >>> from pathlib import Path
-    >>> from tui_mocap.video.source import SourceInfo
-    >>> project = Project(Path("p.mocap"), SourceInfo(Path("v.mp4"), "video", 64, 48, 10, 25.0))
-    >>> project.extra["reconstruction"] = {"stabilize_exclude": [[0, 0, 10, 5], "junk", [1, 2]]}
-    >>> excluded_rectangles(project)
-    ((0.0, 0.0, 10.0, 5.0),)
-    """
-    block = project.extra.get(SETTINGS_KEY)
-    entries = block.get(EXCLUDE_KEY) if isinstance(block, dict) else None
-    rectangles = []
-    for entry in entries if isinstance(entries, list) else []:
-        if (isinstance(entry, list) and len(entry) == 4 and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in entry)
-                and entry[2] > 0 and entry[3] > 0):
-            rectangles.append(tuple(float(v) for v in entry))
-    return tuple(rectangles)
+    """Rectangles ``(x, y, width, height)`` (source pixels) the user painted out of the
+    background, kept in the project's reconstruction settings."""
+    return project.settings.stabilize_exclude
 
 
 def _subject(project: Project, points: np.ndarray) -> SubjectMask | None:
