@@ -99,21 +99,24 @@ def euler_rotations(angles: np.ndarray, order: str) -> np.ndarray:
     return out
 
 
-def _local_transforms_by_joint(skeleton: Skeleton, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _local_transforms_by_joint(
+    skeleton: Skeleton, values: np.ndarray, layout: ChannelLayout | None = None, groups: dict[str, np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Local rotations ``(J, F, 3, 3)`` and translations ``(J, F, 3)``, joint-major.
 
     Joint-major arrays make gathering a hierarchy level a contiguous copy.
     """
-    layout = channel_layout(skeleton)
+    layout = channel_layout(skeleton) if layout is None else layout
+    groups = _joints_by_order(skeleton) if groups is None else groups
     values = np.asarray(values, dtype=np.float64)
     frames = values.shape[0]
     joints = len(skeleton.joints)
     padded = np.concatenate([values, np.zeros((frames, 1))], axis=1).T  # row -1 reads 0
     angles = np.radians(padded[layout.rotation_columns]).transpose(0, 2, 1)  # (J, F, slots)
     rotations = np.empty((joints, frames, 3, 3))
-    for order, members in _joints_by_order(skeleton).items():
+    for order, members in groups.items():
         rotations[members] = euler_rotations(angles[members, :, : len(order)], order)
-    offsets = np.array([joint.offset for joint in skeleton.joints]).reshape(joints, 1, 3)
+    offsets = np.array([joint.offset for joint in skeleton.joints], dtype=np.float64).reshape(joints, 1, 3)
     translations = np.repeat(offsets, frames, axis=1)
     has_position = layout.position_columns >= 0
     if has_position.any():
@@ -127,12 +130,134 @@ def local_transforms(skeleton: Skeleton, values: np.ndarray) -> tuple[np.ndarray
     return rotations.swapaxes(0, 1), translations.swapaxes(0, 1)
 
 
+# Whole (frames x joints) arrays fall out of the cache past a few tens of thousands of
+# joint-frames (16x the frames of a 22-joint take cost 30x), so FK walks the frames in
+# blocks, and within a block the hierarchy in chunks of levels, each of about this many
+# joint-frames. Deep hierarchies get longer blocks: each level costs a few numpy calls per
+# block, which must stay a small share of the work.
+BLOCK_JOINT_FRAMES = 1 << 14
+MAX_LEVEL_BLOCK_FRAMES = 256
+
+
+def block_length(joint_count: int, level_count: int) -> int:
+    """Frames per FK block for a skeleton of ``joint_count`` joints in ``level_count`` levels.
+
+    >>> block_length(22, 8), block_length(2000, 2), block_length(2000, 2000)
+    (744, 8, 256)
+    """
+    return max(1, BLOCK_JOINT_FRAMES // max(joint_count, 1), min(MAX_LEVEL_BLOCK_FRAMES, 4 * level_count))
+
+
+@dataclass(frozen=True)
+class _Chunk:
+    """Consecutive hierarchy levels whose local transforms are computed together."""
+
+    joints: np.ndarray  # joint indices, level by level
+    levels: list[np.ndarray]  # the chunk's levels (joint indices), roots' level left out
+    groups: list[tuple[str, np.ndarray]]  # rotation order -> rows of ``joints``
+    rotation_columns: np.ndarray  # (n, slots)
+    position_rows: np.ndarray  # rows of ``joints`` that have a position channel ...
+    position_axes: np.ndarray  # ... its axis ...
+    position_columns: np.ndarray  # ... and its column
+    offsets: np.ndarray  # (n, 1, 3)
+
+
+def _chunks(skeleton: Skeleton, layout: ChannelLayout, block: int) -> list[_Chunk]:
+    orders = [rotation_order(joint.channels) for joint in skeleton.joints]
+    offsets = np.array([joint.offset for joint in skeleton.joints], dtype=np.float64).reshape(-1, 3)
+    per_chunk = max(1, BLOCK_JOINT_FRAMES // block)
+    batches: list[list[np.ndarray]] = [[]]
+    size = 0
+    for level in skeleton.levels():
+        if size and size + level.size > per_chunk:
+            batches.append([])
+            size = 0
+        batches[-1].append(level)
+        size += level.size
+    chunks = []
+    for index, batch in enumerate(batches):
+        joints = np.concatenate(batch)
+        groups: dict[str, list[int]] = {}
+        for row, joint in enumerate(joints.tolist()):
+            groups.setdefault(orders[joint], []).append(row)
+        rows, axes = np.nonzero(layout.position_columns[joints] >= 0)
+        chunks.append(_Chunk(
+            joints, batch[1:] if index == 0 else batch, [(order, np.array(members)) for order, members in groups.items()],
+            layout.rotation_columns[joints], rows, axes, layout.position_columns[joints][rows, axes], offsets[joints, None, :],
+        ))
+    return chunks
+
+
+@dataclass(frozen=True)
+class _Plan:
+    """Everything FK needs from a skeleton, worked out once for all blocks."""
+
+    block: int
+    chunks: list[_Chunk]
+    parents: np.ndarray
+    site_parents: np.ndarray
+    site_offsets: np.ndarray
+
+
+def _plan(skeleton: Skeleton) -> _Plan:
+    sites = skeleton.end_sites
+    block = block_length(len(skeleton.joints), len(skeleton.levels()))
+    return _Plan(
+        block, _chunks(skeleton, channel_layout(skeleton), block), skeleton.parents,
+        np.array([site.parent for site in sites], dtype=np.int64),
+        np.array([site.offset for site in sites], dtype=np.float64).reshape(len(sites), 3),
+    )
+
+
+def _world_block(plan: _Plan, values: np.ndarray, joints: int) -> tuple[np.ndarray, np.ndarray]:
+    """World positions ``(J + S, f, 3)`` and rotations ``(J, f, 3, 3)`` of one block, joint-major."""
+    frames = values.shape[0]
+    padded = np.concatenate([values, np.zeros((frames, 1))], axis=1).T  # row -1 reads 0
+    world_rot = np.empty((joints, frames, 3, 3))
+    world_pos = np.empty((joints, frames, 3))
+    for chunk in plan.chunks:
+        angles = np.radians(padded[chunk.rotation_columns]).transpose(0, 2, 1)  # (n, f, slots)
+        rotations = np.empty((chunk.joints.size, frames, 3, 3))
+        for order, rows in chunk.groups:
+            rotations[rows] = euler_rotations(angles[rows, :, : len(order)], order)
+        translations = np.repeat(chunk.offsets, frames, axis=1)
+        if chunk.position_rows.size:
+            translations.transpose(0, 2, 1)[chunk.position_rows, chunk.position_axes] = padded[chunk.position_columns]
+        world_rot[chunk.joints] = rotations
+        world_pos[chunk.joints] = translations
+        for level in chunk.levels:  # the roots' level is left out: world = local
+            above = plan.parents[level]
+            world_pos[level] = world_pos[above] + np.einsum("jfab,jfb->jfa", world_rot[above], world_pos[level])
+            world_rot[level] = world_rot[above] @ world_rot[level]
+    if plan.site_parents.size:
+        site_pos = world_pos[plan.site_parents] + np.einsum("jfab,jb->jfa", world_rot[plan.site_parents], plan.site_offsets)
+        world_pos = np.concatenate([world_pos, site_pos], axis=0)
+    return world_pos, world_rot
+
+
+def _world(skeleton: Skeleton, values: np.ndarray, with_rotations: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    values = np.asarray(values, dtype=np.float64)
+    frames = values.shape[0]
+    joints = len(skeleton.joints)
+    plan = _plan(skeleton)
+    out_pos = np.empty((frames, joints + len(skeleton.end_sites), 3))
+    out_rot = np.empty((frames, joints, 3, 3)) if with_rotations else None
+    for start in range(0, frames, plan.block):
+        stop = min(start + plan.block, frames)
+        block_pos, block_rot = _world_block(plan, values[start:stop], joints)
+        out_pos[start:stop] = block_pos.swapaxes(0, 1)
+        if out_rot is not None:
+            out_rot[start:stop] = block_rot.swapaxes(0, 1)
+    return out_pos, out_rot
+
+
 def forward_kinematics(motion: Motion | Skeleton, values: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """World positions ``(F, joints + end sites, 3)`` and world rotations ``(F, joints, 3, 3)``.
 
     Position channels replace a joint's OFFSET (their rest value), as Blender's importer does.
-    Joints are processed a hierarchy level at a time, every frame in one numpy call, so
-    deep hierarchies cost no recursion and wide ones few Python steps.
+    Joints are processed a hierarchy level at a time, a block of frames in one numpy call, so
+    deep hierarchies cost no recursion, wide ones few Python steps, and long takes stay in
+    the cache.
     """
     if isinstance(motion, Motion):
         skeleton = motion.skeleton
@@ -141,21 +266,12 @@ def forward_kinematics(motion: Motion | Skeleton, values: np.ndarray | None = No
         skeleton = motion
         if values is None:
             values = np.zeros((1, skeleton.channel_count))
-    world_rot, world_pos = _local_transforms_by_joint(skeleton, values)
-    parents = skeleton.parents
-    for level in skeleton.levels()[1:]:  # level 0 holds the roots: world = local
-        above = parents[level]
-        world_pos[level] = world_pos[above] + np.einsum("jfab,jfb->jfa", world_rot[above], world_pos[level])
-        world_rot[level] = world_rot[above] @ world_rot[level]
-    if skeleton.end_sites:
-        site_parents = np.array([site.parent for site in skeleton.end_sites])
-        site_offsets = np.array([site.offset for site in skeleton.end_sites])
-        site_pos = world_pos[site_parents] + np.einsum("jfab,jb->jfa", world_rot[site_parents], site_offsets)
-        world_pos = np.concatenate([world_pos, site_pos], axis=0)
-    return np.ascontiguousarray(world_pos.swapaxes(0, 1)), world_rot.swapaxes(0, 1)
+    world_pos, world_rot = _world(skeleton, values, with_rotations=True)
+    assert world_rot is not None
+    return world_pos, world_rot
 
 
 def positions(motion: Motion, frames: slice | None = None) -> np.ndarray:
     """World positions ``(F, joints + end sites, 3)`` for a range of frames."""
     values = motion.values if frames is None else motion.values[frames]
-    return forward_kinematics(motion.skeleton, values)[0]
+    return _world(motion.skeleton, values, with_rotations=False)[0]
