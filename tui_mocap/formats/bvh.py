@@ -17,6 +17,7 @@ from ..atomic import atomic_write_text
 from ..errors import BvhError
 from ..motion import Motion
 from ..skeleton import CHANNEL_NAMES, EndSite, Joint, Skeleton
+from .fixed_point import format_rows_ascii
 from .text import decode
 
 _TOKEN = re.compile(r"[{}]|[^\s{}]+")
@@ -383,6 +384,12 @@ _MAX_INDENT = 32
 
 def format_bvh(motion: Motion, precision: int = 6) -> str:
     """BVH text for ``motion``; values are written with ``precision`` decimals."""
+    head, rows = _bvh_text(motion, precision)
+    return head + rows.decode("latin-1")
+
+
+def _bvh_text(motion: Motion, precision: int) -> tuple[str, bytes]:
+    """The hierarchy and MOTION header as text, the frames as ASCII bytes."""
     motion = in_file_order(motion)
     skeleton = motion.skeleton
     out: list[str] = ["HIERARCHY"]
@@ -421,11 +428,8 @@ def format_bvh(motion: Motion, precision: int = 6) -> str:
     out.append("MOTION")
     out.append(f"Frames: {motion.frame_count}")
     out.append(f"Frame Time: {motion.frame_time:.7g}")
-    if motion.frame_count:
-        rounded = np.round(motion.values, precision) + 0.0  # +0.0 turns -0 into 0
-        row_format = " ".join([f"%.{precision}f"] * skeleton.channel_count)
-        out.extend(row_format % tuple(row) for row in rounded.tolist()) if skeleton.channel_count else out.extend("" for _ in range(motion.frame_count))
-    return "\n".join(out) + "\n"
+    # Each row is what "%.{precision}f" gives for np.round(value, precision) + 0.0 (no "-0").
+    return "\n".join(out) + "\n", format_rows_ascii(motion.values.reshape(motion.frame_count, skeleton.channel_count), precision)
 
 
 def depth_first_order(skeleton: Skeleton) -> list[int]:

@@ -1,0 +1,165 @@
+"""Rows of numbers as fixed-point text, built by numpy a digit column at a time.
+
+``format_rows(values, p)`` gives exactly what ``" ".join("%.{p}f" % v for v in row)`` gives
+for each row of ``np.round(values, p) + 0.0`` (what the BVH writer has always written),
+at several times the speed of Python's ``%``: a value is scaled to the integer ``k`` of
+its digits, and the digits of ``k`` are laid out in a byte matrix.
+
+Why the digits of ``k`` are Python's digits: ``np.round(v, p)`` is ``r = k / 10**p`` with
+``k = rint(v * 10**p)``, one correctly rounded division. For ``|k| < 2**50``, ``r`` lies
+within ``2**-53 * |k| / 10**p < 0.125 * 10**-p`` of ``k / 10**p``, so correctly rounded
+``%.pf`` (which Python's is) can only print ``k``'s digits. Rows holding a value outside
+that range (non-finite, large, or with many decimals) are formatted by Python.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+_EXACT_LIMIT = float(2**50)
+_DIGIT, _MINUS, _POINT, _SPACE, _NEWLINE = 48, 45, 46, 32, 10
+
+
+def round_like_writer(values: np.ndarray, precision: int) -> np.ndarray:
+    """``values`` rounded to ``precision`` decimals, with ``-0`` turned into ``0``."""
+    return np.round(np.asarray(values, dtype=np.float64), precision) + 0.0
+
+
+def format_rows(values: np.ndarray, precision: int) -> str:
+    """Each row of ``values`` as space-separated ``%.{precision}f`` numbers, one line per row.
+
+    Every line ends with ``\\n``; a table with no rows gives ``""``.
+
+    >>> format_rows(np.array([[1.25, -0.0004, 10.0], [-3.5, 2e-7, 123456.789]]), 3)
+    '1.250 0.000 10.000\\n-3.500 0.000 123456.789\\n'
+    >>> format_rows(np.array([[0.5, 1.5, -2.5]]), 0)
+    '0 2 -2\\n'
+    """
+    return format_rows_ascii(values, precision).decode("latin-1")
+
+
+def format_rows_ascii(values: np.ndarray, precision: int) -> bytes:
+    """:func:`format_rows` as ASCII bytes, ready to write."""
+    values = np.asarray(values, dtype=np.float64)
+    frames, columns = values.shape
+    if frames == 0:
+        return b""
+    if columns == 0:
+        return b"\n" * frames
+    # A block's temporaries stay in the cache; the whole table's would not.
+    step = max(1, BLOCK_VALUES // columns)
+    return b"".join(_format_block(values[start:start + step], precision) for start in range(0, frames, step))
+
+
+BLOCK_VALUES = 1 << 13
+
+
+def _format_block(values: np.ndarray, precision: int) -> bytes:
+    # What np.round(values, precision) computes, kept as the integer it divides by 10**p.
+    scale = float(10**precision)
+    with np.errstate(invalid="ignore", over="ignore"):
+        scaled = np.rint(values.ravel() * scale)
+        exact = np.abs(scaled) < _EXACT_LIMIT  # also False for inf and nan
+    if exact.all():
+        return _digit_matrix(scaled, precision, values.shape[1])
+    rounded = round_like_writer(values, precision)
+    exact_rows = exact.reshape(values.shape).all(axis=1)
+    row_format = " ".join([f"%.{precision}f"] * values.shape[1])
+    pieces: list[bytes] = []
+    for row, row_is_exact in zip(rounded, exact_rows.tolist()):  # rare: only blocks holding an inexact value
+        if row_is_exact:
+            pieces.append(_digit_matrix(np.rint(row * scale), precision, row.size))
+        else:
+            pieces.append((row_format % tuple(row.tolist()) + "\n").encode("latin-1"))
+    return b"".join(pieces)
+
+
+def _digit_lookups() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Little-endian byte pairs and quads: the text pieces the digit matrix is built from."""
+    pair = np.array([(_DIGIT + i // 10) | (_DIGIT + i % 10) << 8 for i in range(100)], dtype=np.uint16)
+
+    def quad(text: str) -> int:
+        raw = text.rjust(4, "\0").encode("ascii")
+        return int.from_bytes(raw, "little")
+
+    full = np.array([quad(f"{i:04d}") for i in range(10_000)], dtype=np.uint32)
+    # [sign, chunk]: the leading digits of a number, and its sign when it fits in the quad.
+    lead = np.array([[quad(("-" if sign and i < 1000 else "") + str(i)) for i in range(10_000)] for sign in (0, 1)], dtype=np.uint32)
+    return pair, full, lead
+
+
+_LOOKUPS: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+_SIGN_QUAD = _MINUS << 24  # "\0\0\0-"
+
+
+def _digit_matrix(scaled: np.ndarray, precision: int, columns: int) -> bytes:
+    """The text of whole numbers ``scaled`` (digits of values times ``10**precision``).
+
+    Each value gets a row of a byte matrix: its sign and whole digits right-aligned in
+    4-byte quads, then point, decimals and separator in aligned byte pairs, so that every
+    piece is one table lookup and one numpy write. The zero bytes left of short numbers
+    and after the separator are squeezed out at the end.
+    """
+    global _LOOKUPS
+    if _LOOKUPS is None:
+        _LOOKUPS = _digit_lookups()
+    pair, full, lead = _LOOKUPS
+    lead = lead.ravel()
+    negative = scaled < 0
+    lead_row = negative.astype(np.uint32) * np.uint32(10_000)
+    magnitude = np.abs(scaled)
+    unit = 10**precision
+    whole_float = np.floor(magnitude / unit)
+    largest = int(whole_float.max())
+    quads = (len(str(largest)) + 1 + 3) // 4  # digits and sign
+    tail = precision + 1 + (1 if precision else 0)  # point and decimals, separator
+    width = -(-(4 * quads + tail + 1) // 4) * 4  # whole quads, room for a pad byte after the separator
+    count = scaled.size
+    matrix = np.zeros((count, width), dtype=np.uint8)
+    as_quads = matrix.view(np.uint32)
+    as_pairs = matrix.view(np.uint16)
+    whole_type = _narrowest(largest)
+    whole = whole_float.astype(whole_type)
+    for index in range(quads):  # quad ``index`` counted from the units digit leftwards
+        low = 10 ** (4 * index)
+        chunk = (whole // whole_type(low)) % whole_type(10_000) if index else whole % whole_type(10_000)
+        text = lead[lead_row + chunk]
+        if index:
+            above = whole >= low
+            text = np.where(whole >= low * 10_000, full[chunk], np.where(above, text, 0))
+            text = np.where(~above & negative & (whole >= low // 10), _SIGN_QUAD, text)
+        if index + 1 < quads:  # a number with more digits: this quad is full, its sign is further left
+            text = np.where(whole >= low * 10_000, full[chunk], text)
+        as_quads[:, quads - 1 - index] = text
+    end_of_row = np.zeros(count, dtype=np.uint32)
+    end_of_row.reshape(-1, columns)[:, -1] = 1
+    pair_index = 2 * quads
+    separator_pairs = np.array([_SPACE, _NEWLINE], dtype=np.uint16)
+    pair_with_separator = np.array([_DIGIT + d | separator << 8 for separator in (_SPACE, _NEWLINE) for d in range(10)], dtype=np.uint16)
+    if precision:
+        fraction = (magnitude - whole_float * unit).astype(_narrowest(unit))  # exact: all below 2**50
+        rest_unit = 10 ** (precision - 1)
+        first = fraction // fraction.dtype.type(rest_unit)
+        rest = fraction - first * fraction.dtype.type(rest_unit)
+        as_pairs[:, pair_index] = _POINT | (first.astype(np.uint16) + _DIGIT) << 8
+        pair_index += 1
+        digits_left = precision - 1
+        while digits_left >= 2:
+            digits_left -= 2
+            as_pairs[:, pair_index] = pair[(rest // rest.dtype.type(10**digits_left)) % rest.dtype.type(100)]
+            pair_index += 1
+        if digits_left:  # the last decimal shares its pair with the separator
+            last = pair_with_separator[rest % rest.dtype.type(10) + end_of_row * rest.dtype.type(10)]
+            as_pairs[:, pair_index] = last
+            return _squeeze(matrix)
+    as_pairs[:, pair_index] = separator_pairs[end_of_row]
+    return _squeeze(matrix)
+
+
+def _squeeze(matrix: np.ndarray) -> bytes:
+    flat = matrix.ravel()
+    return flat[flat != 0].tobytes()
+
+
+def _narrowest(largest: int) -> type:
+    return np.uint32 if largest < 2**32 else np.uint64
