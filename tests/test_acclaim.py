@@ -253,6 +253,8 @@ AMC_HEADER = ":FULLY-SPECIFIED\n:DEGREES\n"
 @pytest.mark.parametrize("body, line, column, words", [
     ("1\nroot 1 2 3 4 5 6\nspine 1 2 3 4\narm 1 2\nleg 1 2 3\nhand 1\n", 8, 1, "bone not in the skeleton"),
     ("1\nroot 1 2 3 4 5 6\nspine 1 2 3\narm 1 2\nleg 1 2 3\n", 5, 12, "takes 4 values but 3"),
+    # the right number of values per frame, one of them on the wrong line
+    ("1\nroot 1 2 3 4 5 6\nspine 1 2 3\narm 1 2 3\nleg 1 2 3\n2\nroot 1 2 3 4 5 6\nspine 1 2 3 4\narm 1 2\nleg 1 2 3\n", 5, 12, "takes 4 values but 3"),
     ("1\nroot 1 2 3 4 5 6\nspine 1 2 3 4 5\narm 1 2\nleg 1 2 3\n", 5, 15, "takes 4 values but 5"),
     ("1\nroot 1 2 3 4 5 6\nspine 1 2 x 4\narm 1 2\nleg 1 2 3\n", 5, 11, "malformed number"),
     ("1\nroot 1 2 3 4 5 nan\nspine 1 2 3 4\narm 1 2\nleg 1 2 3\n", 4, 16, "non-finite"),

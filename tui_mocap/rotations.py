@@ -92,7 +92,13 @@ def matrix_to_euler_continuous(matrices: np.ndarray, order: str) -> np.ndarray:
     start_second = np.abs(wrapped(second[0])).sum(-1) < np.abs(wrapped(first[0])).sum(-1) - 1e-9
     states = np.empty(first.shape[:-1], dtype=bool)  # True: the second triple
     states[0] = start_second
+    states[1:] = False
     if frames > 1:
+        # Usually every frame keeps the principal triple: then the steps after it are all
+        # we need to know, and the scan over both states is skipped.
+        from_first = np.abs(wrapped(np.stack([first[1:], second[1:]]) - first[:-1])).sum(-1)  # (new, F-1, ...)
+        stays_first = not start_second.any() and not (from_first[1] < from_first[0] - 1e-9).any()
+    if frames > 1 and not stays_first:
         candidates = np.stack([first, second])  # (2, F, ...)
         # distance[new, old]: from the previous frame's triple `old` to this frame's triple `new`.
         distance = np.abs(wrapped(candidates[:, None, 1:] - candidates[None, :, :-1])).sum(-1)
@@ -107,4 +113,6 @@ def matrix_to_euler_continuous(matrices: np.ndarray, order: str) -> np.ndarray:
         states[1:] = np.where(start_second, prefix[:, 1], prefix[:, 0])
     chosen = np.where(states[..., None], second, first)
     chosen[0] = wrapped(chosen[0])
+    if frames > 1 and np.abs(np.diff(chosen, axis=0)).max() < 180.0:
+        return chosen  # no 360-degree turn to undo: what np.unwrap would return
     return np.unwrap(chosen, period=360.0, axis=0)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..kinematics import euler_rotations
 from ..motion import Motion
 from ..rotations import euler_to_matrix, matrix_to_euler_continuous
 from ..skeleton import EndSite, Joint, Skeleton
@@ -163,16 +164,23 @@ def acclaim_to_motion(skeleton: AsfSkeleton, amc: AmcMotion | None = None, frame
 
 
 def _local_rotations(items: list[_PendingRotation], frames: int) -> np.ndarray:
-    """``(frames, len(items), 3, 3)`` local rotations C·M·C⁻¹, one numpy pass per distinct dof list."""
-    local = np.empty((frames, len(items), 3, 3))
+    """``(frames, len(items), 3, 3)`` local rotations C·M·C⁻¹, one numpy pass per distinct dof list.
+
+    M comes from the closed-form Euler entries FK uses; conjugating by a fixed C is a fixed
+    linear map of M's nine entries (C ⊗ C), so each group is one batched matrix product.
+    """
+    local = np.empty((len(items), frames, 9))
     groups: dict[str, list[int]] = {}
     for slot, item in enumerate(items):
         groups.setdefault(item.axes, []).append(slot)
     for axes, slots in groups.items():
         frame = np.stack([items[slot].axis_frame for slot in slots])  # (B, 3, 3)
-        turn = acclaim_rotation(np.stack([items[slot].angles for slot in slots], axis=1), axes)  # (F, B, 3, 3)
-        local[:, slots] = frame @ turn @ np.swapaxes(frame, -1, -2)
-    return local
+        angles = np.radians(np.stack([items[slot].angles for slot in slots]))  # (B, F, k)
+        # Fixed axes applied first to last: M = R_last ... R_first, BVH's order reversed.
+        turn = euler_rotations(angles[..., ::-1], axes[::-1]).reshape(len(slots), frames, 9)
+        conjugate = np.einsum("bij,blk->biljk", frame, frame).reshape(len(slots), 9, 9)  # L[i,l] = C[i,j] M[j,k] C[l,k]
+        local[slots] = turn @ np.swapaxes(conjugate, -1, -2)
+    return np.moveaxis(local.reshape(len(items), frames, 3, 3), 0, 1)
 
 
 def _translation(bone: AsfBone, values: np.ndarray, axis_frame: np.ndarray, parent: AsfBone | None,

@@ -56,7 +56,11 @@ def _dof_counts(skeleton: AsfSkeleton) -> dict[str, int]:
 
 
 def _parse_regular(lines: list[str], start: int, skeleton: AsfSkeleton) -> AmcMotion | None:
-    """Parse a regularly laid out body with one numpy call per bone, or None to fall back."""
+    """Parse a regularly laid out body with one numpy call, or None to fall back.
+
+    The body's bytes are checked line by line at once (each line's bone name and count of
+    values), the names are blanked out, and every number is read by one ``np.fromstring``.
+    """
     body = lines[start:]
     while body and not body[-1].strip():
         body.pop()
@@ -68,32 +72,63 @@ def _parse_regular(lines: list[str], start: int, skeleton: AsfSkeleton) -> AmcMo
     if len(body) % per_frame:
         return None
     frames = len(body) // per_frame
-    number_lines = body[0::per_frame]
-    frame_numbers = floats_or_none(" ".join(number_lines))
-    if frame_numbers is None or frame_numbers.size != frames or not all(line.strip().isdigit() for line in number_lines):
+    if not all(line.strip().isdigit() for line in body[0::per_frame]):
         return None
     counts = _dof_counts(skeleton)
-    values: dict[str, np.ndarray] = {}
-    for slot in range(1, per_frame):
-        first = body[slot]
-        name = first.split(" ", 1)[0]
-        if name not in counts or name in values or (counts[name] and not first.startswith(name + " ")):
-            return None
-        block = "\n".join(body[slot::per_frame])
-        prefix = name + " "
-        # Every line of this slot must start with the bone's name, and nowhere else may it appear.
-        if counts[name] and (block.count(prefix) != frames or block.count("\n" + prefix) != frames - 1):
-            return None
-        if not counts[name] and set(body[slot::per_frame]) != {first}:
-            return None
-        numbers = floats_or_none(block.replace(prefix, " ")) if counts[name] else np.zeros(0)
-        if numbers is None or numbers.size != frames * counts[name] or "#" in block:
-            return None
-        values[name] = numbers.reshape(frames, counts[name])
-    if any(dofs and name not in values for name, dofs in counts.items()):
+    names = [body[slot].split(" ", 1)[0] for slot in range(1, per_frame)]
+    if len(set(names)) != len(names) or any(name not in counts for name in names):
+        return None
+    if any(dofs and name not in names for name, dofs in counts.items()):
         return None  # missing bones: an error or a warning, which the line parser gives
+    text = "\n".join(body)
+    if "#" in text:
+        return None
+    try:
+        data = text.encode("latin-1")
+        prefixes = [(name + " ").encode("latin-1") for name in names]
+    except UnicodeEncodeError:
+        return None
+    raw = np.frombuffer(data, dtype=np.uint8)
+    line_starts = np.concatenate([[0], np.flatnonzero(raw == 10) + 1])
+    expected_tokens = np.tile(np.array([1] + [1 + counts[name] for name in names]), frames)
+    if not _tokens_per_line_are(raw, line_starts, expected_tokens):
+        return None
+    line_starts = line_starts.reshape(frames, per_frame)
+    blanked = raw.copy()
+    for slot, prefix in enumerate(prefixes, start=1):
+        width = len(prefix) if counts[names[slot - 1]] else len(prefix) - 1
+        where = line_starts[:, slot, None] + np.arange(width)
+        if where[-1, -1] >= raw.size or not (raw[where] == np.frombuffer(prefix[:width], dtype=np.uint8)).all():
+            return None
+        blanked[where] = 32
+    numbers = floats_or_none(blanked.tobytes())
+    width = 1 + sum(counts[name] for name in names)
+    if numbers is None or numbers.size != frames * width:
+        return None
+    table = numbers.reshape(frames, width)
+    values: dict[str, np.ndarray] = {}
+    column = 1
+    for name in names:
+        if counts[name]:
+            values[name] = table[:, column:column + counts[name]].copy()
+            column += counts[name]
     root = values.pop(ROOT_NAME)
-    return AmcMotion(root, values, frame_numbers.astype(np.int64))
+    return AmcMotion(root, values, table[:, 0].astype(np.int64))
+
+
+def _tokens_per_line_are(raw: np.ndarray, line_starts: np.ndarray, expected: np.ndarray) -> bool:
+    """Whether line ``i`` of the bytes ``raw`` (lines start at ``line_starts``) holds ``expected[i]``
+    whitespace-separated tokens: the first token of each line must start on that line, and the
+    token before it on an earlier one.
+    """
+    blank = raw <= 32
+    token_start = ~blank
+    token_start[1:] &= blank[:-1]
+    starts = np.flatnonzero(token_start)
+    if starts.size != int(expected.sum()):
+        return False
+    first = np.concatenate([[0], np.cumsum(expected)[:-1]])
+    return bool((starts[first] >= line_starts).all() and (starts[first[1:] - 1] < line_starts[1:]).all())
 
 
 class _LineParser:
