@@ -130,7 +130,11 @@ class Skeleton:
     @cached_property
     def _levels(self) -> list[np.ndarray]:
         depth = self.depth()
-        return [np.flatnonzero(depth == d) for d in range(int(depth.max()) + 1)] if len(depth) else []
+        if not len(depth):
+            return []
+        # One stable sort instead of a scan per level: deep chains stay linear.
+        by_depth = np.argsort(depth, kind="stable")
+        return np.split(by_depth, np.cumsum(np.bincount(depth))[:-1])
 
     def levels(self) -> list[np.ndarray]:
         """Joint indices grouped by depth, so FK can process a whole level at once."""

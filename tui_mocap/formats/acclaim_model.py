@@ -49,11 +49,13 @@ class AsfSkeleton:
     documentation: str = ""
 
     def bone(self, name: str) -> AsfBone:
-        return self._by_name[name]
-
-    @property
-    def _by_name(self) -> dict[str, AsfBone]:
-        return {bone.name: bone for bone in self.bones}
+        # The index is rebuilt only when the bone list changed, so looking up every bone
+        # of a large skeleton stays linear.
+        index = self.__dict__.get("_by_name")
+        if index is None or index[0] is not self.bones or index[1] != len(self.bones) or index[2].get(name, _MISSING).name != name:
+            index = (self.bones, len(self.bones), {bone.name: bone for bone in self.bones})
+            self.__dict__["_by_name"] = index
+        return index[2][name]
 
     def depth_first(self) -> list[str]:
         """Bone names below the root, depth first in :hierarchy order (the root itself excluded).
@@ -85,3 +87,6 @@ class AmcMotion:
     @property
     def frame_count(self) -> int:
         return int(self.root.shape[0])
+
+
+_MISSING = AsfBone("", np.zeros(3), 0.0, np.zeros(3), "XYZ")  # a name no lookup asks for (names are non-empty)

@@ -265,6 +265,7 @@ def parse_asf(text: str, path: str | Path = "<string>", warnings: list[str] | No
     skeleton = AsfSkeleton(bones=[], children={})
     seen_sections: set[str] = set()
     hierarchy_line: _Line | None = None
+    bone_names: set[str] = set()
     if src.peek() is None:
         raise src.error(1, 1, "empty file, expected ASF keywords", expected=":version, :name, :root, :bonedata, :hierarchy")
     while (line := src.take()) is not None:
@@ -292,12 +293,13 @@ def parse_asf(text: str, path: str | Path = "<string>", warnings: list[str] | No
                 if more.keyword != "begin":
                     raise src.error(more.number, more.tokens[0][1], "expected 'begin' of a bone", found=more.tokens[0][0], expected="begin")
                 bone = _parse_bone(src, more, warnings)
-                if bone.name == ROOT_NAME or any(b.name == bone.name for b in skeleton.bones):
+                if bone.name == ROOT_NAME or bone.name in bone_names:
                     raise src.error(more.number, more.tokens[0][1], f"bone name {bone.name!r} is used twice", found=bone.name, expected="a unique bone name")
                 skeleton.bones.append(bone)
+                bone_names.add(bone.name)
         elif keyword == ":hierarchy":
             hierarchy_line = line
-            skeleton.children = _parse_hierarchy(src, line, {b.name for b in skeleton.bones})
+            skeleton.children = _parse_hierarchy(src, line, bone_names)
         else:
             warnings.append(f"line {line.number}: unknown section {line.tokens[0][0]!r} skipped")
             while (more := src.peek()) is not None and not _is_keyword(more):

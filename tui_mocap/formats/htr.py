@@ -241,6 +241,7 @@ def _to_motion(order_of: list[str], parent_of: dict[str, str], base: dict[str, l
     warnings: list[str] = []
     rotation_channels = tuple(f"{axis}rotation" for axis in order)
     xyz_to_order = ["XYZ".index(axis) for axis in order]
+    turned = _with_base_rotations(order_of, base, frames, order, to_degrees, xyz_to_order)
     for name in order_of:
         base_values = np.array(base[name])
         block = frames[name]
@@ -248,20 +249,15 @@ def _to_motion(order_of: list[str], parent_of: dict[str, str], base: dict[str, l
         translation = base_translation + block[:, 1:4] * scale
         is_root = parent_of[name] == "GLOBAL"
         moves = is_root or bool(np.any(block[:, 1:4]))
-        base_angles = to_degrees(base_values[3:6])[xyz_to_order]
-        frame_angles = to_degrees(block[:, 4:7])[:, xyz_to_order]
-        if np.any(base_angles):
-            local = euler_to_matrix(base_angles, order) @ euler_to_matrix(frame_angles, order)
-            angles = matrix_to_euler_continuous(local[:, None], order)[:, 0]
-        else:
-            angles = frame_angles
+        angles = turned[name] if name in turned else to_degrees(block[:, 4:7])[:, xyz_to_order]
         channels = (("Xposition", "Yposition", "Zposition") if moves else ()) + rotation_channels
         joints.append(Joint(name, -1 if is_root else index[parent_of[name]], base_translation, channels))
         if moves:
             columns.extend(translation.T)
         columns.extend(angles.T)
+    parents = set(parent_of.values())
     for name in order_of:
-        if not any(parent_of[other] == name for other in order_of):
+        if name not in parents:
             length = base[name][6] * scale
             bone_scale = frames[name][:, 7] if frame_count else np.ones(1)
             tip = np.zeros(3)
@@ -271,6 +267,19 @@ def _to_motion(order_of: list[str], parent_of: dict[str, str], base: dict[str, l
                 warnings.append(f"segment {name!r}: its bone scale factor changes over time; its End Site uses the first frame's")
     values = np.stack(columns, axis=1) if columns else np.zeros((frame_count, 0))
     return Motion(Skeleton(joints, end_sites), values, 1.0 / rate, warnings, path, "htr")
+
+
+def _with_base_rotations(order_of: list[str], base: dict[str, list[float]], frames: dict[str, np.ndarray], order: str,
+                         to_degrees, xyz_to_order: list[int]) -> dict[str, np.ndarray]:
+    """Angles of R(base)·R(frame) for every segment with a base rotation, all segments in one numpy pass."""
+    turned = [name for name in order_of if np.any(to_degrees(np.array(base[name][3:6])))]
+    if not turned:
+        return {}
+    base_angles = np.stack([to_degrees(np.array(base[name][3:6]))[xyz_to_order] for name in turned])  # (S, 3)
+    frame_angles = np.stack([to_degrees(frames[name][:, 4:7])[:, xyz_to_order] for name in turned], axis=1)  # (F, S, 3)
+    local = euler_to_matrix(base_angles, order) @ euler_to_matrix(frame_angles, order)
+    angles = matrix_to_euler_continuous(local, order)
+    return {name: angles[:, slot] for slot, name in enumerate(turned)}
 
 
 def read_htr(path: str | Path) -> Motion:
