@@ -6,17 +6,17 @@ Exit codes: 0 ok, 1 invalid input (``path:line:col: error: ...`` on stderr), 2 u
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import json
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-import numpy as np
-
 from .errors import MotionFileError
 from .wording import counted
+
+TYPE_CHECKING = False  # type checkers read this as True
+if TYPE_CHECKING:  # numpy and the readers load with the command that needs them, not for --version
+    import numpy as np
 
 EXIT_OK, EXIT_INVALID, EXIT_USAGE = 0, 1, 2
 
@@ -91,6 +91,8 @@ def _write_output(text: str, output: str | None) -> None:
 
 
 def _round_list(array: np.ndarray, digits: int = 6) -> list:
+    import numpy as np
+
     return np.round(array, digits).tolist()
 
 
@@ -155,6 +157,11 @@ def cmd_positions(args: argparse.Namespace) -> int:
     if args.format == "json":
         text = json.dumps({"joints": names, "frames": _round_list(points)}, ensure_ascii=False) + "\n"
     else:
+        import csv
+        import io
+
+        import numpy as np
+
         buffer = io.StringIO()
         writer = csv.writer(buffer, lineterminator="\n")
         writer.writerow(["frame"] + [f"{n}.{a}" for n in names for a in "xyz"])

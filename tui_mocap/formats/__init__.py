@@ -2,29 +2,45 @@
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from ..errors import UnsupportedFormatError
-from ..motion import Motion
-from . import amc, asf, ask, bva, bvh, dlc_motion, htr
 
-Reader = Callable[[Path], Motion]
-Writer = Callable[[Motion, Path], None]
+if TYPE_CHECKING:
+    from ..motion import Motion
+
+Reader = Callable[..., "Motion"]
+Writer = Callable[..., None]
+
+
+def _on_first_call(module: str, function: str) -> Callable[..., Any]:
+    """``module.function``, imported when first called: a BVH command never loads the
+    readers of other formats (the DeepLabCut one brings in the whole annotation package)."""
+
+    def call(*args: Any, **kwargs: Any) -> Any:
+        return getattr(importlib.import_module(f"{__name__}.{module}"), function)(*args, **kwargs)
+
+    call.__name__ = call.__qualname__ = function
+    call.__doc__ = f"{__name__}.{module}.{function}, imported on first call."
+    return call
+
 
 READERS: dict[str, Reader] = {
-    ".bvh": bvh.read_bvh,
-    ".asf": asf.read_asf,
-    ".amc": amc.read_amc,
-    ".bva": bva.read_bva,
-    ".ask": ask.read_ask,
-    ".htr": htr.read_htr,
-    ".csv": dlc_motion.read_dlc_motion,
+    ".bvh": _on_first_call("bvh", "read_bvh"),
+    ".asf": _on_first_call("asf", "read_asf"),
+    ".amc": _on_first_call("amc", "read_amc"),
+    ".bva": _on_first_call("bva", "read_bva"),
+    ".ask": _on_first_call("ask", "read_ask"),
+    ".htr": _on_first_call("htr", "read_htr"),
+    ".csv": _on_first_call("dlc_motion", "read_dlc_motion"),
 }
 WRITERS: dict[str, Writer] = {
-    ".bvh": bvh.write_bvh,
-    ".asf": asf.write_asf,
-    ".amc": amc.write_amc,
+    ".bvh": _on_first_call("bvh", "write_bvh"),
+    ".asf": _on_first_call("asf", "write_asf"),
+    ".amc": _on_first_call("amc", "write_amc"),
 }
 # Readers that take a separate skeleton file (``load(path, skeleton=...)``).
 TAKES_SKELETON = {".amc", ".csv"}
