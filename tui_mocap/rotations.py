@@ -92,25 +92,29 @@ def matrix_to_euler_continuous(matrices: np.ndarray, order: str) -> np.ndarray:
     start_second = np.abs(wrapped(second[0])).sum(-1) < np.abs(wrapped(first[0])).sum(-1) - 1e-9
     states = np.empty(first.shape[:-1], dtype=bool)  # True: the second triple
     states[0] = start_second
-    states[1:] = False
     if frames > 1:
-        # Usually every frame keeps the principal triple: then the steps after it are all
-        # we need to know, and the scan over both states is skipped.
-        from_first = np.abs(wrapped(np.stack([first[1:], second[1:]]) - first[:-1])).sum(-1)  # (new, F-1, ...)
-        stays_first = not start_second.any() and not (from_first[1] < from_first[0] - 1e-9).any()
-    if frames > 1 and not stays_first:
-        candidates = np.stack([first, second])  # (2, F, ...)
-        # distance[new, old]: from the previous frame's triple `old` to this frame's triple `new`.
-        distance = np.abs(wrapped(candidates[:, None, 1:] - candidates[None, :, :-1])).sum(-1)
-        steps = distance[1] < distance[0] - 1e-9  # (old, F-1, ...): take the second triple after `old`
-        prefix = np.moveaxis(steps, 0, 1)  # (F-1, old, ...)
-        shift = 1
-        while shift < prefix.shape[0]:
-            earlier, later = prefix[:-shift], prefix[shift:]
-            composed = np.where(earlier, later[:, 1:2], later[:, 0:1])
-            prefix = np.concatenate([prefix[:shift], composed])
-            shift *= 2
-        states[1:] = np.where(start_second, prefix[:, 1], prefix[:, 0])
+        # The four distances between consecutive frames' triples need only four wrapped
+        # differences: with |w(x + 180)| = 180 - |w(x)|, the second triple (a+180, 180-b,
+        # c+180) is as far from the previous second as the first from the previous first
+        # ("same"), and either is as far from the other kind ("crossed").
+        turn_a = np.abs(wrapped(np.diff(first[..., 0], axis=0)))
+        turn_b = np.abs(wrapped(np.diff(first[..., 1], axis=0)))
+        turn_c = np.abs(wrapped(np.diff(first[..., 2], axis=0)))
+        sum_b = np.abs(wrapped(first[1:, ..., 1] + first[:-1, ..., 1]))
+        same = turn_a + turn_b + turn_c
+        crossed = 540.0 - turn_a - turn_c - sum_b
+        after_first = crossed < same - 1e-9  # take the second triple after a first one
+        if not start_second.any() and not after_first.any():
+            states[1:] = False  # every frame keeps the principal triple: no scan needed
+        else:
+            prefix = np.stack([after_first, same < crossed - 1e-9], axis=1)  # (F-1, old, ...)
+            shift = 1
+            while shift < prefix.shape[0]:
+                earlier, later = prefix[:-shift], prefix[shift:]
+                composed = np.where(earlier, later[:, 1:2], later[:, 0:1])
+                prefix = np.concatenate([prefix[:shift], composed])
+                shift *= 2
+            states[1:] = np.where(start_second, prefix[:, 1], prefix[:, 0])
     chosen = np.where(states[..., None], second, first)
     chosen[0] = wrapped(chosen[0])
     if frames > 1 and np.abs(np.diff(chosen, axis=0)).max() < 180.0:
