@@ -117,6 +117,11 @@ def matrix_to_euler_continuous(matrices: np.ndarray, order: str) -> np.ndarray:
             states[1:] = np.where(start_second, prefix[:, 1], prefix[:, 0])
     chosen = np.where(states[..., None], second, first)
     chosen[0] = wrapped(chosen[0])
-    if frames > 1 and np.abs(np.diff(chosen, axis=0)).max() < 180.0:
-        return chosen  # no 360-degree turn to undo: what np.unwrap would return
-    return np.unwrap(chosen, period=360.0, axis=0)
+    if frames < 2:
+        return chosen
+    # np.unwrap changes only curves with a step of 180 degrees or more: unwrap just those.
+    curves = chosen.reshape(frames, -1)
+    jumps = np.flatnonzero((np.abs(np.diff(curves, axis=0)) >= 180.0).any(axis=0) | ~np.isfinite(curves).all(axis=0))
+    if jumps.size:
+        curves[:, jumps] = np.unwrap(curves[:, jumps], period=360.0, axis=0)
+    return chosen

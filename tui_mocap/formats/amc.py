@@ -33,6 +33,26 @@ def _header_end(lines: list[str]) -> int:
     return len(lines)
 
 
+def _header_lines(text: str) -> tuple[list[str], int]:
+    """The header's lines (as :func:`_header_end` counts them) and where the motion lines start.
+
+    >>> _header_lines(":DEGREES\\n# note\\n1\\nroot 0 0 0\\n")
+    ([':DEGREES', '# note'], 16)
+    """
+    header: list[str] = []
+    offset = 0
+    while offset < len(text):
+        end = text.find("\n", offset)
+        end = len(text) if end < 0 else end
+        line = text[offset:end]
+        stripped = line.strip()
+        if stripped and not stripped.startswith(("#", ":")):
+            return header, offset
+        header.append(line)
+        offset = end + 1
+    return header, len(text)
+
+
 _FRAME_TIME_COMMENT = re.compile(r"#\s*frame time:?\s*(\S+)", re.IGNORECASE)
 
 
@@ -56,49 +76,54 @@ def _dof_counts(skeleton: AsfSkeleton) -> dict[str, int]:
 
 
 def _parse_regular(lines: list[str], start: int, skeleton: AsfSkeleton) -> AmcMotion | None:
-    """Parse a regularly laid out body with one numpy call, or None to fall back.
+    """Parse a regularly laid out body (``lines[start:]``) with one numpy call, or None to fall back."""
+    return _parse_regular_body("\n".join(lines[start:]), skeleton)
 
-    The body's bytes are checked line by line at once (each line's bone name and count of
-    values), the names are blanked out, and every number is read by one ``np.fromstring``.
+
+def _parse_regular_body(body: str, skeleton: AsfSkeleton) -> AmcMotion | None:
+    """Parse the motion lines ``body`` if they are laid out regularly, else None.
+
+    Regular: a frame number line, then the same bone lines in the same order in every frame,
+    no comments, no blank lines. The bytes are checked line by line at once (frame lines,
+    each line's bone name and count of values), the names are blanked out, and every number
+    is read by one ``np.fromstring``.
     """
-    body = lines[start:]
-    while body and not body[-1].strip():
-        body.pop()
-    if not body or not body[0].strip().isdigit():
+    body = body.rstrip()
+    if not body or "#" in body:
         return None
-    per_frame = 1
-    while per_frame < len(body) and not body[per_frame].strip().isdigit():
-        per_frame += 1
-    if len(body) % per_frame:
+    try:
+        data = body.encode("latin-1")
+    except UnicodeEncodeError:
         return None
-    frames = len(body) // per_frame
-    if not all(line.strip().isdigit() for line in body[0::per_frame]):
+    raw = np.frombuffer(data, dtype=np.uint8)
+    newlines = np.flatnonzero(raw == 10)
+    line_starts = np.concatenate([[0], newlines + 1])
+    # A frame number line holds nothing but digits and white space.
+    other = (raw > 32) & ((raw < 48) | (raw > 57))
+    frame_lines = np.flatnonzero(np.add.reduceat(other, line_starts, dtype=np.int64) == 0)
+    count = line_starts.size
+    if not frame_lines.size or frame_lines[0] != 0:
         return None
+    per_frame = int(frame_lines[1]) if frame_lines.size > 1 else count
+    if count % per_frame or not np.array_equal(frame_lines, np.arange(0, count, per_frame)):
+        return None
+    frames = count // per_frame
     counts = _dof_counts(skeleton)
-    names = [body[slot].split(" ", 1)[0] for slot in range(1, per_frame)]
+    ends = np.concatenate([newlines, [raw.size]])
+    names = [body[line_starts[slot]:ends[slot]].split(" ", 1)[0] for slot in range(1, per_frame)]
     if len(set(names)) != len(names) or any(name not in counts for name in names):
         return None
     if any(dofs and name not in names for name, dofs in counts.items()):
         return None  # missing bones: an error or a warning, which the line parser gives
-    text = "\n".join(body)
-    if "#" in text:
-        return None
-    try:
-        data = text.encode("latin-1")
-        prefixes = [(name + " ").encode("latin-1") for name in names]
-    except UnicodeEncodeError:
-        return None
-    raw = np.frombuffer(data, dtype=np.uint8)
-    line_starts = np.concatenate([[0], np.flatnonzero(raw == 10) + 1])
     expected_tokens = np.tile(np.array([1] + [1 + counts[name] for name in names]), frames)
     if not _tokens_per_line_are(raw, line_starts, expected_tokens):
         return None
     line_starts = line_starts.reshape(frames, per_frame)
     blanked = raw.copy()
-    for slot, prefix in enumerate(prefixes, start=1):
-        width = len(prefix) if counts[names[slot - 1]] else len(prefix) - 1
-        where = line_starts[:, slot, None] + np.arange(width)
-        if where[-1, -1] >= raw.size or not (raw[where] == np.frombuffer(prefix[:width], dtype=np.uint8)).all():
+    for slot, name in enumerate(names, start=1):
+        prefix = (name + " " if counts[name] else name).encode("latin-1")
+        where = line_starts[:, slot, None] + np.arange(len(prefix))
+        if where[-1, -1] >= raw.size or not (raw[where] == np.frombuffer(prefix, dtype=np.uint8)).all():
             return None
         blanked[where] = 32
     numbers = floats_or_none(blanked.tobytes())
@@ -214,16 +239,17 @@ class _LineParser:
 def parse_amc(text: str, skeleton: AsfSkeleton, path: str | Path = "<string>", warnings: list[str] | None = None) -> AmcMotion:
     """Parse AMC text against ``skeleton``; angles are returned in degrees."""
     warnings = [] if warnings is None else warnings
-    lines = text.split("\n")
-    start = _header_end(lines)
-    keywords = {line.strip().split()[0].upper() for line in lines[:start] if line.strip().startswith(":")}
+    header, offset = _header_lines(text)
+    start = len(header)
+    keywords = {line.strip().split()[0].upper() for line in header if line.strip().startswith(":")}
     radians = ":RADIANS" in keywords or (":DEGREES" not in keywords and skeleton.angle_unit == "rad")
     fully_specified = ":FULLY-SPECIFIED" in keywords
-    if start == len(lines):
-        raise AmcError(path, len(lines), 1, "no frames in the motion data", expected="a frame number line")
-    motion = _parse_regular(lines, start, skeleton)
+    if offset >= len(text):
+        line_count = text.count("\n") + 1
+        raise AmcError(path, line_count, 1, "no frames in the motion data", expected="a frame number line")
+    motion = _parse_regular_body(text[offset:], skeleton)
     if motion is None:
-        motion = _LineParser(path, lines, skeleton, fully_specified, warnings).parse(start)
+        motion = _LineParser(path, text.split("\n"), skeleton, fully_specified, warnings).parse(start)
     steps = np.diff(motion.frame_numbers)
     if steps.size and not (steps == 1).all():
         at = int(np.flatnonzero(steps != 1)[0])

@@ -39,7 +39,21 @@ def read_text(path: Path, error: type[MotionFileError] = MotionFileError, what: 
         raw = path.read_bytes()
     except OSError as exc:
         raise error(path, 0, 0, f"cannot read {what}: {exc.strerror or exc}") from None
-    return normalise_newlines(decode(raw))
+    return normalise_newlines(decode(without_crlf(raw)))
+
+
+def without_crlf(raw: bytes) -> bytes:
+    r"""``raw`` with each CR LF made LF, by numpy: str.replace takes 15 ms on a 2 MB CRLF take.
+
+    >>> without_crlf(b"a\r\nb\rc\r\n")
+    b'a\nb\rc\n'
+    """
+    if b"\r\n" not in raw:
+        return raw
+    data = np.frombuffer(raw, dtype=np.uint8)
+    keep = np.ones(data.size, dtype=bool)
+    keep[:-1] = (data[:-1] != 13) | (data[1:] != 10)
+    return data[keep].tobytes()
 
 
 def decode(raw: bytes) -> str:
