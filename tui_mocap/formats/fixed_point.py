@@ -59,16 +59,18 @@ def _format_block(values: np.ndarray, precision: int) -> bytes:
     scale = float(10**precision)
     with np.errstate(invalid="ignore", over="ignore"):
         scaled = np.rint(values.ravel() * scale)
-        exact = np.abs(scaled) < _EXACT_LIMIT  # also False for inf and nan
-    if exact.all():
-        return _digit_matrix(scaled, precision, values.shape[1])
+        magnitude = np.abs(scaled)
+        if magnitude.max() < _EXACT_LIMIT:  # False for inf and nan too
+            return _digit_matrix(scaled, magnitude, precision, values.shape[1])
+        exact = magnitude < _EXACT_LIMIT
     rounded = round_like_writer(values, precision)
     exact_rows = exact.reshape(values.shape).all(axis=1)
     row_format = " ".join([f"%.{precision}f"] * values.shape[1])
     pieces: list[bytes] = []
     for row, row_is_exact in zip(rounded, exact_rows.tolist()):  # rare: only blocks holding an inexact value
         if row_is_exact:
-            pieces.append(_digit_matrix(np.rint(row * scale), precision, row.size))
+            scaled = np.rint(row * scale)
+            pieces.append(_digit_matrix(scaled, np.abs(scaled), precision, row.size))
         else:
             pieces.append((row_format % tuple(row.tolist()) + "\n").encode("latin-1"))
     return b"".join(pieces)
@@ -92,8 +94,9 @@ _LOOKUPS: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 _SIGN_QUAD = _MINUS << 24  # "\0\0\0-"
 
 
-def _digit_matrix(scaled: np.ndarray, precision: int, columns: int) -> bytes:
-    """The text of whole numbers ``scaled`` (digits of values times ``10**precision``).
+def _digit_matrix(scaled: np.ndarray, magnitude: np.ndarray, precision: int, columns: int) -> bytes:
+    """The text of whole numbers ``scaled`` (digits of values times ``10**precision``; ``magnitude``
+    holds their absolute values).
 
     Each value gets a row of a byte matrix: its sign and whole digits right-aligned in
     4-byte quads, then point, decimals and separator in aligned byte pairs, so that every
@@ -106,23 +109,25 @@ def _digit_matrix(scaled: np.ndarray, precision: int, columns: int) -> bytes:
     pair, full, lead = _LOOKUPS
     lead = lead.ravel()
     negative = scaled < 0
-    lead_row = negative.astype(np.uint32) * np.uint32(10_000)
-    magnitude = np.abs(scaled)
+    lead_row = negative * np.uint32(10_000)
     unit = 10**precision
     whole_float = np.floor(magnitude / unit)
     largest = int(whole_float.max())
     quads = (len(str(largest)) + 1 + 3) // 4  # digits and sign
-    tail = precision + 1 + (1 if precision else 0)  # point and decimals, separator
-    width = -(-(4 * quads + tail + 1) // 4) * 4  # whole quads, room for a pad byte after the separator
+    pairs = 1 + (precision - 1) // 2 + 1 if precision else 1  # point and decimals, separator (and a pad)
+    width = -(-(4 * quads + 2 * pairs) // 4) * 4  # a row is whole quads
     count = scaled.size
-    matrix = np.zeros((count, width), dtype=np.uint8)
+    matrix = np.empty((count, width), dtype=np.uint8)
+    matrix[:, 4 * quads + 2 * pairs:] = 0
     as_quads = matrix.view(np.uint32)
     as_pairs = matrix.view(np.uint16)
     whole_type = _narrowest(largest)
     whole = whole_float.astype(whole_type)
     for index in range(quads):  # quad ``index`` counted from the units digit leftwards
         low = 10 ** (4 * index)
-        chunk = (whole // whole_type(low)) % whole_type(10_000) if index else whole % whole_type(10_000)
+        above_low = whole // whole_type(low) if index else whole
+        # numpy's integer % is slow: x - (x // n) * n, and nothing at all where x < n is known
+        chunk = above_low if index + 1 == quads and largest < low * 10_000 else above_low - (above_low // whole_type(10_000)) * whole_type(10_000)
         text = lead[lead_row + chunk]
         if index:
             above = whole >= low
@@ -131,11 +136,8 @@ def _digit_matrix(scaled: np.ndarray, precision: int, columns: int) -> bytes:
         if index + 1 < quads:  # a number with more digits: this quad is full, its sign is further left
             text = np.where(whole >= low * 10_000, full[chunk], text)
         as_quads[:, quads - 1 - index] = text
-    end_of_row = np.zeros(count, dtype=np.uint32)
-    end_of_row.reshape(-1, columns)[:, -1] = 1
+    end_of_row = _ends_of_rows(count, columns)
     pair_index = 2 * quads
-    separator_pairs = np.array([_SPACE, _NEWLINE], dtype=np.uint16)
-    pair_with_separator = np.array([_DIGIT + d | separator << 8 for separator in (_SPACE, _NEWLINE) for d in range(10)], dtype=np.uint16)
     if precision:
         fraction = (magnitude - whole_float * unit).astype(_narrowest(unit))  # exact: all below 2**50
         rest_unit = 10 ** (precision - 1)
@@ -144,16 +146,35 @@ def _digit_matrix(scaled: np.ndarray, precision: int, columns: int) -> bytes:
         as_pairs[:, pair_index] = _POINT | (first.astype(np.uint16) + _DIGIT) << 8
         pair_index += 1
         digits_left = precision - 1
-        while digits_left >= 2:
+        while digits_left >= 2:  # left to right, so each pair is below 100 without a %
             digits_left -= 2
-            as_pairs[:, pair_index] = pair[(rest // rest.dtype.type(10**digits_left)) % rest.dtype.type(100)]
+            below = rest.dtype.type(10**digits_left)
+            top = rest // below
+            as_pairs[:, pair_index] = pair[top]
+            rest = rest - top * below
             pair_index += 1
         if digits_left:  # the last decimal shares its pair with the separator
-            last = pair_with_separator[rest % rest.dtype.type(10) + end_of_row * rest.dtype.type(10)]
-            as_pairs[:, pair_index] = last
+            as_pairs[:, pair_index] = _DIGIT_AND_SEPARATOR[rest + end_of_row * rest.dtype.type(10)]
             return _squeeze(matrix)
-    as_pairs[:, pair_index] = separator_pairs[end_of_row]
+    as_pairs[:, pair_index] = _SEPARATOR_AND_PAD[end_of_row]
     return _squeeze(matrix)
+
+
+_SEPARATOR_AND_PAD = np.array([_SPACE, _NEWLINE], dtype=np.uint16)
+_DIGIT_AND_SEPARATOR = np.array([_DIGIT + d | separator << 8 for separator in (_SPACE, _NEWLINE) for d in range(10)], dtype=np.uint16)
+_ENDS_OF_ROWS: dict[tuple[int, int], np.ndarray] = {}
+
+
+def _ends_of_rows(count: int, columns: int) -> np.ndarray:
+    """1 for the last value of each row of ``count`` values in rows of ``columns``, else 0 (kept for the next block)."""
+    key = (count, columns)
+    if key not in _ENDS_OF_ROWS:
+        if len(_ENDS_OF_ROWS) > 8:
+            _ENDS_OF_ROWS.clear()
+        ends = np.zeros(count, dtype=np.uint32)
+        ends.reshape(-1, columns)[:, -1] = 1
+        _ENDS_OF_ROWS[key] = ends
+    return _ENDS_OF_ROWS[key]
 
 
 def _squeeze(matrix: np.ndarray) -> bytes:
