@@ -1,4 +1,4 @@
-"""Forward kinematics over all frames at once."""
+"""Forward kinematics over all frames, a block of frames and a chunk of hierarchy levels at a time."""
 
 from __future__ import annotations
 

@@ -4,7 +4,7 @@ An AMC file is a header (``:FULLY-SPECIFIED``, ``:DEGREES`` or ``:RADIANS``, ``#
 and then numbered frames, each a frame number line followed by one line per bone:
 the bone's name and its values in the order of the bone's ``dof`` (the root's ``order``).
 Files laid out regularly (the same bones in the same order every frame, as every CMU file
-is) are parsed by numpy a bone at a time; anything else goes through a line-by-line parser
+is) are checked and read by numpy in one pass; anything else goes through a line-by-line parser
 that also pinpoints errors.
 """
 

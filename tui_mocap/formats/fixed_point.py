@@ -1,4 +1,4 @@
-"""Rows of numbers as fixed-point text, built by numpy a digit column at a time.
+"""Rows of numbers as fixed-point text, built by numpy four bytes of text at a time.
 
 ``format_rows(values, p)`` gives exactly what ``" ".join("%.{p}f" % v for v in row)`` gives
 for each row of ``np.round(values, p) + 0.0`` (what the BVH writer has always written),
@@ -76,9 +76,8 @@ def _format_block(values: np.ndarray, precision: int) -> bytes:
     return b"".join(pieces)
 
 
-def _digit_lookups() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Little-endian byte pairs and quads: the text pieces the digit matrix is built from."""
-    pair = np.array([(_DIGIT + i // 10) | (_DIGIT + i % 10) << 8 for i in range(100)], dtype=np.uint16)
+def _digit_lookups() -> tuple[np.ndarray, np.ndarray]:
+    """Little-endian quads: the pieces of a number's whole part."""
 
     def quad(text: str) -> int:
         raw = text.rjust(4, "\0").encode("ascii")
@@ -87,10 +86,10 @@ def _digit_lookups() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     full = np.array([quad(f"{i:04d}") for i in range(10_000)], dtype=np.uint32)
     # [sign, chunk]: the leading digits of a number, and its sign when it fits in the quad.
     lead = np.array([[quad(("-" if sign and i < 1000 else "") + str(i)) for i in range(10_000)] for sign in (0, 1)], dtype=np.uint32)
-    return pair, full, lead
+    return full, lead
 
 
-_LOOKUPS: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+_LOOKUPS: tuple[np.ndarray, np.ndarray] | None = None
 _SIGN_QUAD = _MINUS << 24  # "\0\0\0-"
 
 
@@ -98,15 +97,15 @@ def _digit_matrix(scaled: np.ndarray, magnitude: np.ndarray, precision: int, col
     """The text of whole numbers ``scaled`` (digits of values times ``10**precision``; ``magnitude``
     holds their absolute values).
 
-    Each value gets a row of a byte matrix: its sign and whole digits right-aligned in
-    4-byte quads, then point, decimals and separator in aligned byte pairs, so that every
-    piece is one table lookup and one numpy write. The zero bytes left of short numbers
-    and after the separator are squeezed out at the end.
+    Each value gets a row of a byte matrix of 4-byte quads: its sign and whole digits
+    right-aligned, then point, decimals and separator, so that every quad is one table
+    lookup and one numpy write. The zero bytes left of short numbers and after the
+    separator are squeezed out at the end.
     """
     global _LOOKUPS
     if _LOOKUPS is None:
         _LOOKUPS = _digit_lookups()
-    pair, full, lead = _LOOKUPS
+    full, lead = _LOOKUPS
     lead = lead.ravel()
     negative = scaled < 0
     lead_row = negative * np.uint32(10_000)
@@ -114,13 +113,10 @@ def _digit_matrix(scaled: np.ndarray, magnitude: np.ndarray, precision: int, col
     whole_float = np.floor(magnitude / unit)
     largest = int(whole_float.max())
     quads = (len(str(largest)) + 1 + 3) // 4  # digits and sign
-    pairs = 1 + (precision - 1) // 2 + 1 if precision else 1  # point and decimals, separator (and a pad)
-    width = -(-(4 * quads + 2 * pairs) // 4) * 4  # a row is whole quads
+    tail = _tail_quads(precision)
     count = scaled.size
-    matrix = np.empty((count, width), dtype=np.uint8)
-    matrix[:, 4 * quads + 2 * pairs:] = 0
+    matrix = np.empty((count, 4 * (quads + len(tail))), dtype=np.uint8)
     as_quads = matrix.view(np.uint32)
-    as_pairs = matrix.view(np.uint16)
     whole_type = _narrowest(largest)
     whole = whole_float.astype(whole_type)
     for index in range(quads):  # quad ``index`` counted from the units digit leftwards
@@ -137,31 +133,61 @@ def _digit_matrix(scaled: np.ndarray, magnitude: np.ndarray, precision: int, col
             text = np.where(whole >= low * 10_000, full[chunk], text)
         as_quads[:, quads - 1 - index] = text
     end_of_row = _ends_of_rows(count, columns)
-    pair_index = 2 * quads
-    if precision:
-        fraction = (magnitude - whole_float * unit).astype(_narrowest(unit))  # exact: all below 2**50
-        rest_unit = 10 ** (precision - 1)
-        first = fraction // fraction.dtype.type(rest_unit)
-        rest = fraction - first * fraction.dtype.type(rest_unit)
-        as_pairs[:, pair_index] = _POINT | (first.astype(np.uint16) + _DIGIT) << 8
-        pair_index += 1
-        digits_left = precision - 1
-        while digits_left >= 2:  # left to right, so each pair is below 100 without a %
-            digits_left -= 2
-            below = rest.dtype.type(10**digits_left)
-            top = rest // below
-            as_pairs[:, pair_index] = pair[top]
-            rest = rest - top * below
-            pair_index += 1
-        if digits_left:  # the last decimal shares its pair with the separator
-            as_pairs[:, pair_index] = _DIGIT_AND_SEPARATOR[rest + end_of_row * rest.dtype.type(10)]
-            return _squeeze(matrix)
-    as_pairs[:, pair_index] = _SEPARATOR_AND_PAD[end_of_row]
+    fraction = (magnitude - whole_float * unit).astype(_narrowest(unit))  # exact: all below 2**50
+    digits_left = precision
+    for slot, (digits, with_separator, table) in enumerate(tail, start=quads):
+        if not digits:  # the separator alone
+            as_quads[:, slot] = table[end_of_row]
+            continue
+        digits_left -= digits
+        if digits_left:  # left to right, so each group is below 10**digits without a %
+            below = fraction.dtype.type(10**digits_left)
+            group = fraction // below
+            fraction = fraction - group * below
+        else:
+            group = fraction
+        as_quads[:, slot] = table[group * fraction.dtype.type(2) + end_of_row] if with_separator else table[group]
     return _squeeze(matrix)
 
 
-_SEPARATOR_AND_PAD = np.array([_SPACE, _NEWLINE], dtype=np.uint16)
-_DIGIT_AND_SEPARATOR = np.array([_DIGIT + d | separator << 8 for separator in (_SPACE, _NEWLINE) for d in range(10)], dtype=np.uint16)
+_TAILS: dict[int, list[tuple[int, bool, np.ndarray]]] = {}
+
+
+def _tail_quads(precision: int) -> list[tuple[int, bool, np.ndarray]]:
+    """The 4-byte pieces of ``.DDDD...D`` and the separator after a number's whole part.
+
+    Each piece: how many decimals it holds, whether it ends in the separator, and its table
+    (indexed by those decimals' value, times 2 plus 1 at the end of a row if it holds the
+    separator). Zero bytes pad the last piece.
+    """
+    if precision not in _TAILS:
+        text_slots = ["."] * (precision > 0) + ["d"] * precision + ["s"]
+        pieces = []
+        for start in range(0, len(text_slots), 4):
+            slots = text_slots[start:start + 4]
+            digits = slots.count("d")
+            with_separator = "s" in slots
+            value = np.arange(10**digits)
+            quad = np.zeros((value.size, 4), dtype=np.uint8)
+            digit_place = digits
+            for position, slot in enumerate(slots):
+                if slot == ".":
+                    quad[:, position] = _POINT
+                elif slot == "d":
+                    digit_place -= 1
+                    quad[:, position] = _DIGIT + (value // 10**digit_place) % 10
+            table = quad.view("<u4").ravel()
+            if with_separator:
+                sep_position = slots.index("s")
+                both = np.repeat(quad, 2, axis=0)
+                both[0::2, sep_position] = _SPACE
+                both[1::2, sep_position] = _NEWLINE
+                table = both.view("<u4").ravel()
+            pieces.append((digits, with_separator, table.copy()))
+        _TAILS[precision] = pieces
+    return _TAILS[precision]
+
+
 _ENDS_OF_ROWS: dict[tuple[int, int], np.ndarray] = {}
 
 
