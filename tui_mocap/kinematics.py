@@ -135,7 +135,7 @@ def local_transforms(skeleton: Skeleton, values: np.ndarray) -> tuple[np.ndarray
 # blocks, and within a block the hierarchy in chunks of levels, each of about this many
 # joint-frames. Deep hierarchies get longer blocks: each level costs a few numpy calls per
 # block, which must stay a small share of the work.
-BLOCK_JOINT_FRAMES = 1 << 14
+BLOCK_JOINT_FRAMES = 1 << 13
 MAX_LEVEL_BLOCK_FRAMES = 256
 
 
@@ -143,7 +143,7 @@ def block_length(joint_count: int, level_count: int) -> int:
     """Frames per FK block for a skeleton of ``joint_count`` joints in ``level_count`` levels.
 
     >>> block_length(22, 8), block_length(2000, 2), block_length(2000, 2000)
-    (744, 8, 256)
+    (372, 8, 256)
     """
     return max(1, BLOCK_JOINT_FRAMES // max(joint_count, 1), min(MAX_LEVEL_BLOCK_FRAMES, 4 * level_count))
 
