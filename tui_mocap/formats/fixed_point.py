@@ -77,16 +77,20 @@ def _format_block(values: np.ndarray, precision: int) -> bytes:
 
 
 def _digit_lookups() -> tuple[np.ndarray, np.ndarray]:
-    """Little-endian quads: the pieces of a number's whole part."""
-
-    def quad(text: str) -> int:
-        raw = text.rjust(4, "\0").encode("ascii")
-        return int.from_bytes(raw, "little")
-
-    full = np.array([quad(f"{i:04d}") for i in range(10_000)], dtype=np.uint32)
-    # [sign, chunk]: the leading digits of a number, and its sign when it fits in the quad.
-    lead = np.array([[quad(("-" if sign and i < 1000 else "") + str(i)) for i in range(10_000)] for sign in (0, 1)], dtype=np.uint32)
-    return full, lead
+    """Little-endian quads, the pieces of a number's whole part: ``full[i]`` is ``i`` as 4 digits
+    (``0042``); ``lead[sign, i]`` is ``i`` without leading zeros, right-aligned after zero bytes,
+    with a ``-`` before it when ``sign`` and it fits (``\\0\\0-7``)."""
+    value = np.arange(10_000)
+    digit_bytes = np.stack([_DIGIT + (value // 10**place) % 10 for place in (3, 2, 1, 0)], axis=1).astype(np.uint8)
+    full = digit_bytes.view("<u4").ravel().copy()
+    length = 1 + (value >= 10) + (value >= 100) + (value >= 1000)
+    lead = np.zeros((2, value.size, 4), dtype=np.uint8)
+    for position in range(4):
+        shown = position >= 4 - length
+        lead[:, :, position] = np.where(shown, digit_bytes[:, position], 0)
+    short = length < 4
+    lead[1, short, 3 - length[short]] = _MINUS
+    return full, lead.view("<u4")[..., 0].copy()
 
 
 _LOOKUPS: tuple[np.ndarray, np.ndarray] | None = None
