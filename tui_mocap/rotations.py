@@ -59,6 +59,27 @@ def _decompose(matrices: np.ndarray, order: str) -> tuple[np.ndarray, np.ndarray
     return a, b, c, locked
 
 
+def _follow_two_state_maps(after_0: np.ndarray, after_1: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """States 1.. of chains where state ``t`` is ``after_0[t]`` if state ``t - 1`` is 0, else ``after_1[t]``.
+
+    Each step is one of four maps of {0, 1}: a constant, the identity or a flip. So a state is
+    the value of the last constant map before it (or ``start``), flipped once for every flip
+    since: a running maximum and a running count instead of a scan.
+
+    >>> _follow_two_state_maps(np.array([1, 0, 1, 0], bool), np.array([0, 0, 1, 1], bool), np.array(False)).tolist()
+    [True, False, True, True]
+    """
+    constant = after_0 == after_1
+    flips = np.cumsum(after_0 & ~after_1, axis=0)
+    steps = np.arange(after_0.shape[0]).reshape((-1,) + (1,) * (after_0.ndim - 1))
+    last_constant = np.maximum.accumulate(np.where(constant, steps, -1), axis=0)
+    at = np.maximum(last_constant, 0)
+    known = last_constant >= 0
+    base = np.where(known, np.take_along_axis(after_0, at, axis=0), start)
+    flips_before = np.where(known, np.take_along_axis(flips, at, axis=0), 0)
+    return base ^ ((flips - flips_before) % 2 == 1)
+
+
 def matrix_to_euler_continuous(matrices: np.ndarray, order: str) -> np.ndarray:
     """``(frames, joints, 3, 3)`` matrices to ``(frames, joints, 3)`` degrees in ``order``.
 
@@ -68,7 +89,7 @@ def matrix_to_euler_continuous(matrices: np.ndarray, order: str) -> np.ndarray:
 
     Which of the two equivalent triples is nearest the previous frame depends only on which
     one the previous frame took (distances are taken modulo 360), so the choice is a chain of
-    two-state maps; composing them as a prefix scan takes log2(frames) numpy passes. The
+    two-state maps, followed by :func:`_follow_two_state_maps` in a few numpy passes. The
     360-degree turns are then np.unwrap's.
 
     >>> angles = np.array([[[30.0, 10.0, 170.0]], [[30.0, 12.0, -170.0]]])  # (frames, joints, 3)
@@ -107,14 +128,7 @@ def matrix_to_euler_continuous(matrices: np.ndarray, order: str) -> np.ndarray:
         if not start_second.any() and not after_first.any():
             states[1:] = False  # every frame keeps the principal triple: no scan needed
         else:
-            prefix = np.stack([after_first, same < crossed - 1e-9], axis=1)  # (F-1, old, ...)
-            shift = 1
-            while shift < prefix.shape[0]:
-                earlier, later = prefix[:-shift], prefix[shift:]
-                composed = np.where(earlier, later[:, 1:2], later[:, 0:1])
-                prefix = np.concatenate([prefix[:shift], composed])
-                shift *= 2
-            states[1:] = np.where(start_second, prefix[:, 1], prefix[:, 0])
+            states[1:] = _follow_two_state_maps(after_first, same < crossed - 1e-9, start_second)
     chosen = np.where(states[..., None], second, first)
     chosen[0] = wrapped(chosen[0])
     if frames < 2:
