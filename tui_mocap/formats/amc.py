@@ -98,9 +98,9 @@ def _parse_regular_body(body: str, skeleton: AsfSkeleton) -> AmcMotion | None:
     raw = np.frombuffer(data, dtype=np.uint8)
     newlines = np.flatnonzero(raw == 10)
     line_starts = np.concatenate([[0], newlines + 1])
-    # A frame number line holds nothing but digits and white space.
-    other = (raw > 32) & ((raw < 48) | (raw > 57))
-    frame_lines = np.flatnonzero(np.add.reduceat(other, line_starts, dtype=np.int64) == 0)
+    # Frame number lines start with a digit (bone names do not), and hold nothing else.
+    first_bytes = raw[line_starts]
+    frame_lines = np.flatnonzero((first_bytes >= 48) & (first_bytes <= 57))
     count = line_starts.size
     if not frame_lines.size or frame_lines[0] != 0:
         return None
@@ -108,8 +108,10 @@ def _parse_regular_body(body: str, skeleton: AsfSkeleton) -> AmcMotion | None:
     if count % per_frame or not np.array_equal(frame_lines, np.arange(0, count, per_frame)):
         return None
     frames = count // per_frame
-    counts = _dof_counts(skeleton)
     ends = np.concatenate([newlines, [raw.size]])
+    if not all(body[start:end].strip().isdigit() for start, end in zip(line_starts[::per_frame].tolist(), ends[::per_frame].tolist())):
+        return None
+    counts = _dof_counts(skeleton)
     names = [body[line_starts[slot]:ends[slot]].split(" ", 1)[0] for slot in range(1, per_frame)]
     if len(set(names)) != len(names) or any(name not in counts for name in names):
         return None
