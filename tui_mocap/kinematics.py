@@ -226,6 +226,12 @@ def _world_block(plan: _Plan, values: np.ndarray, joints: int) -> tuple[np.ndarr
         world_rot[chunk.joints] = rotations
         world_pos[chunk.joints] = translations
         for level in chunk.levels:  # the roots' level is left out: world = local
+            if level.size == 1:  # a chain: plain indices give views, no gathered copies
+                joint, above = int(level[0]), int(plan.parents[level[0]])
+                parent_rot = world_rot[above]
+                world_pos[joint] = world_pos[above] + np.einsum("fab,fb->fa", parent_rot, world_pos[joint])
+                world_rot[joint] = parent_rot @ world_rot[joint]
+                continue
             above = plan.parents[level]
             world_pos[level] = world_pos[above] + np.einsum("jfab,jfb->jfa", world_rot[above], world_pos[level])
             world_rot[level] = world_rot[above] @ world_rot[level]
