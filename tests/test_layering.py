@@ -61,7 +61,7 @@ def offending_imports(importers: str, imported: str, graph: dict[str, set[str]] 
 
 
 def test_the_graph_sees_relative_and_function_level_imports() -> None:
-    assert "tui_mocap.formats.bvh" in GRAPH["tui_mocap.formats"]
+    assert "tui_mocap.formats.text" in GRAPH["tui_mocap.formats.bvh"]
     assert "tui_mocap.reconstruction.from_labels" in GRAPH["tui_mocap.motion_files"]  # imported on use
 
 

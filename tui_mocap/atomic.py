@@ -8,7 +8,6 @@ from __future__ import annotations
 import errno
 import os
 import stat
-import tempfile
 from pathlib import Path
 
 
@@ -75,6 +74,8 @@ def refuse_special(path: Path) -> None:
 
 def _staged(path: Path, data: bytes) -> str:
     """A synced temporary file beside ``path`` holding ``data``."""
+    import tempfile  # a few milliseconds: paid by commands that write, not by every import
+
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:

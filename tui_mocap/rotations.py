@@ -59,6 +59,27 @@ def _decompose(matrices: np.ndarray, order: str) -> tuple[np.ndarray, np.ndarray
     return a, b, c, locked
 
 
+def _follow_two_state_maps(after_0: np.ndarray, after_1: np.ndarray, start: np.ndarray) -> np.ndarray:
+    """States 1.. of chains where state ``t`` is ``after_0[t]`` if state ``t - 1`` is 0, else ``after_1[t]``.
+
+    Each step is one of four maps of {0, 1}: a constant, the identity or a flip. So a state is
+    the value of the last constant map before it (or ``start``), flipped once for every flip
+    since: a running maximum and a running count instead of a scan.
+
+    >>> _follow_two_state_maps(np.array([1, 0, 1, 0], bool), np.array([0, 0, 1, 1], bool), np.array(False)).tolist()
+    [True, False, True, True]
+    """
+    constant = after_0 == after_1
+    flips = np.cumsum(after_0 & ~after_1, axis=0)
+    steps = np.arange(after_0.shape[0]).reshape((-1,) + (1,) * (after_0.ndim - 1))
+    last_constant = np.maximum.accumulate(np.where(constant, steps, -1), axis=0)
+    at = np.maximum(last_constant, 0)
+    known = last_constant >= 0
+    base = np.where(known, np.take_along_axis(after_0, at, axis=0), start)
+    flips_before = np.where(known, np.take_along_axis(flips, at, axis=0), 0)
+    return base ^ ((flips - flips_before) % 2 == 1)
+
+
 def matrix_to_euler_continuous(matrices: np.ndarray, order: str) -> np.ndarray:
     """``(frames, joints, 3, 3)`` matrices to ``(frames, joints, 3)`` degrees in ``order``.
 
@@ -68,7 +89,7 @@ def matrix_to_euler_continuous(matrices: np.ndarray, order: str) -> np.ndarray:
 
     Which of the two equivalent triples is nearest the previous frame depends only on which
     one the previous frame took (distances are taken modulo 360), so the choice is a chain of
-    two-state maps; composing them as a prefix scan takes log2(frames) numpy passes. The
+    two-state maps, followed by :func:`_follow_two_state_maps` in a few numpy passes. The
     360-degree turns are then np.unwrap's.
 
     >>> angles = np.array([[[30.0, 10.0, 170.0]], [[30.0, 12.0, -170.0]]])  # (frames, joints, 3)
@@ -93,18 +114,28 @@ def matrix_to_euler_continuous(matrices: np.ndarray, order: str) -> np.ndarray:
     states = np.empty(first.shape[:-1], dtype=bool)  # True: the second triple
     states[0] = start_second
     if frames > 1:
-        candidates = np.stack([first, second])  # (2, F, ...)
-        # distance[new, old]: from the previous frame's triple `old` to this frame's triple `new`.
-        distance = np.abs(wrapped(candidates[:, None, 1:] - candidates[None, :, :-1])).sum(-1)
-        steps = distance[1] < distance[0] - 1e-9  # (old, F-1, ...): take the second triple after `old`
-        prefix = np.moveaxis(steps, 0, 1)  # (F-1, old, ...)
-        shift = 1
-        while shift < prefix.shape[0]:
-            earlier, later = prefix[:-shift], prefix[shift:]
-            composed = np.where(earlier, later[:, 1:2], later[:, 0:1])
-            prefix = np.concatenate([prefix[:shift], composed])
-            shift *= 2
-        states[1:] = np.where(start_second, prefix[:, 1], prefix[:, 0])
+        # The four distances between consecutive frames' triples need only four wrapped
+        # differences: with |w(x + 180)| = 180 - |w(x)|, the second triple (a+180, 180-b,
+        # c+180) is as far from the previous second as the first from the previous first
+        # ("same"), and either is as far from the other kind ("crossed").
+        turn_a = np.abs(wrapped(np.diff(first[..., 0], axis=0)))
+        turn_b = np.abs(wrapped(np.diff(first[..., 1], axis=0)))
+        turn_c = np.abs(wrapped(np.diff(first[..., 2], axis=0)))
+        sum_b = np.abs(wrapped(first[1:, ..., 1] + first[:-1, ..., 1]))
+        same = turn_a + turn_b + turn_c
+        crossed = 540.0 - turn_a - turn_c - sum_b
+        after_first = crossed < same - 1e-9  # take the second triple after a first one
+        if not start_second.any() and not after_first.any():
+            states[1:] = False  # every frame keeps the principal triple: no scan needed
+        else:
+            states[1:] = _follow_two_state_maps(after_first, same < crossed - 1e-9, start_second)
     chosen = np.where(states[..., None], second, first)
     chosen[0] = wrapped(chosen[0])
-    return np.unwrap(chosen, period=360.0, axis=0)
+    if frames < 2:
+        return chosen
+    # np.unwrap changes only curves with a step of 180 degrees or more: unwrap just those.
+    curves = chosen.reshape(frames, -1)
+    jumps = np.flatnonzero((np.abs(np.diff(curves, axis=0)) >= 180.0).any(axis=0) | ~np.isfinite(curves).all(axis=0))
+    if jumps.size:
+        curves[:, jumps] = np.unwrap(curves[:, jumps], period=360.0, axis=0)
+    return chosen

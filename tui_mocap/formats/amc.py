@@ -4,7 +4,7 @@ An AMC file is a header (``:FULLY-SPECIFIED``, ``:DEGREES`` or ``:RADIANS``, ``#
 and then numbered frames, each a frame number line followed by one line per bone:
 the bone's name and its values in the order of the bone's ``dof`` (the root's ``order``).
 Files laid out regularly (the same bones in the same order every frame, as every CMU file
-is) are parsed by numpy a bone at a time; anything else goes through a line-by-line parser
+is) are checked and read by numpy in one pass; anything else goes through a line-by-line parser
 that also pinpoints errors.
 """
 
@@ -34,6 +34,26 @@ def _header_end(lines: list[str]) -> int:
         if stripped and not stripped.startswith(("#", ":")):
             return number
     return len(lines)
+
+
+def _header_lines(text: str) -> tuple[list[str], int]:
+    """The header's lines (as :func:`_header_end` counts them) and where the motion lines start.
+
+    >>> _header_lines(":DEGREES\\n# note\\n1\\nroot 0 0 0\\n")
+    ([':DEGREES', '# note'], 16)
+    """
+    header: list[str] = []
+    offset = 0
+    while offset < len(text):
+        end = text.find("\n", offset)
+        end = len(text) if end < 0 else end
+        line = text[offset:end]
+        stripped = line.strip()
+        if stripped and not stripped.startswith(("#", ":")):
+            return header, offset
+        header.append(line)
+        offset = end + 1
+    return header, len(text)
 
 
 _FRAME_TIME_COMMENT = re.compile(r"#\s*frame time:?\s*(\S+)", re.IGNORECASE)
@@ -68,46 +88,88 @@ def _dof_counts(skeleton: AsfSkeleton) -> dict[str, int]:
 
 
 def _parse_regular(lines: list[str], start: int, skeleton: AsfSkeleton) -> AmcMotion | None:
-    """Parse a regularly laid out body with one numpy call per bone, or None to fall back."""
-    body = lines[start:]
-    while body and not body[-1].strip():
-        body.pop()
-    if not body or not _is_ascii_whole(body[0].strip()):
+    """Parse a regularly laid out body (``lines[start:]``) with one numpy call, or None to fall back."""
+    return _parse_regular_body("\n".join(lines[start:]), skeleton)
+
+
+def _parse_regular_body(body: str, skeleton: AsfSkeleton) -> AmcMotion | None:
+    """Parse the motion lines ``body`` if they are laid out regularly, else None.
+
+    Regular: a frame number line, then the same bone lines in the same order in every frame,
+    no comments, no blank lines. The bytes are checked line by line at once (frame lines,
+    each line's bone name and count of values), the names are blanked out, and every number
+    is read by one ``np.fromstring``.
+    """
+    body = body.rstrip()
+    if not body or "#" in body:
         return None
-    per_frame = 1
-    while per_frame < len(body) and not _is_ascii_whole(body[per_frame].strip()):
-        per_frame += 1
-    if len(body) % per_frame:
+    try:
+        data = body.encode("latin-1")
+    except UnicodeEncodeError:
         return None
-    frames = len(body) // per_frame
-    number_lines = body[0::per_frame]
-    frame_numbers = floats_or_none(" ".join(number_lines))
-    if frame_numbers is None or frame_numbers.size != frames or not all(_is_ascii_whole(line.strip()) for line in number_lines):
+    raw = np.frombuffer(data, dtype=np.uint8)
+    newlines = np.flatnonzero(raw == 10)
+    line_starts = np.concatenate([[0], newlines + 1])
+    # Frame number lines start with a digit (bone names do not), and hold nothing else.
+    first_bytes = raw[line_starts]
+    frame_lines = np.flatnonzero((first_bytes >= 48) & (first_bytes <= 57))
+    count = line_starts.size
+    if not frame_lines.size or frame_lines[0] != 0:
         return None
-    if frame_numbers.max() > MAX_WHOLE_NUMBER:
-        return None  # the line parser says which frame number is out of range
+    per_frame = int(frame_lines[1]) if frame_lines.size > 1 else count
+    if count % per_frame or not np.array_equal(frame_lines, np.arange(0, count, per_frame)):
+        return None
+    frames = count // per_frame
+    ends = np.concatenate([newlines, [raw.size]])
+    if not all(_is_ascii_whole(body[start:end].strip()) for start, end in zip(line_starts[::per_frame].tolist(), ends[::per_frame].tolist())):
+        return None
     counts = _dof_counts(skeleton)
-    values: dict[str, np.ndarray] = {}
-    for slot in range(1, per_frame):
-        first = body[slot]
-        name = first.split(" ", 1)[0]
-        if name not in counts or name in values or (counts[name] and not first.startswith(name + " ")):
-            return None
-        block = "\n".join(body[slot::per_frame])
-        prefix = name + " "
-        # Every line of this slot must start with the bone's name, and nowhere else may it appear.
-        if counts[name] and (block.count(prefix) != frames or block.count("\n" + prefix) != frames - 1):
-            return None
-        if not counts[name] and set(body[slot::per_frame]) != {first}:
-            return None
-        numbers = floats_or_none(block.replace(prefix, " ")) if counts[name] else np.zeros(0)
-        if numbers is None or numbers.size != frames * counts[name] or "#" in block:
-            return None
-        values[name] = numbers.reshape(frames, counts[name])
-    if any(dofs and name not in values for name, dofs in counts.items()):
+    names = [body[line_starts[slot]:ends[slot]].split(" ", 1)[0] for slot in range(1, per_frame)]
+    if len(set(names)) != len(names) or any(name not in counts for name in names):
+        return None
+    if any(dofs and name not in names for name, dofs in counts.items()):
         return None  # missing bones: an error or a warning, which the line parser gives
+    expected_tokens = np.tile(np.array([1] + [1 + counts[name] for name in names]), frames)
+    if not _tokens_per_line_are(raw, line_starts, expected_tokens):
+        return None
+    line_starts = line_starts.reshape(frames, per_frame)
+    blanked = raw.copy()
+    for slot, name in enumerate(names, start=1):
+        prefix = (name + " " if counts[name] else name).encode("latin-1")
+        where = line_starts[:, slot, None] + np.arange(len(prefix))
+        if where[-1, -1] >= raw.size or not (raw[where] == np.frombuffer(prefix, dtype=np.uint8)).all():
+            return None
+        blanked[where] = 32
+    numbers = floats_or_none(blanked.tobytes())
+    width = 1 + sum(counts[name] for name in names)
+    if numbers is None or numbers.size != frames * width:
+        return None
+    table = numbers.reshape(frames, width)
+    if table[:, 0].max() > MAX_WHOLE_NUMBER:
+        return None  # the line parser says which frame number is out of range
+    values: dict[str, np.ndarray] = {}
+    column = 1
+    for name in names:
+        if counts[name]:
+            values[name] = table[:, column:column + counts[name]].copy()
+            column += counts[name]
     root = values.pop(ROOT_NAME)
-    return AmcMotion(root, values, frame_numbers.astype(np.int64))
+    return AmcMotion(root, values, table[:, 0].astype(np.int64))
+
+
+def _tokens_per_line_are(raw: np.ndarray, line_starts: np.ndarray, expected: np.ndarray) -> bool:
+    """Whether line ``i`` of the bytes ``raw`` (lines start at ``line_starts``) holds ``expected[i]``
+    whitespace-separated tokens: the first token of each line must start on that line, and the
+    token before it on an earlier one.
+    """
+    blank = raw <= 32
+    token_start = ~blank
+    token_start[1:] &= blank[:-1]
+    starts = np.flatnonzero(token_start)
+    if starts.size != int(expected.sum()):
+        return False
+    first = np.concatenate([[0], np.cumsum(expected)[:-1]])
+    return bool((starts[first] >= line_starts).all() and (starts[first[1:] - 1] < line_starts[1:]).all())
 
 
 class _LineParser:
@@ -196,16 +258,17 @@ class _LineParser:
 def parse_amc(text: str, skeleton: AsfSkeleton, path: str | Path = "<string>", warnings: list[str] | None = None) -> AmcMotion:
     """Parse AMC text against ``skeleton``; angles are returned in degrees."""
     warnings = [] if warnings is None else warnings
-    lines = text.split("\n")
-    start = _header_end(lines)
-    keywords = {line.strip().split()[0].upper() for line in lines[:start] if line.strip().startswith(":")}
+    header, offset = _header_lines(text)
+    start = len(header)
+    keywords = {line.strip().split()[0].upper() for line in header if line.strip().startswith(":")}
     radians = ":RADIANS" in keywords or (":DEGREES" not in keywords and skeleton.angle_unit == "rad")
     fully_specified = ":FULLY-SPECIFIED" in keywords
-    if start == len(lines):
-        raise AmcError(path, len(lines), 1, "no frames in the motion data", expected="a frame number line")
-    motion = _parse_regular(lines, start, skeleton)
+    if offset >= len(text):
+        line_count = text.count("\n") + 1
+        raise AmcError(path, line_count, 1, "no frames in the motion data", expected="a frame number line")
+    motion = _parse_regular_body(text[offset:], skeleton)
     if motion is None:
-        motion = _LineParser(path, lines, skeleton, fully_specified, warnings).parse(start)
+        motion = _LineParser(path, text.split("\n"), skeleton, fully_specified, warnings).parse(start)
     steps = np.diff(motion.frame_numbers)
     if steps.size and not (steps == 1).all():
         at = int(np.flatnonzero(steps != 1)[0])

@@ -22,6 +22,7 @@ from .text import (
     FRAME_TIME_RANGE, MAX_ABS_VALUE, decode, describe_bad_number, is_number, parse_frame_time, whole_number,
     whole_number_expected,
 )
+from .fixed_point import format_rows_ascii
 
 _TOKEN = re.compile(r"[{}]|[^\s{}]+")
 
@@ -387,6 +388,12 @@ _MAX_INDENT = 32
 
 def format_bvh(motion: Motion, precision: int = 6) -> str:
     """BVH text for ``motion``; values are written with ``precision`` decimals."""
+    head, rows = _bvh_text(motion, precision)
+    return head + rows.decode("latin-1")
+
+
+def _bvh_text(motion: Motion, precision: int) -> tuple[str, bytes]:
+    """The hierarchy and MOTION header as text, the frames as ASCII bytes."""
     motion = in_file_order(motion)
     skeleton = motion.skeleton
     out: list[str] = ["HIERARCHY"]
@@ -425,11 +432,8 @@ def format_bvh(motion: Motion, precision: int = 6) -> str:
     out.append("MOTION")
     out.append(f"Frames: {motion.frame_count}")
     out.append(f"Frame Time: {motion.frame_time:.7g}")
-    if motion.frame_count:
-        rounded = np.round(motion.values, precision) + 0.0  # +0.0 turns -0 into 0
-        row_format = " ".join([f"%.{precision}f"] * skeleton.channel_count)
-        out.extend(row_format % tuple(row) for row in rounded.tolist()) if skeleton.channel_count else out.extend("" for _ in range(motion.frame_count))
-    return "\n".join(out) + "\n"
+    # Each row is what "%.{precision}f" gives for np.round(value, precision) + 0.0 (no "-0").
+    return "\n".join(out) + "\n", format_rows_ascii(motion.values.reshape(motion.frame_count, skeleton.channel_count), precision)
 
 
 def depth_first_order(skeleton: Skeleton) -> list[int]:
