@@ -18,6 +18,10 @@ class JointSpec:
     parent: str | None = None
     length: float | None = None  # relative length of the bone from the parent
     rotation_order: str | None = None  # None: the skeleton's order
+    bend: str | None = None  # hinge: which way the joint's vertex points relative to the body's facing
+
+
+BENDS = ("forward", "backward")
 
 
 @dataclass(frozen=True)
@@ -57,6 +61,11 @@ class SkeletonDefinition:
         """Relative bone lengths, NaN where not given (and for the root)."""
         return np.array([np.nan if j.length is None else j.length for j in self.joints], dtype=np.float64)
 
+    @property
+    def bends(self) -> np.ndarray:
+        """Per joint +1 (vertex points forward), -1 (backward), 0 (not a known hinge)."""
+        return np.array([{"forward": 1, "backward": -1}.get(j.bend or "", 0) for j in self.joints], dtype=np.int8)
+
     def joint_rotation_order(self, index: int) -> str:
         return self.joints[index].rotation_order or self.rotation_order
 
@@ -87,6 +96,8 @@ def definition_problem(definition: SkeletonDefinition) -> tuple[int, str] | None
             return index, f"joint {joint.name!r}: length must be a positive number, got {joint.length!r}"
         if joint.rotation_order is not None and not _is_rotation_order(joint.rotation_order):
             return index, f"joint {joint.name!r}: rotation_order must name X, Y and Z once each"
+        if joint.bend is not None and joint.bend not in BENDS:
+            return index, f"joint {joint.name!r}: bend must be \"forward\" or \"backward\", got {joint.bend!r}"
         seen.add(joint.name)
     return None
 

@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 
 from ..errors import SkeletonFileError
-from .skeleton_definition import DEFAULT_ROTATION_ORDER, JointSpec, SkeletonDefinition, definition_problem
+from .skeleton_definition import BENDS, DEFAULT_ROTATION_ORDER, JointSpec, SkeletonDefinition, definition_problem
 
 
 def definition_to_dict(definition: SkeletonDefinition) -> dict:
@@ -24,6 +24,8 @@ def definition_to_dict(definition: SkeletonDefinition) -> dict:
             entry["length"] = joint.length
         if joint.rotation_order is not None:
             entry["rotation_order"] = joint.rotation_order
+        if joint.bend is not None:
+            entry["bend"] = joint.bend
         joints.append(entry)
     data: dict = {"joints": joints, "rotation_order": definition.rotation_order}
     if definition.name:
@@ -60,9 +62,9 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
     for index, entry in enumerate(raw_joints):
         if not isinstance(entry, dict):
             raise fail(index, f"joint {index + 1}: expected an object with name and parent")
-        extra = sorted(set(entry) - {"name", "parent", "length", "rotation_order"})
+        extra = sorted(set(entry) - {"name", "parent", "length", "rotation_order", "bend"})
         if extra:
-            raise fail(index, f"joint {index + 1}: unknown key {extra[0]!r}, expected name, parent, length or rotation_order")
+            raise fail(index, f"joint {index + 1}: unknown key {extra[0]!r}, expected name, parent, length, rotation_order or bend")
         name, parent, length = entry.get("name"), entry.get("parent"), entry.get("length")
         if not isinstance(name, str):
             raise fail(index, f"joint {index + 1}: expected \"name\": a string")
@@ -71,7 +73,10 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
         if length is not None and (isinstance(length, bool) or not isinstance(length, (int, float))):
             raise fail(index, f"joint {name!r}: expected \"length\": a positive number")
         order = entry.get("rotation_order")
-        joints.append(JointSpec(name, parent, None if length is None else float(length), order))
+        bend = entry.get("bend")
+        if bend is not None and bend not in BENDS:
+            raise fail(index, f"joint {name!r}: expected \"bend\": \"forward\" or \"backward\"", expected="forward or backward")
+        joints.append(JointSpec(name, parent, None if length is None else float(length), order, bend))
     order = data.get("rotation_order", DEFAULT_ROTATION_ORDER)
     name = data.get("name")
     candidate = SkeletonDefinition.__new__(SkeletonDefinition)
@@ -80,6 +85,10 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
     problem = definition_problem(candidate)
     if problem is not None:
         raise fail(problem[0], problem[1])
+    for index, joint in enumerate(joints):
+        children = sum(other.parent == joint.name for other in joints)
+        if joint.bend is not None and children != 1:
+            raise fail(index, f"joint {joint.name!r}: bend needs exactly one child joint (a hinge), it has {children}")
     return SkeletonDefinition(tuple(joints), order, name if isinstance(name, str) else None)
 
 

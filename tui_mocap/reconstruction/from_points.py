@@ -14,9 +14,13 @@ import numpy as np
 from ..annotation.markup import Markup
 from ..annotation.skeleton_definition import SkeletonDefinition
 from ..motion import Motion
+from .auto_depth import UNSURE_MARGIN, solve_signs
+from .camera_model import CameraModel
 from .depth import depth_magnitudes, near_plane_passes, resolve_signs
+from .priors import body_model
 from .points2d import fill_absent, smooth_points
 from .pose import local_rotations, world_rotations
+from .refine import refine_clip
 from .rig import build_rig, rig_motion
 from .scale import estimate_scale
 
@@ -36,6 +40,10 @@ class ReconstructionOptions:
     typed_depth: np.ndarray | None = None  # (frames, joints): depth from the parent in length units; NaN: not set
     frame_time: float = 1 / 30
     near_plane_fraction: float = NEAR_PLANE_FRACTION
+    depth: str = "kept"  # "kept": the user's signs carried forward; "auto": solved over the clip (auto_depth)
+    refine: bool = False  # whole-clip least squares after the signs (refine)
+    camera: CameraModel = CameraModel()
+    elevation_degrees: float | None = None  # camera above the subject; None: estimated ("auto" only)
 
 
 @dataclass
@@ -54,6 +62,12 @@ class Reconstruction:
     origin: np.ndarray  # (2,) image point of X = 0, Y = 0
     point_names: list[str]  # each joint's name among the BVH's points (End Sites: ``parent_End``)
     warnings: list[str] = field(default_factory=list)
+    sign_margin: np.ndarray | None = None  # (frames, joints) "auto": how much the other sign would cost
+    elevation_degrees: float | None = None
+    elevation_method: str = "not used"
+    camera: CameraModel = CameraModel()
+    distance: float | None = None  # pinhole: the subject's mean distance in relative length units
+    refined: bool = False
 
     @property
     def review(self) -> np.ndarray:
@@ -134,13 +148,31 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
 
     magnitudes, clamped = depth_magnitudes(bone_xy, pixel_lengths)
     user_signs = np.zeros((frames, joints), np.int8) if options.signs is None else np.asarray(options.signs, np.int8)
-    signs, rigid = resolve_signs(bone_xy, magnitudes, parents, user_signs, rest_frame)
+    margin, elevation, elevation_method = None, options.elevation_degrees, "not used"
+    if options.depth == "auto":
+        typed_depth = None if options.typed_depth is None else np.asarray(options.typed_depth, np.float64) * estimate.scale
+        model = body_model(definition.names, parents, definition.bends, pixel_lengths)
+        solution = solve_signs(bone_xy, magnitudes, model, user_signs, typed_depth, options.elevation_degrees)
+        signs, rigid = solution.signs, np.zeros(joints, bool)
+        margin, elevation, elevation_method = solution.margin, solution.elevation_degrees, solution.elevation_method
+    else:
+        signs, rigid = resolve_signs(bone_xy, magnitudes, parents, user_signs, rest_frame)
     bone_depths, typed = _typed_or(signs * magnitudes, options.typed_depth, estimate.scale)
     depth = accumulate_depths(np.where(is_bone, bone_depths, 0.0), parents, np.where(typed, bone_depths, 0.0)[:, root])
     positions = np.concatenate([xy, depth[..., None]], axis=-1)
     clamped &= is_bone[None, :] & ~typed
-    near = near_plane_passes(magnitudes, pixel_lengths, options.near_plane_fraction)
-    near &= (is_bone & ~rigid)[None, :] & (user_signs == 0) & ~typed
+    if margin is not None:
+        near = (margin < UNSURE_MARGIN) & is_bone[None, :] & (user_signs == 0) & ~typed
+    else:
+        near = near_plane_passes(magnitudes, pixel_lengths, options.near_plane_fraction)
+        near &= (is_bone & ~rigid)[None, :] & (user_signs == 0) & ~typed
+    scale, scale_method, lengths, distance = estimate.scale, estimate.method, estimate.lengths, None
+    camera = options.camera
+    if options.refine or camera.is_pinhole:
+        positions, scale, lengths, distance = _refined(positions, used, xy, origin, filled, definition, estimate, camera,
+                                                       fixed_scale=options.scale is not None)
+        scale_method = ("user" if options.scale is not None else "least squares") + (", pinhole distance" if camera.is_pinhole else "")
+        clamped = np.zeros_like(clamped)
 
     rest = positions[rest_frame]
     local = local_rotations(world_rotations(positions, rest, parents), parents)
@@ -148,8 +180,30 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
     motion = rig_motion(rig, definition, local, positions[:, root][:, 0], options.frame_time)
     warnings = _warnings(definition, clamped, filled, near)
     motion.warnings.extend(warnings)
-    return Reconstruction(motion, positions, used, estimate.scale, estimate.method, estimate.lengths, rest_frame,
-                          signs.astype(np.int8), clamped, filled, near, origin, rig.point_names, warnings)
+    return Reconstruction(motion, positions, used, scale, scale_method, lengths, rest_frame,
+                          signs.astype(np.int8), clamped, filled, near, origin, rig.point_names, warnings,
+                          margin, elevation, elevation_method, camera, distance, options.refine or camera.is_pinhole)
+
+
+def _refined(positions: np.ndarray, used: np.ndarray, xy: np.ndarray, origin: np.ndarray, filled: np.ndarray,
+             definition: SkeletonDefinition, estimate, camera: CameraModel, fixed_scale: bool):
+    """The least-squares positions (in the orthographic frame's pixels), scale, lengths and
+    (pinhole) distance, starting from the sign-resolved orthographic ``positions``."""
+    parents = definition.parents
+    if not camera.is_pinhole:
+        fit = refine_clip(xy, positions, parents, estimate.lengths, camera, estimate.scale, fixed_scale=fixed_scale)
+        lengths = fit.lengths / fit.scale
+        return fit.positions, fit.scale, lengths, None
+    focal = camera.focal_pixels
+    distance = focal / estimate.scale  # length units: the weak-perspective start
+    centre = camera.principal_point
+    depth = distance - positions[..., 2] / estimate.scale
+    initial = np.stack([(used[..., 0] - centre[0]) * depth / focal, (centre[1] - used[..., 1]) * depth / focal, -depth], axis=-1)
+    fit = refine_clip(used, initial, parents, estimate.lengths, camera, estimate.scale)
+    pixels = focal / fit.distance
+    world = np.stack([fit.positions[..., 0] * pixels + centre[0] - origin[0], fit.positions[..., 1] * pixels + origin[1] - centre[1],
+                      (fit.positions[..., 2] + fit.distance) * pixels], axis=-1)
+    return world, pixels, fit.lengths, fit.distance
 
 
 def markup_options(markup: Markup, frame_time: float = 1 / 30) -> ReconstructionOptions:

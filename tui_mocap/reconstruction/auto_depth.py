@@ -1,0 +1,222 @@
+"""Depth signs for a whole clip with no user input, or as much as the user gave.
+
+Each bone's sign on each frame is a binary state. The cost of a choice is the sum of the
+priors in :mod:`.priors` over every frame plus, between frames, the change of depth it
+implies (a flip is paid for unless the bone is near the image plane). The solver moves
+groups of bones at once (one bone, a bone with everything below it, the whole body: the
+mirror image) and picks, for each group, the best keep/flip sequence over the clip by
+dynamic programming (Viterbi over two states), sweeping until nothing changes. The
+user's signs are hard constraints and their typed depths are never flipped.
+
+How sure a sign is: the extra cost of the best sequence that gives that bone the other
+sign on that frame (min-marginals of the single-bone step), in the priors' units.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, reference_distances,
+                     rigidity_cost, smoothness_pair_cost, world_up)
+
+HARD = 1e6  # the cost of contradicting a sign the user set
+MAX_SWEEPS = 6
+ELEVATION_LIMITS = (-45.0, 75.0)
+UNSURE_MARGIN = 0.05  # a sign whose alternative costs less extra than this is "unsure"
+
+
+@dataclass(frozen=True)
+class PriorWeights:
+    hinge: float = 1.0
+    rigidity: float = 1.0
+    elevation: float = 1.0
+    smoothness: float = 1.0
+
+
+@dataclass(frozen=True)
+class SignSolution:
+    signs: np.ndarray  # (frames, joints) int8, 0 for the root
+    margin: np.ndarray  # (frames, joints) extra cost of the other sign; inf where the user set it
+    elevation_degrees: float
+    elevation_method: str  # "user", "estimated from the legs" or "level (no legs to estimate it)"
+    sweeps: int
+
+    @property
+    def unsure(self) -> np.ndarray:
+        return self.margin < UNSURE_MARGIN
+
+
+def bone_vectors(bone_xy: np.ndarray, depths: np.ndarray) -> np.ndarray:
+    return np.concatenate([bone_xy, depths[..., None]], axis=-1)
+
+
+class _Clip:
+    """The clip's fixed inputs and the cost of a set of signs per frame."""
+
+    def __init__(self, bone_xy, magnitudes, model: BodyModel, weights: PriorWeights, fixed_depth):
+        self.bone_xy, self.magnitudes, self.model, self.weights = bone_xy, magnitudes, model, weights
+        self.fixed = np.isfinite(fixed_depth)
+        self.fixed_depth = np.where(self.fixed, fixed_depth, 0.0)
+        self.reference = reference_distances(bone_xy, magnitudes, model)
+        self.elevation = 0.0
+
+    def depths(self, signs: np.ndarray) -> np.ndarray:
+        return np.where(self.fixed, self.fixed_depth, signs * self.magnitudes)
+
+    def cost(self, signs: np.ndarray) -> np.ndarray:
+        bones = bone_vectors(self.bone_xy, self.depths(signs))
+        w = self.weights
+        total = w.rigidity * rigidity_cost(bones, self.model, self.reference)
+        if w.hinge:
+            total = total + w.hinge * hinge_cost(bones, self.model, facing(bones, self.model, world_up(self.elevation)))
+        if w.elevation and self.elevation:
+            total = total + w.elevation * elevation_cost(bones, self.model, self.elevation)
+        return total
+
+
+def viterbi_two_states(unary: np.ndarray, pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Best state sequence ``(frames,)`` for costs ``unary (frames, 2)`` and
+    ``pair (frames - 1, 2, 2)`` [from, to], and each frame's min-marginal costs ``(frames, 2)``.
+
+    >>> states, marginals = viterbi_two_states(np.array([[0, 5.0], [1.0, 0], [0, 5.0]]), np.array([[[0, 2.0], [2.0, 0]]] * 2))
+    >>> states.tolist(), marginals[1].tolist()
+    [0, 0, 0], [1.0, 4.0]
+    """
+    frames = unary.shape[0]
+    u = unary.tolist()
+    p = pair.tolist()
+    forward = [[0.0, 0.0] for _ in range(frames)]
+    back = [[0, 0] for _ in range(frames)]
+    f0, f1 = u[0]
+    forward[0] = [f0, f1]
+    for t in range(1, frames):
+        (p00, p01), (p10, p11) = p[t - 1]
+        a, b = f0 + p00, f1 + p10
+        c, d = f0 + p01, f1 + p11
+        u0, u1 = u[t]
+        if a <= b:
+            f0n, b0 = a + u0, 0
+        else:
+            f0n, b0 = b + u0, 1
+        if c <= d:
+            f1n, b1 = c + u1, 0
+        else:
+            f1n, b1 = d + u1, 1
+        f0, f1 = f0n, f1n
+        forward[t] = [f0, f1]
+        back[t] = [b0, b1]
+    states = [0] * frames
+    states[-1] = 0 if f0 <= f1 else 1
+    for t in range(frames - 1, 0, -1):
+        states[t - 1] = back[t][states[t]]
+    backward = [[0.0, 0.0] for _ in range(frames)]
+    g0 = g1 = 0.0
+    for t in range(frames - 2, -1, -1):
+        (p00, p01), (p10, p11) = p[t]
+        u0, u1 = u[t + 1]
+        g0, g1 = min(p00 + u0 + g0, p01 + u1 + g1), min(p10 + u0 + g0, p11 + u1 + g1)
+        backward[t] = [g0, g1]
+    return np.array(states, np.int8), np.array(forward) + np.array(backward)
+
+
+def _moves(parents: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
+    """Groups of bones to flip together: each bone, each bone with its descendants, all."""
+    joints = parents.shape[0]
+    below = [np.zeros(joints, bool) for _ in range(joints)]
+    for joint in range(joints - 1, -1, -1):  # children come after parents
+        below[joint][joint] = True
+        if parents[joint] >= 0:
+            below[parents[joint]] |= below[joint]
+    moves, seen = [], set()
+    for joint in np.flatnonzero(free):
+        for group in (np.array([joint]), np.flatnonzero(below[joint] & free)):
+            key = tuple(group.tolist())
+            if key not in seen:
+                seen.add(key)
+                moves.append(group)
+    everything = np.flatnonzero(free)
+    if tuple(everything.tolist()) not in seen and everything.size:
+        moves.append(everything)
+    return moves
+
+
+def _sweep(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: np.ndarray, lengths: np.ndarray) -> bool:
+    changed = False
+    current = clip.cost(signs)
+    for group in moves:
+        flipped = signs.copy()
+        flipped[:, group] *= -1
+        unary = np.stack([current, clip.cost(flipped)], axis=-1)
+        pinned = user_signs[:, group]
+        unary[:, 0] += HARD * np.any((pinned != 0) & (pinned != signs[:, group]), axis=1)
+        unary[:, 1] += HARD * np.any((pinned != 0) & (pinned != flipped[:, group]), axis=1)
+        pair = clip.weights.smoothness * smoothness_pair_cost(clip.depths(signs)[:, group], lengths[group])
+        states, _ = viterbi_two_states(unary, pair)
+        if states.any():
+            signs[states == 1] = np.where(np.isin(np.arange(signs.shape[1]), group), -signs[states == 1], signs[states == 1])
+            current = clip.cost(signs)
+            changed = True
+    return changed
+
+
+def _margins(clip: _Clip, signs: np.ndarray, free: np.ndarray, user_signs: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    margin = np.full(signs.shape, np.inf)
+    current = clip.cost(signs)
+    for joint in np.flatnonzero(free):
+        flipped = signs.copy()
+        flipped[:, joint] *= -1
+        unary = np.stack([current, clip.cost(flipped)], axis=-1)
+        pinned = user_signs[:, joint] != 0
+        unary[pinned, 1] += HARD
+        pair = clip.weights.smoothness * smoothness_pair_cost(clip.depths(signs)[:, [joint]], lengths[[joint]])
+        _, marginals = viterbi_two_states(unary, pair)
+        margin[:, joint] = np.where(pinned, np.inf, marginals[:, 1] - marginals[:, 0])
+    return margin
+
+
+def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, user_signs: np.ndarray | None = None,
+                fixed_depth: np.ndarray | None = None, elevation_degrees: float | None = None,
+                weights: PriorWeights = PriorWeights()) -> SignSolution:
+    """Signs for bones ``bone_xy (frames, joints, 2)`` (X right, Y up) with depth magnitudes
+    ``(frames, joints)``, in the same units as ``model.lengths``.
+
+    ``user_signs`` (+1 towards the camera, -1 away, 0 free) always win; ``fixed_depth``
+    (NaN where free) are depths the user typed. ``elevation_degrees`` None: estimated.
+    """
+    frames, joints = magnitudes.shape
+    parents = model.parents
+    user_signs = np.zeros((frames, joints), np.int8) if user_signs is None else np.asarray(user_signs, np.int8)
+    fixed_depth = np.full((frames, joints), np.nan) if fixed_depth is None else np.asarray(fixed_depth, np.float64)
+    clip = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
+    is_bone = parents >= 0
+    free = is_bone & ~clip.fixed.all(axis=0)
+    signs = np.where(user_signs != 0, user_signs, 1).astype(np.int8)
+    signs[:, ~is_bone] = 0
+    moves = _moves(parents, free)
+    lengths = model.lengths
+    if elevation_degrees is not None:
+        clip.elevation, method, rounds = float(elevation_degrees), "user", 1
+    else:
+        method, rounds = "estimated from the legs", 3
+    sweeps = 0
+    for round_ in range(rounds):
+        for _ in range(MAX_SWEEPS):
+            sweeps += 1
+            if not _sweep(clip, signs, moves, user_signs, lengths):
+                break
+        if method == "user" or round_ == rounds - 1:
+            break
+        estimate = estimate_elevation(bone_vectors(bone_xy, clip.depths(signs)), model)
+        if estimate is None:
+            method = "level (no legs to estimate it)"
+            break
+        estimate = float(np.clip(estimate, *ELEVATION_LIMITS))
+        if abs(estimate - clip.elevation) < 1.0:
+            clip.elevation = estimate
+            break
+        clip.elevation = estimate
+    margin = _margins(clip, signs, free, user_signs, lengths)
+    margin[:, ~free] = np.inf
+    return SignSolution(signs, margin, clip.elevation, method, sweeps)

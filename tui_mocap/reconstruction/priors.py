@@ -1,0 +1,255 @@
+"""What a body's depth signs are likely to be, as costs over a whole clip.
+
+Every function here scores bone vectors ``(frames, joints, 3)`` in camera coordinates
+(X right, Y up, Z towards the camera; see :mod:`.camera_model`) and returns a cost per
+frame; lower is more plausible. The sign solver (:mod:`.auto_depth`) adds them up.
+
+- hinge: a joint with ``bend`` points its vertex forward or backward relative to the
+  body's facing, which comes from its left and right joints;
+- rigidity: the children of a branching joint keep their distances to each other;
+- elevation: seen from above, bones that point down lean away from the camera;
+- smoothness (per bone, between frames): depth changes are paid for, so a sign flips
+  where the bone crosses the image plane, not at random.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from .geometry import normalise
+
+
+def world_up(elevation_degrees: float) -> np.ndarray:
+    """The world's up direction in camera coordinates for a camera ``elevation_degrees``
+    above the subject looking down at it (negative: from below).
+
+    >>> world_up(90.0).round(6).tolist()
+    [0.0, 0.0, 1.0]
+    """
+    e = np.radians(elevation_degrees)
+    return np.array([0.0, np.cos(e), np.sin(e)])
+
+
+_SIDES = ((r"left", r"right"), (r"Left", r"Right"), (r"LEFT", r"RIGHT"), (r"(?<![A-Za-z])L(?=[A-Z_]|$)", "R"),
+          (r"(?<=_)L(?=_|$)", "R"), (r"(?<=_)l(?=_|$)", "r"))
+
+
+def mirrored_name(name: str) -> str | None:
+    """The name of the joint on the other side, by the usual spellings of left and right.
+
+    >>> mirrored_name("left_hock"), mirrored_name("LHipJoint"), mirrored_name("Bip01_L_Thigh"), mirrored_name("spine")
+    ('right_hock', 'RHipJoint', 'Bip01_R_Thigh', None)
+    """
+    for left, right in _SIDES:
+        if re.search(left, name):
+            return re.sub(left, right, name, count=1)
+    return None
+
+
+def lateral_pairs(names: list[str], parents: np.ndarray) -> list[tuple[int, int]]:
+    """(left, right) joints at the top of the body's paired limbs: hips and shoulders, the
+    first joints on each side whose parent is on neither side.
+
+    >>> lateral_pairs(["pelvis", "left_hip", "left_knee", "right_hip", "right_knee"], np.array([-1, 0, 1, 0, 3]))
+    [(1, 3)]
+    """
+    index = {name: i for i, name in enumerate(names)}
+    sided = [mirrored_name(name) is not None for name in names]
+    pairs = []
+    for joint, name in enumerate(names):
+        other = mirrored_name(name)
+        parent = parents[joint]
+        if other is None or other not in index or other == name or (parent >= 0 and sided[parent]):
+            continue
+        if _is_left(name):
+            pairs.append((joint, index[other]))
+    return pairs
+
+
+def _is_left(name: str) -> bool:
+    return any(re.search(left, name) for left, _ in _SIDES)
+
+
+def path_coefficients(parents: np.ndarray, a: int, b: int) -> np.ndarray:
+    """Coefficients ``c (joints,)`` with ``position[a] - position[b] == sum_j c_j bone_j``
+    (a bone is a joint minus its parent).
+
+    >>> path_coefficients(np.array([-1, 0, 1, 0]), 2, 3).tolist()
+    [0.0, 1.0, 1.0, -1.0]
+    """
+    coefficients = np.zeros(parents.shape[0])
+    for joint, sign in ((a, 1.0), (b, -1.0)):
+        while joint >= 0 and parents[joint] >= 0:
+            coefficients[joint] += sign
+            joint = int(parents[joint])
+    return coefficients
+
+
+@dataclass(frozen=True)
+class BodyModel:
+    """The structure the priors need, worked out once per skeleton."""
+
+    parents: np.ndarray  # (joints,)
+    lengths: np.ndarray  # (joints,) bone lengths in the units of the bone vectors; 0 for the root
+    hinge_joints: np.ndarray  # (h,) joints with a bend and one child
+    hinge_children: np.ndarray  # (h,)
+    hinge_bends: np.ndarray  # (h,) +1 forward, -1 backward
+    lateral: np.ndarray  # (pairs, joints) path coefficients from each right joint to its left one
+    rigid_pairs: np.ndarray  # (r, 2) children of one branching joint
+    legs: np.ndarray  # (legs, joints) path coefficients from each lateral joint down to its deepest leaf
+
+
+def body_model(names: list[str], parents: np.ndarray, bends: np.ndarray, lengths: np.ndarray) -> BodyModel:
+    parents = np.asarray(parents)
+    joints = parents.shape[0]
+    children = [np.flatnonzero(parents == j) for j in range(joints)]
+    hinge = [j for j in range(joints) if bends[j] != 0 and children[j].size == 1 and parents[j] >= 0]
+    pairs = lateral_pairs(names, parents)
+    lateral = np.array([path_coefficients(parents, left, right) for left, right in pairs]).reshape(-1, joints)
+    rigid = [(int(a), int(b)) for j in range(joints) for i, a in enumerate(children[j]) for b in children[j][i + 1:]]
+    legs = []
+    for top in [joint for pair in pairs for joint in pair]:
+        leaf = top
+        while children[leaf].size:
+            leaf = int(max(children[leaf], key=lambda c: _depth_below(children, c)))
+        if leaf != top:
+            legs.append(path_coefficients(parents, leaf, top))
+    return BodyModel(parents, np.nan_to_num(np.asarray(lengths, np.float64)), np.array(hinge, np.int64),
+                     np.array([int(children[j][0]) for j in hinge], np.int64), np.asarray(bends, np.float64)[hinge],
+                     lateral, np.array(rigid, np.int64).reshape(-1, 2), np.array(legs).reshape(-1, joints))
+
+
+def _depth_below(children: list[np.ndarray], joint: int) -> int:
+    return 1 + max((_depth_below(children, c) for c in children[joint]), default=0)
+
+
+def facing(bones: np.ndarray, model: BodyModel, up: np.ndarray) -> np.ndarray:
+    """The body's forward direction ``(frames, 3)`` (zero when it has no left and right):
+    left is ``up x forward``, so forward is ``left x up``.
+
+    A person facing the camera has their left on the image's right:
+
+    >>> model = body_model(["hips", "left_hip", "right_hip"], np.array([-1, 0, 0]), np.zeros(3), np.ones(3))
+    >>> facing(np.array([[[0, 0, 0], [1.0, 0, 0], [-1.0, 0, 0]]]), model, np.array([0.0, 1, 0])).tolist()
+    [[0.0, 0.0, 1.0]]
+    """
+    if model.lateral.shape[0] == 0:
+        return np.zeros(bones.shape[:1] + (3,))
+    lateral = normalise(np.einsum("pj,fjc->fpc", model.lateral, bones)).sum(axis=1)
+    return normalise(np.cross(lateral, up))
+
+
+def hinge_cost(bones: np.ndarray, model: BodyModel, forward: np.ndarray) -> np.ndarray:
+    """Per frame, how far hinge vertices point against their bend: the vertex direction
+    (unit bone in minus unit bone out) against the facing, summed over hinges.
+
+    A knee (bend forward) whose vertex points backward costs; forward costs nothing:
+
+    >>> model = body_model(["hip", "knee", "ankle"], np.array([-1, 0, 1]), np.array([0, 1, 0]), np.ones(3))
+    >>> leg = lambda z: np.array([[[0, 0, 0], [0, -1.0, z], [0, -1.0, -z]]])
+    >>> hinge_cost(leg(0.5), model, np.array([[0, 0, 1.0]])).round(3).tolist(), hinge_cost(leg(-0.5), model, np.array([[0, 0, 1.0]])).round(3).tolist()
+    ([0.0], [0.894])
+    """
+    if model.hinge_joints.size == 0:
+        return np.zeros(bones.shape[0])
+    vertex = normalise(bones[:, model.hinge_joints]) - normalise(bones[:, model.hinge_children])
+    along = np.einsum("fhc,fc->fh", vertex, forward) * model.hinge_bends
+    return np.maximum(-along, 0.0).sum(axis=1)
+
+
+def rigid_distances(bones: np.ndarray, model: BodyModel) -> np.ndarray:
+    """Distances ``(frames, r)`` between the ends of sibling bones."""
+    a, b = model.rigid_pairs[:, 0], model.rigid_pairs[:, 1]
+    return np.linalg.norm(bones[:, a] - bones[:, b], axis=-1)
+
+
+def reference_distances(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel) -> np.ndarray:
+    """The constant distance of each sibling pair that most frames can explain, with either
+    relative sign: a mirror image keeps every distance, so this needs no signs.
+
+    Two bones of length 5 whose ends stay 8 apart, seen turning:
+
+    >>> model = body_model(["a", "b", "c"], np.array([-1, 0, 0]), np.zeros(3), np.ones(3))
+    >>> xy = np.array([[[0, 0], [4.0, 0], [-4.0, 0]], [[0, 0], [0.0, 0], [0.0, 0]]])
+    >>> mag = np.array([[0, 3.0, 3.0], [0, 4.0, 4.0]])
+    >>> reference_distances(xy, mag, model).round(6).tolist()
+    [8.0]
+    """
+    a, b = model.rigid_pairs[:, 0], model.rigid_pairs[:, 1]
+    planar = np.sum((bone_xy[:, a] - bone_xy[:, b]) ** 2, axis=-1)
+    same = np.sqrt(planar + (magnitudes[:, a] - magnitudes[:, b]) ** 2)
+    opposite = np.sqrt(planar + (magnitudes[:, a] + magnitudes[:, b]) ** 2)
+    result = np.zeros(a.shape[0])
+    for pair in range(a.shape[0]):
+        candidates = np.concatenate([same[:, pair], opposite[:, pair]])
+        step = max(len(candidates) // 200, 1)  # a few hundred candidates decide it as well as all
+        trial = np.sort(candidates)[::step]
+        miss = np.minimum(np.abs(same[:, pair, None] - trial), np.abs(opposite[:, pair, None] - trial))
+        scale = model.lengths[a[pair]] + model.lengths[b[pair]]
+        robust = np.minimum(miss / max(scale, 1e-9), 0.2).sum(axis=0)
+        result[pair] = trial[int(np.argmin(robust))]
+    return result
+
+
+def rigidity_cost(bones: np.ndarray, model: BodyModel, reference: np.ndarray) -> np.ndarray:
+    """Per frame, the squared change of sibling distances from the reference, relative to
+    the bones' lengths."""
+    if model.rigid_pairs.shape[0] == 0:
+        return np.zeros(bones.shape[0])
+    a, b = model.rigid_pairs[:, 0], model.rigid_pairs[:, 1]
+    scale = np.maximum(model.lengths[a] + model.lengths[b], 1e-9)
+    return (((rigid_distances(bones, model) - reference) / scale) ** 2).sum(axis=1)
+
+
+def elevation_cost(bones: np.ndarray, model: BodyModel, elevation_degrees: float) -> np.ndarray:
+    """Per frame: seen from above, a bone pointing down in the picture should lean away
+    from the camera, the more so the steeper the camera and the bone.
+
+    >>> model = body_model(["hip", "foot"], np.array([-1, 0]), np.zeros(2), np.array([0, 1.0]))
+    >>> towards, away = np.array([[[0, 0, 0], [0, -0.8, 0.6]]]), np.array([[[0, 0, 0], [0, -0.8, -0.6]]])
+    >>> bool(elevation_cost(towards, model, 30.0)[0] > elevation_cost(away, model, 30.0)[0])
+    True
+    """
+    lengths = np.maximum(model.lengths, 1e-9)
+    is_bone = model.parents >= 0
+    down = np.maximum(-bones[..., 1] / lengths, 0.0)
+    lean = bones[..., 2] / lengths
+    return (np.sin(np.radians(elevation_degrees)) * down * lean)[:, is_bone].sum(axis=1)
+
+
+def estimate_elevation(bones: np.ndarray, model: BodyModel) -> float | None:
+    """The camera's elevation from the legs: over a clip they hang, on average, straight
+    down, so their mean direction's lean towards or away from the camera is the camera's
+    angle above the ground. None without legs.
+
+    >>> model = body_model(["hips", "left_hip", "left_foot", "right_hip", "right_foot"],
+    ...                    np.array([-1, 0, 1, 0, 3]), np.zeros(5), np.ones(5))
+    >>> e = np.radians(20.0)
+    >>> leg = [0.0, -np.cos(e), -np.sin(e)]
+    >>> round(estimate_elevation(np.array([[[0, 0, 0], [1.0, 0, 0], leg, [-1.0, 0, 0], leg]]), model), 6)
+    20.0
+    """
+    if model.legs.shape[0] == 0:
+        return None
+    down = normalise(np.einsum("lj,fjc->flc", model.legs, bones)).reshape(-1, 3).mean(axis=0)
+    if np.linalg.norm(down[1:]) < 1e-9:
+        return None
+    return float(np.degrees(np.arctan2(-down[2], -down[1])))
+
+
+def smoothness_pair_cost(depths: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """``(frames - 1, 2, 2)`` cost between consecutive frames of keeping (0) or flipping (1)
+    the signs of bone depths ``(frames, k)``: the squared change of each bone's depth
+    relative to its length, summed over the bones.
+
+    >>> smoothness_pair_cost(np.array([[0.5], [0.4]]), np.array([1.0])).round(3).tolist()
+    [[[0.01, 0.81], [0.81, 0.01]]]
+    """
+    scale = np.maximum(lengths, 1e-9)
+    a, b = depths[:-1] / scale, depths[1:] / scale
+    keep = ((a - b) ** 2).sum(axis=1)
+    flip = ((a + b) ** 2).sum(axis=1)
+    return np.stack([np.stack([keep, flip], -1), np.stack([flip, keep], -1)], axis=-2)
