@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, reference_distances,
+from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, reference_distances,
                      rigidity_cost, smoothness_pair_cost, world_up)
 
 HARD = 1e6  # the cost of contradicting a sign the user set
@@ -30,6 +30,7 @@ UNSURE_MARGIN = 0.05  # a sign whose alternative costs less extra than this is "
 @dataclass(frozen=True)
 class PriorWeights:
     hinge: float = 1.0
+    lateral: float = 1.0
     rigidity: float = 1.0
     elevation: float = 1.0
     smoothness: float = 1.0
@@ -69,6 +70,8 @@ class _Clip:
         bones = bone_vectors(self.bone_xy, self.depths(signs))
         w = self.weights
         total = w.rigidity * rigidity_cost(bones, self.model, self.reference)
+        if w.lateral:
+            total = total + w.lateral * lateral_cost(bones, self.model)
         if w.hinge:
             total = total + w.hinge * hinge_cost(bones, self.model, facing(bones, self.model, world_up(self.elevation)))
         if w.elevation and self.elevation:
@@ -82,7 +85,7 @@ def viterbi_two_states(unary: np.ndarray, pair: np.ndarray) -> tuple[np.ndarray,
 
     >>> states, marginals = viterbi_two_states(np.array([[0, 5.0], [1.0, 0], [0, 5.0]]), np.array([[[0, 2.0], [2.0, 0]]] * 2))
     >>> states.tolist(), marginals[1].tolist()
-    [0, 0, 0], [1.0, 4.0]
+    ([0, 0, 0], [1.0, 4.0])
     """
     frames = unary.shape[0]
     u = unary.tolist()
@@ -122,7 +125,8 @@ def viterbi_two_states(unary: np.ndarray, pair: np.ndarray) -> tuple[np.ndarray,
 
 
 def _moves(parents: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
-    """Groups of bones to flip together: each bone, each bone with its descendants, all."""
+    """Groups of bones to flip together: each bone, each bone with its descendants, the
+    child bones of each branching joint (a pelvis seen mirrored), all."""
     joints = parents.shape[0]
     below = [np.zeros(joints, bool) for _ in range(joints)]
     for joint in range(joints - 1, -1, -1):  # children come after parents
@@ -136,6 +140,12 @@ def _moves(parents: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
             if key not in seen:
                 seen.add(key)
                 moves.append(group)
+    for joint in range(joints):
+        siblings = np.flatnonzero((parents == joint) & free)
+        key = tuple(siblings.tolist())
+        if siblings.size >= 2 and key not in seen:
+            seen.add(key)
+            moves.append(siblings)
     everything = np.flatnonzero(free)
     if tuple(everything.tolist()) not in seen and everything.size:
         moves.append(everything)

@@ -142,6 +142,22 @@ def facing(bones: np.ndarray, model: BodyModel, up: np.ndarray) -> np.ndarray:
     return normalise(np.cross(lateral, up))
 
 
+def lateral_cost(bones: np.ndarray, model: BodyModel) -> np.ndarray:
+    """Per frame, how far the body's left-right directions (hips, shoulders) disagree: one
+    torso has one left. Zero with fewer than two pairs.
+
+    >>> model = body_model(["c", "left_hip", "right_hip", "left_arm", "right_arm"], np.array([-1, 0, 0, 0, 0]), np.zeros(5), np.ones(5))
+    >>> twisted = np.array([[[0, 0, 0], [1.0, 0, 1], [-1.0, 0, -1], [1.0, 0, -1], [-1.0, 0, 1]]])
+    >>> lateral_cost(twisted, model).round(6).tolist()
+    [0.585786]
+    """
+    if model.lateral.shape[0] < 2:
+        return np.zeros(bones.shape[0])
+    each = normalise(np.einsum("pj,fjc->fpc", model.lateral, bones))
+    mean = normalise(each.sum(axis=1))
+    return (1.0 - np.einsum("fpc,fc->fp", each, mean)).sum(axis=1)
+
+
 def hinge_cost(bones: np.ndarray, model: BodyModel, forward: np.ndarray) -> np.ndarray:
     """Per frame, how far hinge vertices point against their bend: the vertex direction
     (unit bone in minus unit bone out) against the facing, summed over hinges.

@@ -1,0 +1,149 @@
+"""Depth accuracy on real captures the project has never seen, projected like footage.
+
+    python bench/bench_depth.py [--quick]
+
+Ground truth: the joints a person would mark on five captures in ../shared/corpus (two
+dogs and CMU 01_01 used while developing the depth priors; the elephant, LAFAN1 and
+CMU 01_03 held out), resampled to ~30 fps, at most FRAMES frames from the start. Each is
+seen from azimuth 45 degrees, level or 15 degrees above, by an orthographic camera
+(subject ~400 px) or a 60 degree pinhole 3 m or 8 m from a person (1.76 and 4.7 body
+sizes for every subject), in a 1280x720 image, with 0 or 1 px of noise, smoothing 3.
+
+Figures: median and 95th percentile bone-direction error (camera frame, degrees) and the
+share of bones more than 10 degrees out of the image plane whose depth sign is wrong.
+Methods: "true signs" (the baseline: today's reconstruction told every sign); "towards"
+(today's default, no user input); "auto" (depth priors, no user input); "auto+refine";
+"auto+fov" (pinhole views: the camera model given); "1 frame" (auto+refine with the
+first frame's true signs, as a user would set them).
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import tui_mocap  # noqa: E402
+from tui_mocap.reconstruction.camera_model import CameraModel  # noqa: E402
+from tui_mocap.reconstruction.from_points import ReconstructionOptions, reconstruct  # noqa: E402
+from tui_mocap.synthetic.camera_view import camera_view, marked_definition  # noqa: E402
+
+CORPUS = Path(__file__).resolve().parent.parent.parent / "shared" / "corpus"
+FRAMES = 240
+IMAGE = (1280, 720)
+PERSON_METRES = 1.7
+
+HUMAN_BENDS = {"LeftLeg": "forward", "RightLeg": "forward", "LeftFoot": "backward", "RightFoot": "backward",
+               "LeftForeArm": "backward", "RightForeArm": "backward"}
+DOG_BENDS = {"LeftLeg": "forward", "RightLeg": "forward", "LeftFoot": "backward", "RightFoot": "backward",
+             "LeftForeArm": "backward", "RightForeArm": "backward"}
+ELEPHANT_BENDS = {"Bip01_L_Calf": "forward", "Bip01_R_Calf": "forward", "Bip01_L_Foot": "backward",
+                  "Bip01_R_Foot": "backward", "Bip01_L_Forearm": "backward", "Bip01_R_Forearm": "backward"}
+
+
+def sides(*names: str) -> list[str]:
+    return [n.replace("*", side) for n in names for side in ("Left", "Right")]
+
+
+DOG = ["Hips", "Spine1", "Neck", "Head", "Head_End"] + sides("*Arm", "*ForeArm", "*Hand", "*Hand_End", "*UpLeg", "*Leg",
+                                                              "*Foot", "*Foot_End") + ["Tail", "Tail1_End"]
+CMU = ["Hips", "Spine1", "Neck1", "Head", "Head_End"] + sides("*UpLeg", "*Leg", "*Foot", "*ToeBase", "*Arm", "*ForeArm", "*Hand")
+LAFAN = ["Hips", "Spine2", "Neck", "Head", "Head_End"] + sides("*UpLeg", "*Leg", "*Foot", "*Toe", "*Arm", "*ForeArm", "*Hand")
+ELEPHANT = ["Hips", "BN_Tail_01", "BN_Tail_04_End", "Bip01_Spine2", "Bip01_Neck", "Bip01_Head", "BN_Nose_06_End"] + [
+    n.replace("*", s) for n in ("Bip01_*_Thigh", "Bip01_*_Calf", "Bip01_*_Foot", "Bip01_*_Toe0", "Bip01_*_Toe0_End",
+                                "Bip01_*_UpperArm", "Bip01_*_Forearm", "Bip01_*_Hand", "Bip01_*_Hand_End") for s in "LR"]
+
+CLIPS = [  # (label, file, marked points, bends, held out)
+    ("dog", "bvh/animal/mann_dog_example_30fps.bvh", DOG, DOG_BENDS, False),
+    ("dog 2", "bvh/animal/mann_dog_D1_010_KAN01_002_go2offsets.bvh", DOG, DOG_BENDS, False),
+    ("CMU 01_01", "bvh/human/cmu/01_01.bvh", CMU, HUMAN_BENDS, False),
+    ("elephant", "bvh/animal/truebones_elephant_idle1.bvh", ELEPHANT, ELEPHANT_BENDS, True),
+    ("LAFAN1", "bvh/human/lafan1/Lafan1_example.bvh", LAFAN, HUMAN_BENDS, True),
+    ("CMU 01_03", "bvh/human/cmu/01_03.bvh", CMU, HUMAN_BENDS, True),
+]
+
+VIEWS = [  # (label, elevation, camera, distance in metres for a person, noise px)
+    ("ortho level 0px", 0.0, "ortho", None, 0.0),
+    ("ortho level 1px", 0.0, "ortho", None, 1.0),
+    ("ortho above 1px", 15.0, "ortho", None, 1.0),
+    ("pinhole 3m level 1px", 0.0, "pinhole", 3.0, 1.0),
+    ("pinhole 8m level 1px", 0.0, "pinhole", 8.0, 1.0),
+    ("pinhole 3m above 1px", 15.0, "pinhole", 3.0, 1.0),
+]
+
+
+def bone_errors(found: np.ndarray, truth: np.ndarray, parents: np.ndarray) -> np.ndarray:
+    bones = parents >= 0
+    a = (found - found[:, parents.clip(0)])[:, bones]
+    b = (truth - truth[:, parents.clip(0)])[:, bones]
+    with np.errstate(invalid="ignore", divide="ignore"):  # a bone of zero length has no direction
+        cosine = np.sum(a * b, -1) / np.linalg.norm(a, axis=-1) / np.linalg.norm(b, axis=-1)
+    return np.degrees(np.arccos(np.clip(cosine, -1, 1)))
+
+
+def wrong_signs(found: np.ndarray, truth: np.ndarray, parents: np.ndarray, out: np.ndarray) -> float:
+    bones = parents >= 0
+    a = (found - found[:, parents.clip(0)])[:, bones, 2]
+    b = (truth - truth[:, parents.clip(0)])[:, bones, 2]
+    mask = out[:, bones]
+    return float(np.mean((np.sign(a) != np.sign(b))[mask])) if mask.any() else float("nan")
+
+
+def load_clip(path: Path, keep: list[str], bends: dict[str, str]):
+    motion = tui_mocap.load(path)
+    step = max(int(round(1 / (30 * motion.frame_time))), 1)
+    definition, world = marked_definition(motion, keep, bends)
+    return definition, world[: FRAMES * step : step]
+
+
+def run(quick: bool) -> None:
+    rng = np.random.default_rng(7)
+    clips = CLIPS[:3] if quick else CLIPS
+    summary: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
+    for label, name, keep, bends, held_out in clips:
+        path = CORPUS / name
+        if not path.exists():
+            print(f"{label}: {path} absent, skipped")
+            continue
+        definition, world = load_clip(path, keep, bends)
+        print(f"\n{label} ({'held out' if held_out else 'development'}): {world.shape[0]} frames, {len(definition.joints)} points")
+        print(f"  {'view':22s} {'method':12s} {'median':>7s} {'p95':>6s} {'wrong%':>7s} {'time':>6s}")
+        for view_label, elevation, kind, metres, noise in VIEWS:
+            if kind == "pinhole":
+                camera = CameraModel.pinhole(60.0, IMAGE)
+                view = camera_view(definition, world, 45.0, elevation, camera, distance_sizes=metres / PERSON_METRES)
+            else:
+                view = camera_view(definition, world, 45.0, elevation, CameraModel(), subject_pixels=400.0, image_size=IMAGE)
+            points = view.points + rng.normal(0, noise, view.points.shape)
+            first = np.where(np.arange(points.shape[0])[:, None] == 0, view.signs, 0)
+            methods = [("true signs", ReconstructionOptions(signs=view.signs, smoothing=3)),
+                       ("towards", ReconstructionOptions(smoothing=3)),
+                       ("auto", ReconstructionOptions(smoothing=3, depth="auto")),
+                       ("auto+refine", ReconstructionOptions(smoothing=3, depth="auto", refine=True))]
+            if kind == "pinhole":
+                methods.append(("auto+fov", ReconstructionOptions(smoothing=3, depth="auto", camera=view.camera)))
+                methods.append(("1 frame+fov", ReconstructionOptions(smoothing=3, depth="auto", signs=first, camera=view.camera)))
+            else:
+                methods.append(("1 frame", ReconstructionOptions(smoothing=3, depth="auto", refine=True, signs=first)))
+            for method, options in methods:
+                start = time.perf_counter()
+                result = reconstruct(points, definition, options=options)
+                elapsed = time.perf_counter() - start
+                errors = bone_errors(result.positions, view.camera_positions, definition.parents)
+                wrong = wrong_signs(result.positions, view.camera_positions, definition.parents, view.out_of_plane)
+                figures = (float(np.nanmedian(errors)), float(np.nanpercentile(errors, 95)), 100 * wrong)
+                summary.setdefault((view_label, method), []).append(figures)
+                extra = f"  elev {result.elevation_degrees:5.1f}" if result.elevation_degrees is not None else ""
+                print(f"  {view_label:22s} {method:12s} {figures[0]:7.2f} {figures[1]:6.1f} {figures[2]:7.1f} {elapsed:5.2f}s{extra}")
+    print("\nmedian over clips of each figure:")
+    for (view_label, method), rows in summary.items():
+        rows = np.array(rows)
+        print(f"  {view_label:22s} {method:12s} {np.nanmedian(rows[:, 0]):7.2f} {np.nanmedian(rows[:, 1]):6.1f} {np.nanmedian(rows[:, 2]):7.1f}")
+
+
+if __name__ == "__main__":
+    run("--quick" in sys.argv)
