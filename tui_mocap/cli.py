@@ -170,31 +170,76 @@ def _is_project(path: str) -> bool:
     return Path(path).is_dir() and (Path(path) / "project.json").exists()
 
 
+def _convert_settings(args: argparse.Namespace, saved=None):
+    """The reconstruction settings: the project's (or the defaults) with the command line's over them."""
+    from .reconstruction.settings import ReconstructionSettings, SettingsError
+
+    try:
+        settings = saved if saved is not None else ReconstructionSettings()
+        return settings.with_overrides(scale=args.scale, side_on_frame=args.side_on_frame, smoothing=args.smoothing,
+                                       fov_degrees=args.fov, elevation_degrees=args.elevation)
+    except SettingsError as error:
+        raise UsageError(str(error)) from None
+
+
+def _project_image_size(folder: Path, names: list[str]) -> tuple[int, int] | None:
+    from PIL import Image
+
+    try:
+        with Image.open(folder / names[0]) as image:
+            return image.size
+    except (OSError, IndexError):
+        return None
+
+
 def _load_for_convert(args: argparse.Namespace):
-    """A motion file, a project folder's mark-up, or 2D labels with a skeleton."""
+    """A motion file, a project folder's mark-up, or 2D labels with a skeleton; and the
+    reconstruction report (None for a motion file)."""
+    from .reconstruction.settings import SettingsError
+
+    if args.scale is not None and not args.scale > 0:
+        raise UsageError(f"--scale must be positive, got {args.scale:g}")
+    if args.fov is not None and not 0 < args.fov < 180:
+        raise UsageError(f"--fov must be between 0 and 180 degrees, got {args.fov:g}")
     if _is_project(args.input):
         from .annotation.project import read_project_markup
-        from .reconstruction.from_points import ReconstructionError, reconstruct_markup
+        from .reconstruction.from_points import ReconstructionError, reconstruct, settings_options
+        from .reconstruction.report import reconstruction_report
+        from .reconstruction.settings import markup_settings
 
         project = read_project_markup(args.input)
+        markup = project.markup
         try:
-            motion = reconstruct_markup(project.markup, project.frame_time).motion
+            settings = _convert_settings(args, markup_settings(markup))
+        except SettingsError as error:
+            raise MotionFileError(project.path, 0, 0, f"reconstruction settings: {error}") from None
+        size = args.image_size or _project_image_size(project.path.parent, project.frame_names)
+        try:
+            options = settings_options(settings, size, project.frame_time, markup.depth_signs, markup.typed_depth)
+            result = reconstruct(markup.points, markup.skeleton, markup.present, options)
+        except SettingsError as error:
+            raise UsageError(f"{error}: add --image-size WxH") from None
         except ReconstructionError as error:
             raise MotionFileError(project.path, 0, 0, str(error)) from None
-        motion.source = project.path
-        return motion
+        result.motion.source = project.path
+        return result.motion, reconstruction_report(result, markup.skeleton)
     if Path(args.input).suffix.lower() == ".csv":
-        from .formats.dlc_motion import read_dlc_motion
+        from .formats.dlc_motion import reconstruct_dlc
+        from .reconstruction.from_points import settings_options
+        from .reconstruction.report import reconstruction_report
 
         if not args.skeleton:
             raise UsageError("2D labels (.csv) need --skeleton SKELETON.json")
         if not args.fps > 0:
             raise UsageError(f"--fps must be positive, got {args.fps:g}")
-        if args.scale is not None and not args.scale > 0:
-            raise UsageError(f"--scale must be positive, got {args.scale:g}")
-        return read_dlc_motion(args.input, args.skeleton, args.likelihood_threshold, args.fps,
-                               args.scale, args.side_on_frame, args.smoothing)
-    return _load(args.input, args)
+        settings = _convert_settings(args)
+        try:
+            options = settings_options(settings, args.image_size, 1.0 / args.fps)
+        except SettingsError as error:
+            raise UsageError(f"--fov needs --image-size WxH ({error})") from None
+        result, definition = reconstruct_dlc(args.input, args.skeleton, args.likelihood_threshold, options)
+        return result.motion, reconstruction_report(result, definition)
+    return _load(args.input, args), None
 
 
 def cmd_convert(args: argparse.Namespace) -> int:
@@ -202,13 +247,26 @@ def cmd_convert(args: argparse.Namespace) -> int:
     from .reorder import with_rotation_order
 
     _refuse_folder(args.output)
-    motion = _load_for_convert(args)
+    motion, report = _load_for_convert(args)
     if args.rotation_order:
         motion = with_rotation_order(motion, args.rotation_order)
     options = {"precision": args.precision} if Path(args.output).suffix.lower() in (".bvh", ".asf", ".amc") else {}
     save(motion, args.output, **options)
     for warning in motion.warnings:
         print(f"warning: {warning}", file=sys.stderr)
+    if report is not None:
+        from .reconstruction.report import report_lines
+
+        for line in report_lines(report):
+            print(line)
+        if args.report:
+            import json
+
+            from .atomic import atomic_write_text
+
+            atomic_write_text(Path(args.report), json.dumps(report, indent=1) + "\n")
+    elif args.report:
+        raise UsageError("--report describes a reconstruction: give a project or 2D labels")
     return EXIT_OK
 
 
@@ -264,6 +322,18 @@ def _rotation_order(text: str) -> str:
     if sorted(order) != ["X", "Y", "Z"]:
         raise argparse.ArgumentTypeError(f"an order names X, Y and Z once each, e.g. ZXY, got {text!r}")
     return order
+
+
+def _image_size(text: str) -> tuple[int, int]:
+    """``WxH`` as two positive whole numbers.
+
+    >>> _image_size("1280x720")
+    (1280, 720)
+    """
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(p.strip().isascii() and p.strip().isdecimal() and int(p) > 0 for p in parts):
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels, e.g. 1280x720, got {text!r}")
+    return int(parts[0]), int(parts[1])
 
 
 def _precision(text: str) -> int:
@@ -429,10 +499,20 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--likelihood-threshold", type=float, default=0.9, metavar="P",
                          help="2D labels below this likelihood count as absent (default 0.9)")
     convert.add_argument("--fps", type=float, default=30.0, help="frame rate of 2D labels (default 30)")
-    convert.add_argument("--scale", type=float, metavar="PX", help="2D labels: pixels per unit of bone length (default: estimated)")
-    convert.add_argument("--side-on-frame", type=int, metavar="N", help="2D labels: a frame (from 0) where the animal is side-on")
-    convert.add_argument("--smoothing", type=int, default=0, metavar="FRAMES",
-                         help="2D labels: moving-average window over frames before reconstruction (default 0: off)")
+    convert.add_argument("--scale", type=float, metavar="PX",
+                         help="2D labels or project: pixels per unit of bone length (default: the project's, else fitted)")
+    convert.add_argument("--side-on-frame", type=int, metavar="N",
+                         help="2D labels or project: a frame (from 0) where the animal is side-on")
+    convert.add_argument("--fov", type=float, metavar="DEGREES",
+                         help="pinhole camera with this horizontal field of view (default: orthographic)")
+    convert.add_argument("--image-size", type=_image_size, metavar="WxH",
+                         help="size of the labelled images (needed with --fov for 2D labels; a project reads its frames)")
+    convert.add_argument("--elevation", type=float, metavar="DEGREES",
+                         help="camera angle above the subject (default: estimated from the clip)")
+    convert.add_argument("--report", metavar="FILE.json", help="write what the reconstruction decided to FILE.json")
+    convert.add_argument("--smoothing", type=int, default=None, metavar="FRAMES",
+                         help="2D labels or project: moving-average window over frames before reconstruction "
+                              "(default: the project's, else 0: off)")
     convert.set_defaults(handler=cmd_convert)
 
     export = commands.add_parser("export", help="write a project's 2D mark-up for other tools")

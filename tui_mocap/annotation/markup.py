@@ -52,6 +52,7 @@ class Markup:
     selected_frame: int = 0
     selected_joint: int = 0
     extra: dict = field(default_factory=dict)  # keys of a newer version, kept on save
+    reconstruction_extra: dict = field(default_factory=dict)  # other reconstruction settings (camera, field of view)
 
     @property
     def frame_count(self) -> int:
@@ -150,7 +151,8 @@ def markup_to_dict(markup: Markup) -> dict:
         "version": MARKUP_VERSION,
         "skeleton": definition_to_dict(markup.skeleton),
         "frames": frames,
-        "reconstruction": {"scale": markup.scale, "side_on_frame": markup.side_on_frame, "smoothing": markup.smoothing},
+        "reconstruction": {**markup.reconstruction_extra, "scale": markup.scale, "side_on_frame": markup.side_on_frame,
+                           "smoothing": markup.smoothing},
         "selected": {"frame": markup.selected_frame, "joint": markup.skeleton.names[markup.selected_joint]},
     })
     return data
@@ -230,6 +232,7 @@ def markup_from_dict(data: object, path: str | Path = "project.json") -> Markup:
     markup.scale = settings.get("scale")
     markup.side_on_frame = settings.get("side_on_frame")
     markup.smoothing = int(settings.get("smoothing", 0) or 0)
+    markup.reconstruction_extra = {k: v for k, v in settings.items() if k not in ("scale", "side_on_frame", "smoothing")}
     selected = data.get("selected", {}) or {}
     markup.selected_frame = min(max(int(selected.get("frame", 0)), 0), max(len(frames) - 1, 0))
     markup.selected_joint = names.index(selected["joint"]) if selected.get("joint") in names else 0

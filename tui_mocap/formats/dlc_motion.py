@@ -33,7 +33,16 @@ def read_dlc_motion(path: str | Path, skeleton: str | Path | None = None,
                     scale: float | None = None, side_on_frame: int | None = None, smoothing: int = 0) -> Motion:
     """Reconstruct the motion in a DeepLabCut CSV with the joints of ``skeleton``
     (``scale``, ``side_on_frame`` and ``smoothing`` as in ReconstructionOptions)."""
-    from ..reconstruction.from_points import ReconstructionError, ReconstructionOptions, reconstruct
+    from ..reconstruction.from_points import ReconstructionOptions
+
+    options = ReconstructionOptions(scale=scale, side_on_frame=side_on_frame, smoothing=smoothing, frame_time=1.0 / fps)
+    return reconstruct_dlc(path, skeleton, likelihood_threshold, options)[0].motion
+
+
+def reconstruct_dlc(path: str | Path, skeleton: str | Path | None, likelihood_threshold: float, options):
+    """The reconstruction of a DeepLabCut CSV with ``options`` (ReconstructionOptions), and
+    its skeleton definition."""
+    from ..reconstruction.from_points import ReconstructionError, reconstruct
 
     path = Path(path)
     if skeleton is None:
@@ -44,10 +53,10 @@ def read_dlc_motion(path: str | Path, skeleton: str | Path | None = None,
     definition = read_skeleton(skeleton)
     labels = read_dlc_csv(path, likelihood_threshold)
     points, warnings = points_for_skeleton(labels, definition, path)
+    side_on_frame = options.side_on_frame
     if side_on_frame is not None and not 0 <= side_on_frame < points.shape[0]:
         raise LabelsFileError(path, 0, 0, f"side-on frame {side_on_frame} is not among the {points.shape[0]} frames")
     try:
-        options = ReconstructionOptions(scale=scale, side_on_frame=side_on_frame, smoothing=smoothing, frame_time=1.0 / fps)
         result = reconstruct(points, definition, options=options)
     except ReconstructionError as error:
         raise LabelsFileError(path, labels.frame_lines[0] if labels.frame_lines else 4, 1, str(error)) from None
@@ -55,4 +64,4 @@ def read_dlc_motion(path: str | Path, skeleton: str | Path | None = None,
     motion.warnings[:0] = warnings
     motion.source = path
     motion.format = "dlc-csv"
-    return motion
+    return result, definition

@@ -206,15 +206,28 @@ def _refined(positions: np.ndarray, used: np.ndarray, xy: np.ndarray, origin: np
     return world, pixels, fit.lengths, fit.distance
 
 
-def markup_options(markup: Markup, frame_time: float = 1 / 30) -> ReconstructionOptions:
-    """The reconstruction settings the user made in the mark-up."""
-    return ReconstructionOptions(scale=markup.scale, side_on_frame=markup.side_on_frame, smoothing=markup.smoothing,
-                                 signs=markup.depth_signs, typed_depth=markup.typed_depth, frame_time=frame_time)
+def markup_options(markup: Markup, frame_time: float = 1 / 30, image_size: tuple[int, int] | None = None) -> ReconstructionOptions:
+    """The reconstruction settings the user made in the mark-up (a pinhole camera needs
+    ``image_size``; without it the camera is taken as orthographic)."""
+    from .settings import ORTHOGRAPHIC, markup_settings
+
+    settings = markup_settings(markup)
+    if image_size is None and settings.camera != ORTHOGRAPHIC:
+        settings = settings.with_overrides(camera=ORTHOGRAPHIC)
+    return settings_options(settings, image_size, frame_time, markup.depth_signs, markup.typed_depth)
 
 
-def reconstruct_markup(markup: Markup, frame_time: float = 1 / 30) -> Reconstruction:
-    """Reconstruct a mark-up with the user's signs, typed depths, scale and smoothing."""
-    return reconstruct(markup.points, markup.skeleton, markup.present, markup_options(markup, frame_time))
+def settings_options(settings, image_size: tuple[int, int] | None = None, frame_time: float = 1 / 30,
+                     signs: np.ndarray | None = None, typed_depth: np.ndarray | None = None) -> ReconstructionOptions:
+    """Options for :class:`~.settings.ReconstructionSettings` (what a user set) and the clip."""
+    return ReconstructionOptions(scale=settings.scale, side_on_frame=settings.side_on_frame, smoothing=settings.smoothing,
+                                 signs=signs, typed_depth=typed_depth, frame_time=frame_time, depth=settings.depth,
+                                 camera=settings.camera_model(image_size), elevation_degrees=settings.elevation_degrees)
+
+
+def reconstruct_markup(markup: Markup, frame_time: float = 1 / 30, image_size: tuple[int, int] | None = None) -> Reconstruction:
+    """Reconstruct a mark-up with the user's signs, typed depths and settings."""
+    return reconstruct(markup.points, markup.skeleton, markup.present, markup_options(markup, frame_time, image_size))
 
 
 def _warnings(definition: SkeletonDefinition, clamped: np.ndarray, filled: np.ndarray, near: np.ndarray) -> list[str]:
