@@ -23,7 +23,7 @@ from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hing
 
 HARD = 1e6  # the cost of contradicting a sign the user set
 MAX_SWEEPS = 6
-ELEVATION_LIMITS = (-45.0, 75.0)
+ELEVATION_LIMITS = (0.0, 60.0)  # a hand-held camera films from eye height: level or above the subject
 UNSURE_MARGIN = 0.05  # a sign whose alternative costs less extra than this is "unsure"
 
 
@@ -32,7 +32,11 @@ class PriorWeights:
     hinge: float = 1.0
     lateral: float = 1.0
     rigidity: float = 1.0
-    elevation: float = 1.0
+    # "Down-pointing bones lean away" measured against the other priors on the development
+    # captures (two dogs, CMU 01_01): weight 1 raised wrong signs from 12% to 32% (dog,
+    # level) and from 22% to 40% (dog, 15 degrees above), 30% to 37% on CMU from above.
+    # The camera's elevation still sets the world's up for the body's facing.
+    elevation: float = 0.0
     smoothness: float = 1.0
 
 

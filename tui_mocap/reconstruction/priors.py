@@ -22,6 +22,9 @@ import numpy as np
 from .geometry import normalise
 
 
+LEG_BONES = 2
+
+
 def world_up(elevation_degrees: float) -> np.ndarray:
     """The world's up direction in camera coordinates for a camera ``elevation_degrees``
     above the subject looking down at it (negative: from below).
@@ -99,7 +102,7 @@ class BodyModel:
     hinge_bends: np.ndarray  # (h,) +1 forward, -1 backward
     lateral: np.ndarray  # (pairs, joints) path coefficients from each right joint to its left one
     rigid_pairs: np.ndarray  # (r, 2) children of one branching joint
-    legs: np.ndarray  # (legs, joints) path coefficients from each lateral joint down to its deepest leaf
+    legs: np.ndarray  # (legs, joints) path coefficients from each lateral joint two bones down its limb
 
 
 def body_model(names: list[str], parents: np.ndarray, bends: np.ndarray, lengths: np.ndarray) -> BodyModel:
@@ -112,11 +115,13 @@ def body_model(names: list[str], parents: np.ndarray, bends: np.ndarray, lengths
     rigid = [(int(a), int(b)) for j in range(joints) for i, a in enumerate(children[j]) for b in children[j][i + 1:]]
     legs = []
     for top in [joint for pair in pairs for joint in pair]:
-        leaf = top
-        while children[leaf].size:
-            leaf = int(max(children[leaf], key=lambda c: _depth_below(children, c)))
-        if leaf != top:
-            legs.append(path_coefficients(parents, leaf, top))
+        # Two bones down (hip to ankle, shoulder to wrist): feet and hands point forward.
+        end = top
+        for _ in range(LEG_BONES):
+            if children[end].size:
+                end = int(max(children[end], key=lambda c: _depth_below(children, c)))
+        if end != top:
+            legs.append(path_coefficients(parents, end, top))
     return BodyModel(parents, np.nan_to_num(np.asarray(lengths, np.float64)), np.array(hinge, np.int64),
                      np.array([int(children[j][0]) for j in hinge], np.int64), np.asarray(bends, np.float64)[hinge],
                      lateral, np.array(rigid, np.int64).reshape(-1, 2), np.array(legs).reshape(-1, joints))

@@ -31,6 +31,7 @@ from .camera_model import CameraModel
 
 LENGTH_SIGMA = 1.0  # px
 MIN_ACCELERATION_SIGMA = 0.5  # px per frame squared
+ACCELERATION_PERCENTILE = 90.0
 MAX_ITERATIONS = 15
 TOLERANCE = 1e-7  # relative decrease of the cost that ends the iterations
 
@@ -47,17 +48,18 @@ class Refinement:
 
 
 def acceleration_sigma(points: np.ndarray) -> np.ndarray:
-    """Per joint: the robust spread (1.4826 MAD) of the marks' second differences in pixels,
-    at least ``MIN_ACCELERATION_SIGMA``.
+    """Per joint: a high percentile (``ACCELERATION_PERCENTILE``) of the size of the marks'
+    second differences in pixels, at least ``MIN_ACCELERATION_SIGMA``. A joint's depth
+    accelerates about as hard as its picture does; the typical (median) 2D acceleration
+    held depths too stiffly on fast limbs (measured on the development captures).
 
     >>> acceleration_sigma(np.zeros((5, 2, 2))).tolist()
     [0.5, 0.5]
     """
     if points.shape[0] < 3:
         return np.full(points.shape[1], MIN_ACCELERATION_SIGMA)
-    second = points[2:] - 2 * points[1:-1] + points[:-2]
-    spread = 1.4826 * np.median(np.abs(second - np.median(second, axis=0)), axis=(0, 2))
-    return np.maximum(spread, MIN_ACCELERATION_SIGMA)
+    second = np.linalg.norm(points[2:] - 2 * points[1:-1] + points[:-2], axis=-1)
+    return np.maximum(np.nanpercentile(second, ACCELERATION_PERCENTILE, axis=0), MIN_ACCELERATION_SIGMA)
 
 
 class _Problem:
