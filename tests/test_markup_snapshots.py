@@ -34,8 +34,19 @@ def marked_horse(tmp_path: Path) -> MarkupApp:
     return MarkupApp(session)
 
 
-async def _quiet(pilot) -> None:
+async def settle_depth_check(pilot) -> None:
+    """Wait for the 3D check's whole-clip solve, so the picture does not depend on timing."""
+    screen = pilot.app.screen
+    for _ in range(100):
+        await pilot.pause(0.05)
+        pending = screen._solve_timer is not None and screen._solved_for != screen._fingerprint()
+        if not pending and not any(w.group == "depth-check" and not w.is_finished for w in pilot.app.workers):
+            break
     await pilot.pause()
+
+
+async def _quiet(pilot) -> None:
+    await settle_depth_check(pilot)
     pilot.app.clear_notifications()
     await pilot.pause()
 
@@ -55,3 +66,12 @@ def test_markup_screen_80x24(snap_compare, tmp_path: Path) -> None:
 
 def test_markup_screen_zoomed_4x_around_the_cursor(snap_compare, tmp_path: Path) -> None:
     assert snap_compare(marked_horse(tmp_path), terminal_size=(100, 30), run_before=_zoomed)
+
+
+async def _top_view(pilot) -> None:
+    await pilot.press("O")
+    await _quiet(pilot)
+
+
+def test_markup_screen_with_the_3d_check_from_above_120x36(snap_compare, tmp_path: Path) -> None:
+    assert snap_compare(marked_horse(tmp_path), terminal_size=(120, 36), run_before=_top_view)

@@ -388,7 +388,12 @@ class MarkupSession:
         return bool(self.markup.keyframes[self.frame])
 
     def current_depth_sign(self, joint: int) -> int:
-        """The sign the reconstruction uses for the bone into ``joint`` on this frame."""
+        """The sign the reconstruction uses for the bone into ``joint`` on this frame (the
+        live 3D check's, when it has one: no whole-clip solve on every key)."""
+        if self.depth_sign_hint is not None:
+            hinted = self.depth_sign_hint(self.frame, joint)
+            if hinted:
+                return hinted
         try:
             return int(reconstruct_markup(self.markup, self.frame_time).signs[self.frame, joint]) or 1
         except (ReconstructionError, ValueError):
@@ -400,6 +405,22 @@ class MarkupSession:
         chosen = self.markup.depth_signs[: self.frame + 1, joint]
         chosen = chosen[chosen != 0]
         return int(chosen[-1]) if chosen.size else 0
+
+    depth_sign_hint = None  # (frame, joint) -> the sign shown now, 0 if unknown; set by the 3D check
+
+    def reconstruction_settings(self):
+        from ..reconstruction.settings import markup_settings
+
+        return markup_settings(self.markup)
+
+    def set_reconstruction_settings(self, settings) -> str:
+        """Keep ``settings`` (ReconstructionSettings) with the project."""
+        from ..reconstruction.settings import store_markup_settings
+
+        store_markup_settings(self.markup, settings)
+        self._save()
+        return "reconstruction settings saved: " + (settings.camera if settings.fov_degrees is None else
+                                                     f"pinhole camera, {settings.fov_degrees:g} degree field of view")
 
     def toggle_depth_sign(self) -> str:
         spec = self.skeleton.joints[self.joint]

@@ -11,6 +11,7 @@ ROLE_COLOURS: dict[str, str] = {
     "subtree": "#ffaf00",
     "subtree_joint": "#ffd75f",
     "selected": "#ff5f5f",
+    "unsure": "#d75fd7",  # a bone whose depth sign the reconstruction is not sure of
     "cursor": "#8a8a8a",
     "curve_x": "#ff5f5f",
     "curve_y": "#5fd75f",

@@ -7,6 +7,7 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
+import numpy as np
 from textual import work
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -15,11 +16,13 @@ from textual.screen import Screen
 from textual.widgets import Footer, Static, Tree
 
 from ...errors import MotionFileError
+from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, solve_clip
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline import frame_states
 from ...playback import Playback
 from ..vcr import VCR_BINDINGS
 from .commands import MarkupCommands
+from .depth_view import DepthCheckView, ReconstructionSettingsPrompt
 from .dialogs import ChoicePrompt, NamePrompt
 from .inspector import JointInspector
 from .picture import MarkupPicture
@@ -81,7 +84,14 @@ MARKUP_BINDINGS: list[Binding] = [
     Binding("S", "save_template", "Save template", key_display="S", show=False, tooltip="Save this skeleton as a template"),
     Binding("ctrl+y,U", "redo", "Redo", key_display="^y", show=False, tooltip="Redo what was undone"),
     Binding("escape", "back", "Back", show=False, tooltip="Back to the capture screen"),
+    Binding("c", "next_unsure", "Check depth", show=False,
+            tooltip="Next bone whose depth sign is uncertain (3D check), frame by frame like a spell checker"),
+    Binding("o", "orbit_check(30)", "Orbit 3D", show=False, tooltip="Turn the 3D check's view"),
+    Binding("O", "top_check", "Top / 3/4", key_display="O", show=False, tooltip="3D check from above or three-quarter"),
+    Binding("R", "reconstruction_settings", "Settings", key_display="R", show=False,
+            tooltip="Reconstruction settings: scale, side-on frame, smoothing, camera and field of view"),
 ]
+SOLVE_DELAY = 0.3  # s after the last edit before the whole clip is solved again
 
 
 class MarkupScreen(Screen):
@@ -104,6 +114,10 @@ class MarkupScreen(Screen):
         self.tracking = False
         self._timer = None  # saves the selection a moment after it changed
         self._play_timer = None
+        self._clip: ClipDepth | None = None  # the last whole-clip solve, for the 3D check
+        self._solved_for: bytes | None = None
+        self._solve_timer = None
+        session.depth_sign_hint = self._shown_sign
 
     # ---- layout ------------------------------------------------------------------------------
 
@@ -114,6 +128,7 @@ class MarkupScreen(Screen):
             with Vertical(id="side"):
                 yield SkeletonTree(id="tree")
                 yield JointInspector(id="inspector")
+                yield DepthCheckView(id="depth")
         yield Static("", id="prompt")
         yield Timeline(id="timeline")
         yield Footer(compact=True)
@@ -138,6 +153,7 @@ class MarkupScreen(Screen):
         self.query_one(SkeletonTree).show(session.skeleton.names, session.skeleton.parents.tolist(), session.joint_states(),
                                           markup.review[f].tolist(), session.joint)
         self.query_one(JointInspector).show(session.joint_details())
+        self._show_depth_check()
         self.query_one(Timeline).show(frame_states(markup.present, markup.keyframes, markup.review), f)
         self.query_one("#prompt", Static).update(session.prompt())
 
@@ -435,6 +451,74 @@ class MarkupScreen(Screen):
             self._playing_changed()
 
     # ---- leaving ----------------------------------------------------------------------------------
+
+    # ---- the live 3D check ------------------------------------------------------------------------
+
+    def _show_depth_check(self) -> None:
+        """Redraw this frame's 3D at once; solve the whole clip again a moment after an edit."""
+        session = self.session
+        view = self.query_one(DepthCheckView)
+        view.show(frame_pose(session.markup, session.frame, self._clip), session.skeleton.parents, session.joint)
+        if self._fingerprint() != self._solved_for:
+            if self._solve_timer is not None:
+                self._solve_timer.stop()
+            self._solve_timer = self.set_timer(SOLVE_DELAY, self._start_solve)
+
+    def _fingerprint(self) -> bytes:
+        m = self.session.markup
+        return b"".join([m.points.tobytes(), m.visibility.tobytes(), m.depth_signs.tobytes(), m.typed_depth.tobytes(),
+                         "/".join(m.skeleton.names).encode(), repr(self.session.reconstruction_settings()).encode()])
+
+    def _start_solve(self) -> None:
+        import copy
+
+        self._solved_for = self._fingerprint()
+        self._solve_in_background(copy.deepcopy(self.session.markup), self.session.frame_time)
+
+    @work(thread=True, exclusive=True, group="depth-check")
+    def _solve_in_background(self, markup, frame_time: float) -> None:
+        clip = solve_clip(markup, frame_time)
+        self.app.call_from_thread(self._clip_solved, clip)
+
+    def _clip_solved(self, clip: ClipDepth | None) -> None:
+        self._clip = clip
+        if self.is_attached:
+            session = self.session
+            self.query_one(DepthCheckView).show(frame_pose(session.markup, session.frame, clip), session.skeleton.parents,
+                                                session.joint)
+
+    def _shown_sign(self, frame: int, joint: int) -> int:
+        pose = frame_pose(self.session.markup, frame, self._clip)
+        parent = int(self.session.skeleton.parents[joint])
+        if parent < 0 or not np.isfinite(pose.positions[[joint, parent], 2]).all():
+            return 0
+        return 1 if pose.positions[joint, 2] >= pose.positions[parent, 2] else -1
+
+    def action_next_unsure(self) -> None:
+        session = self.session
+        found = next_unsure(self._clip, session.markup, session.frame, session.joint)
+        if found is None:
+            self.notify("the 3D check is still solving the clip" if self._clip is None else
+                        "no uncertain depth signs left", timeout=3)
+            return
+        frame, joint = found
+        session.select_joint(joint)
+        self._go_to(frame)
+        spec = session.skeleton.joints[joint]
+        self.notify(f"uncertain: bone {spec.parent} -> {spec.name} on {session.frame_label()} (d flips it)", timeout=3)
+
+    def action_orbit_check(self, degrees: float) -> None:
+        self.query_one(DepthCheckView).orbit(degrees)
+
+    def action_top_check(self) -> None:
+        self.notify("3D check: " + self.query_one(DepthCheckView).toggle_top(), timeout=2)
+
+    def action_reconstruction_settings(self) -> None:
+        def chosen(settings) -> None:
+            if settings is not None:
+                self._say(self._attempt(lambda: self.session.set_reconstruction_settings(settings)))
+
+        self.app.push_screen(ReconstructionSettingsPrompt(self.session.reconstruction_settings()), chosen)
 
     def action_keys(self) -> None:
         if self.query("HelpPanel"):

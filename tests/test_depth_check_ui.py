@@ -1,0 +1,111 @@
+"""The mark-up screen's live 3D check: follows edits, flips with d, steps through
+uncertain bones, and the reconstruction settings dialog."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from test_markup_snapshots import marked_horse, settle_depth_check
+
+from tui_mocap.ui.markup.depth_view import DepthCheckView
+
+
+@pytest.fixture(autouse=True)
+def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(tmp_path / "templates"))
+
+
+def foreshortened(tmp_path: Path):
+    """The marked horse with its left fore cannon drawn half as long: that bone leaves the picture."""
+    app = marked_horse(tmp_path)
+    session = app.session
+    knee, fetlock = session.skeleton.index("left_fore_knee"), session.skeleton.index("left_fore_fetlock")
+    for frame in (0, 2):
+        session.select_frame(frame)
+        session.select_joint(fetlock)
+        a, b = session.markup.points[frame, knee], session.markup.points[frame, fetlock]
+        session.place(*(a + 0.5 * (b - a)))
+    session.select_frame(0)
+    return app, fetlock
+
+
+def test_the_3d_check_draws_this_frame_and_d_moves_it_at_once(tmp_path: Path) -> None:
+    asyncio.run(_the_3d_check_draws_this_frame_and_d_moves_it_at_once(tmp_path))
+
+
+async def _the_3d_check_draws_this_frame_and_d_moves_it_at_once(tmp_path: Path) -> None:
+    app, fetlock = foreshortened(tmp_path)
+    async with app.run_test(size=(120, 36)) as pilot:
+        await settle_depth_check(pilot)
+        screen = app.screen
+        view = screen.query_one(DepthCheckView)
+        assert view.raster.plain().strip()
+        knee = app.session.skeleton.index("left_fore_knee")
+        lean = lambda: view.pose.positions[fetlock, 2] - view.pose.positions[knee, 2]
+        before, drawn = lean(), view.raster.plain()
+        assert abs(before) > 1.0  # the shortened bone leaves the picture
+        await pilot.press("d")  # no waiting for the whole-clip solve: the fast path redraws
+        await pilot.pause()
+        assert np.sign(lean()) == -np.sign(before)
+        assert view.raster.plain() != drawn
+
+
+def test_c_steps_through_uncertain_bones_like_a_spell_checker(tmp_path: Path) -> None:
+    asyncio.run(_c_steps_through_uncertain_bones_like_a_spell_checker(tmp_path))
+
+
+async def _c_steps_through_uncertain_bones_like_a_spell_checker(tmp_path: Path) -> None:
+    app, _ = foreshortened(tmp_path)
+    async with app.run_test(size=(120, 36)) as pilot:
+        await settle_depth_check(pilot)
+        screen = app.screen
+        assert screen._clip is not None
+        unsure = screen._clip.unsure & (app.session.markup.depth_signs == 0) & app.session.markup.present
+        await pilot.press("c")
+        await pilot.pause()
+        if unsure.any():
+            assert unsure[app.session.frame, app.session.joint]
+        else:
+            assert "no uncertain" in " ".join(n.message for n in app._notifications)
+
+
+def test_the_settings_dialog_saves_a_pinhole_camera_in_the_project(tmp_path: Path) -> None:
+    asyncio.run(_the_settings_dialog_saves_a_pinhole_camera_in_the_project(tmp_path))
+
+
+async def _the_settings_dialog_saves_a_pinhole_camera_in_the_project(tmp_path: Path) -> None:
+    app = marked_horse(tmp_path)
+    async with app.run_test(size=(120, 36)) as pilot:
+        await settle_depth_check(pilot)
+        await pilot.press("R")
+        await pilot.pause()
+        dialog = app.screen
+        dialog.query_one("#smoothing").value = "3"
+        dialog.query_one("#fov_degrees").value = "60"
+        dialog.query_one("#fov_degrees").focus()
+        await pilot.press("enter")
+        await pilot.pause()
+    data = json.loads((app.session.project.folder / "project.json").read_text())
+    block = data["markup"]["reconstruction"]
+    assert block["smoothing"] == 3 and block["camera"] == "pinhole" and block["fov_degrees"] == 60.0
+
+
+def test_a_bad_setting_is_told_in_the_dialog_not_saved(tmp_path: Path) -> None:
+    asyncio.run(_a_bad_setting_is_told_in_the_dialog_not_saved(tmp_path))
+
+
+async def _a_bad_setting_is_told_in_the_dialog_not_saved(tmp_path: Path) -> None:
+    app = marked_horse(tmp_path)
+    async with app.run_test(size=(120, 36)) as pilot:
+        await pilot.press("R")
+        await pilot.pause()
+        dialog = app.screen
+        dialog.query_one("#fov_degrees").value = "400"
+        dialog.query_one("#fov_degrees").focus()
+        await pilot.press("enter")
+        await pilot.pause()
+        assert app.screen is dialog and "field of view" in str(dialog.query_one("#error").content)

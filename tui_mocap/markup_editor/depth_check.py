@@ -1,0 +1,116 @@
+"""The live 3D check of the mark-up: this frame's reconstruction, fast enough for every edit.
+
+The whole clip is solved now and then (:func:`solve_clip`, seconds on a long clip: run it
+in the background); between solves, :func:`frame_pose` rebuilds one frame from its marks
+with the clip's scale, lengths and signs, the user's signs and typed depths on top, in
+well under a millisecond, so a flipped bone moves at once.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..annotation.markup import Markup
+from ..reconstruction import ReconstructionError, reconstruct_markup
+from ..reconstruction.auto_depth import UNSURE_MARGIN
+
+
+@dataclass(frozen=True)
+class ClipDepth:
+    """What the last whole-clip solve decided."""
+
+    signs: np.ndarray  # (frames, joints) int8
+    unsure: np.ndarray  # (frames, joints) bool: the other sign would cost little
+    pixel_lengths: np.ndarray  # (joints,) bone lengths in image pixels (0 for the root)
+    joints: int
+
+
+@dataclass(frozen=True)
+class FramePose:
+    positions: np.ndarray  # (joints, 3) X right, Y up, Z towards the camera, image pixels; NaN where unmarked
+    unsure: np.ndarray  # (joints,) bool: the bone into this joint has an uncertain sign
+
+
+def solve_clip(markup: Markup, frame_time: float = 1 / 30) -> ClipDepth | None:
+    """The whole-clip reconstruction's signs and lengths, or None while it cannot run (no
+    frame has every joint yet)."""
+    try:
+        result = reconstruct_markup(markup, frame_time)
+    except (ReconstructionError, ValueError):
+        return None
+    margin = result.sign_margin if result.sign_margin is not None else np.full(result.signs.shape, np.inf)
+    lengths = np.nan_to_num(result.lengths) * (result.scale if result.distance is None else result.scale)
+    return ClipDepth(result.signs.copy(), margin < UNSURE_MARGIN, lengths, len(markup.skeleton.joints))
+
+
+def _user_sign(markup: Markup, frame: int) -> np.ndarray:
+    """Per joint the sign the user last set at or before ``frame`` (0: none)."""
+    chosen = markup.depth_signs[: frame + 1]
+    is_set = chosen != 0
+    last = np.where(is_set.any(axis=0), chosen.shape[0] - 1 - np.argmax(is_set[::-1], axis=0), -1)
+    return np.where(last >= 0, chosen[np.maximum(last, 0), np.arange(chosen.shape[1])], 0)
+
+
+def frame_pose(markup: Markup, frame: int, clip: ClipDepth | None) -> FramePose:
+    """One frame in 3D from its marks (see the module's description).
+
+    >>> from tui_mocap.annotation.markup import empty_markup
+    >>> from tui_mocap.annotation.skeleton_definition import JointSpec, SkeletonDefinition
+    >>> m = empty_markup(SkeletonDefinition((JointSpec("a"), JointSpec("b", "a", 1.0))), 1)
+    >>> m.points[0] = [[0, 0], [3, 0]]; m.visibility[0] = 1; m.depth_signs[0, 1] = -1
+    >>> clip = ClipDepth(np.zeros((1, 2), np.int8), np.zeros((1, 2), bool), np.array([0.0, 5.0]), 2)
+    >>> frame_pose(m, 0, clip).positions[1].tolist()
+    [3.0, 0.0, -4.0]
+    """
+    definition = markup.skeleton
+    parents = definition.parents
+    points = np.where(markup.present[frame][:, None], markup.points[frame], np.nan)
+    xy = np.stack([points[:, 0], -points[:, 1]], axis=-1)
+    root = int(np.flatnonzero(parents < 0)[0])
+    xy = xy - np.nan_to_num(xy[root])
+    bone_xy = xy - xy[parents.clip(0)]
+    projected = np.linalg.norm(bone_xy, axis=-1)
+    usable = clip is not None and clip.joints == len(definition.joints) and frame < clip.signs.shape[0]
+    if usable:
+        lengths = clip.pixel_lengths
+        signs = clip.signs[frame].astype(np.int8).copy()
+        unsure = clip.unsure[frame].copy()
+    else:
+        # No solve yet: the frame's own scale (its longest bone for its relative length).
+        relative = np.nan_to_num(definition.lengths, nan=0.0)
+        ratios = np.where(relative > 0, projected / np.where(relative > 0, relative, 1.0), np.nan)
+        scale = np.nanmax(ratios) if np.isfinite(ratios).any() else 1.0
+        lengths = np.where(relative > 0, relative * scale, np.nan_to_num(projected))
+        signs = np.ones(len(parents), np.int8)
+        unsure = np.zeros(len(parents), bool)
+    user = _user_sign(markup, frame)
+    signs = np.where(user != 0, user, np.where(signs == 0, 1, signs))
+    unsure &= user == 0
+    depth = signs * np.sqrt(np.maximum(lengths**2 - np.nan_to_num(projected) ** 2, 0.0))
+    typed = markup.typed_depth[frame]
+    scale = lengths / np.where(np.nan_to_num(definition.lengths) > 0, definition.lengths, np.nan)
+    depth = np.where(np.isfinite(typed) & np.isfinite(scale), typed * np.nan_to_num(scale), depth)
+    z = np.zeros(len(parents))
+    for joint in np.flatnonzero(parents >= 0):  # one frame: a short loop over joints
+        z[joint] = z[parents[joint]] + depth[joint]
+    positions = np.concatenate([xy, z[:, None]], axis=-1)
+    positions[~markup.present[frame]] = np.nan
+    unsure &= (parents >= 0) & markup.present[frame]
+    return FramePose(positions, unsure)
+
+
+def next_unsure(clip: ClipDepth | None, markup: Markup, frame: int, joint: int) -> tuple[int, int] | None:
+    """The next (frame, joint), after the given one and wrapping round, whose bone's sign
+    is uncertain and not set by the user: a spell checker's next word."""
+    if clip is None or clip.joints != len(markup.skeleton.joints):
+        return None
+    candidates = clip.unsure & (markup.depth_signs == 0) & markup.present
+    flat = np.flatnonzero(candidates.ravel())
+    if flat.size == 0:
+        return None
+    here = frame * clip.joints + joint
+    after = flat[flat > here]
+    chosen = int(after[0] if after.size else flat[0])
+    return divmod(chosen, clip.joints)

@@ -1,0 +1,122 @@
+"""The mark-up screen's live 3D check: a braille view of this frame's reconstruction, and
+the form for the reconstruction settings."""
+
+from __future__ import annotations
+
+import numpy as np
+from textual.app import ComposeResult
+from textual.binding import Binding
+from textual.containers import Vertical
+from textual.screen import ModalScreen
+from textual.widgets import Input, Label
+
+from ...markup_editor.depth_check import FramePose
+from ...reconstruction.settings import ORTHOGRAPHIC, PINHOLE, ReconstructionSettings, SettingsError
+from ...render.camera import Camera
+from ...render.depth_view import THREE_QUARTER, depth_raster
+from ..raster_widget import RasterWidget
+from .dialogs import _DIALOG_CSS
+
+ORBIT_STEP = 30.0
+
+
+class DepthCheckView(RasterWidget):
+    """This frame in 3D, turned 60 degrees from the picture (depth runs across) or from above."""
+
+    DEFAULT_CSS = "DepthCheckView { height: 1fr; min-height: 6; border: round $panel-lighten-2; }"
+
+    def __init__(self, *, id: str | None = None) -> None:
+        super().__init__(id=id)
+        self.camera = Camera(*THREE_QUARTER)
+        self.pose: FramePose | None = None
+        self.parents = np.zeros(0, np.int64)
+        self.selected = -1
+        self.border_title = "3D check"
+
+    def show(self, pose: FramePose, parents: np.ndarray, selected: int) -> None:
+        self.pose, self.parents, self.selected = pose, parents, selected
+        self._paint()
+
+    def orbit(self, degrees: float) -> None:
+        self.camera = self.camera.orbit(degrees, 0.0)
+        self._paint()
+
+    def toggle_top(self) -> str:
+        """Top view <-> three-quarter view; returns which."""
+        top = self.camera.pitch < 45
+        self.camera = self.camera.preset("top") if top else Camera(*THREE_QUARTER)
+        self._paint()
+        return "top view" if top else "three-quarter view"
+
+    def on_resize(self) -> None:
+        self._paint()
+
+    def _paint(self) -> None:
+        if self.pose is None:
+            return
+        self.set_raster(depth_raster(self.pose.positions, self.parents, self.pose.unsure, self.selected,
+                                     self.size.width, self.size.height, self.camera))
+
+
+class ReconstructionSettingsPrompt(ModalScreen[ReconstructionSettings | None]):
+    """Scale, side-on frame, smoothing, camera (a field of view makes it a pinhole) and
+    elevation; empty means "found by the reconstruction". Enter saves, escape cancels."""
+
+    DEFAULT_CSS = _DIALOG_CSS.format(name="ReconstructionSettingsPrompt") + \
+        "ReconstructionSettingsPrompt .error { color: $error; }"
+    BINDINGS = [Binding("escape", "cancel", "Cancel")]
+    FIELDS = (("scale", "Scale (pixels per unit of length; empty: fitted)"),
+              ("side_on_frame", "Side-on frame (empty: none)"),
+              ("smoothing", "Smoothing (frames; 0: off)"),
+              ("fov_degrees", "Field of view, degrees (empty: orthographic camera)"),
+              ("elevation_degrees", "Camera elevation, degrees (empty: estimated)"))
+
+    def __init__(self, settings: ReconstructionSettings) -> None:
+        super().__init__()
+        self.settings = settings
+
+    def compose(self) -> ComposeResult:
+        values = self.settings.to_dict()
+        if values["side_on_frame"] is not None:
+            values["side_on_frame"] += 1  # frames count from 1 on screen
+        if values["camera"] == ORTHOGRAPHIC:
+            values["fov_degrees"] = None
+        with Vertical():
+            yield Label("Reconstruction settings (saved in the project)")
+            for key, question in self.FIELDS:
+                yield Label(question)
+                value = values[key]
+                yield Input("" if value is None else f"{value:g}", id=key)
+            yield Label("", id="error", classes="error")
+            yield Label("enter: save   escape: cancel", classes="hint")
+
+    def on_mount(self) -> None:
+        self.query_one(Input).focus()
+
+    def on_input_submitted(self, event: Input.Submitted) -> None:
+        try:
+            self.dismiss(self.read())
+        except SettingsError as error:
+            self.query_one("#error", Label).update(str(error))
+
+    def read(self) -> ReconstructionSettings:
+        values: dict = {}
+        for key, _ in self.FIELDS:
+            text = self.query_one(f"#{key}", Input).value.strip()
+            if not text:
+                values[key] = None
+                continue
+            try:
+                number = float(text)
+            except ValueError:
+                raise SettingsError(f"{key.replace('_', ' ')}: expected a number, got {text!r}") from None
+            values[key] = int(number) if key in ("side_on_frame", "smoothing") and number.is_integer() else number
+        if values["side_on_frame"] is not None:
+            values["side_on_frame"] = values["side_on_frame"] - 1 if isinstance(values["side_on_frame"], int) else values["side_on_frame"]
+        values["smoothing"] = values["smoothing"] or 0
+        values["camera"] = PINHOLE if values["fov_degrees"] is not None else ORTHOGRAPHIC
+        values["depth"] = self.settings.depth
+        return ReconstructionSettings.from_dict(values)
+
+    def action_cancel(self) -> None:
+        self.dismiss(None)
