@@ -84,6 +84,16 @@ def bench_reconstruction() -> None:
     print(f"reconstruction, 1000 frames, {len(view.definition.joints)} joints (best of {REPEATS}):")
     print(f"  baseline forward kinematics of the result  {fk * 1e3:7.2f} ms")
     print(f"  reconstruct                                {elapsed * 1e3:7.2f} ms  ({elapsed / fk:.1f}x baseline; target < 100 ms)")
+    from tui_mocap.reconstruction.camera_model import CameraModel
+    from tui_mocap.reconstruction.from_points import image_to_world
+    from tui_mocap.reconstruction.refine import refine_clip
+
+    xy = image_to_world(result.points, result.origin)
+    lengths = view.definition.lengths
+    refine = best_of(lambda: refine_clip(xy, result.positions, view.definition.parents, lengths, CameraModel(), result.scale), 2)
+    fit = refine_clip(xy, result.positions, view.definition.parents, lengths, CameraModel(), result.scale)
+    print(f"  refine_clip (least squares, whole clip)    {refine * 1e3:7.2f} ms  ({refine / fk:.1f}x baseline; "
+          f"{fit.iterations} iterations; target < 2 s)")
 
 
 def bone_direction_error(found: np.ndarray, truth: np.ndarray, parents: np.ndarray) -> np.ndarray:

@@ -32,8 +32,10 @@ from .camera_model import CameraModel
 LENGTH_SIGMA = 1.0  # px
 MIN_ACCELERATION_SIGMA = 0.5  # px per frame squared
 ACCELERATION_PERCENTILE = 90.0
-MAX_ITERATIONS = 15
-TOLERANCE = 1e-7  # relative decrease of the cost that ends the iterations
+MAX_ITERATIONS = 10
+# An iteration that lowers the cost by less than this fraction ends the fit: on 1000 frames
+# of the horse the cost was within 0.1% of its 15-iteration value after 6 iterations.
+TOLERANCE = 1e-3
 
 
 @dataclass(frozen=True)
@@ -103,11 +105,8 @@ class _Problem:
         frames, joints = self.frames, self.joints
         n = frames * joints
         bandwidth = 2 * joints
-        band = np.zeros((bandwidth + 1, n))  # band[i - j, j] = A[i, j] for i >= j
-        gradient = np.zeros(n)
-        coupling = np.zeros((n, self.extra))
-        dense = np.zeros((self.extra, self.extra))
-        extra_gradient = np.zeros(self.extra)
+        size = (bandwidth + 1) * n
+        band_index, band_value, grad_index, grad_value = [], [], [], []
         p = self.positions(depth)
         bone, accel = self.residuals(depth, extra, scale)
         vectors = p[:, self.bones] - p[:, self.bone_parents]
@@ -117,12 +116,15 @@ class _Problem:
         parent = frame_start + self.bone_parents[None, :]
         jc = np.sum(unit * self.direction[:, self.bones], axis=-1) / self.length_sigma
         jp = -np.sum(unit * self.direction[:, self.bone_parents], axis=-1) / self.length_sigma
-        np.add.at(band[0], child.ravel(), (jc * jc).ravel())
-        np.add.at(band[0], parent.ravel(), (jp * jp).ravel())
         low, high = np.minimum(child, parent), np.maximum(child, parent)
-        np.add.at(band, ((high - low).ravel(), low.ravel()), (jc * jp).ravel())
-        np.add.at(gradient, child.ravel(), (jc * bone).ravel())
-        np.add.at(gradient, parent.ravel(), (jp * bone).ravel())
+        # band[i - j, j] = A[i, j] for i >= j, accumulated flat as (i - j) * n + j.
+        band_index += [child.ravel(), parent.ravel(), ((high - low) * n + low).ravel()]
+        band_value += [(jc * jc).ravel(), (jp * jp).ravel(), (jc * jp).ravel()]
+        grad_index += [child.ravel(), parent.ravel()]
+        grad_value += [(jc * bone).ravel(), (jp * bone).ravel()]
+        coupling = np.zeros((n, self.extra))
+        dense = np.zeros((self.extra, self.extra))
+        extra_gradient = np.zeros(self.extra)
         # Each extra unknown enters the bone residuals linearly: d r / d extra = -length / sigma.
         columns = []
         if self.free_scale:
@@ -132,8 +134,8 @@ class _Problem:
             column[:, slot] = -1.0 / self.length_sigma
             columns.append(column)
         for k, column in enumerate(columns):
-            np.add.at(coupling[:, k], child.ravel(), (jc * column).ravel())
-            np.add.at(coupling[:, k], parent.ravel(), (jp * column).ravel())
+            coupling[:, k] = (np.bincount(child.ravel(), (jc * column).ravel(), n)
+                              + np.bincount(parent.ravel(), (jp * column).ravel(), n))
             extra_gradient[k] = np.sum(column * bone)
             for m, other in enumerate(columns):
                 dense[k, m] = np.sum(column * other)
@@ -145,13 +147,13 @@ class _Problem:
             for a in range(3):
                 for b in range(a, 3):
                     value = coefficients[a] * coefficients[b] * np.sum(d[a] * d[b], axis=-1)
-                    if a == b:
-                        np.add.at(band[0], (index + a * joints).ravel(), value.ravel())
-                    else:
-                        np.add.at(band[(b - a) * joints], (index + a * joints).ravel(), value.ravel())
+                    band_index.append(((b - a) * joints * n + index + a * joints).ravel())
+                    band_value.append(value.ravel())
             for s in range(3):
-                np.add.at(gradient, (index + s * joints).ravel(),
-                          (coefficients[s] * np.sum(d[s] * accel, axis=-1)).ravel())
+                grad_index.append((index + s * joints).ravel())
+                grad_value.append((coefficients[s] * np.sum(d[s] * accel, axis=-1)).ravel())
+        band = np.bincount(np.concatenate(band_index), np.concatenate(band_value), size).reshape(bandwidth + 1, n)
+        gradient = np.bincount(np.concatenate(grad_index), np.concatenate(grad_value), n)
         return band, gradient, coupling, dense, extra_gradient
 
     def step(self, depth, extra, scale, damping):
