@@ -30,6 +30,7 @@ from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
 from .camera_model import CameraModel
 
 LENGTH_SIGMA = 1.0  # px
+HUBER_K = 3.0  # bone-length residuals (in LENGTH_SIGMA) beyond which they count linearly
 MIN_ACCELERATION_SIGMA = 0.5  # px per frame squared
 ACCELERATION_PERCENTILE = 90.0
 MAX_ITERATIONS = 10
@@ -47,6 +48,17 @@ class Refinement:
     iterations: int
     cost_before: float
     cost_after: float
+
+
+def huber(residuals: np.ndarray) -> np.ndarray:
+    """Squared residuals up to ``HUBER_K``, linear beyond: a "bone" that is not rigid (two
+    marks with a bending spine or tail between them) must not drag the scale.
+
+    >>> huber(np.array([1.0, 10.0])).tolist()
+    [1.0, 51.0]
+    """
+    size = np.abs(residuals)
+    return np.where(size <= HUBER_K, size**2, 2 * HUBER_K * size - HUBER_K**2)
 
 
 def acceleration_sigma(points: np.ndarray) -> np.ndarray:
@@ -98,7 +110,7 @@ class _Problem:
 
     def cost(self, depth, extra, scale):
         bone, accel = self.residuals(depth, extra, scale)
-        return float(np.sum(bone**2) + np.sum(accel**2))
+        return float(np.sum(huber(bone)) + np.sum(accel**2))
 
     def normal_equations(self, depth, extra, scale):
         """Banded ``JᵀJ`` of the depths (lower form), the dense coupling blocks and ``Jᵀr``."""
@@ -114,8 +126,11 @@ class _Problem:
         frame_start = (np.arange(frames) * joints)[:, None]
         child = frame_start + self.bones[None, :]
         parent = frame_start + self.bone_parents[None, :]
-        jc = np.sum(unit * self.direction[:, self.bones], axis=-1) / self.length_sigma
-        jp = -np.sum(unit * self.direction[:, self.bone_parents], axis=-1) / self.length_sigma
+        # Iteratively reweighted: a residual past HUBER_K counts linearly (see huber).
+        root_weight = np.sqrt(np.minimum(1.0, HUBER_K / np.maximum(np.abs(bone), 1e-12)))
+        bone = bone * root_weight
+        jc = np.sum(unit * self.direction[:, self.bones], axis=-1) / self.length_sigma * root_weight
+        jp = -np.sum(unit * self.direction[:, self.bone_parents], axis=-1) / self.length_sigma * root_weight
         low, high = np.minimum(child, parent), np.maximum(child, parent)
         # band[i - j, j] = A[i, j] for i >= j, accumulated flat as (i - j) * n + j.
         band_index += [child.ravel(), parent.ravel(), ((high - low) * n + low).ravel()]
@@ -133,6 +148,7 @@ class _Problem:
             column = np.zeros(bone.shape)
             column[:, slot] = -1.0 / self.length_sigma
             columns.append(column)
+        columns = [column * root_weight for column in columns]
         for k, column in enumerate(columns):
             coupling[:, k] = (np.bincount(child.ravel(), (jc * column).ravel(), n)
                               + np.bincount(parent.ravel(), (jp * column).ravel(), n))
