@@ -11,6 +11,9 @@ sizes for every subject), in a 1280x720 image, with 0 or 1 px of noise, smoothin
 
 Figures: median and 95th percentile bone-direction error (camera frame, degrees) and the
 share of bones more than 10 degrees out of the image plane whose depth sign is wrong.
+The constants of the depth priors and of the refinement were chosen on the development
+clips only; the held-out figures are the check that they carry over.
+
 Methods: "true signs" (the baseline: today's reconstruction told every sign); "towards"
 (today's default, no user input); "auto" (depth priors, no user input); "auto+refine";
 "auto+fov" (pinhole views: the camera model given); "1 frame" (auto+refine with the

@@ -9,7 +9,8 @@ one bare ``cv2.calcOpticalFlowPyrLK`` call on the same points. Target: under 10 
 Reconstruction: 1000 frames of the procedural horse (29 joints, 1 px noise) with the scale
 estimated, 2D smoothing, depth signs resolved from the first frame's (the rigid choice for
 branching joints searched on every frame), rotations and Euler angles. Baseline: forward kinematics of the
-resulting motion (``tui_mocap.positions``). Target: under 100 ms.
+resulting motion (``tui_mocap.positions``). Target: under 100 ms. Then the whole-clip
+least-squares refinement of the same 1000 x 29 points (``refine_clip``). Target: under 2 s.
 
 Accuracy, for context: median bone-direction error at 1 px noise with the robust scale,
 the true scale and the literal ``max(d / l)`` scale; tracking error between keyframes 20
