@@ -85,7 +85,9 @@ def frame_pose(markup: Markup, frame: int, clip: ClipDepth | None) -> FramePose:
         lengths = np.where(relative > 0, relative * scale, np.nan_to_num(projected))
         signs = np.ones(len(parents), np.int8)
         unsure = np.zeros(len(parents), bool)
-    user = _user_sign(markup, frame)
+    # The solve already carried the user's signs through the clip; before one exists, a sign
+    # holds from the frame it was set on.
+    user = markup.depth_signs[frame] if usable else _user_sign(markup, frame)
     signs = np.where(user != 0, user, np.where(signs == 0, 1, signs))
     unsure &= user == 0
     depth = signs * np.sqrt(np.maximum(lengths**2 - np.nan_to_num(projected) ** 2, 0.0))
