@@ -216,3 +216,42 @@ def test_convert_refuses_unusable_camera_options(tmp_path, capsys, arguments, me
     except SystemExit as exit_:  # argparse refuses a malformed value itself
         code = exit_.code
     assert code == 2 and message in capsys.readouterr().err
+
+
+def marked_project(tmp_path):
+    from markup_projects import horse_project
+
+    from tui_mocap.markup_editor.session import MarkupSession
+
+    folder, truth = horse_project(tmp_path, count=3)
+    session = MarkupSession.open(folder)
+    session.apply_template("horse")
+    for frame in range(3):
+        session.select_frame(frame)
+        for joint in range(len(session.skeleton.joints)):
+            session.select_joint(joint)
+            session.place(*truth[frame, joint])
+    session.set_reconstruction_settings(ReconstructionSettings(scale=7.0, smoothing=3))
+    return folder
+
+
+def test_convert_project_honours_the_command_line_over_the_saved_settings(tmp_path):
+    folder = marked_project(tmp_path)
+    report = tmp_path / "r.json"
+    assert main(["convert", str(folder), "-o", str(tmp_path / "a.bvh"), "--report", str(report)]) == 0
+    saved = json.loads(report.read_text())
+    assert saved["scale"] == 7.0 and saved["scale_method"] == "user" and saved["camera"] == "orthographic"
+    assert main(["convert", str(folder), "-o", str(tmp_path / "b.bvh"), "--scale", "9", "--fov", "50",
+                 "--smoothing", "0", "--report", str(report)]) == 0
+    given = json.loads(report.read_text())
+    assert given["scale_method"].startswith("user") and given["camera"].startswith("pinhole, 50 deg")
+    assert given["distance_lengths"] > 0
+
+
+def test_convert_refine_fits_the_scale(tmp_path):
+    view, definition = horse_with_bends(frames=20)
+    write_labels(tmp_path, view, definition)
+    assert main(["convert", str(tmp_path / "labels.csv"), "--skeleton", str(tmp_path / "S.json"), "--refine",
+                 "--report", str(tmp_path / "r.json"), "-o", str(tmp_path / "out.bvh")]) == 0
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert report["refined"] and report["scale_method"] == "least squares"

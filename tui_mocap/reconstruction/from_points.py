@@ -222,7 +222,8 @@ def settings_options(settings, image_size: tuple[int, int] | None = None, frame_
     """Options for :class:`~.settings.ReconstructionSettings` (what a user set) and the clip."""
     return ReconstructionOptions(scale=settings.scale, side_on_frame=settings.side_on_frame, smoothing=settings.smoothing,
                                  signs=signs, typed_depth=typed_depth, frame_time=frame_time, depth=settings.depth,
-                                 camera=settings.camera_model(image_size), elevation_degrees=settings.elevation_degrees)
+                                 camera=settings.camera_model(image_size), elevation_degrees=settings.elevation_degrees,
+                                 refine=settings.refine)
 
 
 def reconstruct_markup(markup: Markup, frame_time: float = 1 / 30, image_size: tuple[int, int] | None = None) -> Reconstruction:

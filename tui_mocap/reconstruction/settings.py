@@ -26,6 +26,12 @@ class ReconstructionSettings:
     fov_degrees: float | None = None  # horizontal; pinhole only
     elevation_degrees: float | None = None  # None: estimated from the clip
     depth: str = "auto"  # "auto": signs solved over the clip; "kept": the user's signs carried forward
+    # Whole-clip least squares after the signs (always with a pinhole camera). Measured
+    # (bench/bench_depth.py, median of five captures, 1 px): from 15 degrees above 3.8 -> 2.6
+    # degrees, wrong signs 25% -> 18%; level 2.5 -> 3.0 degrees. Off by default: on a side-on
+    # clip every bone sits where the length residual is flat, and the fit's answer there
+    # moves with the last digits of the marks.
+    refine: bool = False
 
     def __post_init__(self) -> None:
         problem = settings_problem(self)
@@ -35,7 +41,7 @@ class ReconstructionSettings:
     def to_dict(self) -> dict:
         return {"scale": self.scale, "side_on_frame": self.side_on_frame, "smoothing": self.smoothing,
                 "camera": self.camera, "fov_degrees": self.fov_degrees, "elevation_degrees": self.elevation_degrees,
-                "depth": self.depth}
+                "depth": self.depth, "refine": self.refine}
 
     @classmethod
     def from_dict(cls, data: dict) -> "ReconstructionSettings":
@@ -61,8 +67,11 @@ class ReconstructionSettings:
         smoothing = data.get("smoothing", 0) or 0
         if isinstance(smoothing, bool) or not isinstance(smoothing, int):
             raise SettingsError(f"smoothing: expected a whole number of frames, got {smoothing!r}")
+        refine = data.get("refine", False)
+        if not isinstance(refine, bool):
+            raise SettingsError(f"refine: expected true or false, got {refine!r}")
         return cls(_number(data, "scale"), side, smoothing, camera, fov, _number(data, "elevation_degrees"),
-                   data.get("depth", "auto"))
+                   data.get("depth", "auto"), refine)
 
     def with_overrides(self, **changes) -> "ReconstructionSettings":
         """These settings with every change that is not None applied (a command line over a project).

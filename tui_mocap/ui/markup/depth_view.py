@@ -116,6 +116,7 @@ class ReconstructionSettingsPrompt(ModalScreen[ReconstructionSettings | None]):
         values["smoothing"] = values["smoothing"] or 0
         values["camera"] = PINHOLE if values["fov_degrees"] is not None else ORTHOGRAPHIC
         values["depth"] = self.settings.depth
+        values["refine"] = self.settings.refine
         return ReconstructionSettings.from_dict(values)
 
     def action_cancel(self) -> None:
