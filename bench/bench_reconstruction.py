@@ -9,7 +9,8 @@ one bare ``cv2.calcOpticalFlowPyrLK`` call on the same points. Target: under 10 
 Reconstruction: 1000 frames of the procedural horse (29 joints, 1 px noise) with the scale
 estimated, 2D smoothing, depth signs resolved from the first frame's (the rigid choice for
 branching joints searched on every frame), rotations and Euler angles. Baseline: forward kinematics of the
-resulting motion (``tui_mocap.positions``). Target: under 100 ms.
+resulting motion (``tui_mocap.positions``). Target: under 100 ms. Then the whole-clip
+least-squares refinement of the same 1000 x 29 points (``refine_clip``). Target: under 2 s.
 
 Accuracy, for context: median bone-direction error at 1 px noise with the robust scale,
 the true scale and the literal ``max(d / l)`` scale; tracking error between keyframes 20
@@ -84,6 +85,16 @@ def bench_reconstruction() -> None:
     print(f"reconstruction, 1000 frames, {len(view.definition.joints)} joints (best of {REPEATS}):")
     print(f"  baseline forward kinematics of the result  {fk * 1e3:7.2f} ms")
     print(f"  reconstruct                                {elapsed * 1e3:7.2f} ms  ({elapsed / fk:.1f}x baseline; target < 100 ms)")
+    from tui_mocap.reconstruction.camera_model import CameraModel
+    from tui_mocap.reconstruction.from_points import image_to_world
+    from tui_mocap.reconstruction.refine import refine_clip
+
+    xy = image_to_world(result.points, result.origin)
+    lengths = view.definition.lengths
+    refine = best_of(lambda: refine_clip(xy, result.positions, view.definition.parents, lengths, CameraModel(), result.scale), 2)
+    fit = refine_clip(xy, result.positions, view.definition.parents, lengths, CameraModel(), result.scale)
+    print(f"  refine_clip (least squares, whole clip)    {refine * 1e3:7.2f} ms  ({refine / fk:.1f}x baseline; "
+          f"{fit.iterations} iterations; target < 2 s)")
 
 
 def bone_direction_error(found: np.ndarray, truth: np.ndarray, parents: np.ndarray) -> np.ndarray:

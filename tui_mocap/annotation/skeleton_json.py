@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..bounded_input import JsonInputError, loads_bounded_json, read_regular_file
 from ..errors import SkeletonFileError
-from .skeleton_definition import DEFAULT_ROTATION_ORDER, JointSpec, SkeletonDefinition, definition_problem
+from .skeleton_definition import BENDS, DEFAULT_ROTATION_ORDER, JointSpec, SkeletonDefinition, definition_problem
 
 
 # Bone lengths beyond this are not measurements; refusing them keeps the reconstruction's
@@ -31,6 +31,8 @@ def definition_to_dict(definition: SkeletonDefinition) -> dict:
             entry["length"] = joint.length
         if joint.rotation_order is not None:
             entry["rotation_order"] = joint.rotation_order
+        if joint.bend is not None:
+            entry["bend"] = joint.bend
         joints.append(entry)
     data: dict = {"joints": joints, "rotation_order": definition.rotation_order}
     if definition.name:
@@ -67,9 +69,9 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
     for index, entry in enumerate(raw_joints):
         if not isinstance(entry, dict):
             raise fail(index, f"joint {index + 1}: expected an object with name and parent")
-        extra = sorted(set(entry) - {"name", "parent", "length", "rotation_order"})
+        extra = sorted(set(entry) - {"name", "parent", "length", "rotation_order", "bend"})
         if extra:
-            raise fail(index, f"joint {index + 1}: unknown key {extra[0]!r}, expected name, parent, length or rotation_order")
+            raise fail(index, f"joint {index + 1}: unknown key {extra[0]!r}, expected name, parent, length, rotation_order or bend")
         name, parent, length = entry.get("name"), entry.get("parent"), entry.get("length")
         if not isinstance(name, str):
             raise fail(index, f"joint {index + 1}: expected \"name\": a string")
@@ -79,7 +81,10 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
                                    or not 0 < length <= MAX_LENGTH or not math.isfinite(length)):
             raise fail(index, f"joint {name!r}: expected \"length\": a positive number up to {MAX_LENGTH:g}")
         order = entry.get("rotation_order")
-        joints.append(JointSpec(name, parent, None if length is None else float(length), order))
+        bend = entry.get("bend")
+        if bend is not None and bend not in BENDS:
+            raise fail(index, f"joint {name!r}: expected \"bend\": \"forward\" or \"backward\"", expected="forward or backward")
+        joints.append(JointSpec(name, parent, None if length is None else float(length), order, bend))
     order = data.get("rotation_order", DEFAULT_ROTATION_ORDER)
     name = data.get("name")
     candidate = SkeletonDefinition.__new__(SkeletonDefinition)
@@ -88,6 +93,10 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
     problem = definition_problem(candidate)
     if problem is not None:
         raise fail(problem[0], problem[1])
+    for index, joint in enumerate(joints):
+        children = sum(other.parent == joint.name for other in joints)
+        if joint.bend is not None and children != 1:
+            raise fail(index, f"joint {joint.name!r}: bend needs exactly one child joint (a hinge), it has {children}")
     return SkeletonDefinition(tuple(joints), order, name if isinstance(name, str) else None)
 
 

@@ -38,7 +38,7 @@ from .errors import ProjectReadOnlyError
 from .history_store import HISTORY_FILE, encode_history
 from .lock import ProjectLock
 from .markup_store import MARKUP_FILE, StoredMarkup, encode_markup
-from .settings import ReconstructionSettings
+from .settings import CAMERA_KEYS, ReconstructionSettings
 from .writer import BackgroundWriter, Snapshot
 from ..video.source import SourceInfo
 
@@ -208,6 +208,7 @@ class Project:
         settings = self.settings
         markup.scale, markup.smoothing = settings.scale, settings.smoothing
         markup.side_on_frame = indices.index(settings.side_on_frame) if settings.side_on_frame in indices else None
+        markup.reconstruction_extra = {key: getattr(settings, key) for key in CAMERA_KEYS}
         if self.editor.frame in indices:
             markup.selected_frame = indices.index(self.editor.frame)
         if self.editor.joint in markup.skeleton.names:
@@ -229,7 +230,8 @@ class Project:
         side = markup.side_on_frame
         self.settings = self.settings.with_changes(
             scale=markup.scale, smoothing=int(markup.smoothing),
-            side_on_frame=indices[side] if side is not None and 0 <= side < len(indices) else self.settings.side_on_frame)
+            side_on_frame=indices[side] if side is not None and 0 <= side < len(indices) else self.settings.side_on_frame,
+            **{key: markup.reconstruction_extra[key] for key in CAMERA_KEYS if key in markup.reconstruction_extra})
         self.select(markup)
         self.markup_revision += 1
         self._markup_dirty = True

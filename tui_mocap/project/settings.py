@@ -13,6 +13,10 @@ from typing import Any
 from .. import jsonpath as J
 
 CAMERAS = ("orthographic", "pinhole")
+DEPTH_MODES = ("auto", "kept")
+# What the reconstruction's own settings (tui_mocap.reconstruction.settings) carry beside a
+# mark-up's scale, side-on frame and smoothing.
+CAMERA_KEYS = ("camera", "fov_degrees", "elevation_degrees", "depth", "refine")
 MAX_SMOOTHING = 1000
 
 
@@ -33,6 +37,8 @@ class ReconstructionSettings:
     fov_degrees: float | None = None  # horizontal field of view of a pinhole camera
     elevation_degrees: float | None = None  # camera above (+) or below (-) the subject; None: estimate
     stabilize: bool | None = None  # take the camera's own motion out; None: decide from the footage
+    depth: str = "auto"  # "auto": depth signs solved over the clip; "kept": the user's signs carried forward
+    refine: bool = False  # whole-clip least squares after the signs (always with a pinhole camera)
     # rectangles (x, y, width, height) in source pixels kept out of the background when following the camera
     stabilize_exclude: tuple[tuple[float, float, float, float], ...] = ()
 
@@ -62,6 +68,8 @@ class ReconstructionSettings:
             fov_degrees=J.number(data.get("fov_degrees"), path + ["fov_degrees"], 0.0, 179.0, optional=True, above=True),
             elevation_degrees=J.number(data.get("elevation_degrees"), path + ["elevation_degrees"], -90.0, 90.0, optional=True),
             stabilize=None if data.get("stabilize") is None else J.boolean(data["stabilize"], path + ["stabilize"]),
+            depth=J.choice(data.get("depth", "auto"), path + ["depth"], DEPTH_MODES),
+            refine=J.boolean(data.get("refine", False), path + ["refine"]),
             stabilize_exclude=_rectangles(data.get("stabilize_exclude", []), path + ["stabilize_exclude"]),
         )
         if settings.camera == "pinhole" and settings.fov_degrees is None:

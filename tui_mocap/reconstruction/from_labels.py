@@ -42,6 +42,14 @@ def read_dlc_motion(path: str | Path, skeleton: str | Path | None = None,
     """Reconstruct the motion in a DeepLabCut CSV with the joints of ``skeleton``
     (``scale``, ``side_on_frame`` and ``smoothing`` as in ReconstructionOptions);
     ``prepare`` may change the points first (taking the camera's motion out) and add warnings."""
+    options = ReconstructionOptions(scale=scale, side_on_frame=side_on_frame, smoothing=smoothing, frame_time=1.0 / fps)
+    return reconstruct_dlc(path, skeleton, likelihood_threshold, options, prepare)[0].motion
+
+
+def reconstruct_dlc(path: str | Path, skeleton: str | Path | None, likelihood_threshold: float, options,
+                    prepare: PreparePoints | None = None):
+    """The reconstruction of a DeepLabCut CSV with ``options`` (ReconstructionOptions), and
+    its skeleton definition; ``prepare`` as for :func:`read_dlc_motion`."""
     path = Path(path)
     if skeleton is None:
         raise LabelsFileError(path, 0, 0, "2D labels need a skeleton to become motion: add --skeleton SKELETON.json")
@@ -54,10 +62,10 @@ def read_dlc_motion(path: str | Path, skeleton: str | Path | None = None,
     if prepare is not None:
         points, notes = prepare(labels, points)
         warnings = warnings + notes
+    side_on_frame = options.side_on_frame
     if side_on_frame is not None and not 0 <= side_on_frame < points.shape[0]:
         raise LabelsFileError(path, 0, 0, f"side-on frame {side_on_frame} is not among the {points.shape[0]} frames")
     try:
-        options = ReconstructionOptions(scale=scale, side_on_frame=side_on_frame, smoothing=smoothing, frame_time=1.0 / fps)
         result = reconstruct(points, definition, options=options)
     except ReconstructionError as error:
         raise LabelsFileError(path, labels.frame_lines[0] if labels.frame_lines else 4, 1, str(error)) from None
@@ -65,4 +73,4 @@ def read_dlc_motion(path: str | Path, skeleton: str | Path | None = None,
     motion.warnings[:0] = warnings
     motion.source = path
     motion.format = "dlc-csv"
-    return motion
+    return result, definition
