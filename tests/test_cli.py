@@ -154,7 +154,8 @@ def test_folders_are_called_folders(capsys, horse_file, tmp_path) -> None:
     folder.mkdir()
     code, out, _ = run(capsys, "validate", str(folder), str(horse_file))
     assert code == 1
-    assert out.splitlines()[0] == f"error    {folder}:0:0: error: is a folder, not a motion file"
+    # validate reads folders now: an empty one is an error that says what was looked for
+    assert out.splitlines()[0].startswith(f"error    {folder}:0:0: error: is a folder with no motion files in it (looked for .amc, ")
     assert out.splitlines()[1].startswith("ok ")
     target = tmp_path / "out.bvh"
     target.mkdir()

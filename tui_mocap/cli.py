@@ -11,6 +11,7 @@ import io
 import json
 import sys
 from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -197,7 +198,9 @@ def _load_for_convert(args: argparse.Namespace):
     return _load(args.input, args)
 
 
-def cmd_convert(args: argparse.Namespace) -> int:
+def convert_file(args: argparse.Namespace):
+    """Read ``args.input``, write ``args.output``: all of single-file convert but its printing.
+    A dataset run calls it once per file, so every option of convert applies to both."""
     from . import save
     from .reorder import with_rotation_order
 
@@ -207,6 +210,19 @@ def cmd_convert(args: argparse.Namespace) -> int:
         motion = with_rotation_order(motion, args.rotation_order)
     options = {"precision": args.precision} if Path(args.output).suffix.lower() in (".bvh", ".asf", ".amc") else {}
     save(motion, args.output, **options)
+    return motion
+
+
+def cmd_convert(args: argparse.Namespace) -> int:
+    from .datasets import FileTask
+
+    args.input = args.inputs[0]
+    if _converts_a_dataset(args):
+        return _convert_dataset(args)
+    if args.json:
+        task = FileTask(Path(args.input), Path(Path(args.input).name), Path(args.output))
+        return _run_files(args, [task], partial(_convert_job, args), dataset=False)
+    motion = convert_file(args)
     for warning in motion.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     return EXIT_OK
@@ -222,21 +238,105 @@ def cmd_export(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def validate_file(args: argparse.Namespace, path: str):
+    """What validate checks of one file; its warnings make the file's ``warning`` status."""
+    return _load(path, args)
+
+
 def cmd_validate(args: argparse.Namespace) -> int:
-    failed = 0
-    for path in args.files:
-        try:
-            motion = _load(path, args)
-        except MotionFileError as error:
-            failed += 1
-            print(f"error    {error}")
-            continue
-        sizes = f"{counted(motion.frame_count, 'frame')}, {counted(len(motion.skeleton.joints), 'joint')}"
-        if motion.warnings:
-            print(f"warning  {path}: {sizes}; " + "; ".join(motion.warnings))
-        else:
-            print(f"ok       {path}: {sizes}")
-    return EXIT_INVALID if failed else EXIT_OK
+    from .datasets import find_motion_files
+    from .formats import motion_extensions
+
+    tasks = find_motion_files(args.files, motion_extensions(standalone=True), args.skeleton)
+    dataset = len(tasks) > 1 or any(Path(p).is_dir() for p in args.files)
+    return _run_files(args, tasks, partial(_validate_job, args), dataset)
+
+
+# ---------------------------------------------------------------- datasets: the core runs, this wires and prints
+
+def _validate_job(args: argparse.Namespace, task):
+    try:
+        return validate_file(args, str(task.source))
+    except UsageError as error:  # an option that does not fit this one file is this file's error
+        raise MotionFileError(task.source, 0, 0, str(error)) from None
+
+
+def _convert_job(args: argparse.Namespace, task):
+    from .formats import TAKES_SKELETON
+
+    one = argparse.Namespace(**vars(args))
+    one.input, one.output = str(task.source), str(task.target)
+    if task.source.suffix.lower() not in TAKES_SKELETON:
+        one.skeleton = None  # --skeleton in a folder run is for its .amc (and labels) files
+    try:
+        return convert_file(one)
+    except UsageError as error:
+        raise MotionFileError(task.source, 0, 0, str(error)) from None
+
+
+def _converts_a_dataset(args: argparse.Namespace) -> bool:
+    """Several inputs, a folder (other than a project), or --format: -o is then a folder."""
+    return (len(args.inputs) > 1 or args.format is not None
+            or any(Path(p).is_dir() and not _is_project(p) for p in args.inputs))
+
+
+def _convert_dataset(args: argparse.Namespace) -> int:
+    from .datasets import find_motion_files, plan_outputs
+    from .formats import WRITERS, motion_extensions
+
+    out = Path(args.output)
+    if args.output == "-" or (out.exists() and not out.is_dir()):
+        raise UsageError(f"-o {args.output}: converting folders or several files writes into a folder, not a file")
+    if not out.exists() and out.suffix.lower() in WRITERS:
+        raise UsageError(f"-o {args.output} looks like a file: give the folder to write into, and --format for the files in it")
+    found = find_motion_files(args.inputs, motion_extensions(standalone=True), args.skeleton, skip=[out])
+    tasks = plan_outputs(found, out, f".{args.format or 'bvh'}")
+    out.mkdir(parents=True, exist_ok=True)
+    return _run_files(args, tasks, partial(_convert_job, args), dataset=True)
+
+
+def _run_files(args: argparse.Namespace, tasks: list, job: Callable, dataset: bool) -> int:
+    """Run ``job`` on every task; print each file's line (or ``--json`` record) in input order
+    on standard output, a progress bar and the summary table on standard error."""
+    import time
+
+    from .datasets.records import record_line, summary_table
+    from .datasets.runner import RunnerUnavailable, default_jobs, in_task_order, run_tasks, workers_label
+    from .progress import ProgressBar
+
+    jobs = args.jobs or default_jobs()
+    bar = ProgressBar() if dataset and len(tasks) > 1 and sys.stderr.isatty() else None
+    shares_terminal = bar is not None and sys.stdout.isatty()
+
+    def finished(done: int) -> None:
+        if bar is not None:
+            bar(done, len(tasks), "files")
+
+    records = []
+    start = time.perf_counter()
+    try:
+        for record in in_task_order(run_tasks(tasks, job, jobs, args.scheduler), finished):
+            if shares_terminal:
+                bar.clear()
+            print(json.dumps(record.as_json(), ensure_ascii=False) if args.json else record_line(record), flush=True)
+            records.append(record)
+    except RunnerUnavailable as error:
+        raise UsageError(str(error)) from None
+    finally:
+        if bar is not None:
+            bar.finish()
+    if dataset:
+        print(summary_table(records, time.perf_counter() - start, workers_label(jobs, len(tasks), args.scheduler)),
+              file=sys.stderr)
+    return EXIT_INVALID if any(r.failed for r in records) else EXIT_OK
+
+
+def _add_dataset_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--jobs", type=_positive, metavar="N", help="files read at once, in N processes (default: the number of cores)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="run the files on this Dask distributed scheduler instead (needs tui-mocap[dask]; "
+                             "the workers must see the files at the same paths)")
+    parser.add_argument("--json", action="store_true", help="one JSON record per file on standard output")
 
 
 def _add_skeleton_option(parser: argparse.ArgumentParser) -> None:
@@ -419,9 +519,14 @@ def build_parser() -> argparse.ArgumentParser:
     _add_skeleton_option(pos)
     pos.set_defaults(handler=cmd_positions)
 
-    convert = commands.add_parser("convert", help="re-write a motion file (e.g. to BVH)")
-    convert.add_argument("input")
-    convert.add_argument("-o", "--output", required=True)
+    convert = commands.add_parser("convert", help="re-write a motion file (e.g. to BVH), or every file of folders")
+    convert.add_argument("inputs", nargs="+", metavar="PATH",
+                         help="a motion file, project folder or 2D labels; or several files and folders "
+                              "(searched recursively), whose outputs go into the -o folder")
+    convert.add_argument("-o", "--output", required=True, metavar="OUT",
+                         help="the file to write; a folder when PATH is a folder, several files, or --format is given")
+    convert.add_argument("--format", choices=["bvh", "asf", "amc"],
+                         help="what to write into the -o folder, keeping the layout of the input folders (default bvh)")
     convert.add_argument("--rotation-order", type=_rotation_order, metavar="ORDER",
                          help="re-express every rotation in this order, e.g. ZXY")
     convert.add_argument("--precision", type=_precision, default=6, help="decimals written, 0 to 17 (default 6)")
@@ -433,6 +538,7 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--side-on-frame", type=int, metavar="N", help="2D labels: a frame (from 0) where the animal is side-on")
     convert.add_argument("--smoothing", type=int, default=0, metavar="FRAMES",
                          help="2D labels: moving-average window over frames before reconstruction (default 0: off)")
+    _add_dataset_options(convert)
     convert.set_defaults(handler=cmd_convert)
 
     export = commands.add_parser("export", help="write a project's 2D mark-up for other tools")
@@ -442,9 +548,10 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--scorer", default="tui-mocap", help="the scorer name in the header (default tui-mocap)")
     export.set_defaults(handler=cmd_export)
 
-    validate = commands.add_parser("validate", help="check motion files: one line per file")
-    validate.add_argument("files", nargs="+")
+    validate = commands.add_parser("validate", help="check motion files or folders of them: one line per file")
+    validate.add_argument("files", nargs="+", metavar="PATH", help="motion files, or folders searched recursively by extension")
     _add_skeleton_option(validate)
+    _add_dataset_options(validate)
     validate.set_defaults(handler=cmd_validate)
 
     extract = commands.add_parser("extract", help="grab frames of a video into a project folder, without the UI")

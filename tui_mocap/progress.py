@@ -38,6 +38,14 @@ class ProgressBar:
         if done >= total:
             self.finish()
 
+    def clear(self) -> None:
+        """Take the bar off its line (before other output there); the next call redraws it."""
+        if self._shown:
+            self.stream.write("\r\x1b[K")
+            self.stream.flush()
+            self._shown = False
+        self._last = 0.0
+
     def finish(self) -> None:
         if self._shown:
             self.stream.write("\n")
