@@ -63,11 +63,11 @@ def summary_table(records: Sequence[FileRecord], wall_seconds: float, workers: s
 
     >>> print(summary_table([FileRecord("a", "ok", "", 10, 2, 0.5), FileRecord("b", "error", "b:0:0: error: x", seconds=0.25)],
     ...                     0.5, "1 process"))
-    status    files   frames  seconds
-    ok            1       10     0.50
-    warning       0        0     0.00
-    error         1        0     0.25
-    all           2       10     0.75
+    status   files  frames  seconds
+    ok           1      10     0.50
+    warning      0       0     0.00
+    error        1       0     0.25
+    all          2      10     0.75
     2 files in 0.50 s (4.0 files/s, 1 process); 1 failed
     """
     rows = [("status", "files", "frames", "seconds")]
