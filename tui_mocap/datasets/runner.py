@@ -97,7 +97,8 @@ def _pool(tasks: Sequence[FileTask], job: FileJob, workers: int) -> Iterator[tup
     while pending:
         finished: set[int] = set()
         broken = False
-        with ProcessPoolExecutor(max_workers=min(size, len(pending))) as pool:
+        pool = ProcessPoolExecutor(max_workers=min(size, len(pending)))
+        try:
             futures = {pool.submit(run_task, job, tasks[i]): i for i in pending}
             for future in as_completed(futures):
                 try:
@@ -107,6 +108,8 @@ def _pool(tasks: Sequence[FileTask], job: FileJob, workers: int) -> Iterator[tup
                     continue
                 finished.add(futures[future])
                 yield futures[future], record
+        finally:  # also on ctrl-c or a reader of the records that stops early: drop what has not started
+            pool.shutdown(wait=True, cancel_futures=True)
         pending = [i for i in pending if i not in finished]
         if not broken or not pending:
             return
