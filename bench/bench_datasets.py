@@ -57,6 +57,16 @@ def cpu_seconds() -> float:
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
+def autogroup_note() -> str:
+    """Linux's autogroup shares the cores between sessions, not processes: while other
+    sessions are busy, the J processes of this one get no more CPU time than one would."""
+    try:
+        enabled = Path("/proc/sys/kernel/sched_autogroup_enabled").read_text().strip() == "1"
+    except OSError:
+        return ""
+    return "; the kernel shares the cores between sessions (autogroup), so with other sessions busy J processes gain little" if enabled else ""
+
+
 def tui_mocap(*args: str) -> None:
     subprocess.run([sys.executable, "-m", "tui_mocap", *args], cwd=REPO, stdout=subprocess.DEVNULL,
                    stderr=subprocess.DEVNULL, check=False)
@@ -113,7 +123,7 @@ def main() -> int:
                 cpu[name].append(cpu_seconds() - cpu_start)
         median = {name: statistics.median(t) for name, t in times.items()}
         median_cpu = {name: statistics.median(t) for name, t in cpu.items()}
-    print(f"load average {os.getloadavg()[0]:.1f} at the end (above 0 others share the cores, and 2 processes gain less)")
+    print(f"load average {os.getloadavg()[0]:.1f} at the end{autogroup_note()}")
     width = max(map(len, names))
     print(f"{'run':<{width}}  {'seconds':>8}  {'files/s':>8}  {'/ loop':>6}  {'CPU s':>6}")
     for name in names:
