@@ -13,11 +13,16 @@ import sys
 from collections.abc import Callable, Sequence
 from functools import partial
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import MotionFileError
 from .wording import counted
+
+if TYPE_CHECKING:
+    from .datasets import FileTask
+    from .motion import Motion
 
 EXIT_OK, EXIT_INVALID, EXIT_USAGE = 0, 1, 2
 
@@ -198,7 +203,7 @@ def _load_for_convert(args: argparse.Namespace):
     return _load(args.input, args)
 
 
-def convert_file(args: argparse.Namespace):
+def convert_file(args: argparse.Namespace) -> Motion:
     """Read ``args.input``, write ``args.output``: all of single-file convert but its printing.
     A dataset run calls it once per file, so every option of convert applies to both."""
     from . import save
@@ -238,7 +243,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def validate_file(args: argparse.Namespace, path: str):
+def validate_file(args: argparse.Namespace, path: str) -> Motion:
     """What validate checks of one file; its warnings make the file's ``warning`` status."""
     return _load(path, args)
 
@@ -254,14 +259,14 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 # ---------------------------------------------------------------- datasets: the core runs, this wires and prints
 
-def _validate_job(args: argparse.Namespace, task):
+def _validate_job(args: argparse.Namespace, task: FileTask) -> Motion:
     try:
         return validate_file(args, str(task.source))
     except UsageError as error:  # an option that does not fit this one file is this file's error
         raise MotionFileError(task.source, 0, 0, str(error)) from None
 
 
-def _convert_job(args: argparse.Namespace, task):
+def _convert_job(args: argparse.Namespace, task: FileTask) -> Motion:
     from .formats import TAKES_SKELETON
 
     one = argparse.Namespace(**vars(args))
@@ -295,7 +300,7 @@ def _convert_dataset(args: argparse.Namespace) -> int:
     return _run_files(args, tasks, partial(_convert_job, args), dataset=True)
 
 
-def _run_files(args: argparse.Namespace, tasks: list, job: Callable, dataset: bool) -> int:
+def _run_files(args: argparse.Namespace, tasks: list[FileTask], job: Callable[[FileTask], Motion], dataset: bool) -> int:
     """Run ``job`` on every task; print each file's line (or ``--json`` record) in input order
     on standard output, a progress bar and the summary table on standard error."""
     import time
