@@ -9,7 +9,10 @@ The corpus's motion folders (asfamc, bvh, peers) are copied N times into a tempo
   no records, no processes, no interpreter start);
 - ``tui-mocap validate COPIES --jobs 1`` and ``--jobs J``, as a user runs them (a fresh
   interpreter each time, output to /dev/null);
-- ``tui-mocap convert COPIES -o OUT --format bvh --jobs 1`` and ``--jobs J``.
+- ``tui-mocap convert COPIES -o OUT --format bvh --jobs 1`` and ``--jobs J``;
+- the control: a pure-Python loop of about 1 CPU second in one process, and split over J
+  processes. Its ratio is what the machine gives J processes at the time (1/J on free cores;
+  near 1 while other sessions keep the cores busy).
 
 It prints the median seconds, files per second, the time against the plain loop, and the CPU
 seconds spent (this process and its children: the work, whatever else shares the cores), then
@@ -67,9 +70,28 @@ def autogroup_note() -> str:
     return "; the kernel shares the cores between sessions (autogroup), so with other sessions busy J processes gain little" if enabled else ""
 
 
+SPIN = "import sys\nn = int(sys.argv[1])\nwhile n: n -= 1"
+
+
+def spin(processes: int, total: int) -> None:
+    """The control: ``total`` steps of a pure-Python loop shared by ``processes`` processes.
+    Its 2-process / 1-process ratio is the most that the machine gives two processes now."""
+    running = [subprocess.Popen([sys.executable, "-c", SPIN, str(total // processes)]) for _ in range(processes)]
+    for process in running:
+        process.wait()
+
+
 def tui_mocap(*args: str) -> None:
     subprocess.run([sys.executable, "-m", "tui_mocap", *args], cwd=REPO, stdout=subprocess.DEVNULL,
                    stderr=subprocess.DEVNULL, check=False)
+
+
+def calibrate_spin(seconds: float = 1.0) -> int:
+    """Steps of the control loop that take about ``seconds`` of CPU time in one process."""
+    steps = 2_000_000
+    start = cpu_seconds()
+    spin(1, steps)
+    return int(steps * seconds / max(cpu_seconds() - start, 1e-3))
 
 
 def main() -> int:
@@ -101,8 +123,11 @@ def main() -> int:
             return run
 
         J = str(args.jobs)
+        steps = calibrate_spin()
         actions = {
             "plain loop, load() per file (baseline)": plain_loop,
+            "control: CPU loop, 1 process": lambda: spin(1, steps),
+            f"control: CPU loop, {J} processes": lambda: spin(args.jobs, steps),
             "validate --jobs 1": lambda: tui_mocap("validate", str(data), "--jobs", "1"),
             f"validate --jobs {J}": lambda: tui_mocap("validate", str(data), "--jobs", J),
             "convert --format bvh --jobs 1": convert(1),
@@ -127,12 +152,17 @@ def main() -> int:
     width = max(map(len, names))
     print(f"{'run':<{width}}  {'seconds':>8}  {'files/s':>8}  {'/ loop':>6}  {'CPU s':>6}")
     for name in names:
-        print(f"{name:<{width}}  {median[name]:8.2f}  {len(tasks) / median[name]:8.1f}  "
-              f"{median[name] / median[names[0]]:6.2f}  {median_cpu[name]:6.2f}")
+        per_file = ("-", "-") if name.startswith("control") else (
+            f"{len(tasks) / median[name]:.1f}", f"{median[name] / median[names[0]]:.2f}")
+        print(f"{name:<{width}}  {median[name]:8.2f}  {per_file[0]:>8}  {per_file[1]:>6}  {median_cpu[name]:6.2f}")
+    control = median[f"control: CPU loop, {J} processes"] / median["control: CPU loop, 1 process"]
+    print(f"control: a CPU loop split over {J} processes takes {control:.2f}x the time of 1 process "
+          f"(the best any run can do on this machine now; {1 / args.jobs:.2f} on free cores)")
     fractions = {what: median[f"{what} --jobs {J}"] / median[f"{what} --jobs 1"]
                  for what in ("validate", "convert --format bvh")}
     for what, fraction in fractions.items():
-        print(f"{what}: --jobs {J} takes {fraction:.2f}x the time of --jobs 1 (target <= {args.target})")
+        print(f"{what}: --jobs {J} takes {fraction:.2f}x the time of --jobs 1 (target <= {args.target}); "
+              f"{fraction / control:.2f}x the control's ratio")
     return 0 if fractions["validate"] <= args.target else 1
 
 
