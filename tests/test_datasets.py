@@ -214,6 +214,13 @@ def test_a_file_as_the_output_of_a_folder_is_a_usage_error(capsys, dataset, tmp_
     assert not (tmp_path / "new.bvh").exists()
 
 
+@pytest.mark.parametrize("option", [["--jobs", "0"], ["--jobs", "two"], ["--format", "htr"]])
+def test_nonsense_dataset_options_are_usage_errors(capsys, dataset, tmp_path, option) -> None:
+    with pytest.raises(SystemExit) as caught:
+        main(["convert", str(dataset), "-o", str(tmp_path / "out"), *option])
+    assert caught.value.code == 2 and not (tmp_path / "out").exists()
+
+
 def test_convert_json_of_one_file_is_one_record(capsys, dataset, tmp_path) -> None:
     code, out, _ = run(capsys, "convert", dataset / "horse" / "short.bvh", "-o", tmp_path / "a.amc", "--json")
     (record,) = records(out)
