@@ -72,6 +72,17 @@ def test_an_empty_folder_is_a_problem_not_a_silent_nothing(tmp_path) -> None:
     assert run_task(lambda task: None, found).status == "error"
 
 
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no fifos on this system")
+def test_a_fifo_or_dangling_link_in_a_folder_is_reported_not_opened(capsys, dataset) -> None:
+    os.mkfifo(dataset / "horse" / "pipe.bvh")  # opening it to read would block the run forever
+    (dataset / "horse" / "gone.bvh").symlink_to(dataset / "nowhere.bvh")
+    code, out, _ = run(capsys, "validate", dataset / "horse", "--json")
+    found = {Path(r["path"]).name: r for r in records(out)}
+    assert code == 1 and found["short.bvh"]["status"] == "ok"
+    assert found["pipe.bvh"]["message"].endswith("pipe.bvh:0:0: error: is not a regular file (a fifo, device or socket), not read")
+    assert found["gone.bvh"]["message"].endswith("gone.bvh:0:0: error: is a symbolic link to nothing")
+
+
 def test_outputs_keep_the_layout_and_refuse_two_inputs_for_one_file(tmp_path) -> None:
     tasks = [FileTask(Path("a/x/walk.bvh"), Path("x/walk.bvh")), FileTask(Path("b/walk.bvh"), Path("walk.bvh")),
              FileTask(Path("c/walk.htr"), Path("walk.htr"))]

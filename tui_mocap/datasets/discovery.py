@@ -8,6 +8,7 @@ of the same run reads is part of that take, not a file of its own.
 from __future__ import annotations
 
 import os
+import stat
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -48,6 +49,21 @@ def _walk(folder: Path, extensions: frozenset[str], skip: set[Path]) -> list[Pat
     return found
 
 
+def _special_file(path: Path) -> str | None:
+    """Why a file found in a folder cannot be read (a fifo would block its reader), or None."""
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        return "is a symbolic link to nothing"
+    except OSError as error:
+        return f"cannot be examined: {error.strerror or error}"
+    return None if stat.S_ISREG(mode) else "is not a regular file (a fifo, device or socket), not read"
+
+
+def _found(path: Path, folder: Path) -> FileTask:
+    return FileTask(path, path.relative_to(folder), problem=_special_file(path), named=False)
+
+
 def _no_files(folder: Path, extensions: frozenset[str]) -> FileTask:
     listed = ", ".join(sorted(extensions))
     return FileTask(folder, Path("."), problem=f"is a folder with no motion files in it (looked for {listed})")
@@ -80,7 +96,7 @@ def find_motion_files(paths: Sequence[str | Path], extensions: Iterable[str], sk
     for given in map(Path, paths):
         if given.is_dir():
             found = _walk(given, wanted, skipped)
-            tasks += [FileTask(f, f.relative_to(given), named=False) for f in found] or [_no_files(given, wanted)]
+            tasks += [_found(f, given) for f in found] or [_no_files(given, wanted)]
         else:
             tasks.append(FileTask(given, Path(given.name)))
     seen: set[Path] = set()
