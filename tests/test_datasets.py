@@ -287,7 +287,12 @@ def test_a_dask_cluster_runs_the_same_files(capsys, dataset) -> None:
     code, local, _ = run(capsys, "validate", dataset, "--json", "--jobs", "1")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=True, dashboard_address=None) as cluster:
         code_dask, remote, err = run(capsys, "validate", dataset, "--json", "--scheduler", cluster.scheduler_address)
+        out = dataset.parent / "out"
+        code_convert, converted, _ = run(capsys, "convert", dataset / "horse", "-o", out, "--json",
+                                         "--scheduler", cluster.scheduler_address)
     assert code == code_dask == 1
+    assert code_convert == 0 and [r["output"] for r in records(converted)] == [str(out / "short.bvh"), str(out / "trot" / "long.bvh")]
+    assert load(out / "trot" / "long.bvh").frame_count == 9
     assert [r | {"seconds": 0} for r in records(remote)] == [r | {"seconds": 0} for r in records(local)]
     assert f"Dask at {cluster.scheduler_address}" in err
 
