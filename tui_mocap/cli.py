@@ -10,6 +10,7 @@ import json
 import os
 import sys
 from collections.abc import Callable, Sequence
+from functools import partial
 from pathlib import Path
 
 from .errors import MotionFileError
@@ -18,6 +19,9 @@ from .wording import counted
 TYPE_CHECKING = False  # type checkers read this as True
 if TYPE_CHECKING:  # numpy and the readers load with the command that needs them, not for --version
     import numpy as np
+
+    from .datasets import FileTask
+    from .motion import Motion
 
 EXIT_OK, EXIT_INVALID, EXIT_USAGE = 0, 1, 2
 
@@ -363,7 +367,10 @@ def _at_source_rate(motion, project):
     return at_source_rate(motion, project.indices, project.source.fps).motion
 
 
-def cmd_convert(args: argparse.Namespace) -> int:
+def convert_file(args: argparse.Namespace) -> tuple[Motion, dict | None]:
+    """Read ``args.input``, write ``args.output``: all of single-file convert but its printing;
+    the motion written and, for a reconstruction, its report. A dataset run calls it once per
+    file, so every option of convert applies to both."""
     from . import save
     from .reorder import with_rotation_order
 
@@ -391,6 +398,21 @@ def cmd_convert(args: argparse.Namespace) -> int:
         sys.stdout.write(format_bvh(with_channel_layout(motion, args.channels), args.precision))
     else:
         save(motion, args.output, **options)
+    return motion, report
+
+
+def cmd_convert(args: argparse.Namespace) -> int:
+    from .datasets import FileTask
+
+    args.input = args.inputs[0]
+    if _converts_a_dataset(args):
+        if args.report:
+            raise UsageError("--report describes one reconstruction: give one project or 2D labels file")
+        return _convert_dataset(args)
+    if args.json:
+        task = FileTask(Path(args.input), Path(Path(args.input).name), Path(args.output))
+        return _run_files(args, [task], partial(_convert_job, args), dataset=False)
+    motion, report = convert_file(args)
     for warning in motion.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if args.skeleton_out:
@@ -445,26 +467,112 @@ def cmd_export(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def cmd_validate(args: argparse.Namespace) -> int:
-    failed = 0
-    for path in args.files:
-        try:
-            motion = _load(path, args)
-        except MotionFileError as error:
-            failed += 1
-            print(f"error    {error}")
-            continue
-        sizes = f"{counted(motion.frame_count, 'frame')}, {counted(len(motion.skeleton.joints), 'joint')}"
-        warnings = list(motion.warnings)
-        if motion.format == "bvh":
-            from .formats.portable import portability_warnings
+def validate_file(args: argparse.Namespace, path: str) -> Motion:
+    """What validate checks of one file; its warnings (the reader's, and for BVH what common
+    importers fail on) make the file's ``warning`` status."""
+    motion = _load(path, args)
+    if motion.format == "bvh":
+        from .formats.portable import portability_warnings
 
-            warnings += portability_warnings(motion)
-        if warnings:
-            print(f"warning  {path}: {sizes}; " + "; ".join(warnings))
-        else:
-            print(f"ok       {path}: {sizes}")
-    return EXIT_INVALID if failed else EXIT_OK
+        motion.warnings.extend(portability_warnings(motion))
+    return motion
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from .datasets import find_motion_files
+    from .motion_files import motion_extensions
+
+    tasks = find_motion_files(args.files, motion_extensions(standalone=True), args.skeleton)
+    dataset = len(tasks) > 1 or any(Path(p).is_dir() for p in args.files)
+    return _run_files(args, tasks, partial(_validate_job, args), dataset)
+
+
+# ---------------------------------------------------------------- datasets: the core runs, this wires and prints
+
+def _validate_job(args: argparse.Namespace, task: FileTask) -> Motion:
+    try:
+        return validate_file(args, str(task.source))
+    except UsageError as error:  # an option that does not fit this one file is this file's error
+        raise MotionFileError(task.source, 0, 0, str(error)) from None
+
+
+def _convert_job(args: argparse.Namespace, task: FileTask) -> Motion:
+    from .formats import TAKES_SKELETON
+
+    one = argparse.Namespace(**vars(args))
+    one.input, one.output = str(task.source), str(task.target)
+    if task.source.suffix.lower() not in TAKES_SKELETON:
+        one.skeleton = None  # --skeleton in a folder run is for its .amc (and labels) files
+    try:
+        return convert_file(one)[0]
+    except UsageError as error:
+        raise MotionFileError(task.source, 0, 0, str(error)) from None
+
+
+def _converts_a_dataset(args: argparse.Namespace) -> bool:
+    """Several inputs, a folder (other than a project), or --format: -o is then a folder."""
+    return (len(args.inputs) > 1 or args.format is not None
+            or any(Path(p).is_dir() and not _is_project(p) for p in args.inputs))
+
+
+def _convert_dataset(args: argparse.Namespace) -> int:
+    from .datasets import find_motion_files, plan_outputs
+    from .formats import WRITERS
+    from .motion_files import motion_extensions
+
+    out = Path(args.output)
+    if args.output == "-" or (out.exists() and not out.is_dir()):
+        raise UsageError(f"-o {args.output}: converting folders or several files writes into a folder, not a file")
+    if not out.exists() and out.suffix.lower() in WRITERS:
+        raise UsageError(f"-o {args.output} looks like a file: give the folder to write into, and --format for the files in it")
+    found = find_motion_files(args.inputs, motion_extensions(standalone=True), args.skeleton, skip=[out])
+    tasks = plan_outputs(found, out, f".{args.format or 'bvh'}")
+    out.mkdir(parents=True, exist_ok=True)
+    return _run_files(args, tasks, partial(_convert_job, args), dataset=True)
+
+
+def _run_files(args: argparse.Namespace, tasks: list[FileTask], job: Callable[[FileTask], Motion], dataset: bool) -> int:
+    """Run ``job`` on every task; print each file's line (or ``--json`` record) in input order
+    on standard output, a progress bar and the summary table on standard error."""
+    import time
+
+    from .datasets.records import record_line, summary_table
+    from .datasets.runner import RunnerUnavailable, default_jobs, in_task_order, run_tasks, workers_label
+    from .progress import ProgressBar
+
+    jobs = args.jobs or default_jobs()
+    bar = ProgressBar() if dataset and len(tasks) > 1 and sys.stderr.isatty() else None
+    shares_terminal = bar is not None and sys.stdout.isatty()
+
+    def finished(done: int) -> None:
+        if bar is not None:
+            bar(done, len(tasks), "files")
+
+    records = []
+    start = time.perf_counter()
+    try:
+        for record in in_task_order(run_tasks(tasks, job, jobs, args.scheduler), finished):
+            if shares_terminal:
+                bar.clear()
+            print(json.dumps(record.as_json(), ensure_ascii=False) if args.json else record_line(record), flush=True)
+            records.append(record)
+    except RunnerUnavailable as error:
+        raise UsageError(str(error)) from None
+    finally:
+        if bar is not None:
+            bar.finish()
+    if dataset:
+        print(summary_table(records, time.perf_counter() - start, workers_label(jobs, len(tasks), args.scheduler)),
+              file=sys.stderr)
+    return EXIT_INVALID if any(r.failed for r in records) else EXIT_OK
+
+
+def _add_dataset_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--jobs", type=_positive, metavar="N", help="files read at once, in N processes (default: the number of cores)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="run the files on this Dask distributed scheduler instead (needs tui-mocap[dask]; "
+                             "the workers must see the files at the same paths)")
+    parser.add_argument("--json", action="store_true", help="one JSON record per file on standard output")
 
 
 def _add_skeleton_option(parser: argparse.ArgumentParser) -> None:
@@ -675,10 +783,15 @@ def build_parser() -> argparse.ArgumentParser:
     _add_skeleton_option(pos)
     pos.set_defaults(handler=cmd_positions)
 
-    convert = commands.add_parser("convert", help="re-write a motion file (e.g. to BVH)")
-    convert.add_argument("input")
+    convert = commands.add_parser("convert", help="re-write a motion file (e.g. to BVH), or every file of folders")
+    convert.add_argument("inputs", nargs="+", metavar="PATH",
+                         help="a motion file, project folder or 2D labels; or several files and folders "
+                              "(searched recursively), whose outputs go into the -o folder")
     convert.add_argument("-o", "--output", required=True, metavar="OUT",
-                         help="OUT.bvh, OUT.asf or OUT.amc (with OUT.asf beside it); - writes BVH to standard output")
+                         help="OUT.bvh, OUT.asf or OUT.amc (with OUT.asf beside it); - writes BVH to standard output; "
+                              "a folder when PATH is a folder, several files, or --format is given")
+    convert.add_argument("--format", choices=["bvh", "asf", "amc"],
+                         help="what to write into the -o folder, keeping the layout of the input folders (default bvh)")
     convert.add_argument("--channels", choices=["portable", "exact"], default="portable",
                          help="BVH: portable (default) gives every joint 3 rotation channels so every importer reads it; "
                               "exact keeps the source's channels")
@@ -713,6 +826,7 @@ def build_parser() -> argparse.ArgumentParser:
                          help="take the hand-held camera's motion out of the 2D points before reconstruction "
                               "(a project: default from its setting, automatic; 2D labels: needs --video)")
     convert.add_argument("--video", metavar="VIDEO", help="2D labels: the video they came from; each row's index is its frame number")
+    _add_dataset_options(convert)
     convert.set_defaults(handler=cmd_convert)
 
     stabilize = commands.add_parser("stabilize", help="write the camera's own motion per frame of a video (CSV), from its background")
@@ -736,9 +850,10 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--scorer", default="tui-mocap", help="the scorer name in the header (default tui-mocap)")
     export.set_defaults(handler=cmd_export)
 
-    validate = commands.add_parser("validate", help="check motion files: one line per file")
-    validate.add_argument("files", nargs="+")
+    validate = commands.add_parser("validate", help="check motion files or folders of them: one line per file")
+    validate.add_argument("files", nargs="+", metavar="PATH", help="motion files, or folders searched recursively by extension")
     _add_skeleton_option(validate)
+    _add_dataset_options(validate)
     validate.set_defaults(handler=cmd_validate)
 
     extract = commands.add_parser("extract", help="grab frames of a video into a project folder, without the UI")
