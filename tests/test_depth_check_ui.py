@@ -109,3 +109,18 @@ async def _a_bad_setting_is_told_in_the_dialog_not_saved(tmp_path: Path) -> None
         await pilot.press("enter")
         await pilot.pause()
         assert app.screen is dialog and "field of view" in str(dialog.query_one("#error").content)
+
+
+def test_the_3d_check_draws_the_root_path_as_filmed_for_a_folder_of_images(tmp_path: Path) -> None:
+    asyncio.run(_the_3d_check_draws_the_root_path_as_filmed_for_a_folder_of_images(tmp_path))
+
+
+async def _the_3d_check_draws_the_root_path_as_filmed_for_a_folder_of_images(tmp_path: Path) -> None:
+    app = marked_horse(tmp_path)
+    async with app.run_test(size=(120, 36)) as pilot:
+        await settle_depth_check(pilot)
+        view = app.screen.query_one(DepthCheckView)
+        assert view.border_subtitle == "root path as filmed"
+        assert "folder of images" in str(view.tooltip)
+        assert view.trail is not None and len(view.trail) == app.session.frame_count
+        np.testing.assert_allclose(view.trail[app.session.frame], 0.0, atol=1e-9)  # through this frame's root

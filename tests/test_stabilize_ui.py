@@ -126,3 +126,39 @@ async def test_the_steadied_picture_follows_new_grabs(clip, tmp_path: Path):
         assert screen.steady.on and screen.steady.motion.stop == 24
         picture = screen.query_one("#source-picture", HalfBlockPicture)
         assert picture.shown_key == ("source", 23, "steady")
+
+
+async def test_the_3d_check_draws_the_root_path_steadied_once_the_camera_is_followed(clip, tmp_path: Path):
+    from test_markup_snapshots import settle_depth_check
+    from tui_mocap.markup_editor.session import MarkupSession
+    from tui_mocap.ui.markup.app import MarkupApp
+    from tui_mocap.ui.markup.depth_view import DepthCheckView
+
+    video = write_clip(tmp_path / "clip.avi", clip.frames)
+    project = make_project(tmp_path / "clip.mocap", video, clip, ROWS)
+    session = MarkupSession.open(project.folder)
+    app = MarkupApp(session)
+    async with app.run_test(size=(110, 34)) as pilot:
+        await settle_depth_check(pilot)
+        screen = app.screen
+        view = screen.query_one(DepthCheckView)
+        # Not cached: drawn as filmed at once, without reading the video on the way.
+        assert not (project.folder / CACHE_FILE).exists()
+        assert view.border_subtitle == "path as filmed: camera not followed yet"
+        assert view.trail is not None and len(view.trail) == len(ROWS)
+        assert any(role == "trail" for row in view.raster.spans for _, _, role in row)
+        filmed = view.trail.copy()
+        await pilot.press("w")
+        for _ in range(500):
+            await app.workers.wait_for_complete()
+            await pilot.pause()
+            if not screen.following_camera:
+                break
+            await asyncio.sleep(0.02)
+        await settle_depth_check(pilot)
+        assert view.border_subtitle == "root path steadied"
+        steadied = view.trail
+    # The camera panned after the horse: as filmed it hardly travels; steadied, it goes where it went.
+    static = clip.static_points[ROWS, 0] - clip.static_points[ROWS[0], 0]
+    assert np.abs(steadied[:, 0] - static[:, 0]).max() < 0.05 * np.ptp(static[:, 0])
+    assert np.abs(filmed[:, 0] - static[:, 0]).max() > 0.2 * np.ptp(static[:, 0])

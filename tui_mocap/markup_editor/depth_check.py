@@ -4,6 +4,10 @@ The whole clip is solved now and then (:func:`solve_clip`, seconds on a long cli
 in the background); between solves, :func:`frame_pose` rebuilds one frame from its marks
 with the clip's scale, lengths and signs, the user's signs and typed depths on top, in
 well under a millisecond, so a flipped bone moves at once.
+
+The solve also keeps the root's path over the clip, from the points it was given: with the
+camera's motion taken out, the root travels over the ground as the animal did; as filmed,
+a subject the camera followed stays on the spot.
 """
 
 from __future__ import annotations
@@ -25,6 +29,8 @@ class ClipDepth:
     unsure: np.ndarray  # (frames, joints) bool: the other sign would cost little
     pixel_lengths: np.ndarray  # (joints,) bone lengths in image pixels (0 for the root)
     joints: int
+    root_path: np.ndarray  # (frames, 3) the root's positions, axes as FramePose's
+    steadied: bool = False  # root_path has the camera's motion taken out
 
 
 @dataclass(frozen=True)
@@ -33,16 +39,36 @@ class FramePose:
     unsure: np.ndarray  # (joints,) bool: the bone into this joint has an uncertain sign
 
 
-def solve_clip(markup: Markup, frame_time: float = 1 / 30) -> ClipDepth | None:
-    """The whole-clip reconstruction's signs and lengths, or None while it cannot run (no
-    frame has every joint yet)."""
+def solve_clip(markup: Markup, frame_time: float = 1 / 30, steady_points: np.ndarray | None = None) -> ClipDepth | None:
+    """The whole-clip reconstruction's signs, lengths and root path, or None while it cannot
+    run (no frame has every joint yet). ``steady_points`` are the mark-up's points with the
+    camera's motion taken out, when they are at hand."""
     try:
-        result = reconstruct_markup(markup, frame_time)
+        result = reconstruct_markup(markup, frame_time, steady_points)
     except (ReconstructionError, ValueError):
         return None
     margin = result.sign_margin if result.sign_margin is not None else np.full(result.signs.shape, np.inf)
     lengths = np.nan_to_num(result.lengths) * (result.scale if result.distance is None else result.scale)
-    return ClipDepth(result.signs.copy(), margin < UNSURE_MARGIN, lengths, len(markup.skeleton.joints))
+    root = int(np.flatnonzero(markup.skeleton.parents < 0)[0])
+    return ClipDepth(result.signs.copy(), margin < UNSURE_MARGIN, lengths, len(markup.skeleton.joints),
+                     result.positions[:, root].copy(), steady_points is not None)
+
+
+def root_trail(clip: ClipDepth | None, frame: int, joints: int) -> np.ndarray | None:
+    """The root's path over the whole clip ``(frames, 3)``, moved so that this frame's root
+    sits at the origin as in :func:`frame_pose`; None before a solve of this skeleton.
+
+    >>> clip = ClipDepth(np.zeros((3, 1), np.int8), np.zeros((3, 1), bool), np.zeros(1), 1,
+    ...                  np.array([[0.0, 0, 0], [5, 1, 0], [10, 0, 0]]))
+    >>> root_trail(clip, 1, 1)[:, 0].tolist()
+    [-5.0, 0.0, 5.0]
+    """
+    if clip is None or clip.joints != joints or not 0 <= frame < len(clip.root_path):
+        return None
+    path = clip.root_path[np.isfinite(clip.root_path).all(axis=1)]
+    if len(path) < 2 or not np.isfinite(clip.root_path[frame]).all():
+        return None
+    return path - clip.root_path[frame]
 
 
 def _user_sign(markup: Markup, frame: int) -> np.ndarray:
@@ -60,7 +86,7 @@ def frame_pose(markup: Markup, frame: int, clip: ClipDepth | None) -> FramePose:
     >>> from tui_mocap.annotation.skeleton_definition import JointSpec, SkeletonDefinition
     >>> m = empty_markup(SkeletonDefinition((JointSpec("a"), JointSpec("b", "a", 1.0))), 1)
     >>> m.points[0] = [[0, 0], [3, 0]]; m.visibility[0] = 1; m.depth_signs[0, 1] = -1
-    >>> clip = ClipDepth(np.zeros((1, 2), np.int8), np.zeros((1, 2), bool), np.array([0.0, 5.0]), 2)
+    >>> clip = ClipDepth(np.zeros((1, 2), np.int8), np.zeros((1, 2), bool), np.array([0.0, 5.0]), 2, np.zeros((1, 3)))
     >>> frame_pose(m, 0, clip).positions[1].tolist()
     [3.0, 0.0, -4.0]
     """

@@ -25,6 +25,16 @@ class Drawing:
     cells: np.ndarray  # (points, 2) column, row (floats)
 
 
+def draw_trail(canvas: Canvas, camera: Camera, trail: np.ndarray | None, floor: float) -> None:
+    """The root's path ``(positions, 3)`` laid on the floor at height ``floor``, oldest first."""
+    if trail is None or len(trail) < 2:
+        return
+    on_floor = np.array(trail, dtype=np.float64)
+    on_floor[:, 1] = floor
+    projected = camera.project(on_floor, canvas.viewport)
+    canvas.lines(np.stack([projected[:-1], projected[1:]], axis=1), "trail")
+
+
 def draw_pose(canvas: Canvas, camera: Camera, scene: Scene, points: np.ndarray, *, selected: int | None = None,
               trail: np.ndarray | None = None, grid: bool = True) -> np.ndarray:
     """Draw bones, joints, floor grid and trail; returns the points' dot coordinates."""
@@ -32,11 +42,7 @@ def draw_pose(canvas: Canvas, camera: Camera, scene: Scene, points: np.ndarray, 
     big = canvas.dots_per_cell[0] > 1
     if grid and len(scene.grid):
         canvas.lines(camera.project(scene.grid, viewport), "grid")
-    if trail is not None and len(trail) > 1:
-        floor = np.array(trail, dtype=np.float64)
-        floor[:, 1] = scene.low[1]
-        projected = camera.project(floor, viewport)
-        canvas.lines(np.stack([projected[:-1], projected[1:]], axis=1), "trail")
+    draw_trail(canvas, camera, trail, float(scene.low[1]))
     dots = camera.project(points, viewport)
     mask = subtree_mask(scene.parents, selected)
     bones = scene.bones

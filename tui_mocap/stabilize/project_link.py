@@ -16,6 +16,10 @@ off, with the reason given, for an image folder (its pictures need not be one co
 shot) or a background that cannot be followed. Besides the frames, the cache's key holds
 the source's identity (path, size, frame count), the model and the mask, so another source
 or another model computes it again.
+
+The model follows the project's camera: with a pinhole camera of known field of view a
+camera that only turns moves every image point by ``K R K^-1`` whatever its depth, so the
+rotation model removes a pure rotation exactly; otherwise a similarity.
 """
 
 from __future__ import annotations
@@ -42,6 +46,24 @@ def stabilize_choice(project: Project) -> bool | None:
 def set_stabilize_choice(project: Project, value: bool | None) -> None:
     """Record the setting in the document (the caller saves it); None returns to automatic."""
     project.settings = project.settings.with_changes(stabilize=value)
+
+
+def project_tracking_settings(project: Project) -> TrackingSettings:
+    """How the camera is followed for this project: the rotation model (``K R K^-1``) with
+    a pinhole camera of known field of view, a similarity otherwise.
+
+    >>> from types import SimpleNamespace
+    >>> from tui_mocap.project import ReconstructionSettings
+    >>> pinhole = SimpleNamespace(settings=ReconstructionSettings(camera="pinhole", fov_degrees=50.0))
+    >>> project_tracking_settings(pinhole).model, project_tracking_settings(pinhole).fov_degrees
+    ('rotation', 50.0)
+    >>> project_tracking_settings(SimpleNamespace(settings=ReconstructionSettings())).model
+    'similarity'
+    """
+    settings = project.settings
+    if settings.camera == "pinhole" and settings.fov_degrees is not None:
+        return TrackingSettings(model="rotation", fov_degrees=settings.fov_degrees)
+    return TrackingSettings()
 
 
 def cache_key(project: Project, settings: TrackingSettings, masked: bool) -> str:
@@ -89,7 +111,7 @@ def project_camera_motion(project: Project, subject: SubjectMask | None = None, 
     from ..video.source import SourceError, open_source
     from .source import source_camera_motion
 
-    settings = settings or TrackingSettings()
+    settings = settings or project_tracking_settings(project)
     if not project.frames:
         raise CameraMotionError("no frames grabbed yet")
     if project.source.kind != "video":
@@ -130,7 +152,7 @@ def camera_motion_pending(project: Project, points: np.ndarray, settings: Tracki
     if stabilize_choice(project) is False or project.source.kind != "video" or not project.frames:
         return False
     subject = _subject(project, points) or SubjectMask()
-    return read_cached(project, cache_key(project, settings or TrackingSettings(), not subject.empty)) is None
+    return read_cached(project, cache_key(project, settings or project_tracking_settings(project), not subject.empty)) is None
 
 
 @dataclass
@@ -138,6 +160,7 @@ class Stabilized:
     points: np.ndarray  # (frames, joints, 2) in the first grabbed frame's image (or as given when off)
     applied: bool
     notes: list[str] = field(default_factory=list)
+    pending: bool = False  # not applied only because the camera motion is not computed yet
 
 
 def stabilized_points(project: Project, points: np.ndarray, choice: bool | None = None,
@@ -163,3 +186,17 @@ def stabilized_points(project: Project, points: np.ndarray, choice: bool | None 
         return Stabilized(points, False, [f"camera motion not taken out: {error.message}"])
     notes = [f"camera motion taken out over frames {motion.start + 1}-{motion.stop} ({motion.model})"] + motion.notes
     return Stabilized(stabilize_points(points, transforms), True, notes)
+
+
+def cached_stabilized_points(project: Project, points: np.ndarray) -> Stabilized:
+    """:func:`stabilized_points` as far as it goes without following the camera through the
+    source: from the cache, or the points as filmed (``pending`` when the camera motion is
+    simply not computed yet). Never reads a video, so a screen may call it for a preview."""
+    if stabilize_choice(project) is False:
+        return Stabilized(points, False, ["camera motion not taken out: the setting is off"])
+    if camera_motion_pending(project, points):
+        return Stabilized(points, False, ["camera motion not taken out: not computed yet"], pending=True)
+    try:
+        return stabilized_points(project, points, choice=None)
+    except CameraMotionError as error:
+        return Stabilized(points, False, [f"camera motion not taken out: {error.message}"])

@@ -1,5 +1,5 @@
-"""The mark-up screen's live 3D check: a braille view of this frame's reconstruction, and
-the form for the reconstruction settings."""
+"""The mark-up screen's live 3D check: a braille view of this frame's reconstruction with
+the root's path over the clip, and the form for the reconstruction settings."""
 
 from __future__ import annotations
 
@@ -21,7 +21,9 @@ ORBIT_STEP = 30.0
 
 
 class DepthCheckView(RasterWidget):
-    """This frame in 3D, turned 60 degrees from the picture (depth runs across) or from above."""
+    """This frame in 3D, turned 60 degrees from the picture (depth runs across) or from
+    above, over the root's path through the clip; the subtitle says whether the path has
+    the camera's motion taken out."""
 
     DEFAULT_CSS = "DepthCheckView { height: 1fr; min-height: 6; border: round $panel-lighten-2; }"
 
@@ -31,11 +33,18 @@ class DepthCheckView(RasterWidget):
         self.pose: FramePose | None = None
         self.parents = np.zeros(0, np.int64)
         self.selected = -1
+        self.trail: np.ndarray | None = None
         self.border_title = "3D check"
 
-    def show(self, pose: FramePose, parents: np.ndarray, selected: int) -> None:
-        self.pose, self.parents, self.selected = pose, parents, selected
+    def show(self, pose: FramePose, parents: np.ndarray, selected: int, trail: np.ndarray | None = None) -> None:
+        self.pose, self.parents, self.selected, self.trail = pose, parents, selected, trail
         self._paint()
+
+    def show_path_note(self, subtitle: str, note: str) -> None:
+        """What the root's path is drawn from: a few words under the view, the whole story
+        in its tooltip."""
+        self.border_subtitle = subtitle
+        self.tooltip = note or None
 
     def orbit(self, degrees: float) -> None:
         self.camera = self.camera.orbit(degrees, 0.0)
@@ -55,7 +64,7 @@ class DepthCheckView(RasterWidget):
         if self.pose is None:
             return
         self.set_raster(depth_raster(self.pose.positions, self.parents, self.pose.unsure, self.selected,
-                                     self.size.width, self.size.height, self.camera))
+                                     self.size.width, self.size.height, self.camera, self.trail))
 
 
 class ReconstructionSettingsPrompt(ModalScreen[ReconstructionSettings | None]):

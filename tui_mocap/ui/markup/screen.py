@@ -16,7 +16,7 @@ from textual.screen import Screen
 from textual.widgets import Static, Tree
 
 from ...errors import MotionFileError
-from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, solve_clip
+from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, root_trail, solve_clip
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline import frame_states
 from ...playback import Playback, frame_label
@@ -408,6 +408,8 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
     def _written_in_background(self, result: object) -> None:
         self.following_camera = ""
         self._info()
+        self._solved_for = None  # the camera motion may be cached now: the root's path can be steadied
+        self._show_depth_check()
         if isinstance(result, MarkupActionError):
             self.notify(result.message, severity="warning")
         elif isinstance(result, MotionFileError):
@@ -493,9 +495,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
 
     def _show_depth_check(self) -> None:
         """Redraw this frame's 3D at once; solve the whole clip again a moment after an edit."""
-        session = self.session
-        view = self.query_one(DepthCheckView)
-        view.show(frame_pose(session.markup, session.frame, self._clip), session.skeleton.parents, session.joint)
+        self._draw_depth_check()
         if self._fingerprint() != self._solved_for:
             if self._solve_timer is not None:
                 self._solve_timer.stop()
@@ -503,8 +503,10 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
 
     def _fingerprint(self) -> bytes:
         m = self.session.markup
+        project = self.session.project
         return b"".join([m.points.tobytes(), m.visibility.tobytes(), m.depth_signs.tobytes(), m.typed_depth.tobytes(),
-                         "/".join(m.skeleton.names).encode(), repr(self.session.reconstruction_settings()).encode()])
+                         "/".join(m.skeleton.names).encode(), repr(self.session.reconstruction_settings()).encode(),
+                         repr((project.settings, project.indices)).encode()])
 
     def _start_solve(self) -> None:
         import copy
@@ -514,15 +516,32 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
 
     @work(thread=True, exclusive=True, group="depth-check")
     def _solve_in_background(self, markup, frame_time: float) -> None:
-        clip = solve_clip(markup, frame_time)
-        self.app.call_from_thread(self._clip_solved, clip)
+        from ...stabilize.project_link import cached_stabilized_points
 
-    def _clip_solved(self, clip: ClipDepth | None) -> None:
+        # The camera's motion only from the cache: following it reads the whole source,
+        # which writing the BVH does with a progress bar.
+        steady = cached_stabilized_points(self.session.project, np.where(markup.present[..., None], markup.points, np.nan))
+        clip = solve_clip(markup, frame_time, steady.points if steady.applied else None)
+        if steady.applied:
+            subtitle = "root path steadied"
+        elif steady.pending:
+            subtitle = "path as filmed: camera not followed yet"
+        else:
+            subtitle = "root path as filmed"
+        note = "; ".join(steady.notes) + ("; writing the BVH (w) follows the camera" if steady.pending else "")
+        self.app.call_from_thread(self._clip_solved, clip, subtitle, note)
+
+    def _clip_solved(self, clip: ClipDepth | None, subtitle: str = "", note: str = "") -> None:
         self._clip = clip
         if self.is_attached:
-            session = self.session
-            self.query_one(DepthCheckView).show(frame_pose(session.markup, session.frame, clip), session.skeleton.parents,
-                                                session.joint)
+            self.query_one(DepthCheckView).show_path_note(subtitle if clip is not None else "", note)
+            self._draw_depth_check()
+
+    def _draw_depth_check(self) -> None:
+        session = self.session
+        joints = len(session.skeleton.joints)
+        self.query_one(DepthCheckView).show(frame_pose(session.markup, session.frame, self._clip), session.skeleton.parents,
+                                            session.joint, root_trail(self._clip, session.frame, joints))
 
     def _shown_sign(self, frame: int, joint: int) -> int:
         pose = frame_pose(self.session.markup, frame, self._clip)
