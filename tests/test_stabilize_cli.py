@@ -208,3 +208,28 @@ def test_painted_out_rectangles_reach_the_mask_and_the_cache_key(clip, video, tm
     project.settings = project.settings.with_changes(stabilize_exclude=((10.0, 20.0, 30.0, 40.0),))
     assert project_subject(project).rectangles == ((10.0, 20.0, 30.0, 40.0),)
     assert cache_key(project, TrackingSettings(), True) != before
+
+
+def test_a_pinhole_camera_follows_the_camera_with_the_rotation_model(clip, video, tmp_path):
+    from tui_mocap.stabilize.project_link import (camera_motion_pending, project_subject, project_tracking_settings,
+                                                  stabilized_points)
+
+    project = make_project(tmp_path / "clip.mocap", video, clip)
+    points = clip.points[ROWS]
+    assert project_tracking_settings(project).model == "similarity"
+    assert "(similarity)" in stabilized_points(project, points).notes[0] and not camera_motion_pending(project, points)
+    project.settings = project.settings.with_changes(camera="pinhole", fov_degrees=60.0)
+    chosen = project_tracking_settings(project)
+    assert (chosen.model, chosen.fov_degrees) == ("rotation", 60.0)
+    assert camera_motion_pending(project, points)  # the similarity in the cache does not answer for it
+    steady = stabilized_points(project, points)
+    assert steady.applied and "(rotation)" in steady.notes[0] and not camera_motion_pending(project, points)
+    motion = project_camera_motion(project, project_subject(project))  # from the cache
+    assert motion.model == "rotation"
+    # Each transform is K R K^-1: a rotation once the lens is taken out.
+    from tui_mocap.stabilize.camera_motion import intrinsics
+
+    lens = intrinsics(*motion.size, 60.0)
+    turns = np.linalg.inv(lens) @ motion.transforms @ lens
+    turns /= np.cbrt(np.linalg.det(turns))[:, None, None]
+    np.testing.assert_allclose(turns @ turns.transpose(0, 2, 1), np.tile(np.eye(3), (len(turns), 1, 1)), atol=1e-6)
