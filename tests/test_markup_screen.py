@@ -448,3 +448,31 @@ async def _test_typed_depth(tmp_path: Path) -> None:
         assert session.markup.typed_depth[0, joint] == 0.5
         await pilot.press("D", *"deep", "enter")  # not a number: a warning, nothing changes
         assert session.markup.typed_depth[0, joint] == 0.5
+
+
+def test_keys_that_arrive_together_act_in_order(tmp_path: Path) -> None:
+    asyncio.run(_test_keys_that_arrive_together_act_in_order(tmp_path))
+
+
+async def _test_keys_that_arrive_together_act_in_order(tmp_path: Path) -> None:
+    # Over SSH or with key repeat several keys come in one read: `j` then `right` `enter` must
+    # place the next joint, not the one selected before (the cursor keys and enter are priority
+    # bindings, which act as soon as they arrive; every other key must keep up with them).
+    from textual import events
+
+    folder = plain_project(tmp_path)
+    app = open_app(folder, tmp_path)
+    async with app.run_test(size=SIZE) as pilot:
+        session = app.session
+        await pilot.press("enter", "right", "right", "enter")  # root and joint_2 on the first frame
+        before = session.markup.points[0].copy()
+        await pilot.press("b", "J")  # building done; back to the root
+        assert session.joint == 0 and not session.building
+        for key, character in [("j", "j"), ("right", None), ("enter", None)]:
+            app.post_message(events.Key(key, character))
+        await pilot.pause()
+        await pilot.pause()
+        assert session.joint == 1
+        assert session.markup.points[0, 0].tolist() == before[0].tolist()  # the root stays where it was
+        step = app.screen.query_one(MarkupPicture).view.source_per_pixel
+        assert session.markup.points[0, 1].tolist() == pytest.approx([before[1, 0] + step, before[1, 1]])

@@ -40,9 +40,13 @@ _VCR_SHOWN = [replace(b, show=True, description=_FOOTER_STEPS[b.action]) for b i
               if b.action in _FOOTER_STEPS]
 _VCR_QUIET = [replace(b, show=False) for b in VCR_BINDINGS_BESIDE_A_CURSOR if b.action not in _FOOTER_STEPS]
 
-MARKUP_BINDINGS: list[Binding] = [
+# Every key is a priority binding, as on the capture screen: a priority binding acts as soon as
+# its key arrives while the others wait in the screen's queue, so `j` then `right` `enter`
+# arriving in one read (over SSH, key repeat) would otherwise move and place the joint
+# selected before `j`.
+MARKUP_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
     # Shown in the Footer, most needed first: it shows as many as read in full at its width.
-    Binding("enter", "place", "Place", priority=True, tooltip="Place the selected joint (or, building, a new one) at the cursor"),
+    Binding("enter", "place", "Place", tooltip="Place the selected joint (or, building, a new one) at the cursor"),
     Binding("j", "joint(1)", "Joint", tooltip="Select the next joint"),
     *_VCR_SHOWN,
     Binding("z", "zoom(1)", "Zoom", tooltip="Zoom in around the cursor (up to 8x)"),
@@ -56,18 +60,18 @@ MARKUP_BINDINGS: list[Binding] = [
     # Not in the Footer; all are in ? and the command palette.
     *_VCR_QUIET,
     *SIDE_PANEL_BINDINGS,
-    Binding("left", "cursor(-1, 0)", "Cursor left", show=False, priority=True),
-    Binding("right", "cursor(1, 0)", "Cursor right", show=False, priority=True),
-    Binding("up", "cursor(0, -1)", "Cursor up", show=False, priority=True),
-    Binding("down", "cursor(0, 1)", "Cursor down", show=False, priority=True),
-    Binding("shift+left", "cursor(-10, 0)", "Cursor left 10", show=False, priority=True),
-    Binding("shift+right", "cursor(10, 0)", "Cursor right 10", show=False, priority=True),
-    Binding("shift+up", "cursor(0, -10)", "Cursor up 10", show=False, priority=True),
-    Binding("shift+down", "cursor(0, 10)", "Cursor down 10", show=False, priority=True),
-    Binding("ctrl+left", "pan(-8, 0)", "Pan left", show=False, priority=True),
-    Binding("ctrl+right", "pan(8, 0)", "Pan right", show=False, priority=True),
-    Binding("ctrl+up", "pan(0, -8)", "Pan up", show=False, priority=True),
-    Binding("ctrl+down", "pan(0, 8)", "Pan down", show=False, priority=True),
+    Binding("left", "cursor(-1, 0)", "Cursor left", show=False),
+    Binding("right", "cursor(1, 0)", "Cursor right", show=False),
+    Binding("up", "cursor(0, -1)", "Cursor up", show=False),
+    Binding("down", "cursor(0, 1)", "Cursor down", show=False),
+    Binding("shift+left", "cursor(-10, 0)", "Cursor left 10", show=False),
+    Binding("shift+right", "cursor(10, 0)", "Cursor right 10", show=False),
+    Binding("shift+up", "cursor(0, -10)", "Cursor up 10", show=False),
+    Binding("shift+down", "cursor(0, 10)", "Cursor down 10", show=False),
+    Binding("ctrl+left", "pan(-8, 0)", "Pan left", show=False),
+    Binding("ctrl+right", "pan(8, 0)", "Pan right", show=False),
+    Binding("ctrl+up", "pan(0, -8)", "Pan up", show=False),
+    Binding("ctrl+down", "pan(0, 8)", "Pan down", show=False),
     Binding("Z", "zoom(-1)", "Zoom out", key_display="Z", show=False),
     Binding("J", "joint(-1)", "Previous joint", key_display="J", show=False),
     Binding("b", "build", "Build", show=False, tooltip="Build the skeleton: placing adds a joint (on / off)"),
@@ -91,7 +95,7 @@ MARKUP_BINDINGS: list[Binding] = [
     Binding("O", "top_check", "Top / 3/4", key_display="O", show=False, tooltip="3D check from above or three-quarter"),
     Binding("R", "reconstruction_settings", "Settings", key_display="R", show=False,
             tooltip="Reconstruction settings: scale, side-on frame, smoothing, camera and field of view"),
-]
+]]
 SOLVE_DELAY = 0.3  # s after the last edit before the whole clip is solved again
 
 
