@@ -350,7 +350,7 @@ async def test_help_lists_every_key_and_the_palette_every_action() -> None:
     async with h.app.run_test(size=(120, 60)) as pilot:
         await pilot.press("question_mark")
         await pilot.pause()
-        text = str(h.app.screen.query_one("#help-text").render())
+        text = h.app.screen.text
         for binding in PlayerScreen.BINDINGS:
             assert title_of(binding) in text
         await pilot.press("escape")

@@ -169,7 +169,7 @@ async def test_question_mark_lists_every_binding_of_the_screen(kind: str, tmp_pa
         await pilot.press("question_mark")
         help_screen = s.app.screen
         assert isinstance(help_screen, HelpScreen)
-        shown = str(help_screen.query_one("#help-text").render())
+        shown = help_screen.text
         bindings = screen_bindings(screen)
         assert len(bindings) >= 20
         for binding, _ in bindings:
@@ -179,6 +179,24 @@ async def test_question_mark_lists_every_binding_of_the_screen(kind: str, tmp_pa
         await pilot.pause()
         assert s.app.screen is screen
         await s.ready(pilot)
+
+
+@pytest.mark.parametrize("kind", SCREENS)
+async def test_question_mark_at_80_columns_wraps_long_sentences_instead_of_cutting_them(kind: str, tmp_path: Path) -> None:
+    s = subject(kind, tmp_path)
+    async with s.app.run_test(size=(80, 24)) as pilot:
+        await s.ready(pilot)
+        await pilot.press("question_mark")
+        await pilot.pause()
+        text = s.app.screen.query_one("#help-text")
+        assert text.size.width <= 80
+        painted = widget_lines(text, text.virtual_size.height)
+        assert all(len(line.rstrip()) <= text.size.width for line in painted)
+        words = set(" ".join(painted).split())
+        key_column = max(len(keys) for keys, _ in s.app.screen.rows)
+        longest = max(s.app.screen.rows, key=lambda row: len(row[1]))
+        assert key_column + 2 + len(longest[1]) > text.size.width  # a row that does not fit on one line...
+        assert set(longest[1].split()) <= words  # ...reads in full, every word whole
 
 
 @pytest.mark.parametrize("kind", SCREENS)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from rich.table import Table
+from rich.text import Text
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical, VerticalScroll
@@ -70,12 +72,23 @@ class GotoFrameScreen(ModalScreen[int | None]):
         self.dismiss(None)
 
 
+def key_table(rows: list[tuple[str, str]]) -> Table:
+    """Keys in one column, what they do in the other: a sentence too long for a narrow
+    terminal wraps under itself instead of being cut."""
+    table = Table.grid(padding=(0, 2))
+    table.add_column(no_wrap=True)
+    table.add_column(overflow="fold")
+    for keys, what in rows:
+        table.add_row(Text(keys), Text(what))
+    return table
+
+
 class HelpScreen(ModalScreen[None]):
     """Every key of the screen it was opened from, and what the mouse does."""
 
     DEFAULT_CSS = _DIALOG_CSS.format(name="HelpScreen", width=100) + """
     HelpScreen #help-scroll { height: auto; max-height: 1fr; }
-    HelpScreen #help-text { width: auto; }
+    HelpScreen #help-text { width: 1fr; }
     """
     BINDINGS = [Binding("escape,q,question_mark", "close", "Close")]
 
@@ -85,12 +98,10 @@ class HelpScreen(ModalScreen[None]):
         self.title_text = title
 
     def compose(self) -> ComposeResult:
-        width = max((len(keys) for keys, _ in self.rows), default=4)
-        text = "\n".join(f"{keys:<{width}}  {what}" for keys, what in self.rows)
         with Vertical(id="help-box"):
             yield Label(f"{self.title_text} (Esc, q or ? to close)")
             with VerticalScroll(id="help-scroll"):
-                yield Static(text, id="help-text", markup=False)
+                yield Static(key_table(self.rows), id="help-text")
 
     def on_mount(self) -> None:
         self.query_one("#help-scroll").focus()  # so up/down and page keys scroll the list
