@@ -212,10 +212,15 @@ async def test_the_palette_reaches_every_action_of_the_screen(kind: str, tmp_pat
         assert commands["Go to frame..."].help == "key: :"
         titles = [c.title for c in s.app.get_system_commands(screen)]
         assert len(titles) == len(set(titles))
+        assert [t for t in titles if t.lower().startswith("quit")] == [title_of(screen_binding(screen, "q"))]  # ours alone
         commands["Last frame"].callback()
         await pilot.pause()
         assert s.frame() == s.frame_count - 1
         await s.ready(pilot)
+
+
+def screen_binding(screen, key: str):
+    return next(b for b, _ in screen_bindings(screen) if key in b.key.split(","))
 
 
 def long_named_motion() -> Motion:

@@ -25,8 +25,9 @@ COMMON_HELP = [
     ("ctrl+p", "command palette: every action by name"),
     ("ctrl+q", "quit, from any dialog too"),
 ]
-# Textual's own palette entries that ours replace (its "Keys" panel is not our key list).
-_REPLACED_SYSTEM_COMMANDS = {"Keys", "Quit the application"}
+# Textual's own palette entries that ours replace (its "Keys" panel is not our key list; its
+# "Quit" exits at once, past a screen's own quit, which stops a running grab first).
+_REPLACED_SYSTEM_COMMANDS = {"Keys", "Quit"}
 
 
 def title_of(binding: Binding) -> str:
