@@ -476,3 +476,26 @@ async def _test_keys_that_arrive_together_act_in_order(tmp_path: Path) -> None:
         assert session.markup.points[0, 0].tolist() == before[0].tolist()  # the root stays where it was
         step = app.screen.query_one(MarkupPicture).view.source_per_pixel
         assert session.markup.points[0, 1].tolist() == pytest.approx([before[1, 0] + step, before[1, 1]])
+
+
+@pytest.mark.parametrize("typed, action", [("orbit", "orbit_check(30)"), ("top view", "top_check"),
+                                           ("check depth", "next_unsure"), ("settings", "reconstruction_settings"),
+                                           ("camera motion", "camera_setting")])
+def test_the_palette_finds_the_3d_check_commands_by_their_names(tmp_path: Path, typed: str, action: str) -> None:
+    asyncio.run(_test_the_palette_finds(tmp_path, typed, action))
+
+
+async def _test_the_palette_finds(tmp_path: Path, typed: str, action: str) -> None:
+    # The palette matches what is typed against the commands' titles only: "orbit" once found
+    # "Place the selected joint (or, building...)" and not the orbit, titled "Turn the 3D check's view".
+    from textual.fuzzy import Matcher
+
+    from tui_mocap.ui.keys import title_of
+
+    app = open_app(plain_project(tmp_path), tmp_path)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.pause()
+        matcher = Matcher(typed)
+        titles = [command.title for command in app.get_system_commands(app.screen)]
+        wanted = title_of(next(b for b in app.screen.BINDINGS if b.action == action))
+        assert max(titles, key=matcher.match) == wanted

@@ -89,10 +89,12 @@ MARKUP_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
     Binding("S", "save_template", "Save template", key_display="S", show=False, tooltip="Save this skeleton as a template"),
     Binding("ctrl+y,U", "redo", "Redo", key_display="^y", show=False, tooltip="Redo what was undone"),
     Binding("escape", "back", "Back", show=False, tooltip="Back to the capture screen"),
+    # The palette finds a command by its tooltip: each names its action in the words a user
+    # would type for it (orbit, top view, check depth).
     Binding("c", "next_unsure", "Check depth", show=False,
-            tooltip="Next bone whose depth sign is uncertain (3D check), frame by frame like a spell checker"),
-    Binding("o", "orbit_check(30)", "Orbit 3D", show=False, tooltip="Turn the 3D check's view"),
-    Binding("O", "top_check", "Top / 3/4", key_display="O", show=False, tooltip="3D check from above or three-quarter"),
+            tooltip="Check depth: the next bone whose depth sign is uncertain (3D check), frame by frame like a spell checker"),
+    Binding("o", "orbit_check(30)", "Orbit 3D", show=False, tooltip="Orbit the 3D check's view"),
+    Binding("O", "top_check", "Top / 3/4", key_display="O", show=False, tooltip="3D check from the top view or three-quarter view"),
     Binding("R", "reconstruction_settings", "Settings", key_display="R", show=False,
             tooltip="Reconstruction settings: scale, side-on frame, smoothing, camera and field of view"),
 ]]
