@@ -19,25 +19,39 @@ from textual.widget import Widget
 from ..video.halfblock import UPPER_HALF_BLOCK, CellImage, key_colours
 
 _STYLE_CACHE_LIMIT = 100_000
-_styles: dict[int, Style] = {}
+_cells: dict[int, tuple[str, Style]] = {}
 
 
-def cell_style(key: int) -> Style:
-    style = _styles.get(key)
-    if style is None:
-        if len(_styles) > _STYLE_CACHE_LIMIT:
-            _styles.clear()
+def cell_look(key: int) -> tuple[str, Style]:
+    """The character and style of a cell: a half block, or a space on the background
+    when both halves are one colour (a flat field, the area around a zoomed picture).
+    The space is a third of the bytes, and in pictures of the screen, whose fonts may draw
+    a block wider than its cell, a flat area cannot spill over its neighbours.
+
+    >>> [cell_look(key)[0] for key in (0, 1 << 15)]
+    [' ', '▀']
+    """
+    look = _cells.get(key)
+    if look is None:
+        if len(_cells) > _STYLE_CACHE_LIMIT:
+            _cells.clear()
         (tr, tg, tb), (br, bg, bb) = key_colours(key)
-        style = Style.parse(f"#{tr:02x}{tg:02x}{tb:02x} on #{br:02x}{bg:02x}{bb:02x}")
-        _styles[key] = style
-    return style
+        if (tr, tg, tb) == (br, bg, bb):
+            look = (" ", Style.parse(f"on #{br:02x}{bg:02x}{bb:02x}"))
+        else:
+            look = (UPPER_HALF_BLOCK, Style.parse(f"#{tr:02x}{tg:02x}{tb:02x} on #{br:02x}{bg:02x}{bb:02x}"))
+        _cells[key] = look
+    return look
 
 
 def cells_to_strips(cells: CellImage) -> list[Strip]:
     """One Strip per row; safe to call outside the event loop."""
     strips = []
     for row in range(cells.rows):
-        segments = [Segment(UPPER_HALF_BLOCK * length, cell_style(key)) for key, length in cells.runs(row)]
+        segments = []
+        for key, length in cells.runs(row):
+            character, style = cell_look(key)
+            segments.append(Segment(character * length, style))
         strips.append(Strip(segments, cells.cols))
     return strips
 
