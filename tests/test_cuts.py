@@ -134,6 +134,6 @@ def test_stepping_onto_the_frame_after_a_cut_does_not_carry_the_skeleton(tmp_pat
         session.select_joint(joint)
         session.place(*spliced[1][CUT_AT - 1, joint])
     session.select_frame(CUT_AT)
-    message = session.carry_forward()
+    message = session.suggest_from_previous()
     assert message is not None and message.startswith("not carried over") and "cut" in message
-    assert not session.markup.present[CUT_AT].any()
+    assert not session.markup.present[CUT_AT].any() and session.pending is None

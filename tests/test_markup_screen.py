@@ -248,19 +248,29 @@ async def _test_t_tracks(tmp_path: Path) -> None:
         await app.workers.wait_for_complete()
         await pilot.pause()
         markup = session.markup
-        tracked = markup.source[1:10] == 2
+        tracked = np.isin(markup.source[1:10], (2, 3))  # tracked, or suggested when unsure
         assert tracked.mean() > 0.95 and not markup.present[1:10][~tracked].any()  # the rest were lost: absent
         error = np.linalg.norm(markup.points[1:10] - truth[1:10], axis=-1)[visible[1:10]]
         assert np.median(error) < 0.5 and np.percentile(error, 95) < 2.0
-        low = (markup.confidence < 0.5) & (markup.source == 2)
+        low = (markup.confidence < 0.5) & np.isin(markup.source, (2, 3))
         lost = (markup.source != 1) & ~markup.present
         assert (markup.review == (low | lost)).all()  # low confidence and lost points ask for review
+        assert (markup.suggested == low).all()  # below the threshold a point is only a suggestion
         await pilot.press("u")  # tracking is one edit
         assert not session.markup.present[1:10].any()
 
 
-def test_next_frame_carries_the_skeleton_over_by_tracking(tmp_path: Path) -> None:
+def test_next_frame_suggests_the_skeleton_by_tracking_without_writing(tmp_path: Path) -> None:
     asyncio.run(_test_carry_over(tmp_path))
+
+
+def on_disk(folder: Path) -> dict[str, object]:
+    """What stepping must not change: the mark-up, its history, and project.json but for
+    the editor's selection (where the screen was, saved so reopening comes back to it)."""
+    document = json.loads((folder / "project.json").read_text())
+    document.pop("editor", None)
+    return {"markup.npz": (folder / "markup.npz").read_bytes(), "history.npz": (folder / "history.npz").read_bytes(),
+            "project.json": document}
 
 
 async def _test_carry_over(tmp_path: Path) -> None:
@@ -268,15 +278,31 @@ async def _test_carry_over(tmp_path: Path) -> None:
     session = MarkupSession.open(folder)
     session.apply_template("horse")
     place_truth(session, truth, (0,))
+    session.project.flush()
+    before, edits = on_disk(folder), len(session.history.done)
     app = MarkupApp(session)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("full_stop")
-        assert session.frame == 1 and session.markup.present[1].all()
-        error = np.linalg.norm(session.markup.points[1] - truth[1], axis=-1)[visible[1]]
+        assert session.frame == 1 and not session.markup.present[1].any()  # the document has nothing new
+        pending = session.pending
+        assert pending is not None and pending.shown.all()
+        points, suggested, _ = session.shown_points()
+        assert suggested.all()  # drawn as suggestions
+        error = np.linalg.norm(points - truth[1], axis=-1)[visible[1]]
         assert np.median(error) < 0.5
+        assert "suggested from tracking: A accepts" in str(app.screen.query_one("#info").render())
+        assert len(session.history.done) == edits
+        await pilot.pause(0.7)  # the selection is saved a moment after stepping
+        session.project.flush()
+        assert on_disk(folder) == before  # stepping never writes the mark-up
+        await pilot.press("A")
+        assert session.markup.used[1][pending.shown].all() and not session.markup.suggested[1].any()
+        np.testing.assert_allclose(session.markup.points[1], points)
+        assert len(session.history.done) == edits + 1 and session.history.done[-1].label.startswith("accept")
         await pilot.press("comma", "full_stop")  # a frame with points is left alone
-        assert session.history.done[-1].label.startswith("track frame")
-        assert len([e for e in session.history.done if e.label.startswith("track")]) == 1
+        assert session.pending is None and len(session.history.done) == edits + 1
+        await pilot.press("u")  # accepting, with taking the points in, is one undo step
+        assert not session.markup.present[1].any()
 
 
 def test_tree_edits_rename_reparent_insert_delete(tmp_path: Path) -> None:
@@ -366,7 +392,9 @@ def test_carrying_over_a_partly_marked_frame_flags_only_what_was_lost(tmp_path: 
         session.select_joint(joint)
         session.place(*truth[0, joint])
     session.select_frame(1)
-    assert session.carry_forward() is not None
+    assert session.suggest_from_previous() is None and session.pending is not None
+    assert session.pending.shown[:5].all() and not session.pending.shown[5:].any()
+    session.accept_suggestions()
     assert session.markup.present[1, :5].all() and not session.markup.present[1, 5:].any()
     assert not session.markup.review[1, 5:].any()  # never placed is not lost: no flag
 

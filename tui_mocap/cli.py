@@ -216,7 +216,9 @@ def _load_for_convert(args: argparse.Namespace):
     if args.fov is not None and not 0 < args.fov < 180:
         raise UsageError(f"--fov must be between 0 and 180 degrees, got {args.fov:g}")
     if _is_project(args.input):
+        from .annotation.markup import suggestion_share
         from .project import read_project_markup
+        from .wording import suggestions_left_out
         from .reconstruction.from_points import ReconstructionError, reconstruct, settings_options
         from .reconstruction.report import reconstruction_report
         from .reconstruction.settings import markup_settings
@@ -231,7 +233,7 @@ def _load_for_convert(args: argparse.Namespace):
         points, notes = _project_points(args, project)
         try:
             options = settings_options(settings, size, project.frame_time, markup.depth_signs, markup.typed_depth)
-            result = reconstruct(markup.points if points is None else points, markup.skeleton, markup.present, options)
+            result = reconstruct(markup.points if points is None else points, markup.skeleton, markup.used, options)
         except SettingsError as error:
             raise UsageError(f"{error}: add --image-size WxH") from None
         except ReconstructionError as error:
@@ -239,6 +241,9 @@ def _load_for_convert(args: argparse.Namespace):
         motion = _at_source_rate(result.motion, project.project)
         motion.source = project.path
         motion.warnings[:0] = notes
+        left_out = suggestions_left_out(suggestion_share(markup))
+        if left_out is not None:
+            motion.warnings.insert(0, left_out)
         return motion, reconstruction_report(result, markup.skeleton)
     if Path(args.input).suffix.lower() == ".csv":
         from .reconstruction.from_labels import reconstruct_dlc

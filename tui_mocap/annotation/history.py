@@ -41,13 +41,20 @@ class Edit:
 
 
 def _apply_patches(markup: Markup, patches: tuple[Patch, ...], use_after: bool) -> Markup:
-    for patch in patches:
+    # Undone last to first: patches of one edit may overlap (a suggestion taken in with the
+    # move that made it the user's), and the first patch's "before" is the true one.
+    for patch in patches if use_after else reversed(patches):
         value = patch.after if use_after else patch.before
         if patch.field in SETTING_FIELDS:
             setattr(markup, patch.field, value)
         else:
             getattr(markup, patch.field)[patch.index] = value
     return markup
+
+
+def apply_edit(markup: Markup, edit: Edit, forward: bool = True) -> Markup:
+    """Apply (or take back) an edit of patches in place, outside any history."""
+    return _apply_patches(markup, edit.patches, use_after=forward)
 
 
 def array_edit(markup: Markup, label: str, changes: dict[str, tuple[tuple, object]]) -> Edit:
@@ -108,18 +115,31 @@ def set_typed_depth(markup: Markup, frame: int, joint: int, depth: float | None)
 def fill_tracked(markup: Markup, frames: slice, points: np.ndarray, confidence: np.ndarray,
                  review: np.ndarray) -> Edit:
     """Store tracker output for a range of frames; points the user placed are left alone,
-    points the tracker lost (NaN) are flagged for review."""
+    points the tracker lost (NaN) are flagged for review. Points the tracker is unsure of
+    (``review``: below its confidence threshold) become suggestions, which the
+    reconstruction leaves out until the user accepts or moves them."""
     region = (frames, slice(None))
     user = markup.source[region] == PointSource.USER
     tracked = ~user & np.isfinite(points).all(axis=-1)
     keep_points = np.where(user[..., None], markup.points[region], np.where(tracked[..., None], points, markup.points[region]))
+    source = np.where(review, int(PointSource.SUGGESTED), int(PointSource.TRACKED))
     return array_edit(markup, "track", {
         "points": (region, keep_points),
-        "source": (region, np.where(tracked, int(PointSource.TRACKED), markup.source[region])),
+        "source": (region, np.where(tracked, source, markup.source[region])),
         "confidence": (region, np.where(tracked, confidence, markup.confidence[region])),
         # A point the tracker lost stays as it was but is flagged: the user should place it.
         "review": (region, np.where(user, markup.review[region], review | ~tracked)),
         "visibility": (region, np.where(tracked & (markup.visibility[region] == Visibility.ABSENT), int(Visibility.VISIBLE), markup.visibility[region])),
+    })
+
+
+def accept_suggestions(markup: Markup, frame: int) -> Edit:
+    """The user vouches for the frame's tracking suggestions: they count from now on
+    (tracked, with the tracker's confidence kept) and no longer ask for review."""
+    suggested = markup.suggested[frame]
+    return array_edit(markup, f"accept suggestions on frame {frame + 1}", {
+        "source": ((frame,), np.where(suggested, int(PointSource.TRACKED), markup.source[frame])),
+        "review": ((frame,), markup.review[frame] & ~suggested),
     })
 
 

@@ -32,7 +32,11 @@ VISIBILITY_LETTERS = "avo"  # JSON letter of each Visibility value
 class PointSource(IntEnum):
     NONE = 0
     USER = 1  # placed or moved by the user
-    TRACKED = 2  # filled by the tracker
+    TRACKED = 2  # filled by the tracker, sure enough (or accepted by the user)
+    SUGGESTED = 3  # filled by the tracker below its confidence threshold: shown, not used until accepted
+
+
+SOURCE_LETTERS = " uts"  # JSON letter of each PointSource value
 
 
 @dataclass
@@ -63,6 +67,17 @@ class Markup:
         """(frames, joints) the joint has a point on that frame."""
         return (self.visibility != Visibility.ABSENT) & np.isfinite(self.points).all(axis=-1)
 
+    @property
+    def suggested(self) -> np.ndarray:
+        """(frames, joints) the point is a tracking suggestion the user has not accepted."""
+        return self.present & (self.source == PointSource.SUGGESTED)
+
+    @property
+    def used(self) -> np.ndarray:
+        """(frames, joints) the point counts: present and not a mere suggestion. The
+        reconstruction takes these; suggestions are treated as absent there."""
+        return self.present & (self.source != PointSource.SUGGESTED)
+
     def frame_done(self) -> np.ndarray:
         """(frames,) every joint has a point."""
         return self.present.all(axis=1)
@@ -70,6 +85,20 @@ class Markup:
     def frame_needs_review(self) -> np.ndarray:
         """(frames,) some point on the frame needs the user's eye."""
         return self.review.any(axis=1)
+
+
+def suggestion_share(markup: Markup) -> float:
+    """The share of the points that are suggestions not yet accepted (0 with no points).
+
+    >>> from .skeleton_definition import JointSpec
+    >>> m = empty_markup(SkeletonDefinition((JointSpec("a"), JointSpec("b", "a"))), 2)
+    >>> m.points[:] = 1.0; m.visibility[:] = Visibility.VISIBLE; m.source[:] = PointSource.TRACKED
+    >>> m.source[1, 1] = PointSource.SUGGESTED
+    >>> suggestion_share(m), int(m.used.sum())
+    (0.25, 3)
+    """
+    points = int(markup.present.sum())
+    return int(markup.suggested.sum()) / points if points else 0.0
 
 
 def empty_markup(skeleton: SkeletonDefinition, frame_count: int) -> Markup:
@@ -133,7 +162,7 @@ def markup_to_dict(markup: Markup) -> dict:
             "visibility": "".join(VISIBILITY_LETTERS[v] for v in markup.visibility[f].tolist()),
         }
         if (markup.source[f] != PointSource.NONE).any():
-            entry["source"] = "".join(" ut"[s] for s in markup.source[f].tolist())
+            entry["source"] = "".join(SOURCE_LETTERS[s] for s in markup.source[f].tolist())
             entry["confidence"] = [round(float(c), 3) for c in markup.confidence[f].tolist()]
         if markup.keyframes[f]:
             entry["keyframe"] = True
@@ -205,9 +234,9 @@ def markup_from_dict(data: object, path: str | Path = "project.json") -> Markup:
         markup.visibility[f] = [VISIBILITY_LETTERS.index(c) for c in visibility]
         source = entry.get("source")
         if source is not None:
-            if not isinstance(source, str) or len(source) != joints or set(source) - set(" ut"):
-                raise fail(where + ".source", f"expected {joints} letters of u (user), t (tracked) or space")
-            markup.source[f] = [" ut".index(c) for c in source]
+            if not isinstance(source, str) or len(source) != joints or set(source) - set(SOURCE_LETTERS):
+                raise fail(where + ".source", f"expected {joints} letters of u (user), t (tracked), s (suggested) or space")
+            markup.source[f] = [SOURCE_LETTERS.index(c) for c in source]
         confidence = entry.get("confidence")
         if confidence is not None:
             if not isinstance(confidence, list) or len(confidence) != joints:

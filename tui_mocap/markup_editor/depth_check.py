@@ -92,7 +92,7 @@ def frame_pose(markup: Markup, frame: int, clip: ClipDepth | None) -> FramePose:
     """
     definition = markup.skeleton
     parents = definition.parents
-    points = np.where(markup.present[frame][:, None], markup.points[frame], np.nan)
+    points = np.where(markup.used[frame][:, None], markup.points[frame], np.nan)
     xy = np.stack([points[:, 0], -points[:, 1]], axis=-1)
     root = int(np.flatnonzero(parents < 0)[0])
     xy = xy - np.nan_to_num(xy[root])
@@ -124,8 +124,8 @@ def frame_pose(markup: Markup, frame: int, clip: ClipDepth | None) -> FramePose:
     for joint in np.flatnonzero(parents >= 0):  # one frame: a short loop over joints
         z[joint] = z[parents[joint]] + depth[joint]
     positions = np.concatenate([xy, z[:, None]], axis=-1)
-    positions[~markup.present[frame]] = np.nan
-    unsure &= (parents >= 0) & markup.present[frame]
+    positions[~markup.used[frame]] = np.nan
+    unsure &= (parents >= 0) & markup.used[frame]
     return FramePose(positions, unsure)
 
 
@@ -134,7 +134,7 @@ def next_unsure(clip: ClipDepth | None, markup: Markup, frame: int, joint: int) 
     is uncertain and not set by the user: a spell checker's next word."""
     if clip is None or clip.joints != len(markup.skeleton.joints):
         return None
-    candidates = clip.unsure & (markup.depth_signs == 0) & markup.present
+    candidates = clip.unsure & (markup.depth_signs == 0) & markup.used
     flat = np.flatnonzero(candidates.ravel())
     if flat.size == 0:
         return None

@@ -25,6 +25,11 @@ JOINT_OCCLUDED: BGR = (0, 150, 255)
 JOINT_REVIEW: BGR = (60, 60, 255)
 JOINT_SELECTED: BGR = (0, 255, 255)
 CURSOR: BGR = (255, 80, 255)
+# Tracking suggestions (not used until accepted) are drawn dim, so they read as proposals.
+JOINT_SUGGESTED: BGR = (120, 130, 120)
+BONE_SUGGESTED: BGR = (100, 90, 45)
+JOINT_SELECTED_SUGGESTED: BGR = (0, 140, 140)
+CARRIED: BGR = (140, 140, 140)
 
 
 @dataclass(frozen=True)
@@ -38,6 +43,23 @@ class SkeletonOverlay:
     selected: int | None = None
     cursor: tuple[float, float] | None = None
     carried: np.ndarray | None = field(default=None)  # (joints, 2) previous frame's points, drawn faintly
+    suggested: np.ndarray | None = field(default=None)  # (joints,) bool: tracking suggestions, drawn dim
+
+
+def joint_colour(overlay: SkeletonOverlay, joint: int) -> BGR:
+    """The colour of a joint's marker: suggestions dim whatever else holds for them.
+
+    >>> o = SkeletonOverlay(np.zeros((2, 2)), np.array([-1, 0]), np.zeros(2, bool), np.zeros(2, bool), 0,
+    ...                     suggested=np.array([False, True]))
+    >>> joint_colour(o, 0) == JOINT_SELECTED, joint_colour(o, 1) == JOINT_SUGGESTED
+    (True, True)
+    """
+    suggested = overlay.suggested is not None and bool(overlay.suggested[joint])
+    if joint == overlay.selected:
+        return JOINT_SELECTED_SUGGESTED if suggested else JOINT_SELECTED
+    if suggested:
+        return JOINT_SUGGESTED
+    return JOINT_REVIEW if overlay.review[joint] else JOINT_OCCLUDED if overlay.occluded[joint] else JOINT_VISIBLE
 
 
 def sample_frame(image_bgr: np.ndarray, view: Viewport) -> np.ndarray:
@@ -102,19 +124,20 @@ def draw_overlay(canvas: np.ndarray, view: Viewport, overlay: SkeletonOverlay) -
     if overlay.carried is not None:
         for joint, point in enumerate(overlay.carried):
             if pixels[joint] is None and (spot := _pixel(view, point)) is not None:
-                _marker(canvas, *spot, (140, 140, 140), 1, hollow=True)
+                _marker(canvas, *spot, CARRIED, 1, hollow=True)
+    suggested = np.zeros(len(pixels), bool) if overlay.suggested is None else np.asarray(overlay.suggested, bool)
     for joint, parent in enumerate(overlay.parents.tolist()):
         if parent < 0 or pixels[joint] is None or pixels[parent] is None:
             continue
-        colour = BONE_SELECTED if joint == overlay.selected else BONE
+        colour = BONE_SELECTED if joint == overlay.selected else BONE_SUGGESTED if suggested[joint] | suggested[parent] else BONE
         cv2.line(canvas, pixels[parent], pixels[joint], colour, 1, lineType=cv2.LINE_8)
     for joint, spot in enumerate(pixels):
         if spot is None or joint == overlay.selected:
             continue
-        colour = JOINT_REVIEW if overlay.review[joint] else JOINT_OCCLUDED if overlay.occluded[joint] else JOINT_VISIBLE
-        _marker(canvas, *spot, colour, 1, hollow=bool(overlay.occluded[joint]))
+        _marker(canvas, *spot, joint_colour(overlay, joint), 1, hollow=bool(overlay.occluded[joint]))
     if overlay.selected is not None and overlay.selected < len(pixels) and pixels[overlay.selected] is not None:
-        _marker(canvas, *pixels[overlay.selected], JOINT_SELECTED, 2, hollow=bool(overlay.occluded[overlay.selected]))
+        _marker(canvas, *pixels[overlay.selected], joint_colour(overlay, overlay.selected), 2,
+                hollow=bool(overlay.occluded[overlay.selected]))
     if overlay.cursor is not None and (spot := _pixel(view, np.asarray(overlay.cursor, float))) is not None:
         _cursor(canvas, *spot)
     return canvas

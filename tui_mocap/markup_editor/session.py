@@ -12,23 +12,25 @@ Errors the user can act on are raised as :class:`MarkupActionError` with a messa
 
 from __future__ import annotations
 
-from dataclasses import replace
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from ..annotation.history import (
-    Edit, History, array_edit, fill_tracked, move_point, set_typed_depth, set_visibility, skeleton_edit, toggle_depth_sign,
-    toggle_keyframe,
+    Edit, History, accept_suggestions, apply_edit, array_edit, fill_tracked, move_point, set_typed_depth, set_visibility,
+    skeleton_edit, toggle_depth_sign, toggle_keyframe,
 )
-from ..annotation.markup import Markup, PointSource, Visibility, empty_markup, with_skeleton
-from ..annotation.assist import track_from_previous
+from ..annotation.markup import Markup, PointSource, Visibility, empty_markup, suggestion_share, with_skeleton
+from ..annotation.assist import track_previous
 from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition, placement_prompt
 from ..annotation.skeleton_edits import append_joint, insert_joint, remove_joint, rename_joint, reparent_joint
 from ..annotation.templates import load_template, save_user_template, template_names
 from ..errors import MotionFileError
 from ..formats import save
 from ..playback import frame_label
+from ..wording import suggestions_left_out
 from ..reconstruction import ReconstructionError, reconstruct_markup
 from ..reconstruction.resample import Resampled, at_source_rate
 from ..project import HISTORY_FILE, PROJECT_FILE, Project, load_project, project_frame_time, read_history
@@ -41,6 +43,24 @@ from .viewport import Viewport
 ROOT_NAME = "root"
 GRAB_RADIUS_CELLS = 1.5  # a mouse press this close to a joint grabs it instead of placing
 CUT_CONTEXT = 3  # frames each side that say whether stepping onto a frame crosses a cut
+
+
+@dataclass(frozen=True)
+class PendingSuggestion:
+    """Points tracked onto an empty frame as the user stepped there. They are shown as
+    suggestions and live in memory only: stepping never writes. Accepting them, or any
+    edit of the frame, takes them into the document (one undo step with the edit)."""
+
+    frame: int
+    joints: int  # the skeleton's size when tracked: a skeleton edit makes them stale
+    points: np.ndarray  # (joints, 2) NaN where the tracker lost the point
+    confidence: np.ndarray  # (joints,)
+    review: np.ndarray  # (joints,) below the tracker's confidence threshold
+    carried: np.ndarray  # (joints,) the joint had a point on the previous frame
+
+    @property
+    def shown(self) -> np.ndarray:
+        return np.isfinite(self.points).all(axis=-1)
 
 
 class MarkupActionError(Exception):
@@ -96,7 +116,8 @@ class MarkupSession:
         self.next_parent: str | None = state.next_parent if state.next_parent in markup.skeleton.names else None
         self.cursor: tuple[float, float] = self._start_cursor()
         self.images = FrameImages(self._frame_path)
-        self._drag: tuple[int, int, np.ndarray] | None = None
+        self._drag: tuple[int, int, np.ndarray, np.ndarray] | None = None  # frame, joint, start, now
+        self._pending: PendingSuggestion | None = None
         self._dropped: dict[tuple[int, int], np.ndarray] = {}  # points made absent by v, for the next v
         self.written: Resampled | None = None  # the last BVH written: source frames, which were interpolated
 
@@ -182,24 +203,57 @@ class MarkupSession:
     def _frame_path(self, frame: int) -> Path:
         return self.project.folder / self.project.frames[frame].file
 
+    @property
+    def pending(self) -> PendingSuggestion | None:
+        """Suggestions tracked onto this frame, not in the document yet (None: none)."""
+        pending = self._pending
+        if pending is None or pending.frame != self.frame or pending.joints != len(self.skeleton.joints):
+            return None
+        return pending
+
+    def shown_points(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """This frame's points as drawn: ``(points (joints, 2) NaN where none, suggested
+        (joints,), confidence (joints,))``, with the pending suggestions where the document
+        has no point, and a dragged joint where the mouse is."""
+        f, markup = self.frame, self.markup
+        present = markup.present[f]
+        points = np.where(present[:, None], markup.points[f], np.nan)
+        suggested = markup.suggested[f].copy()
+        confidence = markup.confidence[f].astype(np.float64)
+        pending = self.pending
+        if pending is not None:
+            extra = pending.shown & ~present
+            points[extra] = pending.points[extra]
+            suggested |= extra
+            confidence = np.where(extra, pending.confidence, confidence)
+        if self._drag is not None and self._drag[0] == f:
+            points[self._drag[1]] = self._drag[3]
+            suggested[self._drag[1]] = False
+        return points, suggested, confidence
+
     def overlay(self, with_cursor: bool = True) -> SkeletonOverlay:
         f = self.frame
         markup = self.markup
-        present = markup.present[f]
-        points = np.where(present[:, None], markup.points[f], np.nan)
+        points, suggested, _ = self.shown_points()
+        shown = np.isfinite(points).all(axis=-1)
         carried = None
-        if not present.all():
+        if not shown.all():
             earlier = np.flatnonzero(markup.present[:f].any(axis=1))
             if earlier.size:
                 carried = np.where(markup.present[earlier[-1]][:, None], markup.points[earlier[-1]], np.nan)
-        return SkeletonOverlay(points, self.skeleton.parents, markup.visibility[f] == Visibility.OCCLUDED,
-                               markup.review[f], self.joint, self.cursor if with_cursor else None, carried)
+        occluded = (markup.visibility[f] == Visibility.OCCLUDED) & markup.present[f]
+        return SkeletonOverlay(points, self.skeleton.parents, occluded, markup.review[f], self.joint,
+                               self.cursor if with_cursor else None, carried, suggested)
 
     def prompt(self) -> str:
         """What the user is asked to do next."""
         if self.choosing_parent:
             return "pick the parent of the next joint"
         name = self.joint_name
+        _, suggested, confidence = self.shown_points()
+        if suggested[self.joint]:
+            return (f"suggested: {name.replace('_', ' ')} (tracked, {confidence[self.joint]:.2f} sure): "
+                    "A accepts this frame's suggestions; enter or a drag moves it")
         if not self.markup.present[self.frame, self.joint]:
             return placement_prompt(name)
         if self.building:
@@ -212,27 +266,36 @@ class MarkupSession:
         return f"move: {name.replace('_', ' ')}"
 
     def joint_states(self) -> list[str]:
-        """Each joint's state on this frame for the skeleton tree: visible, occluded or absent."""
+        """Each joint's state on this frame for the skeleton tree: visible, occluded,
+        absent, or suggested (by tracking, not accepted yet)."""
         f, markup = self.frame, self.markup
-        return [Visibility(int(v)).name.lower() if markup.present[f, j] or v == Visibility.ABSENT else "absent"
+        _, suggested, _ = self.shown_points()
+        return ["suggested" if suggested[j] else
+                Visibility(int(v)).name.lower() if markup.present[f, j] or v == Visibility.ABSENT else "absent"
                 for j, v in enumerate(markup.visibility[f].tolist())]
 
     def joint_details(self) -> dict[str, str]:
         """What the inspector shows for the selected joint on this frame."""
         f, j, markup = self.frame, self.joint, self.markup
         spec = self.skeleton.joints[j]
-        point = markup.points[f, j]
-        present = bool(markup.present[f, j])
+        points, suggested, confidence = self.shown_points()
+        point = points[j]
+        present = bool(np.isfinite(point).all())
         source = PointSource(int(markup.source[f, j]))
         sign = self._sign_set_by_user(j)
+        state = Visibility(int(markup.visibility[f, j])).name.lower()
+        by = {PointSource.NONE: "-", PointSource.USER: "you", PointSource.TRACKED: "tracker",
+              PointSource.SUGGESTED: "tracker"}[source]
+        if suggested[j]:
+            state, by = f"suggested (tracked, {confidence[j]:.2f} sure)", "-"
         return {
             "joint": spec.name,
             "parent": spec.parent or "(root)",
             "x": f"{point[0]:.2f}" if present else "-",
             "y": f"{point[1]:.2f}" if present else "-",
-            "state": Visibility(int(markup.visibility[f, j])).name.lower(),
-            "by": {PointSource.NONE: "-", PointSource.USER: "you", PointSource.TRACKED: "tracker"}[source],
-            "confidence": f"{markup.confidence[f, j]:.2f}" if present else "-",
+            "state": state,
+            "by": by,
+            "confidence": f"{confidence[j]:.2f}" if present else "-",
             "review": "yes" if markup.review[f, j] else "no",
             "depth": {0: "auto", 1: "towards camera", -1: "away"}[sign] if spec.parent else "-",
             "typed_depth": f"{markup.typed_depth[f, j]:g}" if spec.parent and np.isfinite(markup.typed_depth[f, j]) else "-",
@@ -243,6 +306,8 @@ class MarkupSession:
 
     def select_frame(self, frame: int) -> None:
         self.markup.selected_frame = min(max(int(frame), 0), self.frame_count - 1)
+        if self._pending is not None and self._pending.frame != self.frame:
+            self._pending = None  # never written: leaving the frame lets the suggestions go
         self._cursor_to_joint()
 
     def select_joint(self, joint: int) -> None:
@@ -253,8 +318,8 @@ class MarkupSession:
         self.select_joint(self.skeleton.index(name))
 
     def _cursor_to_joint(self) -> None:
-        point = self.markup.points[self.frame, self.joint]
-        if self.markup.present[self.frame, self.joint]:
+        point = self.shown_points()[0][self.joint]
+        if np.isfinite(point).all():
             self.cursor = (float(point[0]), float(point[1]))
 
     def move_cursor(self, view: Viewport, dx_pixels: int, dy_pixels: int) -> None:
@@ -266,10 +331,10 @@ class MarkupSession:
 
     def joint_near(self, view: Viewport, x: float, y: float) -> int | None:
         """The joint drawn within grabbing distance of source point (x, y), if any."""
-        present = self.markup.present[self.frame]
+        points = self.shown_points()[0]
+        present = np.isfinite(points).all(axis=-1)
         if not present.any():
             return None
-        points = self.markup.points[self.frame]
         distance = np.hypot(points[:, 0] - x, points[:, 1] - y) * view.scale / 2  # in cells (2 pixels each)
         distance[~present] = np.inf
         nearest = int(np.argmin(distance))
@@ -286,7 +351,8 @@ class MarkupSession:
             return self.add_joint(x, y)
         was_absent = not self._placed_here()[self.joint]
         name = self.joint_name
-        self._do(move_point(self.markup, self.frame, self.joint, (float(x), float(y))))
+        frame, joint = self.frame, self.joint
+        self._edit(lambda markup: move_point(markup, frame, joint, (float(x), float(y))))
         if was_absent and not self.building:
             following = self._next_absent(self.joint)
             if following is not None:
@@ -316,6 +382,7 @@ class MarkupSession:
             getattr(after, patch.field)[patch.index] = patch.after
         after.selected_joint = joint
         self.next_parent = None
+        self._pending = None  # tracked for the old skeleton
         self._do(Edit(f"add {name.replace('_', ' ')}", markup_before=self.markup, markup_after=after))
         self.markup.selected_joint = joint
         return f"added {name} (parent {parent})"
@@ -369,50 +436,60 @@ class MarkupSession:
     # ---- dragging: one undo step for the whole drag ---------------------------------------
 
     def drag_start(self, joint: int) -> None:
+        """Grab a drawn joint (placed, tracked or suggested); the document changes only
+        when it is let go somewhere else."""
         self.select_joint(joint)
-        self._drag = (self.frame, joint, self.markup.points[self.frame, joint].copy())
+        start = self.shown_points()[0][joint].copy()
+        self._drag = (self.frame, joint, start, start.copy())
 
     def drag_to(self, x: float, y: float) -> None:
         if self._drag is None:
             return
-        frame, joint, _ = self._drag
-        self.markup.points[frame, joint] = (x, y)
+        frame, joint, start, _ = self._drag
+        self._drag = (frame, joint, start, np.array([x, y], np.float64))
         self.cursor = (float(x), float(y))
 
     def drag_end(self) -> str | None:
+        """A moved point becomes the user's (a suggestion so moved is accepted)."""
         if self._drag is None:
             return None
-        frame, joint, start = self._drag
+        frame, joint, start, end = self._drag
         self._drag = None
-        end = self.markup.points[frame, joint].copy()
-        self.markup.points[frame, joint] = start
         if np.allclose(start, end, equal_nan=True):
             return None
-        self._do(move_point(self.markup, frame, joint, (float(end[0]), float(end[1]))))
+        self._edit(lambda markup: move_point(markup, frame, joint, (float(end[0]), float(end[1]))))
         return f"moved {self.skeleton.names[joint].replace('_', ' ')}"
 
     # ---- per-point and per-frame edits -------------------------------------------------------
 
     def cycle_visibility(self) -> str:
         """visible -> occluded -> absent -> visible. Absent drops the point; the next press
-        puts it back where it was (or, with nothing to go back to, at the cursor)."""
+        puts it back where it was (or, with nothing to go back to, at the cursor). A
+        suggestion keeps being one: only accepting or moving it makes it count."""
         f, j = self.frame, self.joint
-        current = Visibility(int(self.markup.visibility[f, j])) if self.markup.present[f, j] else Visibility.ABSENT
-        following = {Visibility.VISIBLE: Visibility.OCCLUDED, Visibility.OCCLUDED: Visibility.ABSENT,
-                     Visibility.ABSENT: Visibility.VISIBLE}[current]
-        if following == Visibility.ABSENT:
-            self._dropped[(f, j)] = self.markup.points[f, j].copy()
-        if following == Visibility.VISIBLE:
-            dropped = self._dropped.pop((f, j), None)
-            x, y = self.cursor if dropped is None else (float(dropped[0]), float(dropped[1]))
-            self.cursor = (x, y)
-            self._do(move_point(self.markup, f, j, (x, y), Visibility.VISIBLE))
-            return f"{self.joint_name}: visible" + (" at the cursor" if dropped is None else "")
-        self._do(set_visibility(self.markup, f, j, following))
-        return f"{self.joint_name}: {following.name.lower()}"
+        said: list[str] = []
+
+        def cycle(markup: Markup) -> Edit:
+            current = Visibility(int(markup.visibility[f, j])) if markup.present[f, j] else Visibility.ABSENT
+            following = {Visibility.VISIBLE: Visibility.OCCLUDED, Visibility.OCCLUDED: Visibility.ABSENT,
+                         Visibility.ABSENT: Visibility.VISIBLE}[current]
+            if following == Visibility.ABSENT:
+                self._dropped[(f, j)] = markup.points[f, j].copy()
+            if following == Visibility.VISIBLE:
+                dropped = self._dropped.pop((f, j), None)
+                x, y = self.cursor if dropped is None else (float(dropped[0]), float(dropped[1]))
+                self.cursor = (x, y)
+                said.append(f"{self.joint_name}: visible" + (" at the cursor" if dropped is None else ""))
+                return move_point(markup, f, j, (x, y), Visibility.VISIBLE)
+            said.append(f"{self.joint_name}: {following.name.lower()}")
+            return set_visibility(markup, f, j, following)
+
+        self._edit(cycle)
+        return said[-1]
 
     def toggle_keyframe(self) -> bool:
-        self._do(toggle_keyframe(self.markup, self.frame))
+        frame = self.frame
+        self._edit(lambda markup: toggle_keyframe(markup, frame))
         return bool(self.markup.keyframes[self.frame])
 
     def current_depth_sign(self, joint: int) -> int:
@@ -455,7 +532,8 @@ class MarkupSession:
         if spec.parent is None:
             raise MarkupActionError("the root has no bone: select a joint with a parent to flip its depth")
         current = self.current_depth_sign(self.joint)
-        self._do(toggle_depth_sign(self.markup, self.frame, self.joint, current))
+        frame, joint = self.frame, self.joint
+        self._edit(lambda markup: toggle_depth_sign(markup, frame, joint, current))
         towards = self.markup.depth_signs[self.frame, self.joint] > 0
         return f"bone {spec.parent} -> {spec.name}: {'towards' if towards else 'away from'} the camera from {self.frame_label()}"
 
@@ -481,7 +559,8 @@ class MarkupSession:
                 raise MarkupActionError(f"a depth is a number (or empty to clear), not {text!r}") from None
             if not np.isfinite(depth):
                 raise MarkupActionError(f"a depth must be finite, not {text!r}")
-        self._do(set_typed_depth(self.markup, self.frame, self.joint, depth))
+        frame, joint = self.frame, self.joint
+        self._edit(lambda markup: set_typed_depth(markup, frame, joint, depth))
         bone = f"bone {spec.parent} -> {spec.name}"
         if depth is None:
             return f"{bone}: depth from the reconstruction again on {self.frame_label()}"
@@ -494,6 +573,7 @@ class MarkupSession:
             definition = definition_change(self.skeleton)
         except (ValueError, KeyError) as error:
             raise MarkupActionError(str(error).strip("'\"")) from None
+        self._pending = None  # tracked for the old skeleton
         self._do(skeleton_edit(self.markup, label, definition, came_from))
         self._dropped.clear()  # keyed by joint number, which a skeleton edit may change
 
@@ -588,6 +668,7 @@ class MarkupSession:
             raise MarkupActionError("nothing to undo")
         edit = self.history.done[-1]
         self._refuse_if_read_only()
+        self._pending = None
         self.markup = self.history.undo(self.markup)
         self._after_change(edit.came_from(forward=False))
         return f"undid: {edit.label}"
@@ -597,6 +678,7 @@ class MarkupSession:
             raise MarkupActionError("nothing to redo")
         edit = self.history.undone[-1]
         self._refuse_if_read_only()
+        self._pending = None
         self.markup = self.history.redo(self.markup)
         self._after_change(edit.came_from())
         return f"redid: {edit.label}"
@@ -609,6 +691,50 @@ class MarkupSession:
         self._refuse_if_read_only()
         self.markup = self.history.do(self.markup, edit)
         self._after_change(edit.came_from())
+
+    def _pending_edit(self) -> Edit | None:
+        """The pending suggestions as an edit of the document: the sure ones tracked, the
+        unsure ones suggestions, lost ones flagged for review."""
+        pending = self.pending
+        if pending is None:
+            return None
+        f = pending.frame
+        edit = fill_tracked(self.markup, slice(f, f + 1), pending.points[None], pending.confidence[None].astype(np.float32),
+                            pending.review[None])
+        carried = np.zeros(self.markup.present.shape, bool)
+        carried[f] = pending.carried
+        return replace(_flags_only_for(edit, carried), label=f"track frame {f + 1}")
+
+    def _edit(self, make: Callable[[Markup], Edit]) -> None:
+        """An edit of this frame: made on the frame as the user sees it, so pending
+        suggestions go into the document with it, as one undo step."""
+        self._refuse_if_read_only()
+        taken = self._pending_edit()
+        if taken is None:
+            self._do(make(self.markup))
+            return
+        apply_edit(self.markup, taken)
+        try:
+            edit = make(self.markup)
+        finally:
+            apply_edit(self.markup, taken, forward=False)
+        self._pending = None
+        self._do(replace(edit, patches=taken.patches + edit.patches))
+
+    def accept_suggestions(self) -> int:
+        """Accept this frame's tracking suggestions (pending or in the document): they
+        count for the reconstruction from now on. Returns how many were accepted."""
+        _, suggested, _ = self.shown_points()
+        count = int(suggested.sum())
+        if count == 0:
+            raise MarkupActionError("no tracking suggestions on this frame to accept")
+        frame = self.frame
+        self._edit(lambda markup: accept_suggestions(markup, frame))
+        return count
+
+    def suggestion_share(self) -> float:
+        """The share of the mark-up's points that are suggestions not yet accepted."""
+        return suggestion_share(self.markup)
 
     def _after_change(self, came_from: dict[str, str] | None = None) -> None:
         self.markup.selected_joint = min(self.markup.selected_joint, len(self.skeleton.joints) - 1)
@@ -674,6 +800,7 @@ class MarkupSession:
         """Store tracked points (one undo step); the user's own points are never replaced."""
         if result.points.shape[:2] != self.markup.points.shape[:2]:
             raise MarkupActionError("the skeleton or the frames changed while tracking ran: track again")
+        self._pending = None  # tracking fills this frame too
         edit = fill_tracked(self.markup, slice(None), result.points, result.confidence.astype(np.float32), result.review)
         reached = plan_tracking(self.markup).points_from if result.tracked_into is None else result.tracked_into
         self._do(_flags_only_for(edit, reached))
@@ -683,22 +810,22 @@ class MarkupSession:
             if flagged.size else ""
         return f"tracked {tracked} points{note}"
 
-    def carry_forward(self) -> str | None:
-        """Entering an empty frame right after a marked one: the skeleton comes along,
-        tracked one step from the previous frame (and undoable like any edit)."""
+    def suggest_from_previous(self) -> str | None:
+        """Entering an empty frame right after a marked one: the skeleton is tracked one
+        step from the previous frame and shown as suggestions. Nothing is written (stepping
+        never writes) until the user accepts them or edits the frame."""
         f = self.frame
-        if f == 0 or self.markup.present[f].any() or not self.markup.present[f - 1].any():
+        if f == 0 or self.markup.present[f].any() or not self.markup.present[f - 1].any() or self.pending is not None:
             return None
         around = range(max(0, f - CUT_CONTEXT), min(self.frame_count, f + CUT_CONTEXT + 1))
         cut = next((cut for cut in cuts_in(self._read_frame, around) if cut.frame == f), None)
         if cut is not None:  # tracked across a cut, the skeleton would land on garbage
             return f"not carried over from the previous frame: {cut.reason}; place the joints here"
-        edit = track_from_previous(self.markup, self._read_frame, f)
-        carried = np.zeros(self.markup.present.shape, bool)
-        carried[f] = self.markup.present[f - 1]
-        self._do(_flags_only_for(edit, carried))
+        track = track_previous(self.markup, self._read_frame, f)
+        self._pending = PendingSuggestion(f, len(self.skeleton.joints), track.points[1].copy(), track.confidence[1].copy(),
+                                          track.review[1].copy(), self.markup.present[f - 1].copy())
         self._cursor_to_joint()
-        return "skeleton carried over from the previous frame"
+        return None
 
     # ---- output ---------------------------------------------------------------------------------
 
@@ -759,6 +886,9 @@ class MarkupSession:
         except ReconstructionError as error:
             raise MarkupActionError(f"cannot reconstruct yet: {error}") from None
         result.warnings[:0] = steady.notes
+        left_out = suggestions_left_out(suggestion_share(self.markup))
+        if left_out is not None:
+            result.warnings.insert(0, left_out)
         # Irregular grabs are written at the source's rate, the frames between interpolated.
         timed = at_source_rate(result.motion, self.project.indices, self.project.source.fps)
         try:

@@ -29,7 +29,7 @@ from .errors import ProjectError
 
 MARKUP_FILE = "markup.npz"
 MARKUP_FORMAT = "tui-mocap markup"
-MARKUP_FORMAT_VERSION = 1
+MARKUP_FORMAT_VERSION = 2  # 2: source 3, a tracking suggestion (version 1 files read as they are)
 JOINT_FIELDS = ("points", "visibility", "source", "confidence", "review", "depth_signs", "typed_depth")
 ROW_FIELDS = JOINT_FIELDS + ("keyframes",)
 _DTYPES = {"points": np.float64, "visibility": np.int8, "source": np.int8, "confidence": np.float32,
@@ -171,7 +171,7 @@ def read_markup_file(path: Path) -> tuple[StoredMarkup, int]:
             raise fail(f"$.{name}", f"expected {'true/false' if _DTYPES[name] is np.bool_ else 'numbers'} "
                        f"shaped {shape}, found {value.dtype} shaped {value.shape}")
         getattr(markup, name)[:] = value
-    for name, low, high in (("visibility", 0, 2), ("source", 0, 2), ("depth_signs", -1, 1)):
+    for name, low, high in (("visibility", 0, 2), ("source", 0, int(PointSource.SUGGESTED)), ("depth_signs", -1, 1)):
         value = getattr(markup, name)
         if value.size and (value.min() < low or value.max() > high):
             raise fail(f"$.{name}", f"expected values from {low} to {high}")

@@ -229,8 +229,9 @@ def settings_options(settings, image_size: tuple[int, int] | None = None, frame_
 def reconstruct_markup(markup: Markup, frame_time: float = 1 / 30, points: np.ndarray | None = None,
                        image_size: tuple[int, int] | None = None) -> Reconstruction:
     """Reconstruct a mark-up with the user's signs, typed depths and settings; ``points``
-    replaces the mark-up's own (e.g. with the camera's motion taken out)."""
-    return reconstruct(markup.points if points is None else points, markup.skeleton, markup.present,
+    replaces the mark-up's own (e.g. with the camera's motion taken out). Tracking
+    suggestions the user has not accepted are left out, as if absent."""
+    return reconstruct(markup.points if points is None else points, markup.skeleton, markup.used,
                        markup_options(markup, frame_time, image_size))
 
 

@@ -73,6 +73,8 @@ MARKUP_BINDINGS: list[Binding] = [
     Binding("b", "build", "Build", show=False, tooltip="Build the skeleton: placing adds a joint (on / off)"),
     Binding("e", "end_site", "End Site", show=False, tooltip="End Site: the last joint ends a chain; pick the next parent"),
     Binding("k", "keyframe", "Keyframe", show=False, tooltip="Mark this frame as a keyframe (on / off)"),
+    Binding("A", "accept", "Accept", key_display="A", show=False,
+            tooltip="Accept this frame's tracking suggestions (dim points): the reconstruction uses them from now on"),
     Binding("n", "rename", "Rename", show=False, tooltip="Rename the selected joint"),
     Binding("D", "typed_depth", "Type depth", show=False,
             tooltip="Type the selected bone's depth on this frame (length units, + towards the camera)"),
@@ -188,8 +190,10 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         tracking = "  tracking..." if self.tracking else ""
         tracking += f"  {self.following_camera}" if self.following_camera else ""
         missing = "" if self.picture.has_image else f"  (cannot read {session.project.frames[session.frame].file})"
+        # Kept in memory only until accepted or edited: the user should know nothing is saved yet.
+        suggested = "  suggested from tracking: A accepts" if session.pending is not None else ""
         self.query_one("#info", Static).update(
-            f"{session.project.folder.name}  {session.frame_label()}  zoom {view.zoom:g}x  "
+            f"{session.project.folder.name}  {session.frame_label()}{suggested}  zoom {view.zoom:g}x  "
             f"cursor {x:.1f}, {y:.1f}{mode}{playing}{tracking}{missing}")
 
     def _attempt(self, action: Callable[[], object], redraw: bool = True) -> object:
@@ -286,6 +290,12 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
 
     def action_visibility(self) -> None:
         self._say(self._attempt(self.session.cycle_visibility))
+
+    def action_accept(self) -> None:
+        count = self._attempt(self.session.accept_suggestions)
+        if isinstance(count, int):
+            self.notify(f"accepted {count} tracking suggestion{'s' if count != 1 else ''} on {self.session.frame_label()}: "
+                        "the reconstruction uses them now", timeout=3)
 
     def action_keyframe(self) -> None:
         on = self._attempt(self.session.toggle_keyframe)
@@ -470,7 +480,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
     def action_vcr_step(self, frames: int) -> None:
         super().action_vcr_step(frames)
         if frames == 1:
-            self._say(self._attempt(self.session.carry_forward))
+            self._say(self._attempt(self.session.suggest_from_previous))
 
     def _playing_changed(self) -> None:
         if self.playback.playing and self._play_timer is None:

@@ -7,7 +7,8 @@ from textual.widgets.tree import TreeNode
 
 from ..names import NameTree
 
-STATE_GLYPHS = {"visible": ("●", "green3"), "occluded": ("○", "dark_orange"), "absent": ("·", "grey50")}
+STATE_GLYPHS = {"visible": ("●", "green3"), "occluded": ("○", "dark_orange"), "absent": ("·", "grey50"),
+                "suggested": ("◌", "grey62")}  # tracked, not accepted: not used until it is
 
 
 class SkeletonTree(NameTree):
