@@ -12,8 +12,10 @@ OCCLUDED_LIKELIHOOD = 0.5  # below DeepLabCut's usual 0.9 threshold: a guess, no
 
 def markup_likelihood(markup: Markup) -> np.ndarray:
     """(frames, joints) likelihood to export: 1 for the user's points, the tracker's
-    confidence for tracked ones, at most 0.5 for occluded (guessed) ones."""
-    likelihood = np.where(markup.source == PointSource.TRACKED, markup.confidence, 1.0).astype(np.float64)
+    confidence for tracked ones (suggestions too: a consumer's threshold leaves them out
+    as the reconstruction does), at most 0.5 for occluded (guessed) ones."""
+    tracked = np.isin(markup.source, (PointSource.TRACKED, PointSource.SUGGESTED))
+    likelihood = np.where(tracked, markup.confidence, 1.0).astype(np.float64)
     occluded = markup.visibility == Visibility.OCCLUDED
     return np.where(occluded, np.minimum(likelihood, OCCLUDED_LIKELIHOOD), likelihood)
 

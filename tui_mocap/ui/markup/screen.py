@@ -514,7 +514,9 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
     def _fingerprint(self) -> bytes:
         m = self.session.markup
         project = self.session.project
-        return b"".join([m.points.tobytes(), m.visibility.tobytes(), m.depth_signs.tobytes(), m.typed_depth.tobytes(),
+        # source: accepting a suggestion changes only it, and brings the point into the solve.
+        return b"".join([m.points.tobytes(), m.visibility.tobytes(), m.source.tobytes(), m.depth_signs.tobytes(),
+                         m.typed_depth.tobytes(),
                          "/".join(m.skeleton.names).encode(), repr(self.session.reconstruction_settings()).encode(),
                          repr((project.settings, project.indices)).encode()])
 
