@@ -320,19 +320,14 @@ class _Tracker:
             moved, status, _ = cv2.calcOpticalFlowPyrLK(
                 key.grey, grey, key.points.reshape(-1, 1, 2), start.reshape(-1, 1, 2), winSize=self.window,
                 maxLevel=1, criteria=self.criteria, flags=cv2.OPTFLOW_USE_INITIAL_FLOW)
-            moved = moved.reshape(-1, 2)
-            height, width = grey.shape
-            ok = status.ravel().astype(bool) & (moved[:, 0] >= 0) & (moved[:, 1] >= 0) & (moved[:, 0] < width - 1) & (moved[:, 1] < height - 1)
-            allowed = self.allowed(frame, grey.shape)
-            if allowed is not None and ok.any():
-                xs, ys = moved[ok].astype(int).T
-                ok[np.flatnonzero(ok)] = allowed[ys, xs] > 0
+            moved, ok = self.usable(moved, status, frame, grey.shape)
             fit = _fit(moved[ok], key.points[ok], self.settings, self.camera, np.linalg.inv(guess))
             if fit is None:
                 continue
             # The agreeing corners must spread over a quarter of the picture: a keyframe that
             # overlaps only in a corner would tilt the fit.
             agreeing = moved[ok][fit.inlier_mask]
+            height, width = grey.shape
             spread = np.prod(agreeing.max(axis=0) - agreeing.min(axis=0)) / (width * height)
             if spread >= REGISTRATION_SPREAD and len(agreeing) >= max(self.settings.refresh_fraction * len(key.points), self.settings.min_inliers):
                 return key.transform @ fit.matrix
@@ -345,10 +340,16 @@ class _Tracker:
             return points, np.zeros(0, bool)
         moved, status, _ = cv2.calcOpticalFlowPyrLK(previous, grey, points.reshape(-1, 1, 2), None, winSize=self.window,
                                                     maxLevel=self.settings.levels, criteria=self.criteria)
+        return self.usable(moved, status, frame, grey.shape)
+
+    def usable(self, moved: np.ndarray, status: np.ndarray, frame: int, shape: tuple[int, int]
+               ) -> tuple[np.ndarray, np.ndarray]:
+        """Optical flow's points as (n, 2), and which were found, inside the picture and
+        off the subject's mask."""
         moved = moved.reshape(-1, 2)
-        height, width = grey.shape
+        height, width = shape
         ok = status.ravel().astype(bool) & (moved[:, 0] >= 0) & (moved[:, 1] >= 0) & (moved[:, 0] < width - 1) & (moved[:, 1] < height - 1)
-        allowed = self.allowed(frame, grey.shape)
+        allowed = self.allowed(frame, shape)
         if allowed is not None and ok.any():
             xs, ys = moved[ok].astype(int).T
             ok[np.flatnonzero(ok)] = allowed[ys, xs] > 0
