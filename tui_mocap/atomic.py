@@ -10,6 +10,8 @@ import os
 import stat
 from pathlib import Path
 
+from .bounded_input import special_file_kind
+
 
 def _umask() -> int:
     try:  # Linux says it without changing it (os.umask would, for every thread)
@@ -42,32 +44,13 @@ class NotAFileError(OSError):
     would replace it, e.g. ``/dev/null`` for root, so nothing is written."""
 
 
-def _kind(mode: int) -> str | None:
-    """What a non-regular file is, or None for a regular one.
-
-    >>> _kind(stat.S_IFCHR), _kind(stat.S_IFREG) is None
-    ('a device', True)
-    """
-    if stat.S_ISREG(mode):
-        return None
-    if stat.S_ISDIR(mode):
-        return "a folder"
-    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
-        return "a device"
-    if stat.S_ISFIFO(mode):
-        return "a fifo"
-    if stat.S_ISSOCK(mode):
-        return "a socket"
-    return "not a regular file"
-
-
 def refuse_special(path: Path) -> None:
     """Raise :class:`NotAFileError` if ``path`` exists and is not a regular file."""
     try:
         mode = os.stat(path).st_mode
     except OSError:
         return
-    kind = _kind(mode)
+    kind = special_file_kind(mode, short=True)
     if kind is not None:
         raise NotAFileError(errno.EEXIST, f"is {kind}, not a file to write" if kind.startswith("a ") else f"is {kind}", str(path))
 

@@ -42,24 +42,31 @@ def human_size(size: int) -> str:
     return f"{size} bytes"
 
 
-def special_file_kind(mode: int) -> str | None:
-    """What a non-regular file is, for a message; None for a regular file.
+# Each kind of file that is not a regular one: how a reader's message names it, and the
+# shorter name a writer's refusal uses.
+_SPECIAL_KINDS = (
+    (stat.S_ISDIR, "a folder", "a folder"),
+    (stat.S_ISFIFO, "a named pipe (fifo)", "a fifo"),
+    (stat.S_ISCHR, "a character device", "a device"),
+    (stat.S_ISBLK, "a block device", "a device"),
+    (stat.S_ISSOCK, "a socket", "a socket"),
+)
+
+
+def special_file_kind(mode: int, short: bool = False) -> str | None:
+    """What a non-regular file is, for a message; None for a regular file. ``short`` gives
+    the plainer name used when an output is refused.
 
     >>> special_file_kind(stat.S_IFIFO), special_file_kind(stat.S_IFREG) is None
     ('a named pipe (fifo)', True)
+    >>> special_file_kind(stat.S_IFCHR, short=True), special_file_kind(stat.S_IFIFO, short=True)
+    ('a device', 'a fifo')
     """
     if stat.S_ISREG(mode):
         return None
-    if stat.S_ISDIR(mode):
-        return "a folder"
-    if stat.S_ISFIFO(mode):
-        return "a named pipe (fifo)"
-    if stat.S_ISCHR(mode):
-        return "a character device"
-    if stat.S_ISBLK(mode):
-        return "a block device"
-    if stat.S_ISSOCK(mode):
-        return "a socket"
+    for is_kind, name, short_name in _SPECIAL_KINDS:
+        if is_kind(mode):
+            return short_name if short else name
     return "not a regular file"
 
 
