@@ -348,13 +348,13 @@ def test_cmu_subject_skeleton_is_found_in_the_corpus(capsys):
 
 
 def test_cmu_takes_use_the_one_call_per_bone_parser():
-    from tui_mocap.formats.amc import _header_end, _parse_regular
+    from tui_mocap.formats.amc import _header_lines, _parse_regular_body
     from tui_mocap.formats.asf import read_asf_skeleton
     from tui_mocap.formats.text import read_text
 
     skeleton = read_asf_skeleton(corpus_file("asfamc/cmu/01.asf"))
-    lines = read_text(corpus_file("asfamc/cmu/01_01.amc")).split("\n")
-    regular = _parse_regular(lines, _header_end(lines), skeleton)
+    text = read_text(corpus_file("asfamc/cmu/01_01.amc"))
+    regular = _parse_regular_body(text[_header_lines(text)[1]:], skeleton)
     assert regular is not None and regular.frame_count == 2751
 
 

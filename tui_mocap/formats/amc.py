@@ -27,17 +27,8 @@ from .text import (
 )
 
 
-def _header_end(lines: list[str]) -> int:
-    """Index of the first line that is neither blank, a comment, nor a ``:`` keyword."""
-    for number, line in enumerate(lines):
-        stripped = line.strip()
-        if stripped and not stripped.startswith(("#", ":")):
-            return number
-    return len(lines)
-
-
 def _header_lines(text: str) -> tuple[list[str], int]:
-    """The header's lines (as :func:`_header_end` counts them) and where the motion lines start.
+    """The header's lines (blank, ``#`` comments, ``:`` keywords) and where the motion lines start.
 
     >>> _header_lines(":DEGREES\\n# note\\n1\\nroot 0 0 0\\n")
     ([':DEGREES', '# note'], 16)
@@ -85,11 +76,6 @@ def _is_ascii_whole(text: str) -> bool:
 
 def _dof_counts(skeleton: AsfSkeleton) -> dict[str, int]:
     return {ROOT_NAME: len(skeleton.root_order)} | {bone.name: len(bone.dof) for bone in skeleton.bones}
-
-
-def _parse_regular(lines: list[str], start: int, skeleton: AsfSkeleton) -> AmcMotion | None:
-    """Parse a regularly laid out body (``lines[start:]``) with one numpy call, or None to fall back."""
-    return _parse_regular_body("\n".join(lines[start:]), skeleton)
 
 
 def _parse_regular_body(body: str, skeleton: AsfSkeleton) -> AmcMotion | None:
@@ -335,8 +321,7 @@ def read_amc(path: str | Path, skeleton: str | Path | None = None) -> Motion:
     asf = read_asf_skeleton(asf_path, warnings)
     text = read_text(path, AmcError)
     values = parse_amc(text, asf, path, warnings)
-    header = text[: 4096].split("\n")
-    frame_time = frame_time_comment(header[: _header_end(header)]) or CMU_FRAME_TIME
+    frame_time = frame_time_comment(_header_lines(text[:4096])[0]) or CMU_FRAME_TIME
     motion = acclaim_to_motion(asf, values, frame_time, warnings=warnings)
     motion.source = path
     motion.format = "asf/amc"
