@@ -22,13 +22,6 @@ class ChannelLayout:
     position_columns: np.ndarray  # (joints, 3)
 
 
-def _joints_by_order(skeleton: Skeleton) -> dict[str, np.ndarray]:
-    groups: dict[str, list[int]] = {}
-    for index, joint in enumerate(skeleton.joints):
-        groups.setdefault(rotation_order(joint.channels), []).append(index)
-    return {order: np.array(members) for order, members in groups.items()}
-
-
 def channel_layout(skeleton: Skeleton) -> ChannelLayout:
     starts = skeleton.channel_starts
     slots = max([sum(c in ROTATION_CHANNELS for c in j.channels) for j in skeleton.joints] + [0])
@@ -99,29 +92,14 @@ def euler_rotations(angles: np.ndarray, order: str) -> np.ndarray:
     return out
 
 
-def _local_transforms_by_joint(
-    skeleton: Skeleton, values: np.ndarray, layout: ChannelLayout | None = None, groups: dict[str, np.ndarray] | None = None,
-) -> tuple[np.ndarray, np.ndarray]:
+def _local_transforms_by_joint(skeleton: Skeleton, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Local rotations ``(J, F, 3, 3)`` and translations ``(J, F, 3)``, joint-major.
 
     Joint-major arrays make gathering a hierarchy level a contiguous copy.
     """
-    layout = channel_layout(skeleton) if layout is None else layout
-    groups = _joints_by_order(skeleton) if groups is None else groups
     values = np.asarray(values, dtype=np.float64)
-    frames = values.shape[0]
-    joints = len(skeleton.joints)
-    padded = np.concatenate([values, np.zeros((frames, 1))], axis=1).T  # row -1 reads 0
-    angles = np.radians(padded[layout.rotation_columns]).transpose(0, 2, 1)  # (J, F, slots)
-    rotations = np.empty((joints, frames, 3, 3))
-    for order, members in groups.items():
-        rotations[members] = euler_rotations(angles[members, :, : len(order)], order)
-    offsets = np.array([joint.offset for joint in skeleton.joints], dtype=np.float64).reshape(joints, 1, 3)
-    translations = np.repeat(offsets, frames, axis=1)
-    has_position = layout.position_columns >= 0
-    if has_position.any():
-        translations.transpose(0, 2, 1)[has_position] = padded[layout.position_columns[has_position]]
-    return rotations, translations
+    every_joint = _chunk(skeleton, channel_layout(skeleton), np.arange(len(skeleton.joints)), [])
+    return _local_block(every_joint, _padded_rows(values))
 
 
 def local_transforms(skeleton: Skeleton, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -163,8 +141,6 @@ class _Chunk:
 
 
 def _chunks(skeleton: Skeleton, layout: ChannelLayout, block: int) -> list[_Chunk]:
-    orders = [rotation_order(joint.channels) for joint in skeleton.joints]
-    offsets = np.array([joint.offset for joint in skeleton.joints], dtype=np.float64).reshape(-1, 3)
     per_chunk = max(1, BLOCK_JOINT_FRAMES // block)
     batches: list[list[np.ndarray]] = [[]]
     size = 0
@@ -174,18 +150,38 @@ def _chunks(skeleton: Skeleton, layout: ChannelLayout, block: int) -> list[_Chun
             size = 0
         batches[-1].append(level)
         size += level.size
-    chunks = []
-    for index, batch in enumerate(batches):
-        joints = np.concatenate(batch)
-        groups: dict[str, list[int]] = {}
-        for row, joint in enumerate(joints.tolist()):
-            groups.setdefault(orders[joint], []).append(row)
-        rows, axes = np.nonzero(layout.position_columns[joints] >= 0)
-        chunks.append(_Chunk(
-            joints, batch[1:] if index == 0 else batch, [(order, np.array(members)) for order, members in groups.items()],
-            layout.rotation_columns[joints], rows, axes, layout.position_columns[joints][rows, axes], offsets[joints, None, :],
-        ))
-    return chunks
+    return [_chunk(skeleton, layout, np.concatenate(batch), batch[1:] if index == 0 else batch)
+            for index, batch in enumerate(batches)]
+
+
+def _chunk(skeleton: Skeleton, layout: ChannelLayout, joints: np.ndarray, levels: list[np.ndarray]) -> _Chunk:
+    """The chunk of ``joints`` (whose hierarchy levels, less the roots', are ``levels``)."""
+    groups: dict[str, list[int]] = {}
+    for row, joint in enumerate(joints.tolist()):
+        groups.setdefault(rotation_order(skeleton.joints[joint].channels), []).append(row)
+    offsets = np.array([skeleton.joints[joint].offset for joint in joints.tolist()], dtype=np.float64).reshape(-1, 1, 3)
+    rows, axes = np.nonzero(layout.position_columns[joints] >= 0)
+    return _Chunk(joints, levels, [(order, np.array(members)) for order, members in groups.items()],
+                  layout.rotation_columns[joints], rows, axes, layout.position_columns[joints][rows, axes], offsets)
+
+
+def _padded_rows(values: np.ndarray) -> np.ndarray:
+    """``values`` channel-major, with a row of zeros at the end for column -1 to read."""
+    return np.concatenate([values, np.zeros((values.shape[0], 1))], axis=1).T
+
+
+def _local_block(chunk: _Chunk, padded: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Local rotations ``(n, f, 3, 3)`` and translations ``(n, f, 3)`` of the chunk's joints,
+    from :func:`_padded_rows` of ``f`` frames."""
+    frames = padded.shape[1]
+    angles = np.radians(padded[chunk.rotation_columns]).transpose(0, 2, 1)  # (n, f, slots)
+    rotations = np.empty((chunk.joints.size, frames, 3, 3))
+    for order, rows in chunk.groups:
+        rotations[rows] = euler_rotations(angles[rows, :, : len(order)], order)
+    translations = np.repeat(chunk.offsets, frames, axis=1)
+    if chunk.position_rows.size:
+        translations.transpose(0, 2, 1)[chunk.position_rows, chunk.position_axes] = padded[chunk.position_columns]
+    return rotations, translations
 
 
 @dataclass(frozen=True)
@@ -212,19 +208,11 @@ def _plan(skeleton: Skeleton) -> _Plan:
 def _world_block(plan: _Plan, values: np.ndarray, joints: int) -> tuple[np.ndarray, np.ndarray]:
     """World positions ``(J + S, f, 3)`` and rotations ``(J, f, 3, 3)`` of one block, joint-major."""
     frames = values.shape[0]
-    padded = np.concatenate([values, np.zeros((frames, 1))], axis=1).T  # row -1 reads 0
+    padded = _padded_rows(values)
     world_rot = np.empty((joints, frames, 3, 3))
     world_pos = np.empty((joints, frames, 3))
     for chunk in plan.chunks:
-        angles = np.radians(padded[chunk.rotation_columns]).transpose(0, 2, 1)  # (n, f, slots)
-        rotations = np.empty((chunk.joints.size, frames, 3, 3))
-        for order, rows in chunk.groups:
-            rotations[rows] = euler_rotations(angles[rows, :, : len(order)], order)
-        translations = np.repeat(chunk.offsets, frames, axis=1)
-        if chunk.position_rows.size:
-            translations.transpose(0, 2, 1)[chunk.position_rows, chunk.position_axes] = padded[chunk.position_columns]
-        world_rot[chunk.joints] = rotations
-        world_pos[chunk.joints] = translations
+        world_rot[chunk.joints], world_pos[chunk.joints] = _local_block(chunk, padded)
         for level in chunk.levels:  # the roots' level is left out: world = local
             if level.size == 1:  # a chain: plain indices give views, no gathered copies
                 joint, above = int(level[0]), int(plan.parents[level[0]])
