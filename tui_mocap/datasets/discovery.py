@@ -102,15 +102,15 @@ def find_motion_files(paths: Sequence[str | Path], extensions: Iterable[str], sk
         else:
             tasks.append(FileTask(given, Path(given.name)))
     seen: set[Path] = set()
-    unique: list[FileTask] = []
+    unique: list[tuple[FileTask, Path]] = []  # each with its resolved path, resolved once
     for task in tasks:
         key = task.source.resolve()
         if task.problem is None and key in seen:
             continue
         seen.add(key)
-        unique.append(task)
-    companions = _companion_skeletons(unique, Path(skeleton) if skeleton is not None else None)
-    return [t for t in unique if t.named or t.problem is not None or t.source.resolve() not in companions]
+        unique.append((task, key))
+    companions = _companion_skeletons([t for t, _ in unique], Path(skeleton) if skeleton is not None else None)
+    return [t for t, key in unique if t.named or t.problem is not None or key not in companions]
 
 
 def plan_outputs(tasks: Sequence[FileTask], out_dir: Path, suffix: str) -> list[FileTask]:
