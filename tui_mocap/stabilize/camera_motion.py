@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from ..tracking.lucas_kanade import to_gray
 from .subject_mask import SubjectMask
 
 MODELS = ("similarity", "homography", "rotation")
@@ -217,7 +218,7 @@ def _fit_among(current: np.ndarray, anchor: np.ndarray, among: np.ndarray, setti
 
 
 def _grey(frame: np.ndarray, scale: float) -> np.ndarray:
-    grey = cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY) if frame.ndim == 3 else frame
+    grey = to_gray(frame)
     if scale != 1.0:
         grey = cv2.resize(grey, (int(round(grey.shape[1] * scale)), int(round(grey.shape[0] * scale))),
                           interpolation=cv2.INTER_AREA)
