@@ -110,13 +110,6 @@ class CameraMotion:
         """Source indices of frames that start a new shot."""
         return [self.start + int(i) for i in np.flatnonzero(self.status == CUT)]
 
-    def at(self, frames: Iterable[int]) -> np.ndarray:
-        """The transforms of source ``frames`` ``(n, 3, 3)``."""
-        index = np.asarray(list(frames), np.int64) - self.start
-        if index.size and (index.min() < 0 or index.max() >= self.frame_count):
-            raise IndexError(f"camera motion covers frames {self.start}..{self.stop - 1}")
-        return self.transforms[index]
-
 
 def intrinsics(width: int, height: int, fov_degrees: float) -> np.ndarray:
     """A pinhole camera matrix K for an image ``width`` x ``height`` whose horizontal field
