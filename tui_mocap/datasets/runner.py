@@ -20,9 +20,6 @@ from .records import FileRecord
 
 FileJob = Callable[[FileTask], Motion]
 
-# What a reader or writer raises for a file it cannot handle: a message the user can act on.
-DOCUMENTED_ERRORS = (MotionFileError, OSError)
-
 
 class RunnerUnavailable(RuntimeError):
     """The executor asked for cannot run (Dask missing, scheduler unreachable)."""
@@ -37,6 +34,8 @@ def default_jobs() -> int:
 
 
 def _error_message(task: FileTask, error: BaseException) -> str:
+    """What a reader or writer raises for a file it cannot handle (a :class:`MotionFileError`,
+    an ``OSError``) is a message the user can act on; anything else is an internal error."""
     if isinstance(error, MotionFileError):
         return str(error)
     if isinstance(error, OSError):
