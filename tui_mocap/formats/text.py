@@ -97,21 +97,7 @@ def parse_frame_time(text: str) -> float | None:
 def read_text(path: Path, error: type[MotionFileError] = MotionFileError, what: str = "file") -> str:
     """The file's text with LF line ends (UTF-8, else Latin-1); ``error`` says why it could not be read
     (missing, not a regular file, over the size cap)."""
-    return normalise_newlines(decode(without_crlf(read_regular_file(path, error, what))))
-
-
-def without_crlf(raw: bytes) -> bytes:
-    r"""``raw`` with each CR LF made LF, by numpy: str.replace takes 15 ms on a 2 MB CRLF take.
-
-    >>> without_crlf(b"a\r\nb\rc\r\n")
-    b'a\nb\rc\n'
-    """
-    if b"\r\n" not in raw:
-        return raw
-    data = np.frombuffer(raw, dtype=np.uint8)
-    keep = np.ones(data.size, dtype=bool)
-    keep[:-1] = (data[:-1] != 13) | (data[1:] != 10)
-    return data[keep].tobytes()
+    return normalise_newlines(decode(read_regular_file(path, error, what)))
 
 
 def decode(raw: bytes) -> str:
