@@ -169,7 +169,7 @@ async def test_question_mark_lists_every_binding_of_the_screen(kind: str, tmp_pa
         await pilot.press("question_mark")
         help_screen = s.app.screen
         assert isinstance(help_screen, HelpScreen)
-        shown = str(help_screen.query_one("#help-text").render())
+        shown = help_screen.text
         bindings = screen_bindings(screen)
         assert len(bindings) >= 20
         for binding, _ in bindings:
@@ -179,6 +179,24 @@ async def test_question_mark_lists_every_binding_of_the_screen(kind: str, tmp_pa
         await pilot.pause()
         assert s.app.screen is screen
         await s.ready(pilot)
+
+
+@pytest.mark.parametrize("kind", SCREENS)
+async def test_question_mark_at_80_columns_wraps_long_sentences_instead_of_cutting_them(kind: str, tmp_path: Path) -> None:
+    s = subject(kind, tmp_path)
+    async with s.app.run_test(size=(80, 24)) as pilot:
+        await s.ready(pilot)
+        await pilot.press("question_mark")
+        await pilot.pause()
+        text = s.app.screen.query_one("#help-text")
+        assert text.size.width <= 80
+        painted = widget_lines(text, text.virtual_size.height)
+        assert all(len(line.rstrip()) <= text.size.width for line in painted)
+        words = set(" ".join(painted).split())
+        key_column = max(len(keys) for keys, _ in s.app.screen.rows)
+        longest = max(s.app.screen.rows, key=lambda row: len(row[1]))
+        assert key_column + 2 + len(longest[1]) > text.size.width  # a row that does not fit on one line...
+        assert set(longest[1].split()) <= words  # ...reads in full, every word whole
 
 
 @pytest.mark.parametrize("kind", SCREENS)
@@ -194,10 +212,15 @@ async def test_the_palette_reaches_every_action_of_the_screen(kind: str, tmp_pat
         assert commands["Go to frame..."].help == "key: :"
         titles = [c.title for c in s.app.get_system_commands(screen)]
         assert len(titles) == len(set(titles))
+        assert [t for t in titles if t.lower().startswith("quit")] == [title_of(screen_binding(screen, "q"))]  # ours alone
         commands["Last frame"].callback()
         await pilot.pause()
         assert s.frame() == s.frame_count - 1
         await s.ready(pilot)
+
+
+def screen_binding(screen, key: str):
+    return next(b for b, _ in screen_bindings(screen) if key in b.key.split(","))
 
 
 def long_named_motion() -> Motion:
