@@ -271,3 +271,26 @@ def test_the_scale_is_not_pulled_low_by_bones_that_hang_when_seen_from_above():
     pixels = np.stack([np.full_like(frames, np.nan), leg, leg, body, body], axis=1)
     estimate = estimate_scale(pixels, np.array([np.nan, 2.0, 2.0, 2.0, 2.0]))
     assert estimate.scale == pytest.approx(10.0, rel=0.01)
+
+
+def test_the_two_state_viterbi_finds_the_cheapest_sequence_and_its_min_marginals():
+    from itertools import product
+
+    from tui_mocap.reconstruction.auto_depth import viterbi_two_states
+
+    rng = np.random.default_rng(3)
+    for frames in (1, 2, 5, 7):
+        unary = rng.random((frames, 2)) * 3
+        pair = rng.random((frames - 1, 2, 2)) * 3
+
+        def total(sequence):
+            return sum(unary[t, s] for t, s in enumerate(sequence)) + sum(
+                pair[t, sequence[t], sequence[t + 1]] for t in range(frames - 1))
+
+        sequences = list(product((0, 1), repeat=frames))
+        costs = np.array([total(s) for s in sequences])
+        states, marginals = viterbi_two_states(unary, pair)
+        assert total(states.tolist()) == pytest.approx(costs.min())
+        for t in range(frames):
+            for state in (0, 1):
+                assert marginals[t, state] == pytest.approx(min(c for s, c in zip(sequences, costs) if s[t] == state))

@@ -83,6 +83,23 @@ class _Clip:
         return total
 
 
+def _prefix_min_plus(steps: np.ndarray) -> np.ndarray:
+    """Running min-plus products ``steps[0] ... steps[t]`` of 2x2 matrices ``(frames, 2, 2)``
+    for every ``t``, in log2(frames) whole-array steps (the product is associative) instead
+    of a loop over frames; the four entries are kept apart because numpy's reductions over
+    an axis of two are slow."""
+    a, b, c, d = (steps[:, i, j].copy() for i in (0, 1) for j in (0, 1))
+    shift = 1
+    while shift < a.shape[0]:
+        # [p q; r s] (x) [a b; c d] with the earlier product on the left
+        p, q, r, t = a[:-shift], b[:-shift], c[:-shift], d[:-shift]
+        x, y, z, w = a[shift:], b[shift:], c[shift:], d[shift:]
+        a[shift:], b[shift:], c[shift:], d[shift:] = (np.minimum(p + x, q + z), np.minimum(p + y, q + w),
+                                                      np.minimum(r + x, t + z), np.minimum(r + y, t + w))
+        shift *= 2
+    return np.stack([np.stack([a, b], -1), np.stack([c, d], -1)], -2)
+
+
 def viterbi_two_states(unary: np.ndarray, pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Best state sequence ``(frames,)`` for costs ``unary (frames, 2)`` and
     ``pair (frames - 1, 2, 2)`` [from, to], and each frame's min-marginal costs ``(frames, 2)``.
@@ -91,41 +108,28 @@ def viterbi_two_states(unary: np.ndarray, pair: np.ndarray) -> tuple[np.ndarray,
     >>> states.tolist(), marginals[1].tolist()
     ([0, 0, 0], [1.0, 4.0])
     """
+    unary = np.asarray(unary, np.float64)
+    pair = np.asarray(pair, np.float64)
     frames = unary.shape[0]
-    u = unary.tolist()
-    p = pair.tolist()
-    forward = [[0.0, 0.0] for _ in range(frames)]
-    back = [[0, 0] for _ in range(frames)]
-    f0, f1 = u[0]
-    forward[0] = [f0, f1]
-    for t in range(1, frames):
-        (p00, p01), (p10, p11) = p[t - 1]
-        a, b = f0 + p00, f1 + p10
-        c, d = f0 + p01, f1 + p11
-        u0, u1 = u[t]
-        if a <= b:
-            f0n, b0 = a + u0, 0
-        else:
-            f0n, b0 = b + u0, 1
-        if c <= d:
-            f1n, b1 = c + u1, 0
-        else:
-            f1n, b1 = d + u1, 1
-        f0, f1 = f0n, f1n
-        forward[t] = [f0, f1]
-        back[t] = [b0, b1]
+    forward = np.empty((frames, 2))
+    backward = np.zeros((frames, 2))
+    forward[0] = unary[0]
+    if frames > 1:
+        # forward[t] = forward[0] (x) step[1] (x) ... (x) step[t], step[t][i, j] = pair[t-1][i, j] + unary[t][j]
+        steps = pair + unary[1:, None, :]
+        running = _prefix_min_plus(steps)
+        forward[1:] = np.minimum(unary[0][0] + running[:, 0], unary[0][1] + running[:, 1])
+        # backward[t] = step[t+1] (x) ... (x) step[frames-1] (x) 0: suffix products, i.e. the
+        # prefix products of the transposed steps in reverse order.
+        suffix = _prefix_min_plus(np.swapaxes(steps[::-1], 1, 2))
+        backward[:-1] = np.minimum(suffix[:, 0], suffix[:, 1])[::-1]
+        # Where each state on frame t came from; ties go to state 0, as a loop would.
+        came_from = (forward[:-1, 1, None] + pair[:, 1] < forward[:-1, 0, None] + pair[:, 0]).astype(int).tolist()
     states = [0] * frames
-    states[-1] = 0 if f0 <= f1 else 1
+    states[-1] = 0 if forward[-1, 0] <= forward[-1, 1] else 1
     for t in range(frames - 1, 0, -1):
-        states[t - 1] = back[t][states[t]]
-    backward = [[0.0, 0.0] for _ in range(frames)]
-    g0 = g1 = 0.0
-    for t in range(frames - 2, -1, -1):
-        (p00, p01), (p10, p11) = p[t]
-        u0, u1 = u[t + 1]
-        g0, g1 = min(p00 + u0 + g0, p01 + u1 + g1), min(p10 + u0 + g0, p11 + u1 + g1)
-        backward[t] = [g0, g1]
-    return np.array(states, np.int8), np.array(forward) + np.array(backward)
+        states[t - 1] = came_from[t - 1][states[t]]
+    return np.array(states, np.int8), forward + backward
 
 
 def _moves(parents: np.ndarray, free: np.ndarray) -> list[np.ndarray]:

@@ -143,7 +143,7 @@ def facing(bones: np.ndarray, model: BodyModel, up: np.ndarray) -> np.ndarray:
     """
     if model.lateral.shape[0] == 0:
         return np.zeros(bones.shape[:1] + (3,))
-    lateral = normalise(np.einsum("pj,fjc->fpc", model.lateral, bones)).sum(axis=1)
+    lateral = normalise(model.lateral @ bones).sum(axis=1)
     return normalise(np.cross(lateral, up))
 
 
@@ -158,9 +158,9 @@ def lateral_cost(bones: np.ndarray, model: BodyModel) -> np.ndarray:
     """
     if model.lateral.shape[0] < 2:
         return np.zeros(bones.shape[0])
-    each = normalise(np.einsum("pj,fjc->fpc", model.lateral, bones))
+    each = normalise(model.lateral @ bones)
     mean = normalise(each.sum(axis=1))
-    return (1.0 - np.einsum("fpc,fc->fp", each, mean)).sum(axis=1)
+    return (1.0 - np.sum(each * mean[:, None], axis=-1)).sum(axis=1)
 
 
 def hinge_cost(bones: np.ndarray, model: BodyModel, forward: np.ndarray) -> np.ndarray:
@@ -177,7 +177,7 @@ def hinge_cost(bones: np.ndarray, model: BodyModel, forward: np.ndarray) -> np.n
     if model.hinge_joints.size == 0:
         return np.zeros(bones.shape[0])
     vertex = normalise(bones[:, model.hinge_joints]) - normalise(bones[:, model.hinge_children])
-    along = np.einsum("fhc,fc->fh", vertex, forward) * model.hinge_bends
+    along = np.sum(vertex * forward[:, None], axis=-1) * model.hinge_bends
     return np.maximum(-along, 0.0).sum(axis=1)
 
 
@@ -255,7 +255,7 @@ def estimate_elevation(bones: np.ndarray, model: BodyModel) -> float | None:
     """
     if model.legs.shape[0] == 0:
         return None
-    down = normalise(np.einsum("lj,fjc->flc", model.legs, bones)).reshape(-1, 3).mean(axis=0)
+    down = normalise(model.legs @ bones).reshape(-1, 3).mean(axis=0)
     if np.linalg.norm(down[1:]) < 1e-9:
         return None
     return float(np.degrees(np.arctan2(-down[2], -down[1])))
