@@ -259,20 +259,6 @@ def test_convert_refine_fits_the_scale(tmp_path):
     assert report["refined"] and report["scale_method"] == "least squares"
 
 
-def test_the_scale_is_not_pulled_low_by_bones_that_hang_when_seen_from_above():
-    from tui_mocap.reconstruction.scale import estimate_scale
-
-    # Four long bones at 10 px per unit: two legs hang straight down and, seen from
-    # 30 degrees above, never show more than cos(30) of their length; two bones lie in
-    # the image plane on some frames.
-    frames = np.linspace(0, 2 * np.pi, 50)
-    leg = np.full_like(frames, 10.0 * 2.0 * np.cos(np.radians(30.0)))
-    body = 10.0 * 2.0 * np.abs(np.cos(frames))
-    pixels = np.stack([np.full_like(frames, np.nan), leg, leg, body, body], axis=1)
-    estimate = estimate_scale(pixels, np.array([np.nan, 2.0, 2.0, 2.0, 2.0]))
-    assert estimate.scale == pytest.approx(10.0, rel=0.01)
-
-
 def test_the_two_state_viterbi_finds_the_cheapest_sequence_and_its_min_marginals():
     from itertools import product
 

@@ -2,8 +2,7 @@
 
 Taylor's bound ``s >= max(d / l)`` taken literally follows the noise on short bones (on
 the procedural horse at 1 px noise it came out 14% high), so the estimate takes, for each
-long bone, a high percentile of ``d / l`` over the clip, and the upper quartile over those
-bones.
+long bone, a high percentile of ``d / l`` over the clip, and the median over those bones.
 """
 
 from __future__ import annotations
@@ -14,12 +13,6 @@ import numpy as np
 
 LONG_BONE_QUANTILE = 0.5  # bones at least as long as the median known bone count as long
 RATIO_PERCENTILE = 90.0  # of d / l over the clip: high enough to catch in-plane frames
-# Across the long bones, the upper quartile of their ratios rather than the median: seen
-# from above, bones that hang (legs) never reach their length in the picture, so the
-# median ran low and clamped bones (development captures, 15 degrees above, true signs:
-# median error 4.6 -> 1.9 degrees, level 2.13 -> 2.16); the upper quartile, not the
-# largest, so one bone whose given length is off does not set the scale.
-LONG_BONE_AGREEMENT = 0.75
 
 
 @dataclass(frozen=True)
@@ -58,7 +51,7 @@ def estimate_scale(bone_pixels: np.ndarray, lengths: np.ndarray, *, scale: float
         long_bones = known & (lengths >= np.quantile(lengths[known], LONG_BONE_QUANTILE))
         ratios = bone_pixels[:, long_bones] / lengths[long_bones]
         per_bone = np.nanpercentile(ratios, RATIO_PERCENTILE, axis=0)
-        scale = float(np.quantile(per_bone, LONG_BONE_AGREEMENT))
+        scale = float(np.median(per_bone))
         method = "long bones"
     else:
         scale = 1.0
