@@ -11,6 +11,8 @@ estimated, 2D smoothing, depth signs resolved from the first frame's (the rigid 
 branching joints searched on every frame), rotations and Euler angles. Baseline: forward kinematics of the
 resulting motion (``tui_mocap.positions``). Target: under 100 ms. Then the whole-clip
 least-squares refinement of the same 1000 x 29 points (``refine_clip``). Target: under 2 s.
+And the same reconstruction with no user signs, every sign solved over the clip
+(``depth="auto"``).
 
 Accuracy, for context: median bone-direction error at 1 px noise with the robust scale,
 the true scale and the literal ``max(d / l)`` scale; tracking error between keyframes 20
@@ -85,6 +87,9 @@ def bench_reconstruction() -> None:
     print(f"reconstruction, 1000 frames, {len(view.definition.joints)} joints (best of {REPEATS}):")
     print(f"  baseline forward kinematics of the result  {fk * 1e3:7.2f} ms")
     print(f"  reconstruct                                {elapsed * 1e3:7.2f} ms  ({elapsed / fk:.1f}x baseline; target < 100 ms)")
+    automatic = ReconstructionOptions(smoothing=3, depth="auto")
+    auto = best_of(lambda: reconstruct(noisy, view.definition, options=automatic), 2)
+    print(f"  reconstruct, signs solved over the clip    {auto * 1e3:7.2f} ms  ({auto / fk:.1f}x baseline; no user signs)")
     from tui_mocap.reconstruction.camera_model import CameraModel
     from tui_mocap.reconstruction.from_points import image_to_world
     from tui_mocap.reconstruction.refine import refine_clip
