@@ -84,6 +84,16 @@ def _crashed(task: FileTask) -> FileRecord:
                       output=str(task.target) if task.target is not None else None)
 
 
+def _clean_start():
+    """Workers that do not inherit this process's threads: a fork taken while another thread
+    (a background writer, a Dask client) holds a lock leaves that lock held in the child for
+    ever. The fork server starts from a clean process, where the platform has one."""
+    import multiprocessing
+
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+
+
 def _pool(tasks: Sequence[FileTask], job: FileJob, workers: int) -> Iterator[tuple[int, FileRecord]]:
     """A process pool. If a worker dies (a crash, the out-of-memory killer), the files left
     are run again with one worker, which singles out the file that kills it; then the pool
@@ -96,7 +106,7 @@ def _pool(tasks: Sequence[FileTask], job: FileJob, workers: int) -> Iterator[tup
     while pending:
         finished: set[int] = set()
         broken = False
-        pool = ProcessPoolExecutor(max_workers=min(size, len(pending)))
+        pool = ProcessPoolExecutor(max_workers=min(size, len(pending)), mp_context=_clean_start())
         try:
             futures = {pool.submit(run_task, job, tasks[i]): i for i in pending}
             for future in as_completed(futures):
