@@ -113,7 +113,11 @@ async def _remove_markup_back_undo(tmp_path: Path) -> None:
         await pilot.press("m")
         assert isinstance(app.screen, MarkupScreen) and app.screen.session.frame_count == 2
         assert np.array_equal(app.screen.session.markup.points, placed[[0, 2]])
-        await pilot.press("escape", "u")  # back, and the frame comes back
+        await pilot.press("escape")  # back (the capture screen takes the keys once it is shown) ...
+        await settle(pilot)
+        assert isinstance(app.screen, CaptureScreen)
+        await pilot.press("u")  # ... and the frame comes back
+        await settle(pilot)
         assert app.project.indices == [0, 1, 2]
         await pilot.press("m")
         assert np.array_equal(app.screen.session.markup.points, placed)
