@@ -89,3 +89,21 @@ def camera_rotations(transforms: np.ndarray, width: int, height: int, fov_degree
 
 
 __all__ = ["CUT", "camera_rotations", "stabilize_points", "transforms_for_frames"]
+
+
+def into_shot_reference(motion: CameraMotion, frame: int) -> np.ndarray:
+    """The 3x3 transform mapping source frame ``frame`` (inside ``motion``'s range) into the
+    first frame of its own shot: across a cut each shot has its own reference."""
+    offset = frame - motion.start
+    first = int(np.searchsorted(motion.segment, motion.segment[offset]))
+    if first == 0:
+        return motion.transforms[offset]
+    return np.linalg.inv(motion.transforms[first]) @ motion.transforms[offset]
+
+
+def steadied_image(image: np.ndarray, transform: np.ndarray) -> np.ndarray:
+    """``image`` as the reference frame's camera saw it (black where it saw nothing)."""
+    import cv2
+
+    height, width = image.shape[:2]
+    return cv2.warpPerspective(image, transform, (width, height), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)

@@ -10,10 +10,10 @@ from __future__ import annotations
 from collections.abc import Callable, Hashable
 from typing import TYPE_CHECKING
 
-import cv2
 import numpy as np
 
 from ...progress import progress_line
+from ...stabilize.apply import into_shot_reference, steadied_image
 from ...stabilize.camera_motion import CameraMotion, CameraMotionError
 from ...stabilize.project_link import project_camera_motion, project_subject
 from ...video.source import SourceError
@@ -22,12 +22,6 @@ if TYPE_CHECKING:
     from .screen import CaptureScreen
 
 Load = Callable[[], np.ndarray]
-
-
-def steadied(image: np.ndarray, transform: np.ndarray) -> np.ndarray:
-    """``image`` as the reference frame's camera saw it (black where it saw nothing)."""
-    height, width = image.shape[:2]
-    return cv2.warpPerspective(image, transform, (width, height), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT)
 
 
 class SteadyPicture:
@@ -121,7 +115,5 @@ class SteadyPicture:
         motion = self.motion
         if not self.on or motion is None or not motion.start <= index < motion.stop:
             return key, load
-        offset = index - motion.start
-        first = int(np.searchsorted(motion.segment, motion.segment[offset]))  # the shot's own reference
-        transform = np.linalg.inv(motion.transforms[first]) @ motion.transforms[offset] if first else motion.transforms[offset]
-        return (*key, "steady"), lambda: steadied(load(), transform)
+        transform = into_shot_reference(motion, index)
+        return (*key, "steady"), lambda: steadied_image(load(), transform)
