@@ -291,17 +291,14 @@ def _terminal_progress():
 def _project_points(args: argparse.Namespace, read) -> tuple[np.ndarray | None, list[str]]:
     """The mark-up's points with the camera's motion taken out as the project (or
     --stabilize / --no-stabilize) says; None to use the mark-up as it is."""
-    import numpy as np
-
     from .stabilize.camera_motion import CameraMotionError
     from .stabilize.project_link import stabilized_points
 
     if args.stabilize is False:
         return None, []
-    markup, project = read.markup, read.project
-    points = np.where(markup.present[..., None], markup.points, np.nan)
+    project = read.project
     try:
-        result = stabilized_points(project, points, args.stabilize, progress=_terminal_progress())
+        result = stabilized_points(project, read.markup.present_points, args.stabilize, progress=_terminal_progress())
     except CameraMotionError as error:
         raise MotionFileError(project.folder, 0, 0, f"cannot take the camera's motion out: {error.message}") from None
     return (result.points if result.applied else None), result.notes

@@ -21,5 +21,5 @@ def markup_likelihood(markup: Markup) -> np.ndarray:
 
 
 def markup_to_dlc_csv(markup: Markup, frame_names: list[str], scorer: str = "tui-mocap") -> str:
-    points = np.where(markup.present[..., None], markup.points, np.nan)
+    points = markup.present_points
     return format_dlc_csv(markup.skeleton.names, points, markup_likelihood(markup), frame_names, scorer)

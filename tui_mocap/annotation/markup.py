@@ -68,6 +68,11 @@ class Markup:
         return (self.visibility != Visibility.ABSENT) & np.isfinite(self.points).all(axis=-1)
 
     @property
+    def present_points(self) -> np.ndarray:
+        """(frames, joints, 2) the points, NaN where the joint has none."""
+        return np.where(self.present[..., None], self.points, np.nan)
+
+    @property
     def suggested(self) -> np.ndarray:
         """(frames, joints) the point is a tracking suggestion the user has not accepted."""
         return self.present & (self.source == PointSource.SUGGESTED)

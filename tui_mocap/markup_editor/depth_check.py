@@ -129,6 +129,19 @@ def frame_pose(markup: Markup, frame: int, clip: ClipDepth | None) -> FramePose:
     return FramePose(positions, unsure)
 
 
+def shown_sign(markup: Markup, frame: int, joint: int, clip: ClipDepth | None) -> int:
+    """The depth sign the 3D check shows for the bone into ``joint`` on ``frame``: +1 when
+    the joint is nearer the camera than its parent, -1 farther, 0 when it cannot tell (the
+    root, or an end without a point)."""
+    parent = int(markup.skeleton.parents[joint])
+    if parent < 0:
+        return 0
+    positions = frame_pose(markup, frame, clip).positions
+    if not np.isfinite(positions[[joint, parent], 2]).all():
+        return 0
+    return 1 if positions[joint, 2] >= positions[parent, 2] else -1
+
+
 def next_unsure(clip: ClipDepth | None, markup: Markup, frame: int, joint: int) -> tuple[int, int] | None:
     """The next (frame, joint), after the given one and wrapping round, whose bone's sign
     is uncertain and not set by the user: a spell checker's next word."""

@@ -846,7 +846,7 @@ class MarkupSession:
         return camera_motion_pending(self.project, self._marked_points())
 
     def _marked_points(self) -> np.ndarray:
-        return np.where(self.markup.present[..., None], self.markup.points, np.nan)
+        return self.markup.present_points
 
     def camera_setting(self) -> str:
         from ..stabilize.project_link import stabilize_choice

@@ -101,7 +101,7 @@ def project_subject(project: Project) -> SubjectMask | None:
     markup = project.markup_view()
     if markup is None:
         return _subject(project, np.full((len(project.frames), 0, 2), np.nan))
-    return _subject(project, np.where(markup.present[..., None], markup.points, np.nan))
+    return _subject(project, markup.present_points)
 
 
 def project_camera_motion(project: Project, subject: SubjectMask | None = None, settings: TrackingSettings | None = None,

@@ -7,7 +7,6 @@ import time
 from collections.abc import Callable
 from dataclasses import replace
 
-import numpy as np
 from textual import events, work
 from textual.app import ComposeResult
 from textual.binding import Binding
@@ -16,7 +15,7 @@ from textual.screen import Screen
 from textual.widgets import Static, Tree
 
 from ...errors import MotionFileError
-from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, root_trail, solve_clip
+from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline import frame_states
 from ...playback import Playback, frame_label
@@ -538,7 +537,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
 
         # The camera's motion only from the cache: following it reads the whole source,
         # which writing the BVH does with a progress bar.
-        steady = cached_stabilized_points(self.session.project, np.where(markup.present[..., None], markup.points, np.nan))
+        steady = cached_stabilized_points(self.session.project, markup.present_points)
         clip = solve_clip(markup, frame_time, steady.points if steady.applied else None)
         if steady.applied:
             subtitle = "root path steadied"
@@ -562,11 +561,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
                                             session.joint, root_trail(self._clip, session.frame, joints))
 
     def _shown_sign(self, frame: int, joint: int) -> int:
-        pose = frame_pose(self.session.markup, frame, self._clip)
-        parent = int(self.session.skeleton.parents[joint])
-        if parent < 0 or not np.isfinite(pose.positions[[joint, parent], 2]).all():
-            return 0
-        return 1 if pose.positions[joint, 2] >= pose.positions[parent, 2] else -1
+        return shown_sign(self.session.markup, frame, joint, self._clip)
 
     def action_next_unsure(self) -> None:
         session = self.session
