@@ -18,13 +18,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, reference_distances,
+from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, sagittal_cost, reference_distances,
                      rigidity_cost, smoothness_pair_cost, world_up)
 
 HARD = 1e6  # the cost of contradicting a sign the user set
 MAX_SWEEPS = 6
 ELEVATION_LIMITS = (0.0, 60.0)  # a hand-held camera films from eye height: level or above the subject
-UNSURE_MARGIN = 0.05  # a sign whose alternative costs less extra than this is "unsure"
+UNSURE_MARGIN = 0.05
+STARTS = (1, -1)  # a sign whose alternative costs less extra than this is "unsure"
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,7 @@ class PriorWeights:
     # The camera's elevation still sets the world's up for the body's facing.
     elevation: float = 0.0
     smoothness: float = 1.0
+    sagittal: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -78,6 +80,8 @@ class _Clip:
             total = total + w.lateral * lateral_cost(bones, self.model)
         if w.hinge:
             total = total + w.hinge * hinge_cost(bones, self.model, facing(bones, self.model, world_up(self.elevation)))
+        if w.sagittal:
+            total = total + w.sagittal * sagittal_cost(bones, self.model)
         if w.elevation and self.elevation:
             total = total + w.elevation * elevation_cost(bones, self.model, self.elevation)
         return total
@@ -194,6 +198,39 @@ def _margins(clip: _Clip, signs: np.ndarray, free: np.ndarray, user_signs: np.nd
     return margin
 
 
+def total_energy(clip: _Clip, signs: np.ndarray, free: np.ndarray, lengths: np.ndarray) -> float:
+    """The priors over every frame plus the smoothness between frames: what the solver minimises."""
+    depths = clip.depths(signs)[:, free] / np.maximum(lengths[free], 1e-9)
+    return float(clip.cost(signs).sum() + clip.weights.smoothness * ((depths[1:] - depths[:-1]) ** 2).sum())
+
+
+def _descend(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: np.ndarray, lengths: np.ndarray,
+             elevation_degrees: float | None) -> tuple[str, int]:
+    """Sweep ``signs`` (in place) to a local minimum, re-estimating the elevation between rounds."""
+    if elevation_degrees is not None:
+        clip.elevation, method, rounds = float(elevation_degrees), "user", 1
+    else:
+        method, rounds = "estimated from the legs", 3
+    sweeps = 0
+    for round_ in range(rounds):
+        for _ in range(MAX_SWEEPS):
+            sweeps += 1
+            if not _sweep(clip, signs, moves, user_signs, lengths):
+                break
+        if method == "user" or round_ == rounds - 1:
+            break
+        estimate = estimate_elevation(bone_vectors(clip.bone_xy, clip.depths(signs)), clip.model)
+        if estimate is None:
+            method = "level (no legs to estimate it)"
+            break
+        estimate = float(np.clip(estimate, *ELEVATION_LIMITS))
+        if abs(estimate - clip.elevation) < 1.0:
+            clip.elevation = estimate
+            break
+        clip.elevation = estimate
+    return method, sweeps
+
+
 def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, user_signs: np.ndarray | None = None,
                 fixed_depth: np.ndarray | None = None, elevation_degrees: float | None = None,
                 weights: PriorWeights = PriorWeights()) -> SignSolution:
@@ -210,31 +247,18 @@ def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, u
     clip = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
     is_bone = parents >= 0
     free = is_bone & ~clip.fixed.all(axis=0)
-    signs = np.where(user_signs != 0, user_signs, 1).astype(np.int8)
-    signs[:, ~is_bone] = 0
     moves = _moves(parents, free)
     lengths = model.lengths
-    if elevation_degrees is not None:
-        clip.elevation, method, rounds = float(elevation_degrees), "user", 1
-    else:
-        method, rounds = "estimated from the legs", 3
-    sweeps = 0
-    for round_ in range(rounds):
-        for _ in range(MAX_SWEEPS):
-            sweeps += 1
-            if not _sweep(clip, signs, moves, user_signs, lengths):
-                break
-        if method == "user" or round_ == rounds - 1:
-            break
-        estimate = estimate_elevation(bone_vectors(bone_xy, clip.depths(signs)), model)
-        if estimate is None:
-            method = "level (no legs to estimate it)"
-            break
-        estimate = float(np.clip(estimate, *ELEVATION_LIMITS))
-        if abs(estimate - clip.elevation) < 1.0:
-            clip.elevation = estimate
-            break
-        clip.elevation = estimate
+    best = None
+    for start in STARTS:
+        trial = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
+        signs = np.where(user_signs != 0, user_signs, start).astype(np.int8)
+        signs[:, ~is_bone] = 0
+        method, sweeps = _descend(trial, signs, moves, user_signs, lengths, elevation_degrees)
+        energy = total_energy(trial, signs, free, lengths)
+        if best is None or energy < best[0]:
+            best = (energy, trial, signs, method, sweeps)
+    _, clip, signs, method, sweeps = best
     margin = _margins(clip, signs, free, user_signs, lengths)
     margin[:, ~free] = np.inf
     return SignSolution(signs, margin, clip.elevation, method, sweeps)

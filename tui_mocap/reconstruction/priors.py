@@ -103,6 +103,7 @@ class BodyModel:
     lateral: np.ndarray  # (pairs, joints) path coefficients from each right joint to its left one
     rigid_pairs: np.ndarray  # (r, 2) children of one branching joint
     legs: np.ndarray  # (legs, joints) path coefficients from each lateral joint two bones down its limb
+    sagittal: np.ndarray  # (s,) bones that run along the body's midplane: every bone but those into a lateral joint
 
 
 def body_model(names: list[str], parents: np.ndarray, bends: np.ndarray, lengths: np.ndarray) -> BodyModel:
@@ -122,9 +123,12 @@ def body_model(names: list[str], parents: np.ndarray, bends: np.ndarray, lengths
                 end = int(max(children[end], key=lambda c: _depth_below(children, c)))
         if end != top:
             legs.append(path_coefficients(parents, end, top))
+    lateral_joints = {joint for pair in pairs for joint in pair}
+    sagittal = [j for j in range(joints) if parents[j] >= 0 and j not in lateral_joints] if pairs else []
     return BodyModel(parents, np.nan_to_num(np.asarray(lengths, np.float64)), np.array(hinge, np.int64),
                      np.array([int(children[j][0]) for j in hinge], np.int64), np.asarray(bends, np.float64)[hinge],
-                     lateral, np.array(rigid, np.int64).reshape(-1, 2), np.array(legs).reshape(-1, joints))
+                     lateral, np.array(rigid, np.int64).reshape(-1, 2), np.array(legs).reshape(-1, joints),
+                     np.array(sagittal, np.int64))
 
 
 def _depth_below(children: list[np.ndarray], joint: int) -> int:
@@ -145,6 +149,16 @@ def facing(bones: np.ndarray, model: BodyModel, up: np.ndarray) -> np.ndarray:
         return np.zeros(bones.shape[:1] + (3,))
     lateral = normalise(model.lateral @ bones).sum(axis=1)
     return normalise(np.cross(lateral, up))
+
+
+def sagittal_cost(bones: np.ndarray, model: BodyModel, cap: float = 0.5) -> np.ndarray:
+    """Per frame, how far bones leave planes parallel to the body's midplane (spine, neck,
+    tail, and legs swinging fore and aft are square to the body's left-right axis)."""
+    if model.lateral.shape[0] == 0 or model.sagittal.size == 0:
+        return np.zeros(bones.shape[0])
+    left = normalise(normalise(model.lateral @ bones).sum(axis=1))
+    along = np.sum(normalise(bones[:, model.sagittal]) * left[:, None], axis=-1)
+    return np.minimum(along ** 2, cap).sum(axis=1)
 
 
 def lateral_cost(bones: np.ndarray, model: BodyModel) -> np.ndarray:
