@@ -45,7 +45,8 @@ HUMAN_BENDS = {"LeftLeg": "forward", "RightLeg": "forward", "LeftFoot": "backwar
 DOG_BENDS = {"LeftLeg": "forward", "RightLeg": "forward", "LeftFoot": "backward", "RightFoot": "backward",
              "LeftForeArm": "backward", "RightForeArm": "backward"}
 ELEPHANT_BENDS = {"Bip01_L_Calf": "forward", "Bip01_R_Calf": "forward", "Bip01_L_Foot": "backward",
-                  "Bip01_R_Foot": "backward", "Bip01_L_Forearm": "backward", "Bip01_R_Forearm": "backward"}
+                  "Bip01_R_Foot": "backward", "Bip01_L_Forearm": "backward", "Bip01_R_Forearm": "backward",
+                  "Bip01_L_Hand": "forward", "Bip01_R_Hand": "forward"}
 
 
 def sides(*names: str) -> list[str]:

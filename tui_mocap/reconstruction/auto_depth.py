@@ -14,18 +14,21 @@ sign on that frame (min-marginals of the single-bone step), in the priors' units
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, sagittal_cost, reference_distances,
+from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, sagittal_cost, sagittal_lean, reference_distances,
                      rigidity_cost, smoothness_pair_cost, world_up)
 
 HARD = 1e6  # the cost of contradicting a sign the user set
 MAX_SWEEPS = 6
 ELEVATION_LIMITS = (0.0, 60.0)  # a hand-held camera films from eye height: level or above the subject
 UNSURE_MARGIN = 0.05
-STARTS = (1, -1)  # a sign whose alternative costs less extra than this is "unsure"
+STARTS = (1, -1)
+LEAN_ROUNDS = 2
+LEAN_LIMIT = 0.5  # a sign whose alternative costs less extra than this is "unsure"
 
 
 @dataclass(frozen=True)
@@ -259,6 +262,15 @@ def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, u
         if best is None or energy < best[0]:
             best = (energy, trial, signs, method, sweeps)
     _, clip, signs, method, sweeps = best
+    for _ in range(LEAN_ROUNDS if model.sagittal.size and model.lateral.shape[0] else 0):
+        # Each bone's usual lean off the midplane (an arm held out, a rig's sideways toe),
+        # learnt from the clip's own solution, is what the next solve expects of it.
+        lean = np.clip(sagittal_lean(bone_vectors(bone_xy, clip.depths(signs)), model), -LEAN_LIMIT, LEAN_LIMIT)
+        model = dataclasses.replace(model, sagittal_offset=lean)
+        elevation = clip.elevation
+        clip = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
+        _, more = _descend(clip, signs, moves, user_signs, lengths, elevation)
+        sweeps += more
     margin = _margins(clip, signs, free, user_signs, lengths)
     margin[:, ~free] = np.inf
     return SignSolution(signs, margin, clip.elevation, method, sweeps)

@@ -23,6 +23,7 @@ from .geometry import normalise
 
 
 LEG_BONES = 2
+SAGITTAL_CAP = 0.5
 
 
 def world_up(elevation_degrees: float) -> np.ndarray:
@@ -104,6 +105,7 @@ class BodyModel:
     rigid_pairs: np.ndarray  # (r, 2) children of one branching joint
     legs: np.ndarray  # (legs, joints) path coefficients from each lateral joint two bones down its limb
     sagittal: np.ndarray  # (s,) bones that run along the body's midplane: every bone but those into a lateral joint
+    sagittal_offset: np.ndarray | None = None  # (s,) each bone's usual lean to the left (cosine); None: 0
 
 
 def body_model(names: list[str], parents: np.ndarray, bends: np.ndarray, lengths: np.ndarray) -> BodyModel:
@@ -151,14 +153,22 @@ def facing(bones: np.ndarray, model: BodyModel, up: np.ndarray) -> np.ndarray:
     return normalise(np.cross(lateral, up))
 
 
-def sagittal_cost(bones: np.ndarray, model: BodyModel, cap: float = 0.5) -> np.ndarray:
+def sagittal_cost(bones: np.ndarray, model: BodyModel, cap: float = SAGITTAL_CAP) -> np.ndarray:
     """Per frame, how far bones leave planes parallel to the body's midplane (spine, neck,
     tail, and legs swinging fore and aft are square to the body's left-right axis)."""
     if model.lateral.shape[0] == 0 or model.sagittal.size == 0:
         return np.zeros(bones.shape[0])
     left = normalise(normalise(model.lateral @ bones).sum(axis=1))
     along = np.sum(normalise(bones[:, model.sagittal]) * left[:, None], axis=-1)
+    if model.sagittal_offset is not None:
+        along = along - model.sagittal_offset
     return np.minimum(along ** 2, cap).sum(axis=1)
+
+
+def sagittal_lean(bones: np.ndarray, model: BodyModel) -> np.ndarray:
+    """Each sagittal bone's median lean to the body's left (cosine) over the clip."""
+    left = normalise(normalise(model.lateral @ bones).sum(axis=1))
+    return np.median(np.sum(normalise(bones[:, model.sagittal]) * left[:, None], axis=-1), axis=0)
 
 
 def lateral_cost(bones: np.ndarray, model: BodyModel) -> np.ndarray:
