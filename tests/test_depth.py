@@ -14,7 +14,7 @@ from tui_mocap.errors import SkeletonFileError
 from tui_mocap.reconstruction.auto_depth import PriorWeights, solve_signs
 from tui_mocap.reconstruction.camera_model import CameraModel, CameraModelError, project, unproject
 from tui_mocap.reconstruction.from_points import ReconstructionOptions, reconstruct
-from tui_mocap.reconstruction.priors import body_model, facing, hinge_cost, world_up
+from tui_mocap.reconstruction.priors import body_model, facing, hinge_cost, sagittal_cost, sagittal_lean, world_up
 from tui_mocap.reconstruction.refine import refine_clip
 from tui_mocap.reconstruction.settings import ReconstructionSettings, SettingsError, markup_settings, store_markup_settings
 from tui_mocap.synthetic import HORSE_END_NAMES, orthographic_view, trotting_horse
@@ -81,6 +81,32 @@ def test_a_knee_bent_backwards_costs_and_the_solver_bends_it_forwards():
     user[:, 3] = -1
     solution = solve_signs(xy, magnitudes, model, user_signs=user, elevation_degrees=0.0)
     assert solution.signs[:, 4].tolist() == [-1] * 5
+
+
+def test_bones_square_to_the_hips_cost_nothing_and_their_mirror_images_do():
+    # Hips seen at 45 degrees (the left hip nearer the camera, on the image's right); a leg
+    # swinging in the body's midplane has no lean to the left, its mirror image has.
+    names = ["hips", "left_hip", "right_hip", "left_knee"]
+    model = body_model(names, np.array([-1, 0, 0, 1]), np.zeros(4), np.ones(4))
+    hips = [[0, 0, 0], [0.5, 0, 0.5], [-0.5, 0, -0.5]]
+    swing = np.array([[hips + [[-0.5, -0.7, 0.5]]]], float)[0]
+    mirrored = swing * [1, 1, -1]
+    mirrored[:, :3] = swing[:, :3]  # the same hips, only the leg's depth flipped
+    assert sagittal_cost(swing, model)[0] == pytest.approx(0.0, abs=1e-12)
+    assert sagittal_cost(mirrored, model)[0] == pytest.approx(0.5)  # capped: one bone never costs more
+    xy = np.repeat(swing[..., :2], 3, axis=0)
+    magnitudes = np.repeat(np.abs(swing[..., 2]), 3, axis=0)
+    user = np.zeros((3, 4), np.int8)
+    user[:, 1], user[:, 2] = 1, -1  # the hips as the user set them
+    assert solve_signs(xy, magnitudes, model, user_signs=user, elevation_degrees=0.0).signs[:, 3].tolist() == [1] * 3
+
+
+def test_a_bone_held_off_the_midplane_has_its_lean_learnt():
+    names = ["hips", "left_hip", "right_hip", "left_hand"]
+    model = body_model(names, np.array([-1, 0, 0, 1]), np.zeros(4), np.ones(4))
+    arm = lambda lean: [[0, 0, 0], [1.0, 0, 0], [-1.0, 0, 0], [lean, -np.sqrt(1 - lean**2), 0]]
+    bones = np.array([arm(0.3), arm(0.4), arm(0.35)])
+    assert sagittal_lean(bones, model).round(6).tolist() == [0.35]
 
 
 def test_user_signs_always_win_over_the_priors():
@@ -167,6 +193,25 @@ def test_the_pipeline_on_a_real_dog_capture_beats_towards_the_camera():
     auto = reconstruct(noisy, definition, options=ReconstructionOptions(smoothing=3, depth="auto", refine=True))
     error = lambda r: np.median(bone_errors(r.positions, view.camera_positions, definition.parents))
     assert error(auto) < error(towards)
+
+
+def test_on_a_real_dog_seen_level_fewer_than_a_tenth_of_the_signs_are_wrong():
+    path = corpus_file("bvh/animal/mann_dog_example_30fps.bvh")
+    import tui_mocap
+
+    motion = tui_mocap.load(path)
+    sides = lambda *names: [n.replace("*", s) for n in names for s in ("Left", "Right")]
+    keep = ["Hips", "Spine1", "Neck", "Head", "Head_End"] + sides("*Arm", "*ForeArm", "*Hand", "*Hand_End", "*UpLeg", "*Leg",
+                                                                  "*Foot", "*Foot_End") + ["Tail", "Tail1_End"]
+    bends = {f"{s}{n}": b for n, b in (("Leg", "forward"), ("Foot", "backward"), ("ForeArm", "backward")) for s in ("Left", "Right")}
+    definition, world = marked_definition(motion, keep, bends)
+    view = camera_view(definition, world[:120], 45.0, 0.0, CameraModel(), image_size=(1280, 720))
+    noisy = view.points + np.random.default_rng(4).normal(0, 1, view.points.shape)
+    result = reconstruct(noisy, definition, options=ReconstructionOptions(smoothing=3, depth="auto"))
+    bones = definition.parents >= 0
+    found = (result.positions - result.positions[:, definition.parents.clip(0)])[:, bones, 2]
+    wrong = (np.sign(found) != view.signs[:, bones])[view.out_of_plane[:, bones]]
+    assert wrong.mean() < 0.10
 
 
 # settings and the command line

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, sagittal_cost, sagittal_lean, reference_distances,
+from .geometry import normalise
+from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, left_axis, sagittal_cost, sagittal_lean, reference_distances,
                      rigidity_cost, smoothness_pair_cost, world_up)
 
 HARD = 1e6  # the cost of contradicting a sign the user set
@@ -71,23 +72,61 @@ class _Clip:
         self.fixed_depth = np.where(self.fixed, fixed_depth, 0.0)
         self.reference = reference_distances(bone_xy, magnitudes, model)
         self.elevation = 0.0
+        self._term_cache: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray, np.ndarray] | None] = {}
 
     def depths(self, signs: np.ndarray) -> np.ndarray:
         return np.where(self.fixed, self.fixed_depth, signs * self.magnitudes)
 
-    def cost(self, signs: np.ndarray) -> np.ndarray:
+    def body_axes(self, signs: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The body's left and facing ``(frames, 3)`` for these signs (None: no left and right)."""
+        if self.model.lateral.shape[0] == 0:
+            return None
         bones = bone_vectors(self.bone_xy, self.depths(signs))
-        w = self.weights
-        total = w.rigidity * rigidity_cost(bones, self.model, self.reference)
-        if w.lateral:
-            total = total + w.lateral * lateral_cost(bones, self.model)
+        left = left_axis(bones, self.model)
+        return left, normalise(np.cross(left, world_up(self.elevation)))
+
+    def cost(self, signs: np.ndarray, group: np.ndarray | None = None,
+             axes: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """The priors per frame. With ``group``, only the terms that flipping those bones
+        changes (the rest is the same for either choice, so choosing between the two needs
+        only these); ``axes`` (:meth:`body_axes`) then saves working out the body's left
+        again when the group does not move it."""
+        bones = bone_vectors(self.bone_xy, self.depths(signs))
+        w, model = self.weights, self.model
+        terms = None if group is None else self._terms(group)
+        if terms is None:
+            rigid = hinges = sagittal = None
+            axes = self.body_axes(signs)
+        else:
+            rigid, hinges, sagittal = terms
+            axes = self.body_axes(signs) if axes is None else axes
+        total = w.rigidity * rigidity_cost(bones, model, self.reference, only=rigid)
+        if w.lateral and terms is None:
+            total = total + w.lateral * lateral_cost(bones, model)
+        left, forward = (None, np.zeros(bones.shape[:1] + (3,))) if axes is None else axes
         if w.hinge:
-            total = total + w.hinge * hinge_cost(bones, self.model, facing(bones, self.model, world_up(self.elevation)))
+            total = total + w.hinge * hinge_cost(bones, model, forward, only=hinges)
         if w.sagittal:
-            total = total + w.sagittal * sagittal_cost(bones, self.model)
+            total = total + w.sagittal * sagittal_cost(bones, model, left=left, only=sagittal)
         if w.elevation and self.elevation:
-            total = total + w.elevation * elevation_cost(bones, self.model, self.elevation)
+            total = total + w.elevation * elevation_cost(bones, model, self.elevation)
         return total
+
+    def _terms(self, group: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The rigid pairs, hinges and sagittal bones that involve ``group``; None when the
+        group moves the body's left (then every term changes)."""
+        key = tuple(group.tolist())
+        if key not in self._term_cache:
+            model = self.model
+            inside = np.zeros(model.parents.shape[0], bool)
+            inside[group] = True
+            if model.lateral.shape[0] and np.any(model.lateral[:, inside] != 0):
+                self._term_cache[key] = None
+            else:
+                self._term_cache[key] = (np.flatnonzero(inside[model.rigid_pairs].any(axis=1)),
+                                         np.flatnonzero(inside[model.hinge_joints] | inside[model.hinge_children]),
+                                         np.flatnonzero(inside[model.sagittal]))
+        return self._term_cache[key]
 
 
 def _prefix_min_plus(steps: np.ndarray) -> np.ndarray:
@@ -169,11 +208,11 @@ def _moves(parents: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
 
 def _sweep(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: np.ndarray, lengths: np.ndarray) -> bool:
     changed = False
-    current = clip.cost(signs)
+    axes = clip.body_axes(signs)
     for group in moves:
         flipped = signs.copy()
         flipped[:, group] *= -1
-        unary = np.stack([current, clip.cost(flipped)], axis=-1)
+        unary = np.stack([clip.cost(signs, group, axes), clip.cost(flipped, group, axes)], axis=-1)
         pinned = user_signs[:, group]
         unary[:, 0] += HARD * np.any((pinned != 0) & (pinned != signs[:, group]), axis=1)
         unary[:, 1] += HARD * np.any((pinned != 0) & (pinned != flipped[:, group]), axis=1)
@@ -181,18 +220,19 @@ def _sweep(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: 
         states, _ = viterbi_two_states(unary, pair)
         if states.any():
             signs[states == 1] = np.where(np.isin(np.arange(signs.shape[1]), group), -signs[states == 1], signs[states == 1])
-            current = clip.cost(signs)
+            axes = clip.body_axes(signs)
             changed = True
     return changed
 
 
 def _margins(clip: _Clip, signs: np.ndarray, free: np.ndarray, user_signs: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     margin = np.full(signs.shape, np.inf)
-    current = clip.cost(signs)
+    axes = clip.body_axes(signs)
     for joint in np.flatnonzero(free):
         flipped = signs.copy()
         flipped[:, joint] *= -1
-        unary = np.stack([current, clip.cost(flipped)], axis=-1)
+        group = np.array([joint])
+        unary = np.stack([clip.cost(signs, group, axes), clip.cost(flipped, group, axes)], axis=-1)
         pinned = user_signs[:, joint] != 0
         unary[pinned, 1] += HARD
         pair = clip.weights.smoothness * smoothness_pair_cost(clip.depths(signs)[:, [joint]], lengths[[joint]])

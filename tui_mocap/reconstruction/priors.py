@@ -149,26 +149,51 @@ def facing(bones: np.ndarray, model: BodyModel, up: np.ndarray) -> np.ndarray:
     """
     if model.lateral.shape[0] == 0:
         return np.zeros(bones.shape[:1] + (3,))
-    lateral = normalise(model.lateral @ bones).sum(axis=1)
-    return normalise(np.cross(lateral, up))
+    return normalise(np.cross(left_axis(bones, model), up))
 
 
-def sagittal_cost(bones: np.ndarray, model: BodyModel, cap: float = SAGITTAL_CAP) -> np.ndarray:
-    """Per frame, how far bones leave planes parallel to the body's midplane (spine, neck,
-    tail, and legs swinging fore and aft are square to the body's left-right axis)."""
+def left_axis(bones: np.ndarray, model: BodyModel) -> np.ndarray:
+    """The body's left ``(frames, 3)``: the mean direction of its right-to-left pairs."""
+    return normalise(normalise(model.lateral @ bones).sum(axis=1))
+
+
+def sagittal_cost(bones: np.ndarray, model: BodyModel, cap: float = SAGITTAL_CAP, left: np.ndarray | None = None,
+                  only: np.ndarray | None = None) -> np.ndarray:
+    """Per frame, how far bones leave planes parallel to the body's midplane: the spine, neck
+    and tail, and legs swinging fore and aft, are square to the body's left-right axis. The
+    squared cosine to the left, less the bone's usual lean (``model.sagittal_offset``), at
+    most ``cap`` a bone, so one bone held out sideways cannot outvote the rest. ``only``:
+    indices into ``model.sagittal``; ``left``: :func:`left_axis`, when known.
+
+    A thigh swinging in the midplane of a body turned 45 degrees costs nothing, its mirror
+    image (the same picture) costs:
+
+    >>> model = body_model(["hips", "left_hip", "right_hip", "knee"], np.array([-1, 0, 0, 1]), np.zeros(4), np.ones(4))
+    >>> hips = [[0, 0, 0], [0.5, 0, 0.5], [-0.5, 0, -0.5]]
+    >>> [round(float(sagittal_cost(np.array([hips + [[-0.5, -0.7, z]]]), model)[0]), 6) for z in (0.5, -0.5)]
+    [0.0, 0.5]
+    """
     if model.lateral.shape[0] == 0 or model.sagittal.size == 0:
         return np.zeros(bones.shape[0])
-    left = normalise(normalise(model.lateral @ bones).sum(axis=1))
-    along = np.sum(normalise(bones[:, model.sagittal]) * left[:, None], axis=-1)
+    left = left_axis(bones, model) if left is None else left
+    chosen = model.sagittal if only is None else model.sagittal[only]
+    along = np.einsum("fbk,fk->fb", normalise(bones[:, chosen]), left)
     if model.sagittal_offset is not None:
-        along = along - model.sagittal_offset
+        along = along - (model.sagittal_offset if only is None else model.sagittal_offset[only])
     return np.minimum(along ** 2, cap).sum(axis=1)
 
 
 def sagittal_lean(bones: np.ndarray, model: BodyModel) -> np.ndarray:
-    """Each sagittal bone's median lean to the body's left (cosine) over the clip."""
-    left = normalise(normalise(model.lateral @ bones).sum(axis=1))
-    return np.median(np.sum(normalise(bones[:, model.sagittal]) * left[:, None], axis=-1), axis=0)
+    """Each sagittal bone's median lean to the body's left (cosine) over the clip: an arm
+    held a little out, or a rig's toe that points sideways, is not a reason to mirror it.
+
+    >>> model = body_model(["hips", "left_hip", "right_hip", "hand"], np.array([-1, 0, 0, 1]), np.zeros(4), np.ones(4))
+    >>> arm = lambda lean: [[0, 0, 0], [1.0, 0, 0], [-1.0, 0, 0], [lean, -np.sqrt(1 - lean**2), 0]]
+    >>> sagittal_lean(np.array([arm(0.3), arm(0.4), arm(0.35)]), model).round(6).tolist()
+    [0.35]
+    """
+    along = np.einsum("fbk,fk->fb", normalise(bones[:, model.sagittal]), left_axis(bones, model))
+    return np.median(along, axis=0)
 
 
 def lateral_cost(bones: np.ndarray, model: BodyModel) -> np.ndarray:
@@ -187,7 +212,7 @@ def lateral_cost(bones: np.ndarray, model: BodyModel) -> np.ndarray:
     return (1.0 - np.sum(each * mean[:, None], axis=-1)).sum(axis=1)
 
 
-def hinge_cost(bones: np.ndarray, model: BodyModel, forward: np.ndarray) -> np.ndarray:
+def hinge_cost(bones: np.ndarray, model: BodyModel, forward: np.ndarray, only: np.ndarray | None = None) -> np.ndarray:
     """Per frame, how far hinge vertices point against their bend: the vertex direction
     (unit bone in minus unit bone out) against the facing, summed over hinges.
 
@@ -200,8 +225,9 @@ def hinge_cost(bones: np.ndarray, model: BodyModel, forward: np.ndarray) -> np.n
     """
     if model.hinge_joints.size == 0:
         return np.zeros(bones.shape[0])
-    vertex = normalise(bones[:, model.hinge_joints]) - normalise(bones[:, model.hinge_children])
-    along = np.sum(vertex * forward[:, None], axis=-1) * model.hinge_bends
+    chosen = slice(None) if only is None else only
+    vertex = normalise(bones[:, model.hinge_joints[chosen]]) - normalise(bones[:, model.hinge_children[chosen]])
+    along = np.einsum("fhk,fk->fh", vertex, forward) * model.hinge_bends[chosen]
     return np.maximum(-along, 0.0).sum(axis=1)
 
 
@@ -239,14 +265,16 @@ def reference_distances(bone_xy: np.ndarray, magnitudes: np.ndarray, model: Body
     return result
 
 
-def rigidity_cost(bones: np.ndarray, model: BodyModel, reference: np.ndarray) -> np.ndarray:
+def rigidity_cost(bones: np.ndarray, model: BodyModel, reference: np.ndarray, only: np.ndarray | None = None) -> np.ndarray:
     """Per frame, the squared change of sibling distances from the reference, relative to
-    the bones' lengths."""
+    the bones' lengths; ``only``: indices into ``model.rigid_pairs``."""
     if model.rigid_pairs.shape[0] == 0:
         return np.zeros(bones.shape[0])
-    a, b = model.rigid_pairs[:, 0], model.rigid_pairs[:, 1]
+    chosen = slice(None) if only is None else only
+    a, b = model.rigid_pairs[chosen, 0], model.rigid_pairs[chosen, 1]
     scale = np.maximum(model.lengths[a] + model.lengths[b], 1e-9)
-    return (((rigid_distances(bones, model) - reference) / scale) ** 2).sum(axis=1)
+    distances = np.linalg.norm(bones[:, a] - bones[:, b], axis=-1)
+    return (((distances - reference[chosen]) / scale) ** 2).sum(axis=1)
 
 
 def elevation_cost(bones: np.ndarray, model: BodyModel, elevation_degrees: float) -> np.ndarray:
