@@ -61,13 +61,26 @@ ELEPHANT = ["Hips", "BN_Tail_01", "BN_Tail_04_End", "Bip01_Spine2", "Bip01_Neck"
     n.replace("*", s) for n in ("Bip01_*_Thigh", "Bip01_*_Calf", "Bip01_*_Foot", "Bip01_*_Toe0", "Bip01_*_Toe0_End",
                                 "Bip01_*_UpperArm", "Bip01_*_Forearm", "Bip01_*_Hand", "Bip01_*_Hand_End") for s in "LR"]
 
-CLIPS = [  # (label, file, marked points, bends, held out)
-    ("dog", "bvh/animal/mann_dog_example_30fps.bvh", DOG, DOG_BENDS, False),
-    ("dog 2", "bvh/animal/mann_dog_D1_010_KAN01_002_go2offsets.bvh", DOG, DOG_BENDS, False),
-    ("CMU 01_01", "bvh/human/cmu/01_01.bvh", CMU, HUMAN_BENDS, False),
-    ("elephant", "bvh/animal/truebones_elephant_idle1.bvh", ELEPHANT, ELEPHANT_BENDS, True),
-    ("LAFAN1", "bvh/human/lafan1/Lafan1_example.bvh", LAFAN, HUMAN_BENDS, True),
-    ("CMU 01_03", "bvh/human/cmu/01_03.bvh", CMU, HUMAN_BENDS, True),
+MIXAMO = [f"mixamorig7:{name}" for name in ["Hips", "Spine1", "Neck", "Head", "HeadTop_End"] + sides(
+    "*UpLeg", "*Leg", "*Foot", "*ToeBase", "*Arm", "*ForeArm", "*Hand")]
+MIXAMO_BENDS = {f"mixamorig7:{name}": bend for name, bend in HUMAN_BENDS.items()}
+XIA = ["Hips", "Spine1", "Neck1", "Head", "Head_End"] + sides("*UpLeg", "*Leg", "*Foot", "*ToeBase", "*Arm", "*ForeArm", "*Hand")
+DOG3 = ["Hips", "Spine1", "Neck", "Head", "Head_End"] + sides("*Arm", "*ForeArm", "*Hand", "*Hand_End", "*UpLeg", "*Leg",
+                                                               "*Foot", "*Foot_End") + ["Tail1", "Tail1_End"]
+
+DEVELOPMENT, HELD_OUT, UNSEEN = "development", "held out", "unseen"
+CLIPS = [  # (label, file, marked points, bends, set)
+    ("dog", "bvh/animal/mann_dog_example_30fps.bvh", DOG, DOG_BENDS, DEVELOPMENT),
+    ("dog 2", "bvh/animal/mann_dog_D1_010_KAN01_002_go2offsets.bvh", DOG, DOG_BENDS, DEVELOPMENT),
+    ("CMU 01_01", "bvh/human/cmu/01_01.bvh", CMU, HUMAN_BENDS, DEVELOPMENT),
+    ("elephant", "bvh/animal/truebones_elephant_idle1.bvh", ELEPHANT, ELEPHANT_BENDS, HELD_OUT),
+    ("LAFAN1", "bvh/human/lafan1/Lafan1_example.bvh", LAFAN, HUMAN_BENDS, HELD_OUT),
+    ("CMU 01_03", "bvh/human/cmu/01_03.bvh", CMU, HUMAN_BENDS, HELD_OUT),
+    # Looked at only once the priors' constants were fixed: the check that they carry over.
+    ("dog 3", "bvh/animal/mann_dog_D1_ex03_KAN02_006_go2offsets.bvh", DOG3, DOG_BENDS, UNSEEN),
+    ("LAFAN1 ground", "bvh/human/lafan1/ground2_subject2.bvh", LAFAN, HUMAN_BENDS, UNSEEN),
+    ("Mixamo circle", "bvh/human/mixamo/Walk-In-Circle.bvh", MIXAMO, MIXAMO_BENDS, UNSEEN),
+    ("Xia walk", "bvh/human/xia/normal.bvh", XIA, HUMAN_BENDS, UNSEEN),
 ]
 
 VIEWS = [  # (label, elevation, camera, distance in metres for a person, noise px)
@@ -108,13 +121,13 @@ def run(quick: bool) -> None:
     rng = np.random.default_rng(7)
     clips = CLIPS[:3] if quick else CLIPS
     summary: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
-    for label, name, keep, bends, held_out in clips:
+    for label, name, keep, bends, group in clips:
         path = CORPUS / name
         if not path.exists():
             print(f"{label}: {path} absent, skipped")
             continue
         definition, world = load_clip(path, keep, bends)
-        print(f"\n{label} ({'held out' if held_out else 'development'}): {world.shape[0]} frames, {len(definition.joints)} points")
+        print(f"\n{label} ({group}): {world.shape[0]} frames, {len(definition.joints)} points")
         print(f"  {'view':22s} {'method':12s} {'median':>7s} {'p95':>6s} {'wrong%':>7s} {'time':>6s}")
         for view_label, elevation, kind, metres, noise in VIEWS:
             if kind == "pinhole":

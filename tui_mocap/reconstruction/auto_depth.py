@@ -5,8 +5,12 @@ priors in :mod:`.priors` over every frame plus, between frames, the change of de
 implies (a flip is paid for unless the bone is near the image plane). The solver moves
 groups of bones at once (one bone, a bone with everything below it, the whole body: the
 mirror image) and picks, for each group, the best keep/flip sequence over the clip by
-dynamic programming (Viterbi over two states), sweeping until nothing changes. The
-user's signs are hard constraints and their typed depths are never flipped.
+dynamic programming (Viterbi over two states), sweeping until nothing changes. It starts
+twice, every bone towards the camera and every bone away, and keeps the cheaper end: from
+one start alone a whole-body mirror image can be a local minimum on part of the clip. Then
+each bone's usual lean off the body's midplane is learnt from the solution and the sweeps
+run again with it. The user's signs are hard constraints and their typed depths are never
+flipped.
 
 How sure a sign is: the extra cost of the best sequence that gives that bone the other
 sign on that frame (min-marginals of the single-bone step), in the priors' units.
@@ -20,16 +24,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from .geometry import normalise
-from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, left_axis, sagittal_cost, sagittal_lean, reference_distances,
-                     rigidity_cost, smoothness_pair_cost, world_up)
+from .priors import (BodyModel, elevation_cost, estimate_elevation, hinge_cost, lateral_cost, left_axis, reference_distances,
+                     rigidity_cost, sagittal_cost, sagittal_lean, smoothness_pair_cost, world_up)
 
 HARD = 1e6  # the cost of contradicting a sign the user set
 MAX_SWEEPS = 6
 ELEVATION_LIMITS = (0.0, 60.0)  # a hand-held camera films from eye height: level or above the subject
-UNSURE_MARGIN = 0.05
-STARTS = (1, -1)
-LEAN_ROUNDS = 2
-LEAN_LIMIT = 0.5  # a sign whose alternative costs less extra than this is "unsure"
+UNSURE_MARGIN = 0.05  # a sign whose alternative costs less extra than this is "unsure"
+STARTS = (1, -1)  # every bone towards the camera, every bone away
+LEAN_ROUNDS = 2  # mean wrong signs, development clips at 1 px, 3 noise draws: 0 rounds 14.2%, 1: 12.2%, 2: 11.8%, 3: 11.6%
+LEAN_LIMIT = 0.5  # cosine: a bone that usually leans further off the midplane is not held to it
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,9 @@ frame; lower is more plausible. The sign solver (:mod:`.auto_depth`) adds them u
 - hinge: a joint with ``bend`` points its vertex forward or backward relative to the
   body's facing, which comes from its left and right joints;
 - rigidity: the children of a branching joint keep their distances to each other;
+- sagittal: the spine, neck, tail and the legs swinging fore and aft lie in planes square
+  to the body's left-right axis (each bone's usual lean off it is learnt from the clip);
+- lateral: the hips and the shoulders agree on where the body's left is;
 - elevation: seen from above, bones that point down lean away from the camera;
 - smoothness (per bone, between frames): depth changes are paid for, so a sign flips
   where the bone crosses the image plane, not at random.
