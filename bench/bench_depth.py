@@ -68,7 +68,16 @@ XIA = ["Hips", "Spine1", "Neck1", "Head", "Head_End"] + sides("*UpLeg", "*Leg", 
 DOG3 = ["Hips", "Spine1", "Neck", "Head", "Head_End"] + sides("*Arm", "*ForeArm", "*Hand", "*Hand_End", "*UpLeg", "*Leg",
                                                                "*Foot", "*Foot_End") + ["Tail1", "Tail1_End"]
 
-DEVELOPMENT, HELD_OUT, UNSEEN = "development", "held out", "unseen"
+BOXING = ["Hips", "Chest", "Neck", "Head", "Head_End"] + sides("*Hip", "*Knee", "*Ankle", "*Toes", "*Shoulder", "*Elbow", "*Wrist")
+BOXING_BENDS = {f"{side}{joint}": bend for joint, bend in (("Knee", "forward"), ("Ankle", "backward"), ("Elbow", "backward"))
+                for side in ("Left", "Right")}
+BANDAI = ["Hips", "Chest", "Neck", "Head", "Head_End"] + [f"{joint}_{side}" for joint in (
+    "UpperLeg", "LowerLeg", "Foot", "Toes", "UpperArm", "LowerArm", "Hand") for side in "LR"]
+BANDAI_BENDS = {f"{joint}_{side}": bend for joint, bend in (("LowerLeg", "forward"), ("Foot", "backward"), ("LowerArm", "backward"))
+                for side in "LR"}
+WALK = ["Hips", "Spine1", "Neck", "Head", "Head_End"] + sides("*UpLeg", "*Leg", "*Foot", "*Arm", "*ForeArm", "*Hand")
+
+DEVELOPMENT, HELD_OUT, UNSEEN, FINAL = "development", "held out", "unseen", "final check"
 CLIPS = [  # (label, file, marked points, bends, set)
     ("dog", "bvh/animal/mann_dog_example_30fps.bvh", DOG, DOG_BENDS, DEVELOPMENT),
     ("dog 2", "bvh/animal/mann_dog_D1_010_KAN01_002_go2offsets.bvh", DOG, DOG_BENDS, DEVELOPMENT),
@@ -81,6 +90,10 @@ CLIPS = [  # (label, file, marked points, bends, set)
     ("LAFAN1 ground", "bvh/human/lafan1/ground2_subject2.bvh", LAFAN, HUMAN_BENDS, UNSEEN),
     ("Mixamo circle", "bvh/human/mixamo/Walk-In-Circle.bvh", MIXAMO, MIXAMO_BENDS, UNSEEN),
     ("Xia walk", "bvh/human/xia/normal.bvh", XIA, HUMAN_BENDS, UNSEEN),
+    # Run once, after everything else was settled.
+    ("CMU boxing", "bvh/human/cmu/Boxing_Toes.bvh", BOXING, BOXING_BENDS, FINAL),
+    ("Bandai bow", "bvh/human/bandai/dataset-1_bow_active_001.bvh", BANDAI, BANDAI_BENDS, FINAL),
+    ("toolbox walk", "peers/bvh-toolbox/walk01.bvh", WALK, HUMAN_BENDS, FINAL),
 ]
 
 VIEWS = [  # (label, elevation, camera, distance in metres for a person, noise px)
