@@ -5,8 +5,12 @@ priors in :mod:`.priors` over every frame plus, between frames, the change of de
 implies (a flip is paid for unless the bone is near the image plane). The solver moves
 groups of bones at once (one bone, a bone with everything below it, the whole body: the
 mirror image) and picks, for each group, the best keep/flip sequence over the clip by
-dynamic programming (Viterbi over two states), sweeping until nothing changes. The
-user's signs are hard constraints and their typed depths are never flipped.
+dynamic programming (Viterbi over two states), sweeping until nothing changes. It starts
+twice, every bone towards the camera and every bone away, and keeps the cheaper end: from
+one start alone a whole-body mirror image can be a local minimum on part of the clip. Then
+each bone's usual lean off the body's midplane is learnt from the solution and the sweeps
+run again with it. The user's signs are hard constraints and their typed depths are never
+flipped.
 
 How sure a sign is: the extra cost of the best sequence that gives that bone the other
 sign on that frame (min-marginals of the single-bone step), in the priors' units.
@@ -14,17 +18,22 @@ sign on that frame (min-marginals of the single-bone step), in the priors' units
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, reference_distances,
-                     rigidity_cost, smoothness_pair_cost, world_up)
+from .geometry import normalise
+from .priors import (BodyModel, elevation_cost, estimate_elevation, hinge_cost, lateral_cost, left_axis, reference_distances,
+                     rigidity_cost, sagittal_cost, sagittal_lean, smoothness_pair_cost, world_up)
 
 HARD = 1e6  # the cost of contradicting a sign the user set
 MAX_SWEEPS = 6
 ELEVATION_LIMITS = (0.0, 60.0)  # a hand-held camera films from eye height: level or above the subject
 UNSURE_MARGIN = 0.05  # a sign whose alternative costs less extra than this is "unsure"
+STARTS = (1, -1)  # every bone towards the camera, every bone away
+LEAN_ROUNDS = 2  # mean wrong signs, development clips at 1 px, 3 noise draws: 0 rounds 14.2%, 1: 12.2%, 2: 11.8%, 3: 11.6%
+LEAN_LIMIT = 0.5  # cosine: a bone that usually leans further off the midplane is not held to it
 
 
 @dataclass(frozen=True)
@@ -38,6 +47,7 @@ class PriorWeights:
     # The camera's elevation still sets the world's up for the body's facing.
     elevation: float = 0.0
     smoothness: float = 1.0
+    sagittal: float = 1.0
 
 
 @dataclass(frozen=True)
@@ -66,21 +76,61 @@ class _Clip:
         self.fixed_depth = np.where(self.fixed, fixed_depth, 0.0)
         self.reference = reference_distances(bone_xy, magnitudes, model)
         self.elevation = 0.0
+        self._term_cache: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray, np.ndarray] | None] = {}
 
     def depths(self, signs: np.ndarray) -> np.ndarray:
         return np.where(self.fixed, self.fixed_depth, signs * self.magnitudes)
 
-    def cost(self, signs: np.ndarray) -> np.ndarray:
+    def body_axes(self, signs: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+        """The body's left and facing ``(frames, 3)`` for these signs (None: no left and right)."""
+        if self.model.lateral.shape[0] == 0:
+            return None
         bones = bone_vectors(self.bone_xy, self.depths(signs))
-        w = self.weights
-        total = w.rigidity * rigidity_cost(bones, self.model, self.reference)
-        if w.lateral:
-            total = total + w.lateral * lateral_cost(bones, self.model)
+        left = left_axis(bones, self.model)
+        return left, normalise(np.cross(left, world_up(self.elevation)))
+
+    def cost(self, signs: np.ndarray, group: np.ndarray | None = None,
+             axes: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """The priors per frame. With ``group``, only the terms that flipping those bones
+        changes (the rest is the same for either choice, so choosing between the two needs
+        only these); ``axes`` (:meth:`body_axes`) then saves working out the body's left
+        again when the group does not move it."""
+        bones = bone_vectors(self.bone_xy, self.depths(signs))
+        w, model = self.weights, self.model
+        terms = None if group is None else self._terms(group)
+        if terms is None:
+            rigid = hinges = sagittal = None
+            axes = self.body_axes(signs)
+        else:
+            rigid, hinges, sagittal = terms
+            axes = self.body_axes(signs) if axes is None else axes
+        total = w.rigidity * rigidity_cost(bones, model, self.reference, only=rigid)
+        if w.lateral and terms is None:
+            total = total + w.lateral * lateral_cost(bones, model)
+        left, forward = (None, np.zeros(bones.shape[:1] + (3,))) if axes is None else axes
         if w.hinge:
-            total = total + w.hinge * hinge_cost(bones, self.model, facing(bones, self.model, world_up(self.elevation)))
+            total = total + w.hinge * hinge_cost(bones, model, forward, only=hinges)
+        if w.sagittal:
+            total = total + w.sagittal * sagittal_cost(bones, model, left=left, only=sagittal)
         if w.elevation and self.elevation:
-            total = total + w.elevation * elevation_cost(bones, self.model, self.elevation)
+            total = total + w.elevation * elevation_cost(bones, model, self.elevation)
         return total
+
+    def _terms(self, group: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The rigid pairs, hinges and sagittal bones that involve ``group``; None when the
+        group moves the body's left (then every term changes)."""
+        key = tuple(group.tolist())
+        if key not in self._term_cache:
+            model = self.model
+            inside = np.zeros(model.parents.shape[0], bool)
+            inside[group] = True
+            if model.lateral.shape[0] and np.any(model.lateral[:, inside] != 0):
+                self._term_cache[key] = None
+            else:
+                self._term_cache[key] = (np.flatnonzero(inside[model.rigid_pairs].any(axis=1)),
+                                         np.flatnonzero(inside[model.hinge_joints] | inside[model.hinge_children]),
+                                         np.flatnonzero(inside[model.sagittal]))
+        return self._term_cache[key]
 
 
 def _prefix_min_plus(steps: np.ndarray) -> np.ndarray:
@@ -162,11 +212,11 @@ def _moves(parents: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
 
 def _sweep(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: np.ndarray, lengths: np.ndarray) -> bool:
     changed = False
-    current = clip.cost(signs)
+    axes = clip.body_axes(signs)
     for group in moves:
         flipped = signs.copy()
         flipped[:, group] *= -1
-        unary = np.stack([current, clip.cost(flipped)], axis=-1)
+        unary = np.stack([clip.cost(signs, group, axes), clip.cost(flipped, group, axes)], axis=-1)
         pinned = user_signs[:, group]
         unary[:, 0] += HARD * np.any((pinned != 0) & (pinned != signs[:, group]), axis=1)
         unary[:, 1] += HARD * np.any((pinned != 0) & (pinned != flipped[:, group]), axis=1)
@@ -174,24 +224,58 @@ def _sweep(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: 
         states, _ = viterbi_two_states(unary, pair)
         if states.any():
             signs[states == 1] = np.where(np.isin(np.arange(signs.shape[1]), group), -signs[states == 1], signs[states == 1])
-            current = clip.cost(signs)
+            axes = clip.body_axes(signs)
             changed = True
     return changed
 
 
 def _margins(clip: _Clip, signs: np.ndarray, free: np.ndarray, user_signs: np.ndarray, lengths: np.ndarray) -> np.ndarray:
     margin = np.full(signs.shape, np.inf)
-    current = clip.cost(signs)
+    axes = clip.body_axes(signs)
     for joint in np.flatnonzero(free):
         flipped = signs.copy()
         flipped[:, joint] *= -1
-        unary = np.stack([current, clip.cost(flipped)], axis=-1)
+        group = np.array([joint])
+        unary = np.stack([clip.cost(signs, group, axes), clip.cost(flipped, group, axes)], axis=-1)
         pinned = user_signs[:, joint] != 0
         unary[pinned, 1] += HARD
         pair = clip.weights.smoothness * smoothness_pair_cost(clip.depths(signs)[:, [joint]], lengths[[joint]])
         _, marginals = viterbi_two_states(unary, pair)
         margin[:, joint] = np.where(pinned, np.inf, marginals[:, 1] - marginals[:, 0])
     return margin
+
+
+def total_energy(clip: _Clip, signs: np.ndarray, free: np.ndarray, lengths: np.ndarray) -> float:
+    """The priors over every frame plus the smoothness between frames: what the solver minimises."""
+    depths = clip.depths(signs)[:, free] / np.maximum(lengths[free], 1e-9)
+    return float(clip.cost(signs).sum() + clip.weights.smoothness * ((depths[1:] - depths[:-1]) ** 2).sum())
+
+
+def _descend(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: np.ndarray, lengths: np.ndarray,
+             elevation_degrees: float | None) -> tuple[str, int]:
+    """Sweep ``signs`` (in place) to a local minimum, re-estimating the elevation between rounds."""
+    if elevation_degrees is not None:
+        clip.elevation, method, rounds = float(elevation_degrees), "user", 1
+    else:
+        method, rounds = "estimated from the legs", 3
+    sweeps = 0
+    for round_ in range(rounds):
+        for _ in range(MAX_SWEEPS):
+            sweeps += 1
+            if not _sweep(clip, signs, moves, user_signs, lengths):
+                break
+        if method == "user" or round_ == rounds - 1:
+            break
+        estimate = estimate_elevation(bone_vectors(clip.bone_xy, clip.depths(signs)), clip.model)
+        if estimate is None:
+            method = "level (no legs to estimate it)"
+            break
+        estimate = float(np.clip(estimate, *ELEVATION_LIMITS))
+        if abs(estimate - clip.elevation) < 1.0:
+            clip.elevation = estimate
+            break
+        clip.elevation = estimate
+    return method, sweeps
 
 
 def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, user_signs: np.ndarray | None = None,
@@ -210,31 +294,27 @@ def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, u
     clip = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
     is_bone = parents >= 0
     free = is_bone & ~clip.fixed.all(axis=0)
-    signs = np.where(user_signs != 0, user_signs, 1).astype(np.int8)
-    signs[:, ~is_bone] = 0
     moves = _moves(parents, free)
     lengths = model.lengths
-    if elevation_degrees is not None:
-        clip.elevation, method, rounds = float(elevation_degrees), "user", 1
-    else:
-        method, rounds = "estimated from the legs", 3
-    sweeps = 0
-    for round_ in range(rounds):
-        for _ in range(MAX_SWEEPS):
-            sweeps += 1
-            if not _sweep(clip, signs, moves, user_signs, lengths):
-                break
-        if method == "user" or round_ == rounds - 1:
-            break
-        estimate = estimate_elevation(bone_vectors(bone_xy, clip.depths(signs)), model)
-        if estimate is None:
-            method = "level (no legs to estimate it)"
-            break
-        estimate = float(np.clip(estimate, *ELEVATION_LIMITS))
-        if abs(estimate - clip.elevation) < 1.0:
-            clip.elevation = estimate
-            break
-        clip.elevation = estimate
+    best = None
+    for start in STARTS:
+        trial = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
+        signs = np.where(user_signs != 0, user_signs, start).astype(np.int8)
+        signs[:, ~is_bone] = 0
+        method, sweeps = _descend(trial, signs, moves, user_signs, lengths, elevation_degrees)
+        energy = total_energy(trial, signs, free, lengths)
+        if best is None or energy < best[0]:
+            best = (energy, trial, signs, method, sweeps)
+    _, clip, signs, method, sweeps = best
+    for _ in range(LEAN_ROUNDS if model.sagittal.size and model.lateral.shape[0] else 0):
+        # Each bone's usual lean off the midplane (an arm held out, a rig's sideways toe),
+        # learnt from the clip's own solution, is what the next solve expects of it.
+        lean = np.clip(sagittal_lean(bone_vectors(bone_xy, clip.depths(signs)), model), -LEAN_LIMIT, LEAN_LIMIT)
+        model = dataclasses.replace(model, sagittal_offset=lean)
+        elevation = clip.elevation
+        clip = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
+        _, more = _descend(clip, signs, moves, user_signs, lengths, elevation)
+        sweeps += more
     margin = _margins(clip, signs, free, user_signs, lengths)
     margin[:, ~free] = np.inf
     return SignSolution(signs, margin, clip.elevation, method, sweeps)
