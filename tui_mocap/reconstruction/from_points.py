@@ -169,8 +169,8 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
     scale, scale_method, lengths, distance = estimate.scale, estimate.method, estimate.lengths, None
     camera = options.camera
     if options.refine or camera.is_pinhole:
-        positions, scale, lengths, distance = _refined(positions, used, xy, origin, filled, definition, estimate, camera,
-                                                       fixed_scale=options.scale is not None)
+        positions, scale, lengths, distance = _refined(positions, used, xy, origin, definition, estimate, camera,
+                                                       options.scale is not None, user_signs, options.typed_depth)
         scale_method = ("user" if options.scale is not None else "least squares") + (", pinhole distance" if camera.is_pinhole else "")
         clamped = np.zeros_like(clamped)
 
@@ -185,13 +185,16 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
                           margin, elevation, elevation_method, camera, distance, options.refine or camera.is_pinhole)
 
 
-def _refined(positions: np.ndarray, used: np.ndarray, xy: np.ndarray, origin: np.ndarray, filled: np.ndarray,
-             definition: SkeletonDefinition, estimate, camera: CameraModel, fixed_scale: bool):
+def _refined(positions: np.ndarray, used: np.ndarray, xy: np.ndarray, origin: np.ndarray, definition: SkeletonDefinition,
+             estimate, camera: CameraModel, fixed_scale: bool, user_signs: np.ndarray, typed_depth: np.ndarray | None):
     """The least-squares positions (in the orthographic frame's pixels), scale, lengths and
-    (pinhole) distance, starting from the sign-resolved orthographic ``positions``."""
+    (pinhole) distance, starting from the sign-resolved orthographic ``positions``; the
+    user's signs and typed depths are kept."""
     parents = definition.parents
+    constraints = dict(user_signs=user_signs, typed_depth=typed_depth)
     if not camera.is_pinhole:
-        fit = refine_clip(xy, positions, parents, estimate.lengths, camera, estimate.scale, fixed_scale=fixed_scale)
+        fit = refine_clip(xy, positions, parents, estimate.lengths, camera, estimate.scale, fixed_scale=fixed_scale,
+                          **constraints)
         lengths = fit.lengths / fit.scale
         return fit.positions, fit.scale, lengths, None
     focal = camera.focal_pixels
@@ -199,7 +202,7 @@ def _refined(positions: np.ndarray, used: np.ndarray, xy: np.ndarray, origin: np
     centre = camera.principal_point
     depth = distance - positions[..., 2] / estimate.scale
     initial = np.stack([(used[..., 0] - centre[0]) * depth / focal, (centre[1] - used[..., 1]) * depth / focal, -depth], axis=-1)
-    fit = refine_clip(used, initial, parents, estimate.lengths, camera, estimate.scale)
+    fit = refine_clip(used, initial, parents, estimate.lengths, camera, estimate.scale, **constraints)
     pixels = focal / fit.distance
     world = np.stack([fit.positions[..., 0] * pixels + centre[0] - origin[0], fit.positions[..., 1] * pixels + origin[1] - centre[1],
                       (fit.positions[..., 2] + fit.distance) * pixels], axis=-1)

@@ -33,10 +33,38 @@ LENGTH_SIGMA = 1.0  # px
 HUBER_K = 3.0  # bone-length residuals (in LENGTH_SIGMA) beyond which they count linearly
 MIN_ACCELERATION_SIGMA = 0.5  # px per frame squared
 ACCELERATION_PERCENTILE = 90.0
+EXCESS_PERCENTILE = 90.0  # of a bone's drawn length past its length: see length_sigma
 MAX_ITERATIONS = 10
 # An iteration that lowers the cost by less than this fraction ends the fit: on 1000 frames
 # of the horse the cost was within 0.1% of its 15-iteration value after 6 iterations.
 TOLERANCE = 1e-3
+# The user's depth signs: after every step a bone that leans less than SIGN_MARGIN_PIXELS
+# its way is set to that (its descendants move with it); in the step itself every pixel
+# short costs (1 / HARD_SIGN_SIGMA_PIXELS)², so the step already respects the signs it
+# touches. A smaller sigma made steps that cross other bones' signs (outside the
+# linearisation) cost so much that none was accepted.
+HARD_SIGN_SIGMA_PIXELS = 0.1
+SIGN_MARGIN_PIXELS = 0.05
+# Typed depths likewise: set exactly after every step, and in the step held to about this
+# (much tighter and the damping of the scale, which a typed depth in pixels moves with,
+# choked the scale's steps).
+TYPED_SIGMA_PIXELS = 0.1
+# Weight of the uniform-direction prior (see _Problem.prior_cost) per bone and frame; below
+# 1 as neighbouring frames are far from independent draws. Chosen on the development
+# captures (two dogs, CMU 01_01; bench/bench_depth.py): 0, 0.1, 0.3, 1 and 3 gave from
+# 15 degrees above, with the true signs, 2.46, 2.44, 2.49, 2.67, 3.34 degrees (mean of the
+# clips' medians) and p95 9.8, 9.6, 9.9, 10.4, 11.3; with solved signs 0.3 was best.
+DIRECTION_PRIOR = 0.3
+# A bone whose depth the marks put within the noise of the image plane (noise_depth) on at
+# least PLANE_SHARE of the clip's frames lies in the plane as far as the marks can tell: on
+# those frames its depth pays (depth / (PLANE_FRACTION * length))². Without it, noise on a
+# side-on clip is absorbed by leaning such bones out of the plane and raising the scale
+# (a standing animal seen side-on, 1 px noise: scale +5.7%, legs 19 degrees out of the
+# plane; tests/test_refine.py). On the development captures, applied on every frame within
+# the noise (share 0) it cost up to 1.4 degrees from above (the start's scale is low there,
+# so bones start in the plane that are not); at share 0.8, 0.3 degrees.
+PLANE_FRACTION = 0.2
+PLANE_SHARE = 0.8
 
 
 @dataclass(frozen=True)
@@ -61,6 +89,36 @@ def huber(residuals: np.ndarray) -> np.ndarray:
     return np.where(size <= HUBER_K, size**2, 2 * HUBER_K * size - HUBER_K**2)
 
 
+def noise_depth(lengths: np.ndarray, unit_pixels: float = 1.0) -> np.ndarray:
+    """The depth a bone lying in the image plane gets from its marks being one
+    ``LENGTH_SIGMA`` too close together: ``sqrt(L² - (L - sigma)²) ~ sqrt(2 L sigma)``, in the
+    lengths' units (``unit_pixels`` pixels each).
+
+    >>> noise_depth(np.array([50.0])).tolist()
+    [10.0]
+    """
+    return np.sqrt(2 * np.maximum(lengths, 0.0) * LENGTH_SIGMA / unit_pixels)
+
+
+def length_sigma(initial: np.ndarray, parents: np.ndarray, lengths: np.ndarray, floor: float) -> np.ndarray:
+    """Per bone (joints with a parent, in order): how far its drawn length runs past its
+    length (``EXCESS_PERCENTILE`` over the clip), at least ``floor``. Two marks with a
+    bending trunk, tail or spine between them are not a rigid bone: drawn longer than
+    their median length on many frames, they would pull the scale up (the rigid bones
+    absorb a larger scale by leaning out of the image plane, at no cost), so they count
+    as much less sure. ``initial`` are the starting positions, which lie on the marks'
+    lines of sight with every bone at least its length (longer where the depth clamped).
+
+    >>> start = np.array([[[0.0, 0, 0], [10.0, 0, 0]], [[0.0, 0, 0], [12.0, 0, 0]]])
+    >>> length_sigma(start, np.array([-1, 0]), np.array([np.nan, 10.0]), 1.0).tolist()
+    [1.8]
+    """
+    bones = np.flatnonzero(parents >= 0)
+    drawn = np.linalg.norm(initial[:, bones] - initial[:, parents[bones]], axis=-1)
+    excess = np.nan_to_num(drawn - lengths[bones][None, :], nan=0.0)
+    return np.maximum(np.percentile(np.maximum(excess, 0.0), EXCESS_PERCENTILE, axis=0), floor)
+
+
 def acceleration_sigma(points: np.ndarray) -> np.ndarray:
     """Per joint: a high percentile (``ACCELERATION_PERCENTILE``) of the size of the marks'
     second differences in pixels, at least ``MIN_ACCELERATION_SIGMA``. A joint's depth
@@ -76,10 +134,18 @@ def acceleration_sigma(points: np.ndarray) -> np.ndarray:
     return np.maximum(np.nanpercentile(second, ACCELERATION_PERCENTILE, axis=0), MIN_ACCELERATION_SIGMA)
 
 
+@dataclass(frozen=True)
+class _SignTerm:
+    target: np.ndarray  # (frames, bones) +1 towards the camera, -1 away, 0 free
+    sigma: np.ndarray  # positions' units, broadcast to target
+    margin: float
+    hard: bool
+
+
 class _Problem:
     """Positions ``base + depth * direction``; residuals and their Jacobian."""
 
-    def __init__(self, base, direction, parents, lengths, free_scale, length_sigma, accel_sigma):
+    def __init__(self, base, direction, parents, lengths, free_scale, length_sigma, accel_sigma, unit_pixels=1.0):
         self.base, self.direction = base, direction  # (frames, joints, 3) each
         self.frames, self.joints = base.shape[:2]
         self.bones = np.flatnonzero(parents >= 0)
@@ -88,9 +154,29 @@ class _Problem:
         self.known_lengths = np.where(known, lengths[self.bones], 0.0)
         self.unknown = np.flatnonzero(~known)
         self.free_scale = free_scale
-        self.length_sigma = length_sigma
+        self.length_sigma = np.broadcast_to(np.asarray(length_sigma, np.float64), self.bones.shape)  # per bone
         self.accel_sigma = accel_sigma  # (joints,)
         self.extra = int(free_scale) + self.unknown.size
+        self.unit_pixels = unit_pixels  # pixels per unit of the positions
+        self.sign_terms: list[_SignTerm] = []
+        self.typed = self.typed_given = None
+        self.prior_count = 0.0
+        self.plane_sigma = None  # (bones,) see refine_clip's plane_fraction
+
+    def keep_signs(self, target: np.ndarray, sigma, margin: float = 0.0, hard: bool = False) -> None:
+        """Pay ``((target * depth - margin) / sigma)²`` where a bone's depth (``target`` +1:
+        towards the camera) falls short of ``margin``; ``target (frames, joints)``, 0: free.
+        ``hard``: also clamped after every step (:meth:`project`)."""
+        target = np.asarray(target, np.float64)[:, self.bones]
+        if np.any(target != 0):
+            self.sign_terms.append(_SignTerm(target, np.asarray(sigma, np.float64), float(margin), hard))
+
+    def keep_typed(self, typed: np.ndarray) -> None:
+        """Bone depths the user typed ``(frames, joints)`` in length units (NaN: free)."""
+        typed = np.asarray(typed, np.float64)[:, self.bones]
+        if np.isfinite(typed).any():
+            self.typed_given = np.isfinite(typed)
+            self.typed = np.where(self.typed_given, typed, 0.0)
 
     def positions(self, depth):
         return self.base + depth[..., None] * self.direction
@@ -101,6 +187,35 @@ class _Problem:
         lengths[self.unknown] = extra[int(self.free_scale):]
         return lengths
 
+    def project(self, depth, extra, scale):
+        """``depth`` with the user's signs and typed depths made to hold exactly: each bone's
+        depth clamped to its sign's margin or set to its typed value, root to leaves."""
+        hard = [sign for sign in self.sign_terms if sign.hard]
+        if not hard and self.typed is None:
+            return depth
+        dz = self.bone_depths(self.positions(depth))
+        wanted = dz.copy()
+        for sign in hard:
+            wanted = np.where((sign.target != 0) & (sign.target * wanted < sign.margin), sign.target * sign.margin, wanted)
+        if self.typed is not None:
+            unit = extra[0] if self.free_scale else scale
+            wanted = np.where(self.typed_given, self.typed * unit, wanted)
+        if np.array_equal(wanted, dz):
+            return depth
+        return self.with_bone_depths(depth, wanted)
+
+    def with_bone_depths(self, depth, wanted):
+        """``depth`` moved along the lines of sight so that the bones' depths are ``wanted
+        (frames, bones)``; the roots stay."""
+        z = self.positions(depth)[..., 2].copy()
+        for slot in range(self.bones.size):  # joints are in definition order: parents first
+            z[:, self.bones[slot]] = z[:, self.bone_parents[slot]] + wanted[:, slot]
+        return (z - self.base[..., 2]) / self.direction[..., 2]
+
+    def bone_depths(self, p):
+        """Each bone's depth (towards the camera) in the positions' units, ``(frames, bones)``."""
+        return p[:, self.bones, 2] - p[:, self.bone_parents, 2]
+
     def residuals(self, depth, extra, scale):
         p = self.positions(depth)
         vectors = p[:, self.bones] - p[:, self.bone_parents]
@@ -108,9 +223,45 @@ class _Problem:
         accel = (p[2:] - 2 * p[1:-1] + p[:-2]) / self.accel_sigma[None, :, None]
         return bone, accel
 
+    def depth_residuals(self, depth, extra, scale):
+        """The sign and typed-depth residuals, each ``(frames, bones)`` (0 where they do not apply)."""
+        dz = self.bone_depths(self.positions(depth))
+        terms = []
+        for sign in self.sign_terms:
+            terms.append(np.where(sign.target != 0, np.minimum(sign.target * dz - sign.margin, 0.0), 0.0) / sign.sigma)
+        if self.typed is not None:
+            unit = extra[0] if self.free_scale else scale
+            terms.append(np.where(self.typed_given, dz - self.typed * unit, 0.0) / TYPED_SIGMA_PIXELS * self.unit_pixels)
+        if self.plane_sigma is not None:
+            terms.append(dz / self.plane_sigma)
+        return terms
+
     def cost(self, depth, extra, scale):
         bone, accel = self.residuals(depth, extra, scale)
-        return float(np.sum(huber(bone)) + np.sum(accel**2))
+        total = float(np.sum(huber(bone)) + np.sum(accel**2))
+        total += sum(float(np.sum(r**2)) for r in self.depth_residuals(depth, extra, scale))
+        return total + self.prior_cost(depth, extra)
+
+    def prior_cost(self, depth, extra):
+        """Bone directions a priori uniform on the sphere: a bone whose full length is ``L``
+        pixels has its depth uniform over ``[-L, L]``, so every bone on every frame costs
+        ``2 log L`` (the cost is minus twice the log likelihood). Without it nothing in the
+        data stops the scale from growing on a clip whose bones stay in the image plane:
+        a longer bone just leans out of the plane at no cost (see ``DIRECTION_PRIOR``)."""
+        if not self.prior_count:
+            return 0.0
+        if self.free_scale:
+            return 2 * self.prior_count * float(np.log(max(extra[0], 1e-12)))
+        return -2 * self.prior_count * float(np.log(max(np.mean(depth), 1e-12)))
+
+    def prior_gradient(self, depth, extra):
+        """Half the gradient of :meth:`prior_cost` (the normal equations' ``Jᵀr`` convention):
+        for the scale, and for every depth."""
+        if not self.prior_count:
+            return 0.0, 0.0
+        if self.free_scale:
+            return self.prior_count / max(extra[0], 1e-12), 0.0
+        return 0.0, -self.prior_count / max(float(np.mean(depth)), 1e-12) / depth.size
 
     def normal_equations(self, depth, extra, scale):
         """Banded ``JᵀJ`` of the depths (lower form), the dense coupling blocks and ``Jᵀr``."""
@@ -126,35 +277,58 @@ class _Problem:
         frame_start = (np.arange(frames) * joints)[:, None]
         child = frame_start + self.bones[None, :]
         parent = frame_start + self.bone_parents[None, :]
-        # Iteratively reweighted: a residual past HUBER_K counts linearly (see huber).
-        root_weight = np.sqrt(np.minimum(1.0, HUBER_K / np.maximum(np.abs(bone), 1e-12)))
-        bone = bone * root_weight
-        jc = np.sum(unit * self.direction[:, self.bones], axis=-1) / self.length_sigma * root_weight
-        jp = -np.sum(unit * self.direction[:, self.bone_parents], axis=-1) / self.length_sigma * root_weight
         low, high = np.minimum(child, parent), np.maximum(child, parent)
-        # band[i - j, j] = A[i, j] for i >= j, accumulated flat as (i - j) * n + j.
-        band_index += [child.ravel(), parent.ravel(), ((high - low) * n + low).ravel()]
-        band_value += [(jc * jc).ravel(), (jp * jp).ravel(), (jc * jp).ravel()]
-        grad_index += [child.ravel(), parent.ravel()]
-        grad_value += [(jc * bone).ravel(), (jp * bone).ravel()]
         coupling = np.zeros((n, self.extra))
         dense = np.zeros((self.extra, self.extra))
         extra_gradient = np.zeros(self.extra)
+
+        def add_pair_terms(residual, jc, jp, columns):
+            """Residuals ``(frames, bones)`` that each depend on one bone's two joints (and
+            linearly on the extra unknowns, ``columns`` their derivatives)."""
+            band_index.extend([child.ravel(), parent.ravel(), ((high - low) * n + low).ravel()])
+            band_value.extend([(jc * jc).ravel(), (jp * jp).ravel(), (jc * jp).ravel()])
+            grad_index.extend([child.ravel(), parent.ravel()])
+            grad_value.extend([(jc * residual).ravel(), (jp * residual).ravel()])
+            for k, column in enumerate(columns):
+                if column is None:
+                    continue
+                coupling[:, k] += (np.bincount(child.ravel(), (jc * column).ravel(), n)
+                                   + np.bincount(parent.ravel(), (jp * column).ravel(), n))
+                extra_gradient[k] += np.sum(column * residual)
+                for m, other in enumerate(columns):
+                    if other is not None:
+                        dense[k, m] += np.sum(column * other)
+
+        # Iteratively reweighted: a residual past HUBER_K counts linearly (see huber).
+        root_weight = np.sqrt(np.minimum(1.0, HUBER_K / np.maximum(np.abs(bone), 1e-12)))
+        jc = np.sum(unit * self.direction[:, self.bones], axis=-1) / self.length_sigma * root_weight
+        jp = -np.sum(unit * self.direction[:, self.bone_parents], axis=-1) / self.length_sigma * root_weight
         # Each extra unknown enters the bone residuals linearly: d r / d extra = -length / sigma.
         columns = []
         if self.free_scale:
-            columns.append(np.broadcast_to(-self.known_lengths / self.length_sigma, bone.shape))
+            columns.append(np.broadcast_to(-self.known_lengths / self.length_sigma, bone.shape) * root_weight)
         for slot in self.unknown:
             column = np.zeros(bone.shape)
-            column[:, slot] = -1.0 / self.length_sigma
-            columns.append(column)
-        columns = [column * root_weight for column in columns]
-        for k, column in enumerate(columns):
-            coupling[:, k] = (np.bincount(child.ravel(), (jc * column).ravel(), n)
-                              + np.bincount(parent.ravel(), (jp * column).ravel(), n))
-            extra_gradient[k] = np.sum(column * bone)
-            for m, other in enumerate(columns):
-                dense[k, m] = np.sum(column * other)
+            column[:, slot] = -1.0 / self.length_sigma[slot]
+            columns.append(column * root_weight)
+        add_pair_terms(bone * root_weight, jc, jp, columns)
+
+        dz_child = self.direction[:, self.bones, 2]
+        dz_parent = -self.direction[:, self.bone_parents, 2]
+        residuals = self.depth_residuals(depth, extra, scale)
+        for sign, residual in zip(self.sign_terms, residuals):
+            active = (residual < 0) * sign.target / sign.sigma
+            add_pair_terms(residual, active * dz_child, active * dz_parent, [None] * self.extra)
+        if self.typed is not None:
+            weight = np.where(self.typed_given, self.unit_pixels / TYPED_SIGMA_PIXELS, 0.0)
+            typed_columns = [None] * self.extra
+            if self.free_scale:
+                typed_columns[0] = -np.where(self.typed_given, self.typed, 0.0) * weight
+            add_pair_terms(residuals[len(self.sign_terms)], weight * dz_child, weight * dz_parent, typed_columns)
+        if self.plane_sigma is not None:
+            weight = 1.0 / self.plane_sigma
+            add_pair_terms(residuals[-1], weight * dz_child, weight * dz_parent, [None] * self.extra)
+
         if frames >= 3:
             weight = 1.0 / self.accel_sigma  # (joints,)
             coefficients = (1.0, -2.0, 1.0)
@@ -170,6 +344,10 @@ class _Problem:
                 grad_value.append((coefficients[s] * np.sum(d[s] * accel, axis=-1)).ravel())
         band = np.bincount(np.concatenate(band_index), np.concatenate(band_value), size).reshape(bandwidth + 1, n)
         gradient = np.bincount(np.concatenate(grad_index), np.concatenate(grad_value), n)
+        scale_part, depth_part = self.prior_gradient(depth, extra)
+        if self.free_scale:
+            extra_gradient[0] += scale_part
+        gradient += depth_part
         return band, gradient, coupling, dense, extra_gradient
 
     def step(self, depth, extra, scale, damping):
@@ -188,6 +366,7 @@ class _Problem:
 
 
 def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations):
+    depth = problem.project(depth, extra, scale)
     cost = before = problem.cost(depth, extra, scale)
     damping = 1e-4
     iterations = 0
@@ -197,8 +376,8 @@ def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations)
         except LinAlgError:
             damping *= 10
             continue
-        trial_depth = depth + step.reshape(depth.shape)
         trial_extra = extra + extra_step
+        trial_depth = problem.project(depth + step.reshape(depth.shape), trial_extra, scale)
         trial = problem.cost(trial_depth, trial_extra, scale)
         if trial < cost:
             improvement = (cost - trial) / max(cost, 1e-12)
@@ -215,7 +394,9 @@ def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations)
 
 def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, lengths: np.ndarray,
                 camera: CameraModel, scale: float, fixed_scale: bool = False,
-                max_iterations: int = MAX_ITERATIONS) -> Refinement:
+                max_iterations: int = MAX_ITERATIONS, user_signs: np.ndarray | None = None,
+                typed_depth: np.ndarray | None = None, direction_prior: float = DIRECTION_PRIOR,
+                plane_fraction: float = PLANE_FRACTION, plane_share: float = PLANE_SHARE) -> Refinement:
     """Refine ``initial (frames, joints, 3)`` on the lines of sight of ``points (frames, joints, 2)``.
 
     Orthographic: ``points`` and ``initial`` are pixels about an origin the caller chose
@@ -223,6 +404,11 @@ def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, le
     ``scale`` the starting pixels per unit (kept when ``fixed_scale``). Pinhole: ``points``
     are image pixels, ``initial`` camera coordinates in length units, and ``scale`` the
     pixels per unit at the subject (it sizes the tolerances).
+
+    ``user_signs (frames, joints)`` (+1 towards the camera, -1 away, 0 free) are kept: the
+    bone leans that way by at least ``SIGN_MARGIN_PIXELS``. ``typed_depth`` (length units,
+    NaN free) are kept as the bone's depth from its parent. ``direction_prior``,
+    ``plane_fraction`` and ``plane_share`` are for measuring (see their constants).
     """
     points = np.asarray(points, np.float64)
     initial = np.asarray(initial, np.float64)
@@ -243,7 +429,17 @@ def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, le
         depth = initial[..., 2].copy()
         unit_pixels = 1.0
         free_scale = not fixed_scale
-    problem = _Problem(base, direction, parents, lengths, free_scale, LENGTH_SIGMA / unit_pixels, accel / unit_pixels)
+    start_scale = 1.0 if camera.is_pinhole else float(scale)
+    sigma = length_sigma(initial, parents, lengths * start_scale, LENGTH_SIGMA / unit_pixels)
+    problem = _Problem(base, direction, parents, lengths, free_scale, sigma, accel / unit_pixels, unit_pixels)
+    is_bone = parents >= 0
+    if user_signs is not None:
+        problem.keep_signs(np.where(is_bone[None, :], user_signs, 0), HARD_SIGN_SIGMA_PIXELS / unit_pixels,
+                           SIGN_MARGIN_PIXELS / unit_pixels, hard=True)
+    if typed_depth is not None:
+        problem.keep_typed(np.where(is_bone[None, :], typed_depth, np.nan))
+    if direction_prior > 0 and (free_scale or camera.is_pinhole):  # a scale the user gave is not fitted
+        problem.prior_count = direction_prior * frames * (problem.bones.size - problem.unknown.size)
     extra = []
     if free_scale:
         extra.append(scale)
@@ -251,6 +447,14 @@ def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, le
         bone = problem.bones[slot]
         extra.append(float(np.median(np.linalg.norm(initial[:, bone] - initial[:, parents[bone]], axis=-1))))
     multiplier = 1.0 if camera.is_pinhole else float(scale)  # of the known lengths when the scale is not free
+    start_lengths = problem.lengths(np.array(extra, np.float64), multiplier)
+    if plane_fraction > 0:
+        # Where the marks put a bone in the image plane (its depth within the noise), the
+        # data cannot tell a lean from noise: keep it near the plane unless the rest of the
+        # fit says otherwise.
+        in_plane = np.abs(problem.bone_depths(problem.positions(depth))) < noise_depth(start_lengths, unit_pixels)
+        in_plane &= np.mean(in_plane, axis=0) >= plane_share
+        problem.plane_sigma = np.where(in_plane, plane_fraction * np.maximum(start_lengths, LENGTH_SIGMA / unit_pixels), np.inf)
     depth, extra, iterations, before, after = _levenberg_marquardt(problem, depth, np.array(extra, np.float64), multiplier,
                                                                    max_iterations)
     positions = problem.positions(depth)
