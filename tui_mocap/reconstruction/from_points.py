@@ -169,9 +169,13 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
     scale, scale_method, lengths, distance = estimate.scale, estimate.method, estimate.lengths, None
     camera = options.camera
     if options.refine or camera.is_pinhole:
+        # A scale the user gave, or measured on the frame the user says is side-on, is kept:
+        # on a clip whose bones stay in the image plane the fit cannot tell a larger scale
+        # from bones leaning out of the plane, and noise tips it that way (refine.py).
+        user_scale = options.scale is not None or options.side_on_frame is not None
         positions, scale, lengths, distance = _refined(positions, used, xy, origin, definition, estimate, camera,
-                                                       options.scale is not None, user_signs, options.typed_depth)
-        scale_method = ("user" if options.scale is not None else "least squares") + (", pinhole distance" if camera.is_pinhole else "")
+                                                       user_scale, user_signs, options.typed_depth)
+        scale_method = (estimate.method if user_scale else "least squares") + (", pinhole distance" if camera.is_pinhole else "")
         clamped = np.zeros_like(clamped)
 
     rest = positions[rest_frame]

@@ -7,10 +7,14 @@ pixel's ray), so the unknowns are one depth per joint per frame, plus the scale
 the units and the fit gives the distance) and the length of every bone the skeleton
 gives none for. Residuals, each over its expected size:
 
-- bone length: the bone against its constant length (``LENGTH_SIGMA`` px);
+- bone length: the bone against its constant length (``LENGTH_SIGMA`` px, more for marks
+  that are not a rigid bone, see :func:`length_sigma`);
 - smoothness: each joint's 3D acceleration against the clip's own typical 2D acceleration
   (robust spread of the marks' second differences, per joint), so fast motion is not
-  flattened and slow motion is not left noisy.
+  flattened and slow motion is not left noisy;
+- the user's depth signs and typed depths, made to hold exactly after every step;
+- the scale pays for the room a longer bone has to lean out of the image plane
+  (``DIRECTION_PRIOR``), so a side-on clip does not trade its noise for a larger scale.
 
 Solved by Gauss-Newton with a Levenberg-Marquardt damping. Ordered frame by frame, the
 normal matrix of the depths is banded (a bone couples two joints of one frame, an
@@ -55,16 +59,6 @@ TYPED_SIGMA_PIXELS = 0.1
 # 15 degrees above, with the true signs, 2.46, 2.44, 2.49, 2.67, 3.34 degrees (mean of the
 # clips' medians) and p95 9.8, 9.6, 9.9, 10.4, 11.3; with solved signs 0.3 was best.
 DIRECTION_PRIOR = 0.3
-# A bone whose depth the marks put within the noise of the image plane (noise_depth) on at
-# least PLANE_SHARE of the clip's frames lies in the plane as far as the marks can tell: on
-# those frames its depth pays (depth / (PLANE_FRACTION * length))². Without it, noise on a
-# side-on clip is absorbed by leaning such bones out of the plane and raising the scale
-# (a standing animal seen side-on, 1 px noise: scale +5.7%, legs 19 degrees out of the
-# plane; tests/test_refine.py). On the development captures, applied on every frame within
-# the noise (share 0) it cost up to 1.4 degrees from above (the start's scale is low there,
-# so bones start in the plane that are not); at share 0.8, 0.3 degrees.
-PLANE_FRACTION = 0.2
-PLANE_SHARE = 0.8
 
 
 @dataclass(frozen=True)
@@ -87,17 +81,6 @@ def huber(residuals: np.ndarray) -> np.ndarray:
     """
     size = np.abs(residuals)
     return np.where(size <= HUBER_K, size**2, 2 * HUBER_K * size - HUBER_K**2)
-
-
-def noise_depth(lengths: np.ndarray, unit_pixels: float = 1.0) -> np.ndarray:
-    """The depth a bone lying in the image plane gets from its marks being one
-    ``LENGTH_SIGMA`` too close together: ``sqrt(L² - (L - sigma)²) ~ sqrt(2 L sigma)``, in the
-    lengths' units (``unit_pixels`` pixels each).
-
-    >>> noise_depth(np.array([50.0])).tolist()
-    [10.0]
-    """
-    return np.sqrt(2 * np.maximum(lengths, 0.0) * LENGTH_SIGMA / unit_pixels)
 
 
 def length_sigma(initial: np.ndarray, parents: np.ndarray, lengths: np.ndarray, floor: float) -> np.ndarray:
@@ -161,7 +144,6 @@ class _Problem:
         self.sign_terms: list[_SignTerm] = []
         self.typed = self.typed_given = None
         self.prior_count = 0.0
-        self.plane_sigma = None  # (bones,) see refine_clip's plane_fraction
 
     def keep_signs(self, target: np.ndarray, sigma, margin: float = 0.0, hard: bool = False) -> None:
         """Pay ``((target * depth - margin) / sigma)²`` where a bone's depth (``target`` +1:
@@ -232,8 +214,6 @@ class _Problem:
         if self.typed is not None:
             unit = extra[0] if self.free_scale else scale
             terms.append(np.where(self.typed_given, dz - self.typed * unit, 0.0) / TYPED_SIGMA_PIXELS * self.unit_pixels)
-        if self.plane_sigma is not None:
-            terms.append(dz / self.plane_sigma)
         return terms
 
     def cost(self, depth, extra, scale):
@@ -325,9 +305,6 @@ class _Problem:
             if self.free_scale:
                 typed_columns[0] = -np.where(self.typed_given, self.typed, 0.0) * weight
             add_pair_terms(residuals[len(self.sign_terms)], weight * dz_child, weight * dz_parent, typed_columns)
-        if self.plane_sigma is not None:
-            weight = 1.0 / self.plane_sigma
-            add_pair_terms(residuals[-1], weight * dz_child, weight * dz_parent, [None] * self.extra)
 
         if frames >= 3:
             weight = 1.0 / self.accel_sigma  # (joints,)
@@ -395,8 +372,7 @@ def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations)
 def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, lengths: np.ndarray,
                 camera: CameraModel, scale: float, fixed_scale: bool = False,
                 max_iterations: int = MAX_ITERATIONS, user_signs: np.ndarray | None = None,
-                typed_depth: np.ndarray | None = None, direction_prior: float = DIRECTION_PRIOR,
-                plane_fraction: float = PLANE_FRACTION, plane_share: float = PLANE_SHARE) -> Refinement:
+                typed_depth: np.ndarray | None = None, direction_prior: float = DIRECTION_PRIOR) -> Refinement:
     """Refine ``initial (frames, joints, 3)`` on the lines of sight of ``points (frames, joints, 2)``.
 
     Orthographic: ``points`` and ``initial`` are pixels about an origin the caller chose
@@ -407,8 +383,8 @@ def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, le
 
     ``user_signs (frames, joints)`` (+1 towards the camera, -1 away, 0 free) are kept: the
     bone leans that way by at least ``SIGN_MARGIN_PIXELS``. ``typed_depth`` (length units,
-    NaN free) are kept as the bone's depth from its parent. ``direction_prior``,
-    ``plane_fraction`` and ``plane_share`` are for measuring (see their constants).
+    NaN free) are kept as the bone's depth from its parent. ``direction_prior``: see
+    ``DIRECTION_PRIOR`` (a parameter for measuring).
     """
     points = np.asarray(points, np.float64)
     initial = np.asarray(initial, np.float64)
@@ -447,14 +423,6 @@ def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, le
         bone = problem.bones[slot]
         extra.append(float(np.median(np.linalg.norm(initial[:, bone] - initial[:, parents[bone]], axis=-1))))
     multiplier = 1.0 if camera.is_pinhole else float(scale)  # of the known lengths when the scale is not free
-    start_lengths = problem.lengths(np.array(extra, np.float64), multiplier)
-    if plane_fraction > 0:
-        # Where the marks put a bone in the image plane (its depth within the noise), the
-        # data cannot tell a lean from noise: keep it near the plane unless the rest of the
-        # fit says otherwise.
-        in_plane = np.abs(problem.bone_depths(problem.positions(depth))) < noise_depth(start_lengths, unit_pixels)
-        in_plane &= np.mean(in_plane, axis=0) >= plane_share
-        problem.plane_sigma = np.where(in_plane, plane_fraction * np.maximum(start_lengths, LENGTH_SIGMA / unit_pixels), np.inf)
     depth, extra, iterations, before, after = _levenberg_marquardt(problem, depth, np.array(extra, np.float64), multiplier,
                                                                    max_iterations)
     positions = problem.positions(depth)
