@@ -405,8 +405,12 @@ def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, le
         depth = initial[..., 2].copy()
         unit_pixels = 1.0
         free_scale = not fixed_scale
-    start_scale = 1.0 if camera.is_pinhole else float(scale)
-    sigma = length_sigma(initial, parents, lengths * start_scale, LENGTH_SIGMA / unit_pixels)
+    if camera.is_pinhole:
+        # The start is weak perspective, so its bones' lengths follow their distance, not
+        # their rigidity: telling non-rigid marks apart that way cost 1-2 degrees at 3 m.
+        sigma = LENGTH_SIGMA / unit_pixels
+    else:
+        sigma = length_sigma(initial, parents, lengths * float(scale), LENGTH_SIGMA)
     problem = _Problem(base, direction, parents, lengths, free_scale, sigma, accel / unit_pixels, unit_pixels)
     is_bone = parents >= 0
     if user_signs is not None:
