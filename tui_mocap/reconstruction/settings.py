@@ -27,10 +27,10 @@ class ReconstructionSettings:
     elevation_degrees: float | None = None  # None: estimated from the clip
     depth: str = "auto"  # "auto": signs solved over the clip; "kept": the user's signs carried forward
     # Whole-clip least squares after the signs (always with a pinhole camera). Measured
-    # (bench/bench_depth.py, median of five captures, 1 px): from 15 degrees above 3.8 -> 2.6
-    # degrees, wrong signs 25% -> 18%; level 2.5 -> 3.0 degrees. Off by default: on a side-on
-    # clip every bone sits where the length residual is flat, and the fit's answer there
-    # moves with the last digits of the marks.
+    # (bench/bench_depth.py, median of six captures, 1 px, orthographic): from 15 degrees
+    # above 3.4 -> 1.9 degrees, wrong signs 17% -> 8%; level 2.2 -> 2.0. Off by default: it
+    # is not better on every set and view (level, the development clip CMU 01_01 goes
+    # 2.2 -> 2.5 and every development clip's p95 rises by 1-2 degrees).
     refine: bool = False
 
     def __post_init__(self) -> None:
