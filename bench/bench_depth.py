@@ -1,6 +1,6 @@
 """Depth accuracy on real captures the project has never seen, projected like footage.
 
-    python bench/bench_depth.py [--quick]
+    python bench/bench_depth.py [--quick] [--final]
 
 Ground truth: the joints a person would mark on five captures in ../shared/corpus (two
 dogs and CMU 01_01 used while developing the depth priors; the elephant, LAFAN1 and
@@ -130,9 +130,9 @@ def load_clip(path: Path, keep: list[str], bends: dict[str, str]):
     return definition, world[: FRAMES * step : step]
 
 
-def run(quick: bool) -> None:
+def run(quick: bool, final: bool = False) -> None:
     rng = np.random.default_rng(7)
-    clips = CLIPS[:3] if quick else CLIPS
+    clips = CLIPS[:3] if quick else [clip for clip in CLIPS if final or clip[4] != FINAL]
     summary: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
     for label, name, keep, bends, group in clips:
         path = CORPUS / name
@@ -176,4 +176,4 @@ def run(quick: bool) -> None:
 
 
 if __name__ == "__main__":
-    run("--quick" in sys.argv)
+    run("--quick" in sys.argv, "--final" in sys.argv)
