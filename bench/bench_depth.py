@@ -2,22 +2,29 @@
 
     python bench/bench_depth.py [--quick] [--final]
 
-Ground truth: the joints a person would mark on five captures in ../shared/corpus (two
-dogs and CMU 01_01 used while developing the depth priors; the elephant, LAFAN1 and
-CMU 01_03 held out), resampled to ~30 fps, at most FRAMES frames from the start. Each is
-seen from azimuth 45 degrees, level or 15 degrees above, by an orthographic camera
-(subject ~400 px) or a 60 degree pinhole 3 m or 8 m from a person (1.76 and 4.7 body
-sizes for every subject), in a 1280x720 image, with 0 or 1 px of noise, smoothing 3.
+Ground truth: the joints a person would mark on real captures in ../shared/corpus, in
+four sets: development (two dogs, CMU 01_01: the depth priors were built on these), held
+out (the elephant, LAFAN1, CMU 01_03: checked while building), unseen (a third dog, LAFAN1
+ground, Mixamo walking in a circle, Xia walking: first looked at once the priors'
+constants were fixed) and, with ``--final``, a last check run once at the end (CMU boxing,
+Bandai bow, bvh-toolbox walk). Each is resampled to ~30 fps, at most FRAMES frames from
+the start, and seen from azimuth 45 degrees, level or 15 degrees above, by an
+orthographic camera (subject ~400 px) or a 60 degree pinhole 3 m or 8 m from a person
+(1.76 and 4.7 body sizes for every subject), in a 1280x720 image, with 0 or 1 px of
+noise, smoothing 3.
 
 Figures: median and 95th percentile bone-direction error (camera frame, degrees) and the
 share of bones more than 10 degrees out of the image plane whose depth sign is wrong.
 The constants of the depth priors and of the refinement were chosen on the development
-clips only; the held-out figures are the check that they carry over.
+clips only; the other sets are the check that they carry over.
 
-Methods: "true signs" (the baseline: today's reconstruction told every sign); "towards"
-(today's default, no user input); "auto" (depth priors, no user input); "auto+refine";
-"auto+fov" (pinhole views: the camera model given); "1 frame" (auto+refine with the
-first frame's true signs, as a user would set them).
+Methods: "true signs" (the baseline: the reconstruction told every sign, no refinement);
+"towards" (every bone towards the camera: the old default, no user input); "auto" (the
+depth priors' signs, no refinement); "auto+refine" (what ``convert`` does by default: the
+signs, the least-squares refinement, the signs again on its bones and a second fit);
+"auto+fov" (pinhole views: the camera model given); "1 frame" (auto+refine with the first
+frame's true signs, as a user would set them). Figures are printed per clip, then as the
+median over each set of clips (development, held out, unseen) and over all of them.
 """
 
 from __future__ import annotations
@@ -133,7 +140,7 @@ def load_clip(path: Path, keep: list[str], bends: dict[str, str]):
 def run(quick: bool, final: bool = False) -> None:
     rng = np.random.default_rng(7)
     clips = CLIPS[:3] if quick else [clip for clip in CLIPS if final or clip[4] != FINAL]
-    summary: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
+    summary: dict[tuple[str, str, str], list[tuple[float, float, float]]] = {}
     for label, name, keep, bends, group in clips:
         path = CORPUS / name
         if not path.exists():
@@ -166,13 +173,19 @@ def run(quick: bool, final: bool = False) -> None:
                 errors = bone_errors(result.positions, view.camera_positions, definition.parents)
                 wrong = wrong_signs(result.positions, view.camera_positions, definition.parents, view.out_of_plane)
                 figures = (float(np.nanmedian(errors)), float(np.nanpercentile(errors, 95)), 100 * wrong)
-                summary.setdefault((view_label, method), []).append(figures)
+                for where in (group, "all"):
+                    summary.setdefault((where, view_label, method), []).append(figures)
                 extra = f"  elev {result.elevation_degrees:5.1f}" if result.elevation_degrees is not None else ""
                 print(f"  {view_label:22s} {method:12s} {figures[0]:7.2f} {figures[1]:6.1f} {figures[2]:7.1f} {elapsed:5.2f}s{extra}")
-    print("\nmedian over clips of each figure:")
-    for (view_label, method), rows in summary.items():
-        rows = np.array(rows)
-        print(f"  {view_label:22s} {method:12s} {np.nanmedian(rows[:, 0]):7.2f} {np.nanmedian(rows[:, 1]):6.1f} {np.nanmedian(rows[:, 2]):7.1f}")
+    for where in (DEVELOPMENT, HELD_OUT, UNSEEN, FINAL, "all"):
+        rows_of = {(view, method): rows for (group, view, method), rows in summary.items() if group == where}
+        if not rows_of:
+            continue
+        count = len(next(iter(rows_of.values())))
+        print(f"\nmedian over the {count} clips ({where}) of each figure:")
+        for (view_label, method), rows in rows_of.items():
+            rows = np.array(rows)
+            print(f"  {view_label:22s} {method:12s} {np.nanmedian(rows[:, 0]):7.2f} {np.nanmedian(rows[:, 1]):6.1f} {np.nanmedian(rows[:, 2]):7.1f}")
 
 
 if __name__ == "__main__":

@@ -125,13 +125,17 @@ def test_convert_labels_with_a_skeleton_reprojects_onto_them(tmp_path, capsys):
     assert "left_fore_knee" in names and "left_fore_fetlock_End" in names
 
 
-def test_convert_project_folder_to_bvh(tmp_path):
+@pytest.mark.parametrize("refine", ["--no-refine", "--refine"])
+def test_convert_project_folder_to_bvh(tmp_path, refine):
     folder, view = horse_project(tmp_path)
     bvh = tmp_path / "out.bvh"
-    assert main(["convert", str(folder), "-o", str(bvh)]) == 0
+    assert main(["convert", str(folder), "-o", str(bvh), refine]) == 0
     project = read_project_markup(folder)
     assert project.markup.frame_count == 12
     from tui_mocap.reconstruction.from_points import reconstruct_markup
+    from tui_mocap.reconstruction.settings import markup_settings, store_markup_settings
+
+    store_markup_settings(project.markup, markup_settings(project.markup).with_overrides(refine=refine == "--refine"))
     result = reconstruct_markup(project.markup)
     motion = tui_mocap.load(bvh)
     all_names = motion.skeleton.point_names
@@ -139,8 +143,11 @@ def test_convert_project_folder_to_bvh(tmp_path):
     reprojected = world_to_image(points, result.origin)
     error = np.abs(reprojected - view.points).max(axis=(1, 2))
     # The project stores points to 1/1000 px; frame 5 lacks the neck, whose interpolated
-    # guess bends the withers' rigid fit a little.
-    assert np.delete(error, 5).max() < 0.01 and error[5] < 3.0
+    # guess bends the withers' rigid fit a little. Unrefined, every bone is drawn at its
+    # length, so the BVH lands on the marks; the refinement trades up to about a pixel of
+    # that for one length per bone over the clip.
+    exact = refine == "--no-refine"
+    assert np.delete(error, 5).max() < (0.01 if exact else 1.5) and error[5] < 3.0
 
 
 def test_convert_real_hand_labels(tmp_path, capsys):

@@ -191,7 +191,7 @@ def _convert_settings(args: argparse.Namespace, saved=None):
         settings = saved if saved is not None else ReconstructionSettings()
         return settings.with_overrides(scale=args.scale, side_on_frame=args.side_on_frame, smoothing=args.smoothing,
                                        fov_degrees=args.fov, elevation_degrees=args.elevation,
-                                       refine=True if args.refine else None)
+                                       refine=args.refine)
     except SettingsError as error:
         raise UsageError(str(error)) from None
 
@@ -818,9 +818,10 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--elevation", type=float, metavar="DEGREES",
                          help="camera angle above the subject (default: estimated from the clip)")
     convert.add_argument("--report", metavar="FILE.json", help="write what the reconstruction decided to FILE.json")
-    convert.add_argument("--refine", action="store_true",
-                         help="refine the whole clip by least squares after the depth signs (fits the scale; "
-                              "pays when filming from above; always on with --fov)")
+    convert.add_argument("--refine", action=argparse.BooleanOptionalAction, default=None,
+                         help="refine the whole clip by least squares after the depth signs: fits the scale and "
+                              "solves the signs again on its bones (default: the project's setting, else on; "
+                              "always on with --fov)")
     convert.add_argument("--smoothing", type=int, default=None, metavar="FRAMES",
                          help="2D labels or project: moving-average window over frames before reconstruction "
                               "(default: the project's, else 0: off)")

@@ -38,7 +38,7 @@ class ReconstructionSettings:
     elevation_degrees: float | None = None  # camera above (+) or below (-) the subject; None: estimate
     stabilize: bool | None = None  # take the camera's own motion out; None: decide from the footage
     depth: str = "auto"  # "auto": depth signs solved over the clip; "kept": the user's signs carried forward
-    refine: bool = False  # whole-clip least squares after the signs (always with a pinhole camera)
+    refine: bool = True  # whole-clip least squares after the signs (always with a pinhole camera)
     # rectangles (x, y, width, height) in source pixels kept out of the background when following the camera
     stabilize_exclude: tuple[tuple[float, float, float, float], ...] = ()
 
@@ -69,7 +69,7 @@ class ReconstructionSettings:
             elevation_degrees=J.number(data.get("elevation_degrees"), path + ["elevation_degrees"], -90.0, 90.0, optional=True),
             stabilize=None if data.get("stabilize") is None else J.boolean(data["stabilize"], path + ["stabilize"]),
             depth=J.choice(data.get("depth", "auto"), path + ["depth"], DEPTH_MODES),
-            refine=J.boolean(data.get("refine", False), path + ["refine"]),
+            refine=J.boolean(data.get("refine", True), path + ["refine"]),
             stabilize_exclude=_rectangles(data.get("stabilize_exclude", []), path + ["stabilize_exclude"]),
         )
         if settings.camera == "pinhole" and settings.fov_degrees is None:

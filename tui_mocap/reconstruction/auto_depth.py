@@ -280,12 +280,13 @@ def _descend(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs
 
 def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, user_signs: np.ndarray | None = None,
                 fixed_depth: np.ndarray | None = None, elevation_degrees: float | None = None,
-                weights: PriorWeights = PriorWeights()) -> SignSolution:
+                weights: PriorWeights = PriorWeights(), start: np.ndarray | None = None) -> SignSolution:
     """Signs for bones ``bone_xy (frames, joints, 2)`` (X right, Y up) with depth magnitudes
     ``(frames, joints)``, in the same units as ``model.lengths``.
 
     ``user_signs`` (+1 towards the camera, -1 away, 0 free) always win; ``fixed_depth``
     (NaN where free) are depths the user typed. ``elevation_degrees`` None: estimated.
+    ``start`` (frames, joints): an earlier solution to start from instead of :data:`STARTS`.
     """
     frames, joints = magnitudes.shape
     parents = model.parents
@@ -297,9 +298,9 @@ def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, u
     moves = _moves(parents, free)
     lengths = model.lengths
     best = None
-    for start in STARTS:
+    for first in STARTS if start is None else (np.asarray(start, np.int8),):
         trial = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
-        signs = np.where(user_signs != 0, user_signs, start).astype(np.int8)
+        signs = np.where(user_signs != 0, user_signs, first).astype(np.int8)
         signs[:, ~is_bone] = 0
         method, sweeps = _descend(trial, signs, moves, user_signs, lengths, elevation_degrees)
         energy = total_energy(trial, signs, free, lengths)

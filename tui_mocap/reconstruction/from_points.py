@@ -22,8 +22,9 @@ from .points2d import fill_absent, smooth_points
 from .pose import local_rotations, world_rotations
 from .refine import refine_clip
 from .rig import build_rig, rig_motion
-from .scale import estimate_scale
+from .scale import ScaleEstimate, estimate_scale
 
+SECOND_PASSES = 1
 NEAR_PLANE_FRACTION = 0.2  # |dZ| below 20% of the bone (within ~12 degrees of the image plane)
 
 
@@ -177,6 +178,28 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
                                                        user_scale, user_signs, options.typed_depth)
         scale_method = (estimate.method if user_scale else "least squares") + (", pinhole distance" if camera.is_pinhole else "")
         clamped = np.zeros_like(clamped)
+        for _ in range(SECOND_PASSES if options.depth == "auto" else 0):
+            # The first signs were chosen with the first scale estimate (from above no bone is
+            # ever drawn at full length, so it runs low and clamps depths to zero) and, with a
+            # pinhole camera, in a picture perspective distorts. The fit corrects both, so
+            # the signs are chosen again on its bones and the fit runs once more from them.
+            bone_xy = np.where(is_bone[None, :, None], positions[..., :2] - positions[:, parents.clip(0), :2], 0.0)
+            pixel_lengths = np.where(is_bone, scale * np.nan_to_num(lengths), 0.0)
+            magnitudes, _ = depth_magnitudes(bone_xy, pixel_lengths)
+            model = body_model(definition.names, parents, definition.bends, pixel_lengths)
+            typed_depth = None if options.typed_depth is None else np.asarray(options.typed_depth, np.float64) * scale
+            solution = solve_signs(bone_xy, magnitudes, model, user_signs, typed_depth, options.elevation_degrees, start=signs)
+            signs, margin = solution.signs, solution.margin
+            elevation, elevation_method = solution.elevation_degrees, solution.elevation_method
+            bone_depths, typed = _typed_or(signs * magnitudes, options.typed_depth, scale)
+            depth = accumulate_depths(np.where(is_bone, bone_depths, 0.0), parents, np.where(typed, bone_depths, 0.0)[:, root])
+            fitted = ScaleEstimate(scale, lengths, estimate.method)
+            restart = np.concatenate([xy, depth[..., None]], axis=-1)
+            # The scale stays the first fit's: fitting it again from its own output only adds
+            # the noise's pull on it a second time.
+            positions, scale, lengths, distance = _refined(restart, used, xy, origin, definition, fitted, camera,
+                                                           True, user_signs, options.typed_depth)
+            near = (margin < UNSURE_MARGIN) & is_bone[None, :] & (user_signs == 0) & ~typed
 
     rest = positions[rest_frame]
     local = local_rotations(world_rotations(positions, rest, parents), parents)

@@ -26,12 +26,12 @@ class ReconstructionSettings:
     fov_degrees: float | None = None  # horizontal; pinhole only
     elevation_degrees: float | None = None  # None: estimated from the clip
     depth: str = "auto"  # "auto": signs solved over the clip; "kept": the user's signs carried forward
-    # Whole-clip least squares after the signs (always with a pinhole camera). Measured
-    # (bench/bench_depth.py, median of six captures, 1 px, orthographic): from 15 degrees
-    # above 3.4 -> 1.9 degrees, wrong signs 17% -> 8%; level 2.2 -> 2.0. Off by default: it
-    # is not better on every set and view (level, the development clip CMU 01_01 goes
-    # 2.2 -> 2.5 and every development clip's p95 rises by 1-2 degrees).
-    refine: bool = False
+    # Whole-clip least squares after the signs (always with a pinhole camera): it fits the
+    # scale, so perfect points are not clamped, and the signs are solved once more on its
+    # bones. Measured (bench/bench_depth.py, ten captures, 1 px, orthographic, no user
+    # input): from 15 degrees above 2.3 -> 1.9 degrees median, wrong signs 13% -> 4%;
+    # level 2.1 -> 2.0. On by default; off with --no-refine.
+    refine: bool = True
 
     def __post_init__(self) -> None:
         problem = settings_problem(self)
@@ -67,7 +67,7 @@ class ReconstructionSettings:
         smoothing = data.get("smoothing", 0) or 0
         if isinstance(smoothing, bool) or not isinstance(smoothing, int):
             raise SettingsError(f"smoothing: expected a whole number of frames, got {smoothing!r}")
-        refine = data.get("refine", False)
+        refine = data.get("refine", True)
         if not isinstance(refine, bool):
             raise SettingsError(f"refine: expected true or false, got {refine!r}")
         return cls(_number(data, "scale"), side, smoothing, camera, fov, _number(data, "elevation_degrees"),
