@@ -178,12 +178,14 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
                                                        user_scale, user_signs, options.typed_depth)
         scale_method = (estimate.method if user_scale else "least squares") + (", pinhole distance" if camera.is_pinhole else "")
         clamped = np.zeros_like(clamped)
-        for _ in range(SECOND_PASSES if options.depth == "auto" else 0):
-            # The first signs were chosen with the first scale estimate (from above no bone is
-            # ever drawn at full length, so it runs low and clamps depths to zero) and, with a
-            # pinhole camera, in a picture perspective distorts. The fit corrects both, so
-            # the signs are chosen again on its bones and the fit runs once more from them.
-            bone_xy = np.where(is_bone[None, :, None], positions[..., :2] - positions[:, parents.clip(0), :2], 0.0)
+        for _ in range(SECOND_PASSES if options.depth == "auto" and not camera.is_pinhole else 0):
+            # The first signs were chosen with the first scale estimate: from above no bone is
+            # ever drawn at its full length, so it runs low and clamps depths to zero. The
+            # fit corrects it, so the signs are chosen again with its scale and lengths and
+            # the fit runs once more from them, the scale kept (fitting it again from its own
+            # output only adds the noise's pull on it a second time). With a pinhole camera a
+            # second pass paid at 3 m but cost 2-9 degrees at 8 m, where the distance is
+            # barely determined, so there is none.
             pixel_lengths = np.where(is_bone, scale * np.nan_to_num(lengths), 0.0)
             magnitudes, _ = depth_magnitudes(bone_xy, pixel_lengths)
             model = body_model(definition.names, parents, definition.bends, pixel_lengths)
@@ -193,12 +195,10 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
             elevation, elevation_method = solution.elevation_degrees, solution.elevation_method
             bone_depths, typed = _typed_or(signs * magnitudes, options.typed_depth, scale)
             depth = accumulate_depths(np.where(is_bone, bone_depths, 0.0), parents, np.where(typed, bone_depths, 0.0)[:, root])
-            fitted = ScaleEstimate(scale, lengths, estimate.method)
             restart = np.concatenate([xy, depth[..., None]], axis=-1)
-            # The scale stays the first fit's: fitting it again from its own output only adds
-            # the noise's pull on it a second time.
-            positions, scale, lengths, distance = _refined(restart, used, xy, origin, definition, fitted, camera,
-                                                           True, user_signs, options.typed_depth)
+            positions, scale, lengths, distance = _refined(restart, used, xy, origin, definition,
+                                                           ScaleEstimate(scale, lengths, estimate.method), camera, True,
+                                                           user_signs, options.typed_depth)
             near = (margin < UNSURE_MARGIN) & is_bone[None, :] & (user_signs == 0) & ~typed
 
     rest = positions[rest_frame]
