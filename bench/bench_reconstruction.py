@@ -12,7 +12,8 @@ branching joints searched on every frame), rotations and Euler angles. Baseline:
 resulting motion (``tui_mocap.positions``). Target: under 100 ms. Then the whole-clip
 least-squares refinement of the same 1000 x 29 points (``refine_clip``). Target: under 2 s.
 And the same reconstruction with no user signs, every sign solved over the clip
-(``depth="auto"``).
+(``depth="auto"``), and as ``convert`` does it by default (the signs, the refinement, the
+signs again with its scale, the refinement again).
 
 Accuracy, for context: median bone-direction error at 1 px noise with the robust scale,
 the true scale and the literal ``max(d / l)`` scale; tracking error between keyframes 20
@@ -90,6 +91,10 @@ def bench_reconstruction() -> None:
     automatic = ReconstructionOptions(smoothing=3, depth="auto")
     auto = best_of(lambda: reconstruct(noisy, view.definition, options=automatic), 2)
     print(f"  reconstruct, signs solved over the clip    {auto * 1e3:7.2f} ms  ({auto / fk:.1f}x baseline; no user signs)")
+    default = ReconstructionOptions(smoothing=3, depth="auto", refine=True)
+    whole = best_of(lambda: reconstruct(noisy, view.definition, options=default), 2)
+    print(f"  reconstruct as convert does by default     {whole * 1e3:7.2f} ms  ({whole / fk:.1f}x baseline; signs, "
+          "refinement, signs again, refinement)")
     from tui_mocap.reconstruction.camera_model import CameraModel
     from tui_mocap.reconstruction.from_points import image_to_world
     from tui_mocap.reconstruction.refine import refine_clip

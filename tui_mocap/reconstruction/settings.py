@@ -29,7 +29,7 @@ class ReconstructionSettings:
     # Whole-clip least squares after the signs (always with a pinhole camera): it fits the
     # scale, so perfect points are not clamped, and the signs are solved once more on its
     # bones. Measured (bench/bench_depth.py, ten captures, 1 px, orthographic, no user
-    # input): from 15 degrees above 2.3 -> 1.9 degrees median, wrong signs 13% -> 4%;
+    # input): from 15 degrees above 2.3 -> 2.0 degrees median, wrong signs 13% -> 4%;
     # level 2.1 -> 2.0. On by default; off with --no-refine.
     refine: bool = True
 
