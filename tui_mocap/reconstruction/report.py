@@ -43,6 +43,8 @@ def report_lines(report: dict) -> list[str]:
         head += f"; distance {report['distance_lengths']:.3g} units of length"
     if report.get("elevation_degrees") is not None:
         head += f"; elevation {report['elevation_degrees']:.3g} deg ({report['elevation_method']})"
+    if report.get("refined"):
+        head += "; refined by least squares"
     lines = [head]
     for bone in report["bones"]:
         sure = f", {100 * bone['sure_share']:.0f}% sure" if "sure_share" in bone else ""
