@@ -94,6 +94,29 @@ async def _the_settings_dialog_saves_a_pinhole_camera_in_the_project(tmp_path: P
     assert block["smoothing"] == 3 and block["camera"] == "pinhole" and block["fov_degrees"] == 60.0
 
 
+def test_the_settings_dialog_turns_the_refinement_off_and_on(tmp_path: Path) -> None:
+    asyncio.run(_the_settings_dialog_turns_the_refinement_off_and_on(tmp_path))
+
+
+async def _the_settings_dialog_turns_the_refinement_off_and_on(tmp_path: Path) -> None:
+    app = marked_horse(tmp_path)
+    async with app.run_test(size=(80, 24)) as pilot:
+        for expected in (False, True):
+            await pilot.press("R")
+            await pilot.pause()
+            dialog = app.screen
+            refine = dialog.query_one("#refine")
+            assert refine.value is not expected  # on by default, then as saved
+            refine.focus()
+            await pilot.press("space")
+            dialog.query_one("#smoothing").focus()
+            await pilot.press("enter")
+            await pilot.pause()
+            app.session.flush()  # the document saves in the background; the test reads the file
+            data = json.loads((app.session.project.folder / "project.json").read_text())
+            assert data["reconstruction"]["refine"] is expected
+
+
 def test_a_bad_setting_is_told_in_the_dialog_not_saved(tmp_path: Path) -> None:
     asyncio.run(_a_bad_setting_is_told_in_the_dialog_not_saved(tmp_path))
 

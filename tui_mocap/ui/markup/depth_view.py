@@ -8,7 +8,7 @@ from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
 from textual.screen import ModalScreen
-from textual.widgets import Input, Label
+from textual.widgets import Checkbox, Input, Label
 
 from ...markup_editor.depth_check import FramePose
 from ...reconstruction.settings import ORTHOGRAPHIC, PINHOLE, ReconstructionSettings, SettingsError
@@ -68,8 +68,9 @@ class DepthCheckView(RasterWidget):
 
 
 class ReconstructionSettingsPrompt(ModalScreen[ReconstructionSettings | None]):
-    """Scale, side-on frame, smoothing, camera (a field of view makes it a pinhole) and
-    elevation; empty means "found by the reconstruction". Enter saves, escape cancels."""
+    """Scale, side-on frame, smoothing, camera (a field of view makes it a pinhole),
+    elevation and the least-squares refinement; an empty field means "found by the
+    reconstruction". Enter saves, escape cancels."""
 
     DEFAULT_CSS = _DIALOG_CSS.format(name="ReconstructionSettingsPrompt") + \
         "ReconstructionSettingsPrompt .error { color: $error; }"
@@ -95,7 +96,8 @@ class ReconstructionSettingsPrompt(ModalScreen[ReconstructionSettings | None]):
             for key, question in self.FIELDS:
                 yield Label(question)
                 value = values[key]
-                yield Input("" if value is None else f"{value:g}", id=key)
+                yield Input("" if value is None else f"{value:g}", id=key, compact=True)
+            yield Checkbox("Refine by least squares (fits the scale)", self.settings.refine, id="refine", compact=True)
             yield Label("", id="error", classes="error")
             yield Label("enter: save   escape: cancel", classes="hint")
 
@@ -125,7 +127,7 @@ class ReconstructionSettingsPrompt(ModalScreen[ReconstructionSettings | None]):
         values["smoothing"] = values["smoothing"] or 0
         values["camera"] = PINHOLE if values["fov_degrees"] is not None else ORTHOGRAPHIC
         values["depth"] = self.settings.depth
-        values["refine"] = self.settings.refine
+        values["refine"] = self.query_one("#refine", Checkbox).value
         return ReconstructionSettings.from_dict(values)
 
     def action_cancel(self) -> None:
