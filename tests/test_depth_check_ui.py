@@ -147,3 +147,25 @@ async def _the_3d_check_draws_the_root_path_as_filmed_for_a_folder_of_images(tmp
         assert "folder of images" in str(view.tooltip)
         assert view.trail is not None and len(view.trail) == app.session.frame_count
         np.testing.assert_allclose(view.trail[app.session.frame], 0.0, atol=1e-9)  # through this frame's root
+
+
+def test_a_failing_3d_check_is_told_and_the_mark_up_goes_on(tmp_path: Path, monkeypatch) -> None:
+    asyncio.run(_a_failing_3d_check_is_told_and_the_mark_up_goes_on(tmp_path, monkeypatch))
+
+
+async def _a_failing_3d_check_is_told_and_the_mark_up_goes_on(tmp_path: Path, monkeypatch) -> None:
+    import tui_mocap.ui.markup.screen as markup_screen
+
+    def broken(*_args, **_kwargs):
+        raise TypeError("something the solver did not expect")
+
+    monkeypatch.setattr(markup_screen, "solve_clip", broken)
+    app = marked_horse(tmp_path)
+    async with app.run_test(size=(120, 36)) as pilot:
+        await settle_depth_check(pilot)
+        await pilot.pause(0.2)
+        messages = [str(n.message) for n in app._notifications]
+        assert any("3D check: could not solve the clip" in m and "did not expect" in m for m in messages)
+        await pilot.press("full_stop")  # the screen still takes keys: . steps to the next frame
+        await pilot.pause()
+        assert app.session.frame == 1

@@ -2,6 +2,7 @@
 bones stay in the image plane keeps its scale."""
 
 import numpy as np
+import pytest
 
 from tui_mocap.reconstruction.camera_model import CameraModel
 from tui_mocap.reconstruction.depth import depth_magnitudes
@@ -150,3 +151,15 @@ def test_a_bone_drawn_past_its_length_counts_as_less_sure():
     start[:, 2, 0] = 10.0 * (1 + 0.3 * (np.arange(10) % 2))  # every other frame 30% long
     sigma = length_sigma(start, np.array([-1, 0, 0]), np.array([np.nan, 10.0, 10.0]), 1.0)
     assert sigma[0] == 1.0 and sigma[1] > 2.5
+
+
+@pytest.mark.parametrize("frames", [1, 2, 4])
+def test_a_skeleton_with_no_bone_yet_refines_without_failing(frames):
+    # The mark-up's 3D check solves the clip as soon as the root is placed: a lone root
+    # has nothing to refine, and must come back as marked.
+    from tui_mocap.annotation.skeleton_definition import JointSpec, SkeletonDefinition
+
+    definition = SkeletonDefinition((JointSpec("root"),), "ZXY")
+    points = np.full((frames, 1, 2), 5.0)
+    result = reconstruct(points, definition, options=ReconstructionOptions(depth="auto", refine=True))
+    assert result.positions.shape == (frames, 1, 3) and np.isfinite(result.positions).all()

@@ -319,8 +319,9 @@ class _Problem:
             for s in range(3):
                 grad_index.append((index + s * joints).ravel())
                 grad_value.append((coefficients[s] * np.sum(d[s] * accel, axis=-1)).ravel())
-        band = np.bincount(np.concatenate(band_index), np.concatenate(band_value), size).reshape(bandwidth + 1, n)
-        gradient = np.bincount(np.concatenate(grad_index), np.concatenate(grad_value), n)
+        # bincount gives integers when it has no weights at all (a lone root, under 3 frames).
+        band = np.bincount(np.concatenate(band_index), np.concatenate(band_value), size).astype(np.float64).reshape(bandwidth + 1, n)
+        gradient = np.bincount(np.concatenate(grad_index), np.concatenate(grad_value), n).astype(np.float64)
         scale_part, depth_part = self.prior_gradient(depth, extra)
         if self.free_scale:
             extra_gradient[0] += scale_part

@@ -538,7 +538,12 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         # The camera's motion only from the cache: following it reads the whole source,
         # which writing the BVH does with a progress bar.
         steady = cached_stabilized_points(self.session.project, markup.present_points)
-        clip = solve_clip(markup, frame_time, steady.points if steady.applied else None)
+        try:
+            clip = solve_clip(markup, frame_time, steady.points if steady.applied else None)
+        except Exception as error:  # a failed check must not end the session the user is marking up
+            self.app.call_from_thread(self.notify, f"3D check: could not solve the clip ({type(error).__name__}: {error})",
+                                      severity="error", timeout=6)
+            clip = None
         if steady.applied:
             subtitle = "root path steadied"
         elif steady.pending:
