@@ -163,3 +163,16 @@ def test_a_skeleton_with_no_bone_yet_refines_without_failing(frames):
     points = np.full((frames, 1, 2), 5.0)
     result = reconstruct(points, definition, options=ReconstructionOptions(depth="auto", refine=True))
     assert result.positions.shape == (frames, 1, 3) and np.isfinite(result.positions).all()
+
+
+def test_marks_all_on_one_spot_are_not_refined_and_raise_no_warning():
+    import warnings
+
+    from tui_mocap.annotation.templates import load_template
+
+    definition = load_template("horse")
+    points = np.full((5, len(definition.joints), 2), 10.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        result = reconstruct(points, definition, options=ReconstructionOptions(depth="auto", refine=True))
+    assert not result.refined and np.isfinite(result.positions).all()

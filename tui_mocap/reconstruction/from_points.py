@@ -169,7 +169,9 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
         near &= (is_bone & ~rigid)[None, :] & (user_signs == 0) & ~typed
     scale, scale_method, lengths, distance = estimate.scale, estimate.method, estimate.lengths, None
     camera = options.camera
-    if options.refine or camera.is_pinhole:
+    # Marks with no length between them (every point on one spot) leave nothing to fit.
+    refined = (options.refine or camera.is_pinhole) and estimate.scale > 0
+    if refined:
         # A scale the user gave, or measured on the frame the user says is side-on, is kept:
         # on a clip whose bones stay in the image plane the fit cannot tell a larger scale
         # from bones leaning out of the plane, and noise tips it that way (refine.py).
@@ -209,7 +211,7 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
     motion.warnings.extend(warnings)
     return Reconstruction(motion, positions, used, scale, scale_method, lengths, rest_frame,
                           signs.astype(np.int8), clamped, filled, near, origin, rig.point_names, warnings,
-                          margin, elevation, elevation_method, camera, distance, options.refine or camera.is_pinhole)
+                          margin, elevation, elevation_method, camera, distance, refined)
 
 
 def _refined(positions: np.ndarray, used: np.ndarray, xy: np.ndarray, origin: np.ndarray, definition: SkeletonDefinition,
