@@ -438,7 +438,10 @@ async def test_a_file_from_the_command_line_shows_its_warnings() -> None:
     h = Harness()
     h.app.player._set_motion(motion)
     async with h.app.run_test() as pilot:
-        await pilot.pause()
+        for _ in range(40):  # shown once the screen is up, which a loaded machine takes longer to reach
+            await pilot.pause(0.05)
+            if h.notes:
+                break
         assert ("warning", "line 2: the root is written JOINT, read as ROOT") in h.notes
 
 
