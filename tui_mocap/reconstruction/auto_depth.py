@@ -23,8 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import normalise
-from .priors import (BodyModel, elevation_cost, estimate_elevation, hinge_cost, lateral_cost, left_axis, reference_distances,
+from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, left_axis, reference_distances,
                      rigidity_cost, sagittal_cost, sagittal_lean, smoothness_pair_cost, world_up)
 
 HARD = 1e6  # the cost of contradicting a sign the user set
@@ -87,7 +86,7 @@ class _Clip:
             return None
         bones = bone_vectors(self.bone_xy, self.depths(signs))
         left = left_axis(bones, self.model)
-        return left, normalise(np.cross(left, world_up(self.elevation)))
+        return left, facing(bones, self.model, world_up(self.elevation), left)
 
     def cost(self, signs: np.ndarray, group: np.ndarray | None = None,
              axes: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:

@@ -7,6 +7,7 @@ rest frame, and the lowest point of the clip, so the ground is near Y = 0).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +25,6 @@ from .refine import refine_clip
 from .rig import build_rig, rig_motion
 from .scale import ScaleEstimate, estimate_scale
 
-SECOND_PASSES = 1
 NEAR_PLANE_FRACTION = 0.2  # |dZ| below 20% of the bone (within ~12 degrees of the image plane)
 
 
@@ -114,6 +114,26 @@ def accumulate_depths(bone_depths: np.ndarray, parents: np.ndarray, root_depth: 
     return depth
 
 
+def _in_pixels(typed_depth: np.ndarray | None, scale: float) -> np.ndarray | None:
+    """The user's typed depths (length units, NaN where not typed) in pixels."""
+    return None if typed_depth is None else np.asarray(typed_depth, np.float64) * scale
+
+
+def _joint_depths(bone_depths: np.ndarray, typed_depth: np.ndarray | None, scale: float,
+                  parents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Where the user typed a depth, and each joint's depth ``(frames, joints)`` from the
+    bones' (typed ones in place; a typed root depth sets the root's)."""
+    is_bone = parents >= 0
+    depths, typed = _typed_or(bone_depths, typed_depth, scale)
+    return typed, accumulate_depths(np.where(is_bone, depths, 0.0), parents, np.where(typed, depths, 0.0)[:, ~is_bone])
+
+
+def _unsure(margin: np.ndarray, user_signs: np.ndarray, typed: np.ndarray, is_bone: np.ndarray) -> np.ndarray:
+    """Bones whose solved sign the user should look at: the other sign costs little more,
+    and the user neither set the sign nor typed the depth."""
+    return (margin < UNSURE_MARGIN) & is_bone[None, :] & (user_signs == 0) & ~typed
+
+
 def _typed_or(computed: np.ndarray, typed: np.ndarray | None, scale: float) -> tuple[np.ndarray, np.ndarray]:
     """Bone depths with the user's typed ones (length units) in place, and where they are."""
     if typed is None:
@@ -151,19 +171,18 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
     user_signs = np.zeros((frames, joints), np.int8) if options.signs is None else np.asarray(options.signs, np.int8)
     margin, elevation, elevation_method = None, options.elevation_degrees, "not used"
     if options.depth == "auto":
-        typed_depth = None if options.typed_depth is None else np.asarray(options.typed_depth, np.float64) * estimate.scale
         model = body_model(definition.names, parents, definition.bends, pixel_lengths)
-        solution = solve_signs(bone_xy, magnitudes, model, user_signs, typed_depth, options.elevation_degrees)
+        solution = solve_signs(bone_xy, magnitudes, model, user_signs, _in_pixels(options.typed_depth, estimate.scale),
+                               options.elevation_degrees)
         signs, rigid = solution.signs, np.zeros(joints, bool)
         margin, elevation, elevation_method = solution.margin, solution.elevation_degrees, solution.elevation_method
     else:
         signs, rigid = resolve_signs(bone_xy, magnitudes, parents, user_signs, rest_frame)
-    bone_depths, typed = _typed_or(signs * magnitudes, options.typed_depth, estimate.scale)
-    depth = accumulate_depths(np.where(is_bone, bone_depths, 0.0), parents, np.where(typed, bone_depths, 0.0)[:, root])
+    typed, depth = _joint_depths(signs * magnitudes, options.typed_depth, estimate.scale, parents)
     positions = np.concatenate([xy, depth[..., None]], axis=-1)
     clamped &= is_bone[None, :] & ~typed
     if margin is not None:
-        near = (margin < UNSURE_MARGIN) & is_bone[None, :] & (user_signs == 0) & ~typed
+        near = _unsure(margin, user_signs, typed, is_bone)
     else:
         near = near_plane_passes(magnitudes, pixel_lengths, options.near_plane_fraction)
         near &= (is_bone & ~rigid)[None, :] & (user_signs == 0) & ~typed
@@ -180,7 +199,7 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
                                                        user_scale, user_signs, options.typed_depth)
         scale_method = (estimate.method if user_scale else "least squares") + (", pinhole distance" if camera.is_pinhole else "")
         clamped = np.zeros_like(clamped)
-        for _ in range(SECOND_PASSES if options.depth == "auto" and not camera.is_pinhole else 0):
+        if options.depth == "auto" and not camera.is_pinhole:
             # The first signs were chosen with the first scale estimate: from above no bone is
             # ever drawn at its full length, so it runs low and clamps depths to zero. The
             # fit corrects it, so the signs are chosen again with its scale and lengths and
@@ -190,18 +209,16 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
             # barely determined, so there is none.
             pixel_lengths = np.where(is_bone, scale * np.nan_to_num(lengths), 0.0)
             magnitudes, _ = depth_magnitudes(bone_xy, pixel_lengths)
-            model = body_model(definition.names, parents, definition.bends, pixel_lengths)
-            typed_depth = None if options.typed_depth is None else np.asarray(options.typed_depth, np.float64) * scale
-            solution = solve_signs(bone_xy, magnitudes, model, user_signs, typed_depth, options.elevation_degrees, start=signs)
+            solution = solve_signs(bone_xy, magnitudes, dataclasses.replace(model, lengths=pixel_lengths), user_signs,
+                                   _in_pixels(options.typed_depth, scale), options.elevation_degrees, start=signs)
             signs, margin = solution.signs, solution.margin
             elevation, elevation_method = solution.elevation_degrees, solution.elevation_method
-            bone_depths, typed = _typed_or(signs * magnitudes, options.typed_depth, scale)
-            depth = accumulate_depths(np.where(is_bone, bone_depths, 0.0), parents, np.where(typed, bone_depths, 0.0)[:, root])
+            typed, depth = _joint_depths(signs * magnitudes, options.typed_depth, scale, parents)
             restart = np.concatenate([xy, depth[..., None]], axis=-1)
             positions, scale, lengths, distance = _refined(restart, used, xy, origin, definition,
                                                            ScaleEstimate(scale, lengths, estimate.method), camera, True,
                                                            user_signs, options.typed_depth)
-            near = (margin < UNSURE_MARGIN) & is_bone[None, :] & (user_signs == 0) & ~typed
+            near = _unsure(margin, user_signs, typed, is_bone)
 
     rest = positions[rest_frame]
     local = local_rotations(world_rotations(positions, rest, parents), parents)

@@ -140,9 +140,9 @@ def _depth_below(children: list[np.ndarray], joint: int) -> int:
     return 1 + max((_depth_below(children, c) for c in children[joint]), default=0)
 
 
-def facing(bones: np.ndarray, model: BodyModel, up: np.ndarray) -> np.ndarray:
+def facing(bones: np.ndarray, model: BodyModel, up: np.ndarray, left: np.ndarray | None = None) -> np.ndarray:
     """The body's forward direction ``(frames, 3)`` (zero when it has no left and right):
-    left is ``up x forward``, so forward is ``left x up``.
+    left is ``up x forward``, so forward is ``left x up`` (``left``: :func:`left_axis`, when known).
 
     A person facing the camera has their left on the image's right:
 
@@ -152,7 +152,7 @@ def facing(bones: np.ndarray, model: BodyModel, up: np.ndarray) -> np.ndarray:
     """
     if model.lateral.shape[0] == 0:
         return np.zeros(bones.shape[:1] + (3,))
-    return normalise(np.cross(left_axis(bones, model), up))
+    return normalise(np.cross(left_axis(bones, model) if left is None else left, up))
 
 
 def left_axis(bones: np.ndarray, model: BodyModel) -> np.ndarray:
@@ -232,12 +232,6 @@ def hinge_cost(bones: np.ndarray, model: BodyModel, forward: np.ndarray, only: n
     vertex = normalise(bones[:, model.hinge_joints[chosen]]) - normalise(bones[:, model.hinge_children[chosen]])
     along = np.einsum("fhk,fk->fh", vertex, forward) * model.hinge_bends[chosen]
     return np.maximum(-along, 0.0).sum(axis=1)
-
-
-def rigid_distances(bones: np.ndarray, model: BodyModel) -> np.ndarray:
-    """Distances ``(frames, r)`` between the ends of sibling bones."""
-    a, b = model.rigid_pairs[:, 0], model.rigid_pairs[:, 1]
-    return np.linalg.norm(bones[:, a] - bones[:, b], axis=-1)
 
 
 def reference_distances(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel) -> np.ndarray:

@@ -122,7 +122,6 @@ class _SignTerm:
     target: np.ndarray  # (frames, bones) +1 towards the camera, -1 away, 0 free
     sigma: np.ndarray  # positions' units, broadcast to target
     margin: float
-    hard: bool
 
 
 class _Problem:
@@ -145,13 +144,13 @@ class _Problem:
         self.typed = self.typed_given = None
         self.prior_count = 0.0
 
-    def keep_signs(self, target: np.ndarray, sigma, margin: float = 0.0, hard: bool = False) -> None:
+    def keep_signs(self, target: np.ndarray, sigma, margin: float = 0.0) -> None:
         """Pay ``((target * depth - margin) / sigma)²`` where a bone's depth (``target`` +1:
-        towards the camera) falls short of ``margin``; ``target (frames, joints)``, 0: free.
-        ``hard``: also clamped after every step (:meth:`project`)."""
+        towards the camera) falls short of ``margin``, and clamp it there after every step
+        (:meth:`project`); ``target (frames, joints)``, 0: free."""
         target = np.asarray(target, np.float64)[:, self.bones]
         if np.any(target != 0):
-            self.sign_terms.append(_SignTerm(target, np.asarray(sigma, np.float64), float(margin), hard))
+            self.sign_terms.append(_SignTerm(target, np.asarray(sigma, np.float64), float(margin)))
 
     def keep_typed(self, typed: np.ndarray) -> None:
         """Bone depths the user typed ``(frames, joints)`` in length units (NaN: free)."""
@@ -172,12 +171,11 @@ class _Problem:
     def project(self, depth, extra, scale):
         """``depth`` with the user's signs and typed depths made to hold exactly: each bone's
         depth clamped to its sign's margin or set to its typed value, root to leaves."""
-        hard = [sign for sign in self.sign_terms if sign.hard]
-        if not hard and self.typed is None:
+        if not self.sign_terms and self.typed is None:
             return depth
         dz = self.bone_depths(self.positions(depth))
         wanted = dz.copy()
-        for sign in hard:
+        for sign in self.sign_terms:
             wanted = np.where((sign.target != 0) & (sign.target * wanted < sign.margin), sign.target * sign.margin, wanted)
         if self.typed is not None:
             unit = extra[0] if self.free_scale else scale
@@ -416,7 +414,7 @@ def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, le
     is_bone = parents >= 0
     if user_signs is not None:
         problem.keep_signs(np.where(is_bone[None, :], user_signs, 0), HARD_SIGN_SIGMA_PIXELS / unit_pixels,
-                           SIGN_MARGIN_PIXELS / unit_pixels, hard=True)
+                           SIGN_MARGIN_PIXELS / unit_pixels)
     if typed_depth is not None:
         problem.keep_typed(np.where(is_bone[None, :], typed_depth, np.nan))
     if direction_prior > 0 and (free_scale or camera.is_pinhole):  # a scale the user gave is not fitted
