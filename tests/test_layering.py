@@ -5,6 +5,9 @@ of a module or inside a function, so an import made on use still counts) is read
 from __future__ import annotations
 
 import ast
+import json
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -74,8 +77,8 @@ def test_the_core_never_imports_the_ui(layer: str) -> None:
     assert offending_imports(f"tui_mocap.{layer}", "tui_mocap.ui") == []
 
 
-def test_nothing_but_the_command_line_imports_the_ui() -> None:
-    outside = {module for module in GRAPH if not inside(module, "tui_mocap.ui")} - {"tui_mocap.cli", "tui_mocap.__main__"}
+def test_nothing_but_the_commands_that_open_a_screen_import_the_ui() -> None:
+    outside = {module for module in GRAPH if not inside(module, "tui_mocap.ui")} - {"tui_mocap.cli.screen_commands"}
     assert sorted(f"{module} imports {target}" for module in outside for target in GRAPH[module]
                   if inside(target, "tui_mocap.ui")) == []
 
@@ -92,6 +95,28 @@ def test_the_project_may_know_its_video_but_video_never_the_project() -> None:
 @pytest.mark.parametrize("one, other", [("capture", "markup"), ("markup", "capture")])
 def test_the_capture_and_mark_up_screens_do_not_import_each_other(one: str, other: str) -> None:
     assert offending_imports(f"tui_mocap.ui.{one}", f"tui_mocap.ui.{other}") == []
+
+
+CLI_MODULES = sorted(module_name(path) for path in (PACKAGE / "cli").glob("*.py") if path.stem != "__main__")
+LIST_MODULES_AFTER_IMPORT = """
+import importlib, json, sys
+for name in sys.argv[1:]:
+    importlib.import_module(name)
+print(json.dumps(sorted(sys.modules)))
+"""
+
+
+def test_the_command_line_loads_no_screen_until_a_command_opens_one() -> None:
+    result = subprocess.run([sys.executable, "-c", LIST_MODULES_AFTER_IMPORT, *CLI_MODULES], capture_output=True,
+                            text=True, cwd=REPO, check=True)
+    loaded = json.loads(result.stdout)
+    assert "tui_mocap.cli.screen_commands" in loaded  # every command module was imported, this one too
+    assert [m for m in loaded if inside(m, "tui_mocap.ui") or inside(m, "textual") or inside(m, "rich")] == []
+
+
+@pytest.mark.parametrize("path", sorted((PACKAGE / "cli").glob("*.py")), ids=lambda path: path.name)
+def test_no_command_line_module_is_over_500_lines(path: Path) -> None:
+    assert len(path.read_text(encoding="utf-8").splitlines()) <= 500
 
 
 def test_the_check_finds_a_forbidden_import() -> None:

@@ -30,7 +30,8 @@ def modules_after(*argv: str) -> set[str]:
 def test_version_imports_neither_numpy_nor_any_reader() -> None:
     modules = modules_after("--version")
     ours = {m for m in modules if m.startswith("tui_mocap")}
-    assert ours <= {"tui_mocap", "tui_mocap.cli", "tui_mocap.errors", "tui_mocap.wording"}, ours
+    assert ours <= {"tui_mocap", "tui_mocap.cli", "tui_mocap.cli.parser", "tui_mocap.cli.output", "tui_mocap.errors",
+                    "tui_mocap.wording"}, ours  # the parser and the exit codes, no command's module
     assert not {"numpy", "textual", "tempfile"} & modules
 
 

@@ -44,4 +44,15 @@ def load(path: str | Path, **options: object) -> Motion:
     return load_format(path, READERS, TAKES_SKELETON, **options)
 
 
-__all__ = ["NEEDS_SKELETON", "READERS", "TAKES_SKELETON", "WRITERS", "load", "motion_extensions", "save"]
+def load_checked(path: str | Path, **options: object) -> Motion:
+    """A motion file read as ``validate`` checks it: its warnings are the reader's and, for
+    BVH, what common importers fail on or read differently."""
+    motion = load(path, **options)
+    if motion.format == "bvh":
+        from .formats.portable import portability_warnings  # numpy-heavy checks only BVH files need
+
+        motion.warnings.extend(portability_warnings(motion))
+    return motion
+
+
+__all__ = ["NEEDS_SKELETON", "READERS", "TAKES_SKELETON", "WRITERS", "load", "load_checked", "motion_extensions", "save"]

@@ -62,6 +62,18 @@ def read_project_markup(folder: str | Path) -> ProjectMarkup:
                          project_frame_time(project), path, project)
 
 
+def first_frame_size(folder: str | Path, names: list[str]) -> tuple[int, int] | None:
+    """``(width, height)`` of the first grabbed frame's image; None when there is none or it
+    does not open (a project saved before it recorded its image size)."""
+    from PIL import Image
+
+    try:
+        with Image.open(Path(folder) / names[0]) as image:
+            return image.size
+    except (OSError, IndexError):
+        return None
+
+
 def frame_reader(folder: str | Path, names: list[str], cached_frames: int = 8) -> Callable[[int], np.ndarray]:
     """A function giving row ``n``'s frame as a BGR image, for the tracker; the last few
     frames read are kept, since tracking between keyframes reads each twice."""

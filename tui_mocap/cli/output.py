@@ -1,0 +1,88 @@
+"""What every command shares: exit codes, the usage error, writing to a file or standard
+output, warnings and located errors on standard error, and the progress bar.
+
+Exit codes: 0 ok, 1 invalid input (``path:line:col: error: ...`` on stderr), 2 usage.
+The writers and the progress bar are imported on use: ``--version``, ``--help`` and a
+mistyped option load neither (they cost more than the rest of the start-up).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from ..errors import MotionFileError
+
+TYPE_CHECKING = False  # type checkers read this as True
+if TYPE_CHECKING:
+    from ..progress import ProgressBar
+
+EXIT_OK, EXIT_INVALID, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+
+class UsageError(Exception):
+    """Arguments that parse but make no sense together."""
+
+
+def run_reporting_errors(handler: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
+    """Run a command; what goes wrong is one line on standard error and an exit code, never
+    a traceback."""
+    try:
+        return handler(args)
+    except MotionFileError as error:
+        print(error, file=sys.stderr)
+        return EXIT_INVALID
+    except UsageError as error:
+        print(f"tui-mocap {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except BrokenPipeError:
+        return EXIT_OK
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
+    except OSError as error:
+        name = getattr(error, "filename", None) or "tui-mocap"
+        print(f"{name}:0:0: error: {error.strerror or error}", file=sys.stderr)
+        return EXIT_INVALID
+    except Exception as error:  # a bug of ours: still no traceback for the user
+        print(f"tui-mocap {args.command}: internal error: {type(error).__name__}: {error}", file=sys.stderr)
+        return EXIT_INVALID
+
+
+def refuse_folder(output: str | None, *inputs: str | None) -> None:
+    """An output that names a folder, a device or an input is refused before any reading or drawing."""
+    from ..write_targets import refuse_unsafe_output
+
+    refuse_unsafe_output(output, inputs)
+
+
+def write_output(text: str, output: str | None) -> None:
+    """``text`` to standard output (no output, or ``-``) or atomically to the file named."""
+    if output in (None, "-"):
+        sys.stdout.write(text)
+    else:
+        from ..atomic import atomic_write_text
+
+        atomic_write_text(Path(output), text)
+
+
+def warn(path: object, messages: Sequence[str]) -> None:
+    """Each message as ``path:0:0: warning: ...`` on standard error."""
+    for message in messages:
+        print(f"{path}:0:0: warning: {message}", file=sys.stderr)
+
+
+def print_warnings(messages: Sequence[str]) -> None:
+    """Each message as ``warning: ...`` on standard error (warnings about what was read, not where)."""
+    for message in messages:
+        print(f"warning: {message}", file=sys.stderr)
+
+
+def terminal_progress() -> ProgressBar | None:
+    """A progress bar on standard error when it is a terminal, else None."""
+    if not sys.stderr.isatty():
+        return None
+    from ..progress import ProgressBar
+
+    return ProgressBar()
