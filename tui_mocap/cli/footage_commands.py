@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from ..errors import MotionFileError
@@ -92,8 +91,7 @@ def cmd_stabilize(args: argparse.Namespace) -> int:
             if bar is not None:
                 bar.finish()
     write_output(camera_motion_csv(motion), args.output)
-    for note in motion.notes:
-        print(f"{args.video}:0:0: warning: {note}", file=sys.stderr)
+    warn(args.video, motion.notes)
     cuts = motion.cuts
     shots = f", {counted(len(cuts), 'cut')} (before frame {', '.join(str(c + 1) for c in cuts)})" if cuts else ""
     if args.output not in (None, "-"):

@@ -7,8 +7,6 @@ import argparse
 import json
 from pathlib import Path
 
-from ..formats.positions import positions_csv, positions_json
-from ..kinematics import positions
 from ..motion import FrameRangeError, Motion, motion_summary, parse_frame_range
 from ..motion_files import TAKES_SKELETON, load
 from ..wording import counted
@@ -78,6 +76,10 @@ def cmd_info(args: argparse.Namespace) -> int:
 
 
 def cmd_positions(args: argparse.Namespace) -> int:
+    # Imported here: forward kinematics costs more to import than info takes to read a file.
+    from ..formats.positions import positions_csv, positions_json
+    from ..kinematics import positions
+
     refuse_folder(args.output, args.file, args.skeleton)
     motion = load_motion(args.file, args)
     frames = frames_option(args.frames, motion.frame_count) if args.frames else slice(0, motion.frame_count)
