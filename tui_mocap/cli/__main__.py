@@ -1,3 +1,6 @@
+"""``python -m tui_mocap.cli``, as the old single-module command line could be run."""
+
 from . import main
 
-raise SystemExit(main())
+if __name__ == "__main__":  # a walk over every module imports this one too
+    raise SystemExit(main())

@@ -12,6 +12,7 @@ import sys
 from collections.abc import Callable
 from functools import partial
 
+from .. import __version__
 from .output import EXIT_USAGE
 
 
@@ -32,8 +33,6 @@ def _command(module: str, function: str) -> Callable[[argparse.Namespace], int]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from .. import __version__
-
     parser = _Parser(prog="tui-mocap", description="Markerless motion capture and motion playback in the terminal.")
     parser.add_argument("--version", action="version", version=f"tui-mocap {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
