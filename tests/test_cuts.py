@@ -102,7 +102,7 @@ def _spliced_session(tmp_path: Path, spliced) -> MarkupSession:
 def test_tracking_does_not_cross_a_cut(tmp_path: Path, spliced) -> None:
     _, truth = spliced
     session = _spliced_session(tmp_path, spliced)
-    result = run_tracking(plan_tracking(session.markup), session._read_frame)
+    result = run_tracking(plan_tracking(session.markup), session.read_frame_for_tracking)
     assert [cut.frame for cut in result.cuts] == [CUT_AT]
     tracked = np.isfinite(result.points).all(axis=-1)
     assert tracked[1:CUT_AT].mean() > 0.9 and tracked[CUT_AT:10].mean() > 0.9  # each side from its own keyframe

@@ -4,8 +4,11 @@ The rows the editor shows are a view of the project's mark-up (one row per grabb
 keyed in the document by source frame index). Every edit goes through
 :class:`~tui_mocap.annotation.history.History` (so it can be undone), lands in the
 document at once and reaches the disk from the project's background writer, with the undo
-history, so undo survives reopening. Pictures come from a small cache, tracking from
-:mod:`.tracking_plan`.
+history, so undo survives reopening. The session holds opening, the editing machinery,
+undo and saving; what the editor does lives by topic: what is shown in
+:mod:`.shown_frame`, building the skeleton in :mod:`.skeleton_building`, edits of a point
+or a frame in :mod:`.point_edits`, tracking in :mod:`.tracking_edits`. Their functions are
+bound here as methods, so the screen talks to one object.
 
 Errors the user can act on are raised as :class:`MarkupActionError` with a message to show.
 """
@@ -13,93 +16,30 @@ Errors the user can act on are raised as :class:`MarkupActionError` with a messa
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from ..annotation.history import (
-    Edit, History, accept_suggestions, apply_edit, array_edit, fill_tracked, move_point, set_typed_depth, set_visibility,
-    skeleton_edit, toggle_depth_sign, toggle_keyframe,
-)
-from ..annotation.markup import Markup, PointSource, Visibility, empty_markup, suggestion_share, with_skeleton
-from ..annotation.assist import track_previous
-from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition, placement_prompt
-from ..annotation.skeleton_edits import append_joint, insert_joint, remove_joint, rename_joint, reparent_joint
-from ..annotation.templates import load_template, save_user_template, template_names
-from ..errors import MotionFileError
+from ..annotation.history import Edit, History, apply_edit, array_edit
+from ..annotation.markup import Markup, empty_markup, suggestion_share
+from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition
 from ..formats import save
 from ..playback import frame_label
 from ..wording import suggestions_left_out
 from ..reconstruction import ReconstructionError, reconstruct_markup
 from ..reconstruction.resample import Resampled, at_source_rate
-from ..project import HISTORY_FILE, PROJECT_FILE, Project, load_project, project_frame_time, read_history
+from ..project import HISTORY_FILE, Project, load_project, project_frame_time, read_history
+from . import point_edits, shown_frame, skeleton_building, tracking_edits
+from .action_error import MarkupActionError
+from .editor_state import Drag, PendingSuggestion
 from .images import FrameImages
-from ..tracking.cuts import cuts_in
-from .overlay import SkeletonOverlay
-from .tracking_plan import TrackingPlan, TrackingResult, plan_tracking, run_tracking
+from .skeleton_building import suggest_name, valid_name
 from .viewport import Viewport
 
+__all__ = ["MarkupActionError", "MarkupSession", "PendingSuggestion", "suggest_name", "valid_name"]
+
 ROOT_NAME = "root"
-GRAB_RADIUS_CELLS = 1.5  # a mouse press this close to a joint grabs it instead of placing
-CUT_CONTEXT = 3  # frames each side that say whether stepping onto a frame crosses a cut
-
-
-@dataclass(frozen=True)
-class PendingSuggestion:
-    """Points tracked onto an empty frame as the user stepped there. They are shown as
-    suggestions and live in memory only: stepping never writes. Accepting them, or any
-    edit of the frame, takes them into the document (one undo step with the edit)."""
-
-    frame: int
-    joints: int  # the skeleton's size when tracked: a skeleton edit makes them stale
-    points: np.ndarray  # (joints, 2) NaN where the tracker lost the point
-    confidence: np.ndarray  # (joints,)
-    review: np.ndarray  # (joints,) below the tracker's confidence threshold
-    carried: np.ndarray  # (joints,) the joint had a point on the previous frame
-
-    @property
-    def shown(self) -> np.ndarray:
-        return np.isfinite(self.points).all(axis=-1)
-
-
-class MarkupActionError(Exception):
-    """An action the user asked for cannot be done; the message says why and what to do."""
-
-    def __init__(self, message: str) -> None:
-        super().__init__(message)
-        self.message = message
-
-
-def suggest_name(definition: SkeletonDefinition, parent: str | None) -> str:
-    """A name for a new joint, unique in the skeleton; the user can rename it.
-
-    >>> d = SkeletonDefinition((JointSpec("root"), JointSpec("joint_2", "root")))
-    >>> suggest_name(d, "joint_2")
-    'joint_3'
-    """
-    taken = set(definition.names)
-    number = len(definition.joints) + 1
-    while f"joint_{number}" in taken:
-        number += 1
-    return f"joint_{number}"
-
-
-def valid_name(name: str) -> str:
-    """Joint names become BVH names: no spaces (they are turned into underscores)."""
-    cleaned = "_".join(name.split())
-    if not cleaned:
-        raise MarkupActionError("a joint needs a name")
-    return cleaned
-
-
-def _descendants(definition: SkeletonDefinition, index: int) -> set[int]:
-    parents = definition.parents
-    below = {index}
-    for joint in range(len(parents)):  # parents come before children
-        if parents[joint] in below:
-            below.add(joint)
-    return below
 
 
 class MarkupSession:
@@ -116,7 +56,7 @@ class MarkupSession:
         self.next_parent: str | None = state.next_parent if state.next_parent in markup.skeleton.names else None
         self.cursor: tuple[float, float] = self._start_cursor()
         self.images = FrameImages(self._frame_path)
-        self._drag: tuple[int, int, np.ndarray, np.ndarray] | None = None  # frame, joint, start, now
+        self._drag: Drag | None = None
         self._pending: PendingSuggestion | None = None
         self._dropped: dict[tuple[int, int], np.ndarray] = {}  # points made absent by v, for the next v
         self.written: Resampled | None = None  # the last BVH written: source frames, which were interpolated
@@ -163,7 +103,7 @@ class MarkupSession:
             return float(point[0]), float(point[1])
         return self.image_width / 2, self.image_height / 2
 
-    # ---- what is shown -------------------------------------------------------------------
+    # ---- the selection and the document ---------------------------------------------------
 
     @property
     def frame(self) -> int:
@@ -211,96 +151,10 @@ class MarkupSession:
             return None
         return pending
 
-    def shown_points(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """This frame's points as drawn: ``(points (joints, 2) NaN where none, suggested
-        (joints,), confidence (joints,))``, with the pending suggestions where the document
-        has no point, and a dragged joint where the mouse is."""
-        f, markup = self.frame, self.markup
-        present = markup.present[f]
-        points = np.where(present[:, None], markup.points[f], np.nan)
-        suggested = markup.suggested[f].copy()
-        confidence = markup.confidence[f].astype(np.float64)
-        pending = self.pending
-        if pending is not None:
-            extra = pending.shown & ~present
-            points[extra] = pending.points[extra]
-            suggested |= extra
-            confidence = np.where(extra, pending.confidence, confidence)
-        if self._drag is not None and self._drag[0] == f:
-            points[self._drag[1]] = self._drag[3]
-            suggested[self._drag[1]] = False
-        return points, suggested, confidence
-
-    def overlay(self, with_cursor: bool = True) -> SkeletonOverlay:
-        f = self.frame
-        markup = self.markup
-        points, suggested, _ = self.shown_points()
-        shown = np.isfinite(points).all(axis=-1)
-        carried = None
-        if not shown.all():
-            earlier = np.flatnonzero(markup.present[:f].any(axis=1))
-            if earlier.size:
-                carried = np.where(markup.present[earlier[-1]][:, None], markup.points[earlier[-1]], np.nan)
-        occluded = (markup.visibility[f] == Visibility.OCCLUDED) & markup.present[f]
-        return SkeletonOverlay(points, self.skeleton.parents, occluded, markup.review[f], self.joint,
-                               self.cursor if with_cursor else None, carried, suggested)
-
-    def prompt(self) -> str:
-        """What the user is asked to do next."""
-        if self.choosing_parent:
-            return "pick the parent of the next joint"
-        name = self.joint_name
-        _, suggested, confidence = self.shown_points()
-        if suggested[self.joint]:
-            return (f"suggested: {name.replace('_', ' ')} (tracked, {confidence[self.joint]:.2f} sure): "
-                    "A accepts this frame's suggestions; enter or a drag moves it")
-        if not self.markup.present[self.frame, self.joint]:
-            return placement_prompt(name)
-        if self.building:
-            return f"place: a new joint (parent {self._parent_for_new().replace('_', ' ')}); e: End Site here"
-        if not self._placed_here()[self.joint]:
-            return f"check: {name.replace('_', ' ')} (tracked; enter places it at the cursor)"
-        missing = self._next_absent(self.joint)
-        if missing is not None:
-            return "next: " + placement_prompt(self.skeleton.names[missing])
-        return f"move: {name.replace('_', ' ')}"
-
-    def joint_states(self) -> list[str]:
-        """Each joint's state on this frame for the skeleton tree: visible, occluded,
-        absent, or suggested (by tracking, not accepted yet)."""
-        f, markup = self.frame, self.markup
-        _, suggested, _ = self.shown_points()
-        return ["suggested" if suggested[j] else
-                Visibility(int(v)).name.lower() if markup.present[f, j] or v == Visibility.ABSENT else "absent"
-                for j, v in enumerate(markup.visibility[f].tolist())]
-
-    def joint_details(self) -> dict[str, str]:
-        """What the inspector shows for the selected joint on this frame."""
-        f, j, markup = self.frame, self.joint, self.markup
-        spec = self.skeleton.joints[j]
-        points, suggested, confidence = self.shown_points()
-        point = points[j]
-        present = bool(np.isfinite(point).all())
-        source = PointSource(int(markup.source[f, j]))
-        sign = self._sign_set_by_user(j)
-        state = Visibility(int(markup.visibility[f, j])).name.lower()
-        by = {PointSource.NONE: "-", PointSource.USER: "you", PointSource.TRACKED: "tracker",
-              PointSource.SUGGESTED: "tracker"}[source]
-        if suggested[j]:
-            state, by = f"suggested (tracked, {confidence[j]:.2f} sure)", "-"
-        return {
-            "joint": spec.name,
-            "parent": spec.parent or "(root)",
-            "x": f"{point[0]:.2f}" if present else "-",
-            "y": f"{point[1]:.2f}" if present else "-",
-            "state": state,
-            "by": by,
-            "confidence": f"{confidence[j]:.2f}" if present else "-",
-            "review": "yes" if markup.review[f, j] else "no",
-            "depth": {0: "auto", 1: "towards camera", -1: "away"}[sign] if spec.parent else "-",
-            "typed_depth": f"{markup.typed_depth[f, j]:g}" if spec.parent and np.isfinite(markup.typed_depth[f, j]) else "-",
-            "length": "-" if spec.length is None else f"{spec.length:g}",
-        }
+    @property
+    def drag(self) -> Drag | None:
+        """The joint being dragged with the mouse, if any."""
+        return self._drag
 
     # ---- selection and the cursor (not edits: no undo, saved lazily) ------------------------
 
@@ -329,339 +183,50 @@ class MarkupSession:
         self.cursor = (min(max(x + dx_pixels * step, 0.0), float(self.image_width)),
                        min(max(y + dy_pixels * step, 0.0), float(self.image_height)))
 
-    def joint_near(self, view: Viewport, x: float, y: float) -> int | None:
-        """The joint drawn within grabbing distance of source point (x, y), if any."""
-        points = self.shown_points()[0]
-        present = np.isfinite(points).all(axis=-1)
-        if not present.any():
-            return None
-        distance = np.hypot(points[:, 0] - x, points[:, 1] - y) * view.scale / 2  # in cells (2 pixels each)
-        distance[~present] = np.inf
-        nearest = int(np.argmin(distance))
-        return nearest if distance[nearest] <= GRAB_RADIUS_CELLS else None
+    # ---- what the editor does, by topic (the functions live in their modules) ----------------
 
-    # ---- placing ---------------------------------------------------------------------------
+    shown_points = shown_frame.shown_points
+    overlay = shown_frame.overlay
+    prompt = shown_frame.prompt
+    joint_states = shown_frame.joint_states
+    joint_details = shown_frame.joint_details
+    joint_near = shown_frame.joint_near
 
-    def place(self, x: float | None = None, y: float | None = None) -> str:
-        """Place at (x, y) (default: the cursor): the selected joint when it has no point on
-        this frame or when not building, otherwise a new joint. Returns what was done."""
-        x, y = self.cursor if x is None or y is None else (x, y)
-        self.cursor = (float(x), float(y))
-        if self.building and self.markup.present[self.frame, self.joint]:
-            return self.add_joint(x, y)
-        was_absent = not self._placed_here()[self.joint]
-        name = self.joint_name
-        frame, joint = self.frame, self.joint
-        self._edit(lambda markup: move_point(markup, frame, joint, (float(x), float(y))))
-        if was_absent and not self.building:
-            following = self._next_absent(self.joint)
-            if following is not None:
-                self.select_joint(following)
-        return f"placed {name.replace('_', ' ')}"
+    place = skeleton_building.place
+    add_joint = skeleton_building.add_joint
+    end_site = skeleton_building.end_site
+    choose_parent = skeleton_building.choose_parent
+    cancel_parent_choice = skeleton_building.cancel_parent_choice
+    toggle_building = skeleton_building.toggle_building
+    rename = skeleton_building.rename
+    parent_choices = skeleton_building.parent_choices
+    reparent = skeleton_building.reparent
+    delete_joint = skeleton_building.delete_joint
+    insert_joint = skeleton_building.insert_joint
+    template_choices = skeleton_building.template_choices
+    load_template = skeleton_building.load_template
+    apply_template = skeleton_building.apply_template
+    save_template = skeleton_building.save_template
 
-    def _parent_for_new(self) -> str:
-        if self.next_parent is not None:
-            return self.next_parent
-        return self.joint_name
+    drag_start = point_edits.drag_start
+    drag_to = point_edits.drag_to
+    drag_end = point_edits.drag_end
+    cycle_visibility = point_edits.cycle_visibility
+    toggle_keyframe = point_edits.toggle_keyframe
+    accept_suggestions = point_edits.accept_suggestions
+    suggestion_share = point_edits.suggestion_share
+    current_depth_sign = point_edits.current_depth_sign
+    toggle_depth_sign = point_edits.toggle_depth_sign
+    typed_depth = point_edits.typed_depth
+    set_typed_depth = point_edits.set_typed_depth
 
-    def add_joint(self, x: float, y: float, name: str | None = None) -> str:
-        """The seed's rule: the new joint's parent is the previous joint (the one just
-        placed), or after an End Site the parent the user picked."""
-        if self.choosing_parent:
-            raise MarkupActionError("after an End Site, pick the parent of the next joint first")
-        parent = self._parent_for_new()
-        definition = self.skeleton
-        name = valid_name(name) if name else suggest_name(definition, parent)
-        if name in definition.names:
-            raise MarkupActionError(f"there is already a joint called {name!r}")
-        grown = append_joint(definition, name, parent)
-        after = with_skeleton(self.markup, grown)
-        joint = grown.index(name)
-        placed = move_point(after, self.frame, joint, (float(x), float(y)))
-        for patch in placed.patches:
-            getattr(after, patch.field)[patch.index] = patch.after
-        after.selected_joint = joint
-        self.next_parent = None
-        self._pending = None  # tracked for the old skeleton
-        self._do(Edit(f"add {name.replace('_', ' ')}", markup_before=self.markup, markup_after=after))
-        self.markup.selected_joint = joint
-        return f"added {name} (parent {parent})"
+    plan_tracking = tracking_edits.plan_tracking
+    compute_tracking = tracking_edits.compute_tracking
+    apply_tracking = tracking_edits.apply_tracking
+    suggest_from_previous = tracking_edits.suggest_from_previous
+    read_frame_for_tracking = tracking_edits.read_frame_for_tracking
 
-    def end_site(self) -> list[str]:
-        """The previous joint ends its chain (an End Site has no children): the next
-        joint's parent will be picked from the returned list, the root first."""
-        if not self.building:
-            raise MarkupActionError("End Sites belong to building the skeleton: press b to build")
-        ended = self.joint_name
-        if len(self.skeleton.joints) < 2:
-            raise MarkupActionError("the root cannot be an End Site: add a joint first")
-        self.choosing_parent = True
-        self._save()
-        return [name for name in self.skeleton.names if name != ended]
-
-    def choose_parent(self, name: str) -> None:
-        if name not in self.skeleton.names:
-            raise MarkupActionError(f"no joint called {name!r}")
-        self.next_parent = name
-        self.choosing_parent = False
-        self._save()
-
-    def cancel_parent_choice(self) -> None:
-        self.choosing_parent = False
-        self._save()
-
-    def toggle_building(self) -> bool:
-        self.building = not self.building
-        self.choosing_parent = False
-        self.next_parent = None
-        self._save()
-        return self.building
-
-    def _next_absent(self, after: int) -> int | None:
-        """The first joint after ``after`` (in placing order, wrapping) that the user has not
-        placed on this frame: tracked or suggested points still want the user's eye."""
-        present = self._placed_here()
-        count = len(present)
-        for step in range(1, count):
-            joint = (after + step) % count
-            if not present[joint]:
-                return joint
-        return None
-
-    def _placed_here(self) -> np.ndarray:
-        """(joints,) the user placed (or moved) the joint on this frame."""
-        f = self.frame
-        return self.markup.present[f] & (self.markup.source[f] == PointSource.USER)
-
-    # ---- dragging: one undo step for the whole drag ---------------------------------------
-
-    def drag_start(self, joint: int) -> None:
-        """Grab a drawn joint (placed, tracked or suggested); the document changes only
-        when it is let go somewhere else."""
-        self.select_joint(joint)
-        start = self.shown_points()[0][joint].copy()
-        self._drag = (self.frame, joint, start, start.copy())
-
-    def drag_to(self, x: float, y: float) -> None:
-        if self._drag is None:
-            return
-        frame, joint, start, _ = self._drag
-        self._drag = (frame, joint, start, np.array([x, y], np.float64))
-        self.cursor = (float(x), float(y))
-
-    def drag_end(self) -> str | None:
-        """A moved point becomes the user's (a suggestion so moved is accepted)."""
-        if self._drag is None:
-            return None
-        frame, joint, start, end = self._drag
-        self._drag = None
-        if np.allclose(start, end, equal_nan=True):
-            return None
-        self._edit(lambda markup: move_point(markup, frame, joint, (float(end[0]), float(end[1]))))
-        return f"moved {self.skeleton.names[joint].replace('_', ' ')}"
-
-    # ---- per-point and per-frame edits -------------------------------------------------------
-
-    def cycle_visibility(self) -> str:
-        """visible -> occluded -> absent -> visible. Absent drops the point; the next press
-        puts it back where it was (or, with nothing to go back to, at the cursor). A
-        suggestion keeps being one: only accepting or moving it makes it count."""
-        f, j = self.frame, self.joint
-        said: list[str] = []
-
-        def cycle(markup: Markup) -> Edit:
-            current = Visibility(int(markup.visibility[f, j])) if markup.present[f, j] else Visibility.ABSENT
-            following = {Visibility.VISIBLE: Visibility.OCCLUDED, Visibility.OCCLUDED: Visibility.ABSENT,
-                         Visibility.ABSENT: Visibility.VISIBLE}[current]
-            if following == Visibility.ABSENT:
-                self._dropped[(f, j)] = markup.points[f, j].copy()
-            if following == Visibility.VISIBLE:
-                dropped = self._dropped.pop((f, j), None)
-                x, y = self.cursor if dropped is None else (float(dropped[0]), float(dropped[1]))
-                self.cursor = (x, y)
-                said.append(f"{self.joint_name}: visible" + (" at the cursor" if dropped is None else ""))
-                return move_point(markup, f, j, (x, y), Visibility.VISIBLE)
-            said.append(f"{self.joint_name}: {following.name.lower()}")
-            return set_visibility(markup, f, j, following)
-
-        self._edit(cycle)
-        return said[-1]
-
-    def toggle_keyframe(self) -> bool:
-        frame = self.frame
-        self._edit(lambda markup: toggle_keyframe(markup, frame))
-        return bool(self.markup.keyframes[self.frame])
-
-    def current_depth_sign(self, joint: int) -> int:
-        """The sign the reconstruction uses for the bone into ``joint`` on this frame (the
-        live 3D check's, when it has one: no whole-clip solve on every key)."""
-        if self.depth_sign_hint is not None:
-            hinted = self.depth_sign_hint(self.frame, joint)
-            if hinted:
-                return hinted
-        try:
-            return int(reconstruct_markup(self.markup, self.frame_time).signs[self.frame, joint]) or 1
-        except (ReconstructionError, ValueError):
-            return self._sign_set_by_user(joint) or 1
-
-    def _sign_set_by_user(self, joint: int) -> int:
-        """The sign the user last set for this bone at or before this frame (0: none);
-        a sign holds until the user sets it again."""
-        chosen = self.markup.depth_signs[: self.frame + 1, joint]
-        chosen = chosen[chosen != 0]
-        return int(chosen[-1]) if chosen.size else 0
-
-    depth_sign_hint = None  # (frame, joint) -> the sign shown now, 0 if unknown; set by the 3D check
-
-    def reconstruction_settings(self):
-        from ..reconstruction.settings import markup_settings
-
-        return markup_settings(self.markup)
-
-    def set_reconstruction_settings(self, settings) -> str:
-        """Keep ``settings`` (ReconstructionSettings) with the project."""
-        from ..reconstruction.settings import store_markup_settings
-
-        store_markup_settings(self.markup, settings)
-        self._save(markup_changed=True)  # the document takes its settings with the mark-up
-        return "reconstruction settings saved: " + (settings.camera if settings.fov_degrees is None else
-                                                     f"pinhole camera, {settings.fov_degrees:g} degree field of view")
-
-    def toggle_depth_sign(self) -> str:
-        spec = self.skeleton.joints[self.joint]
-        if spec.parent is None:
-            raise MarkupActionError("the root has no bone: select a joint with a parent to flip its depth")
-        current = self.current_depth_sign(self.joint)
-        frame, joint = self.frame, self.joint
-        self._edit(lambda markup: toggle_depth_sign(markup, frame, joint, current))
-        towards = self.markup.depth_signs[self.frame, self.joint] > 0
-        return f"bone {spec.parent} -> {spec.name}: {'towards' if towards else 'away from'} the camera from {self.frame_label()}"
-
-    def typed_depth(self) -> float | None:
-        """The depth the user typed for the selected bone on this frame, if any."""
-        value = float(self.markup.typed_depth[self.frame, self.joint])
-        return value if np.isfinite(value) else None
-
-    def set_typed_depth(self, text: str) -> str:
-        """Type the selected bone's depth on this frame: the child's depth minus its parent's,
-        in the skeleton's length units, positive towards the camera; empty text clears it."""
-        spec = self.skeleton.joints[self.joint]
-        if spec.parent is None:
-            raise MarkupActionError("the root has no bone: select a joint with a parent to type its depth")
-        text = text.strip()
-        depth: float | None
-        if text in ("", "auto"):
-            depth = None
-        else:
-            try:
-                depth = float(text)
-            except ValueError:
-                raise MarkupActionError(f"a depth is a number (or empty to clear), not {text!r}") from None
-            if not np.isfinite(depth):
-                raise MarkupActionError(f"a depth must be finite, not {text!r}")
-        frame, joint = self.frame, self.joint
-        self._edit(lambda markup: set_typed_depth(markup, frame, joint, depth))
-        bone = f"bone {spec.parent} -> {spec.name}"
-        if depth is None:
-            return f"{bone}: depth from the reconstruction again on {self.frame_label()}"
-        return f"{bone}: depth {depth:g} on {self.frame_label()}"
-
-    # ---- skeleton edits ------------------------------------------------------------------------
-
-    def _skeleton_change(self, label: str, definition_change, came_from: dict[str, str] | None = None) -> None:
-        try:
-            definition = definition_change(self.skeleton)
-        except (ValueError, KeyError) as error:
-            raise MarkupActionError(str(error).strip("'\"")) from None
-        self._pending = None  # tracked for the old skeleton
-        self._do(skeleton_edit(self.markup, label, definition, came_from))
-        self._dropped.clear()  # keyed by joint number, which a skeleton edit may change
-
-    def rename(self, new_name: str) -> str:
-        old = self.joint_name
-        new = valid_name(new_name)
-        if new == old:
-            return f"{old} keeps its name"
-        if new in self.skeleton.names:
-            raise MarkupActionError(f"there is already a joint called {new!r}")
-        self._skeleton_change(f"rename {old} to {new}", lambda d: rename_joint(d, old, new), {new: old})
-        self.select_joint_named(new)
-        if self.next_parent == old:
-            self.next_parent = new
-        return f"renamed {old} to {new}"
-
-    def parent_choices(self) -> list[str]:
-        """Joints that can become the selected joint's parent (not itself nor below it)."""
-        below = _descendants(self.skeleton, self.joint)
-        return [name for index, name in enumerate(self.skeleton.names) if index not in below]
-
-    def reparent(self, parent: str) -> str:
-        name = self.joint_name
-        if self.skeleton.joints[self.joint].parent is None:
-            raise MarkupActionError("the root has no parent; reparent its children instead")
-        self._skeleton_change(f"reparent {name} to {parent}", lambda d: reparent_joint(d, name, parent))
-        self.select_joint_named(name)
-        return f"{name} now hangs from {parent}"
-
-    def delete_joint(self) -> str:
-        name = self.joint_name
-        if len(self.skeleton.joints) == 1:
-            raise MarkupActionError("the skeleton needs at least one joint")
-        parent = self.skeleton.joints[self.joint].parent
-        self._skeleton_change(f"delete {name}", lambda d: remove_joint(d, name))
-        self.select_joint_named(parent if parent in self.skeleton.names else self.skeleton.names[0])
-        if self.next_parent == name:
-            self.next_parent = None
-        return f"deleted {name}; its children now hang from its parent"
-
-    def insert_joint(self, name: str | None = None) -> str:
-        """A new joint between the selected joint and its parent; it is selected, to be placed."""
-        child = self.joint_name
-        if self.skeleton.joints[self.joint].parent is None:
-            raise MarkupActionError("nothing can be inserted above the root: select a joint with a parent")
-        name = valid_name(name) if name else suggest_name(self.skeleton, child)
-        if name in self.skeleton.names:
-            raise MarkupActionError(f"there is already a joint called {name!r}")
-        self._skeleton_change(f"insert {name} above {child}", lambda d: insert_joint(d, name, child))
-        self.select_joint_named(name)
-        return f"inserted {name} above {child}: place it"
-
-    # ---- templates -----------------------------------------------------------------------------
-
-    def template_choices(self) -> list[str]:
-        """Built-in templates, then the user's saved skeletons."""
-        return template_names()
-
-    def load_template(self, name: str) -> SkeletonDefinition:
-        try:
-            return load_template(name)
-        except KeyError as error:
-            raise MarkupActionError(str(error).strip("'\"")) from None
-        except MotionFileError as error:
-            raise MarkupActionError(str(error)) from None
-
-    def apply_template(self, name: str) -> str:
-        """Replace the skeleton with a template; joints of the same name keep their points.
-        Placement then follows the template's order ("place: left fore knee")."""
-        template = self.load_template(name)
-        self._skeleton_change(f"use template {name}", lambda d: template)
-        self.building = False
-        self.choosing_parent = False
-        self.next_parent = None
-        first = self._next_absent(len(template.joints) - 1)
-        self.select_joint(first if first is not None else 0)
-        self._save()
-        return f"template {name}: {len(template.joints)} joints; " + self.prompt()
-
-    def save_template(self, name: str) -> Path:
-        try:
-            return save_user_template(self.skeleton, valid_name(name))
-        except ValueError as error:
-            raise MarkupActionError(str(error)) from None
-        except OSError as error:
-            raise MarkupActionError(f"cannot save the template: {error.strerror or error}") from None
-
-    # ---- undo ----------------------------------------------------------------------------------
+    # ---- editing and undo -----------------------------------------------------------------------
 
     def undo(self) -> str:
         if not self.history.can_undo:
@@ -692,24 +257,11 @@ class MarkupSession:
         self.markup = self.history.do(self.markup, edit)
         self._after_change(edit.came_from())
 
-    def _pending_edit(self) -> Edit | None:
-        """The pending suggestions as an edit of the document: the sure ones tracked, the
-        unsure ones suggestions, lost ones flagged for review."""
-        pending = self.pending
-        if pending is None:
-            return None
-        f = pending.frame
-        edit = fill_tracked(self.markup, slice(f, f + 1), pending.points[None], pending.confidence[None].astype(np.float32),
-                            pending.review[None])
-        carried = np.zeros(self.markup.present.shape, bool)
-        carried[f] = pending.carried
-        return replace(_flags_only_for(edit, carried), label=f"track frame {f + 1}")
-
     def _edit(self, make: Callable[[Markup], Edit]) -> None:
         """An edit of this frame: made on the frame as the user sees it, so pending
         suggestions go into the document with it, as one undo step."""
         self._refuse_if_read_only()
-        taken = self._pending_edit()
+        taken = tracking_edits.pending_edit(self)
         if taken is None:
             self._do(make(self.markup))
             return
@@ -720,21 +272,6 @@ class MarkupSession:
             apply_edit(self.markup, taken, forward=False)
         self._pending = None
         self._do(replace(edit, patches=taken.patches + edit.patches))
-
-    def accept_suggestions(self) -> int:
-        """Accept this frame's tracking suggestions (pending or in the document): they
-        count for the reconstruction from now on. Returns how many were accepted."""
-        _, suggested, _ = self.shown_points()
-        count = int(suggested.sum())
-        if count == 0:
-            raise MarkupActionError("no tracking suggestions on this frame to accept")
-        frame = self.frame
-        self._edit(lambda markup: accept_suggestions(markup, frame))
-        return count
-
-    def suggestion_share(self) -> float:
-        """The share of the mark-up's points that are suggestions not yet accepted."""
-        return suggestion_share(self.markup)
 
     def _after_change(self, came_from: dict[str, str] | None = None) -> None:
         self.markup.selected_joint = min(self.markup.selected_joint, len(self.skeleton.joints) - 1)
@@ -777,55 +314,21 @@ class MarkupSession:
         except OSError as error:
             raise MarkupActionError(f"could not save {self.project.folder}: {error.strerror or error}") from None
 
-    # ---- tracking --------------------------------------------------------------------------------
+    # ---- reconstruction settings ---------------------------------------------------------------
 
-    def plan_tracking(self) -> TrackingPlan:
-        plan = plan_tracking(self.markup)
-        if not plan.spans:
-            raise MarkupActionError("nothing to track from: place joints on a frame first (other frames are then filled)")
-        return plan
+    def reconstruction_settings(self):
+        from ..reconstruction.settings import markup_settings
 
-    def _read_frame(self, frame: int) -> np.ndarray:
-        """A frame for the tracker; read afresh (no shared cache) so it is safe in a thread."""
-        image = self.images.read_fresh(frame)
-        if image is None:
-            raise MarkupActionError(f"cannot read {self.project.frames[frame].file}: the tracker needs every frame's image")
-        return image
+        return markup_settings(self.markup)
 
-    def compute_tracking(self, plan: TrackingPlan) -> TrackingResult:
-        """The slow part of tracking; it only reads, so it may run off the UI thread."""
-        return run_tracking(plan, self._read_frame)
+    def set_reconstruction_settings(self, settings) -> str:
+        """Keep ``settings`` (ReconstructionSettings) with the project."""
+        from ..reconstruction.settings import store_markup_settings
 
-    def apply_tracking(self, result: TrackingResult) -> str:
-        """Store tracked points (one undo step); the user's own points are never replaced."""
-        if result.points.shape[:2] != self.markup.points.shape[:2]:
-            raise MarkupActionError("the skeleton or the frames changed while tracking ran: track again")
-        self._pending = None  # tracking fills this frame too
-        edit = fill_tracked(self.markup, slice(None), result.points, result.confidence.astype(np.float32), result.review)
-        reached = plan_tracking(self.markup).points_from if result.tracked_into is None else result.tracked_into
-        self._do(_flags_only_for(edit, reached))
-        tracked = int(np.isfinite(result.points).all(axis=-1).sum())
-        flagged = np.flatnonzero(result.review.any(axis=1))
-        note = f"; {flagged.size} frames to review (low confidence), first {frame_label(int(flagged[0]), self.frame_count)}" \
-            if flagged.size else ""
-        return f"tracked {tracked} points{note}"
-
-    def suggest_from_previous(self) -> str | None:
-        """Entering an empty frame right after a marked one: the skeleton is tracked one
-        step from the previous frame and shown as suggestions. Nothing is written (stepping
-        never writes) until the user accepts them or edits the frame."""
-        f = self.frame
-        if f == 0 or self.markup.present[f].any() or not self.markup.present[f - 1].any() or self.pending is not None:
-            return None
-        around = range(max(0, f - CUT_CONTEXT), min(self.frame_count, f + CUT_CONTEXT + 1))
-        cut = next((cut for cut in cuts_in(self._read_frame, around) if cut.frame == f), None)
-        if cut is not None:  # tracked across a cut, the skeleton would land on garbage
-            return f"not carried over from the previous frame: {cut.reason}; place the joints here"
-        track = track_previous(self.markup, self._read_frame, f)
-        self._pending = PendingSuggestion(f, len(self.skeleton.joints), track.points[1].copy(), track.confidence[1].copy(),
-                                          track.review[1].copy(), self.markup.present[f - 1].copy())
-        self._cursor_to_joint()
-        return None
+        store_markup_settings(self.markup, settings)
+        self._save(markup_changed=True)  # the document takes its settings with the mark-up
+        return "reconstruction settings saved: " + (settings.camera if settings.fov_degrees is None else
+                                                     f"pinhole camera, {settings.fov_degrees:g} degree field of view")
 
     # ---- output ---------------------------------------------------------------------------------
 
@@ -906,17 +409,3 @@ class MarkupSession:
         if doubtful.any():
             self._do(array_edit(self.markup, "flag doubtful depths for review",
                                 {"review": ((slice(None), slice(None)), self.markup.review | doubtful)}))
-
-
-def _flags_only_for(edit: Edit, tracked_from: np.ndarray) -> Edit:
-    """The tracking edit flagging lost points for review only where there was something to
-    track (``tracked_from (frames, joints)``): a joint never placed is not "lost"."""
-    patches = []
-    for patch in edit.patches:
-        if patch.field == "review":
-            after = np.array(patch.after, copy=True)
-            keep = ~np.broadcast_to(tracked_from[patch.index], after.shape)
-            after[keep] = np.asarray(patch.before)[keep]
-            patch = replace(patch, after=after)
-        patches.append(patch)
-    return replace(edit, patches=tuple(patches))

@@ -5,11 +5,9 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import replace
 
 from textual import events, work
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import Static, Tree
@@ -19,86 +17,21 @@ from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, roo
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline import frame_states
 from ...playback import Playback, frame_label
-from ...progress import progress_line
 from ...tracking.cuts import Cut
 from ..keys import FittingFooter, KeysAction
-from ..names import SIDE_PANEL_BINDINGS, SidePanelActions
-from ..vcr import VCR_BINDINGS_BESIDE_A_CURSOR, VcrActions
+from ..names import SidePanelActions
+from ..vcr import VcrActions
 from .depth_view import DepthCheckView, ReconstructionSettingsPrompt
-from .dialogs import ChoicePrompt, NamePrompt
 from .inspector import JointInspector
+from .markup_keys import HELP_EXTRA, MARKUP_BINDINGS
+from .markup_workers import BvhWritten, ClipSolved, ClipUnsolved, FollowingCamera, TrackingFinished, track, \
+    write_bvh_following_the_camera
 from .picture import MarkupPicture
+from .prompted_actions import PromptedActions
 from .timeline import Timeline
 from .tree import SkeletonTree
 
 PLAY_TICK = 1 / 15
-
-# The arrows move the placing cursor here, so frames step with , and . (< and > by ten).
-_FOOTER_STEPS = {"vcr_step(-1)": "Prev", "vcr_step(1)": "Next"}
-_VCR_SHOWN = [replace(b, show=True, description=_FOOTER_STEPS[b.action]) for b in VCR_BINDINGS_BESIDE_A_CURSOR
-              if b.action in _FOOTER_STEPS]
-_VCR_QUIET = [replace(b, show=False) for b in VCR_BINDINGS_BESIDE_A_CURSOR if b.action not in _FOOTER_STEPS]
-
-# Every key is a priority binding, as on the capture screen: a priority binding acts as soon as
-# its key arrives while the others wait in the screen's queue, so `j` then `right` `enter`
-# arriving in one read (over SSH, key repeat) would otherwise move and place the joint
-# selected before `j`.
-MARKUP_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
-    # Shown in the Footer, most needed first: it shows as many as read in full at its width.
-    Binding("enter", "place", "Place", tooltip="Place the selected joint (or, building, a new one) at the cursor"),
-    Binding("j", "joint(1)", "Joint", tooltip="Select the next joint"),
-    *_VCR_SHOWN,
-    Binding("z", "zoom(1)", "Zoom", tooltip="Zoom in around the cursor (up to 8x)"),
-    Binding("u,ctrl+z", "undo", "Undo", key_display="u", tooltip="Undo the last edit"),
-    Binding("question_mark", "keys", "Keys", key_display="?", tooltip="Show every key of this screen"),
-    Binding("q", "quit_markup", "Quit", tooltip="Quit (everything is already saved)"),
-    Binding("v", "visibility", "Visible", tooltip="Visibility of the joint here: visible, occluded, absent"),
-    Binding("t", "track", "Track", tooltip="Track: fill every frame from the points you placed"),
-    Binding("d", "depth_sign", "Depth", tooltip="Flip the depth sign of the selected bone (towards / away from the camera)"),
-    Binding("w", "write_bvh", "BVH", tooltip="Write the BVH file (3D reconstruction of every frame)"),
-    # Not in the Footer; all are in ? and the command palette.
-    *_VCR_QUIET,
-    *SIDE_PANEL_BINDINGS,
-    Binding("left", "cursor(-1, 0)", "Cursor left", show=False),
-    Binding("right", "cursor(1, 0)", "Cursor right", show=False),
-    Binding("up", "cursor(0, -1)", "Cursor up", show=False),
-    Binding("down", "cursor(0, 1)", "Cursor down", show=False),
-    Binding("shift+left", "cursor(-10, 0)", "Cursor left 10", show=False),
-    Binding("shift+right", "cursor(10, 0)", "Cursor right 10", show=False),
-    Binding("shift+up", "cursor(0, -10)", "Cursor up 10", show=False),
-    Binding("shift+down", "cursor(0, 10)", "Cursor down 10", show=False),
-    Binding("ctrl+left", "pan(-8, 0)", "Pan left", show=False),
-    Binding("ctrl+right", "pan(8, 0)", "Pan right", show=False),
-    Binding("ctrl+up", "pan(0, -8)", "Pan up", show=False),
-    Binding("ctrl+down", "pan(0, 8)", "Pan down", show=False),
-    Binding("Z", "zoom(-1)", "Zoom out", key_display="Z", show=False),
-    Binding("J", "joint(-1)", "Previous joint", key_display="J", show=False),
-    Binding("b", "build", "Build", show=False, tooltip="Build the skeleton: placing adds a joint (on / off)"),
-    Binding("e", "end_site", "End Site", show=False, tooltip="End Site: the last joint ends a chain; pick the next parent"),
-    Binding("k", "keyframe", "Keyframe", show=False, tooltip="Mark this frame as a keyframe (on / off)"),
-    Binding("A", "accept", "Accept", key_display="A", show=False,
-            tooltip="Accept this frame's tracking suggestions (dim points): the reconstruction uses them from now on"),
-    Binding("n", "rename", "Rename", show=False, tooltip="Rename the selected joint"),
-    Binding("D", "typed_depth", "Type depth", show=False,
-            tooltip="Type the selected bone's depth on this frame (length units, + towards the camera)"),
-    Binding("p", "reparent", "Reparent", show=False, tooltip="Give the selected joint another parent"),
-    Binding("i", "insert", "Insert", show=False, tooltip="Insert a joint between the selected joint and its parent"),
-    Binding("x,delete", "delete", "Delete", key_display="x", show=False, tooltip="Delete the selected joint"),
-    Binding("T", "template", "Template", key_display="T", show=False, tooltip="Use a skeleton template (horse, dog, biped, yours)"),
-    Binding("C", "camera_setting", "Camera motion", key_display="C", show=False,
-            tooltip="Take the hand-held camera's motion out before reconstruction: automatic, on, off"),
-    Binding("S", "save_template", "Save template", key_display="S", show=False, tooltip="Save this skeleton as a template"),
-    Binding("ctrl+y,U", "redo", "Redo", key_display="^y", show=False, tooltip="Redo what was undone"),
-    Binding("escape", "back", "Back", show=False, tooltip="Back to the capture screen"),
-    # The palette finds a command by its tooltip: each names its action in the words a user
-    # would type for it (orbit, top view, check depth).
-    Binding("c", "next_unsure", "Check depth", show=False,
-            tooltip="Check depth: the next bone whose depth sign is uncertain (3D check), frame by frame like a spell checker"),
-    Binding("o", "orbit_check(30)", "Orbit 3D", show=False, tooltip="Orbit the 3D check's view"),
-    Binding("O", "top_check", "Top / 3/4", key_display="O", show=False, tooltip="3D check from the top view or three-quarter view"),
-    Binding("R", "reconstruction_settings", "Settings", key_display="R", show=False,
-            tooltip="Reconstruction settings: scale, side-on frame, smoothing, camera and field of view"),
-]]
 SOLVE_DELAY = 0.3  # s after the last edit before the whole clip is solved again
 
 
@@ -110,16 +43,7 @@ def cut_message(cuts: tuple[Cut, ...], frame_count: int) -> str:
             "Place the joints after the cut to track on from there.")
 
 
-HELP_EXTRA = [
-    ("click", "place the selected joint there (building: add a joint)"),
-    ("drag joint", "move a placed joint"),
-    ("wheel", "zoom around the mouse"),
-    ("click timeline", "go to that frame"),
-    ("click tree", "select that joint"),
-]
-
-
-class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
+class MarkupScreen(PromptedActions, VcrActions, KeysAction, SidePanelActions, Screen):
     BINDINGS = MARKUP_BINDINGS
     HELP_EXTRA = HELP_EXTRA
     DEFAULT_CSS = """
@@ -143,7 +67,6 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         self._clip: ClipDepth | None = None  # the last whole-clip solve, for the 3D check
         self._solved_for: bytes | None = None
         self._solve_timer = None
-        session.depth_sign_hint = self._shown_sign
 
     # ---- layout ------------------------------------------------------------------------------
 
@@ -280,19 +203,6 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         self.notify("building the skeleton: enter or a click adds a joint" if building else "building done")
         self.redraw()
 
-    def action_end_site(self) -> None:
-        choices = self._attempt(self.session.end_site)
-        if choices:
-            self.app.push_screen(ChoicePrompt(f"{self.session.joint_name} is an End Site. The next joint hangs from:", choices),
-                                 self._parent_chosen)
-
-    def _parent_chosen(self, name: str | None) -> None:
-        if name is None:
-            self.session.cancel_parent_choice()
-            self.redraw()
-            return
-        self._attempt(lambda: self.session.choose_parent(name))
-
     def action_visibility(self) -> None:
         self._say(self._attempt(self.session.cycle_visibility))
 
@@ -308,54 +218,12 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
             self.notify(f"{self.session.frame_label()} is {'a keyframe' if on else 'no longer a keyframe'}", timeout=3)
 
     def action_depth_sign(self) -> None:
-        self._say(self._attempt(self.session.toggle_depth_sign))
-
-    def action_typed_depth(self) -> None:
         session = self.session
-        current = session.typed_depth()
-        question = (f"Depth of {session.joint_name} from its parent on {session.frame_label()}, in bone-length units, "
-                    "+ towards the camera (empty: from the reconstruction):")
-        self.app.push_screen(NamePrompt(question, "" if current is None else f"{current:g}"),
-                             lambda text: text is not None and self._say(self._attempt(lambda: session.set_typed_depth(text))))
-
-    def action_rename(self) -> None:
-        self.app.push_screen(NamePrompt(f"Rename {self.session.joint_name} to:", self.session.joint_name),
-                             lambda name: name is not None and self._say(self._attempt(lambda: self.session.rename(name))))
-
-    def action_reparent(self) -> None:
-        choices = self.session.parent_choices()
-        if self.session.skeleton.joints[self.session.joint].parent is None or not choices:
-            self.notify("the root has no parent; reparent its children instead", severity="warning")
-            return
-        self.app.push_screen(ChoicePrompt(f"New parent of {self.session.joint_name}:", choices,
-                                          self.session.skeleton.joints[self.session.joint].parent),
-                             lambda name: name is not None and self._say(self._attempt(lambda: self.session.reparent(name))))
-
-    def action_insert(self) -> None:
-        from ...markup_editor.session import suggest_name
-
-        suggestion = suggest_name(self.session.skeleton, self.session.joint_name)
-        self.app.push_screen(NamePrompt(f"Name of the joint to insert above {self.session.joint_name}:", suggestion),
-                             lambda name: name is not None and self._say(self._attempt(lambda: self.session.insert_joint(name))))
+        # The sign the 3D check shows is the one flipped: no whole-clip solve on every key.
+        self._say(self._attempt(lambda: session.toggle_depth_sign(self._shown_sign(session.frame, session.joint))))
 
     def action_delete(self) -> None:
         self._say(self._attempt(self.session.delete_joint))
-
-    def action_template(self) -> None:
-        self.app.push_screen(ChoicePrompt("Skeleton template (joints with the same names keep their points):",
-                                          self.session.template_choices()),
-                             lambda name: name is not None and self._say(self._attempt(lambda: self.session.apply_template(name))))
-
-    def action_save_template(self) -> None:
-        suggestion = self.session.skeleton.name or self.session.project.folder.stem
-        self.app.push_screen(NamePrompt("Save this skeleton as the template:", suggestion), self._template_named)
-
-    def _template_named(self, name: str | None) -> None:
-        if name is None:
-            return
-        path = self._attempt(lambda: self.session.save_template(name), redraw=False)
-        if path is not None:
-            self.notify(f"saved template {path}", timeout=4)
 
     # ---- tracking and output --------------------------------------------------------------------
 
@@ -369,15 +237,11 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
 
     @work(thread=True, exclusive=True, group="tracking")
     def _track_in_background(self) -> None:
-        try:
-            plan = self.session.plan_tracking()
-            result: object = self.session.compute_tracking(plan)
-        except MarkupActionError as error:
-            result = error
-        self.app.call_from_thread(self._tracking_done, result)
+        track(self.session, self.post_message)
 
-    def _tracking_done(self, result: object) -> None:
+    def on_tracking_finished(self, message: TrackingFinished) -> None:
         self.tracking = False
+        result = message.result
         if isinstance(result, MarkupActionError):
             self.notify(result.message, severity="warning")
             self._info()
@@ -403,24 +267,14 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
 
     @work(thread=True, exclusive=True, group="camera")
     def _write_in_background(self) -> None:
-        last = [-1]
+        write_bvh_following_the_camera(self.session, self.post_message)
 
-        def report(done: int, total: int, _: str) -> None:
-            if done == total or done - last[0] >= 10:
-                last[0] = done
-                self.app.call_from_thread(self._following, progress_line(done, total, "frames: following the camera", width=12))
-
-        try:
-            result: object = self.session.write_bvh(progress=report)
-        except (MarkupActionError, MotionFileError) as error:
-            result = error
-        self.app.call_from_thread(self._written_in_background, result)
-
-    def _following(self, text: str) -> None:
-        self.following_camera = text
+    def on_following_camera(self, message: FollowingCamera) -> None:
+        self.following_camera = message.text
         self._info()
 
-    def _written_in_background(self, result: object) -> None:
+    def on_bvh_written(self, message: BvhWritten) -> None:
+        result = message.result
         self.following_camera = ""
         self._info()
         self._solved_for = None  # the camera motion may be cached now: the root's path can be steadied
@@ -541,8 +395,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         try:
             clip = solve_clip(markup, frame_time, steady.points if steady.applied else None)
         except Exception as error:  # a failed check must not end the session the user is marking up
-            self.app.call_from_thread(self.notify, f"3D check: could not solve the clip ({type(error).__name__}: {error})",
-                                      severity="error", timeout=6)
+            self.post_message(ClipUnsolved(f"3D check: could not solve the clip ({type(error).__name__}: {error})"))
             clip = None
         if steady.applied:
             subtitle = "root path steadied"
@@ -551,12 +404,15 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         else:
             subtitle = "root path as filmed"
         note = "; ".join(steady.notes) + ("; writing the BVH (w) follows the camera" if steady.pending else "")
-        self.app.call_from_thread(self._clip_solved, clip, subtitle, note)
+        self.post_message(ClipSolved(clip, subtitle, note))
 
-    def _clip_solved(self, clip: ClipDepth | None, subtitle: str = "", note: str = "") -> None:
-        self._clip = clip
+    def on_clip_unsolved(self, message: ClipUnsolved) -> None:
+        self.notify(message.text, severity="error", timeout=6)
+
+    def on_clip_solved(self, message: ClipSolved) -> None:
+        self._clip = message.clip
         if self.is_attached:
-            self.query_one(DepthCheckView).show_path_note(subtitle if clip is not None else "", note)
+            self.query_one(DepthCheckView).show_path_note(message.subtitle if message.clip is not None else "", message.note)
             self._draw_depth_check()
 
     def _draw_depth_check(self) -> None:

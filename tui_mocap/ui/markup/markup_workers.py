@@ -1,0 +1,87 @@
+"""What the mark-up screen runs off the event loop, and the messages the workers post back:
+tracking, writing the BVH while following the camera through the source, the 3D check's
+solve. A worker never touches the screen; the screen handles the message on its loop."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from textual.message import Message
+
+from ...errors import MotionFileError
+from ...markup_editor.depth_check import ClipDepth
+from ...markup_editor.session import MarkupActionError, MarkupSession
+from ...markup_editor.tracking_plan import TrackingResult
+from ...progress import progress_line
+
+Post = Callable[[Message], bool]
+Written = tuple[Path, list[str]]
+
+
+class TrackingFinished(Message):
+    """The tracker is done: its result to store, or why it could not run."""
+
+    def __init__(self, result: TrackingResult | MarkupActionError) -> None:
+        super().__init__()
+        self.result = result
+
+
+class FollowingCamera(Message):
+    """Progress of following the camera through the source before the BVH is written."""
+
+    def __init__(self, text: str) -> None:
+        super().__init__()
+        self.text = text
+
+
+class BvhWritten(Message):
+    """The BVH written in the background (its file and warnings), or why it was not."""
+
+    def __init__(self, result: Written | MarkupActionError | MotionFileError) -> None:
+        super().__init__()
+        self.result = result
+
+
+class ClipSolved(Message):
+    """The 3D check's whole-clip solve (None: it failed) and how the root's path was drawn."""
+
+    def __init__(self, clip: ClipDepth | None, subtitle: str = "", note: str = "") -> None:
+        super().__init__()
+        self.clip = clip
+        self.subtitle = subtitle
+        self.note = note
+
+
+class ClipUnsolved(Message):
+    """The 3D check could not solve the clip; the text says why."""
+
+    def __init__(self, text: str) -> None:
+        super().__init__()
+        self.text = text
+
+
+def track(session: MarkupSession, post: Post) -> None:
+    """Plan and run the tracker (it only reads the session); the result is posted."""
+    try:
+        plan = session.plan_tracking()
+        result: TrackingResult | MarkupActionError = session.compute_tracking(plan)
+    except MarkupActionError as error:
+        result = error
+    post(TrackingFinished(result))
+
+
+def write_bvh_following_the_camera(session: MarkupSession, post: Post) -> None:
+    """Write the BVH, following the camera through the source first, with progress."""
+    last = [-1]
+
+    def report(done: int, total: int, _: str) -> None:
+        if done == total or done - last[0] >= 10:
+            last[0] = done
+            post(FollowingCamera(progress_line(done, total, "frames: following the camera", width=12)))
+
+    try:
+        result: Written | MarkupActionError | MotionFileError = session.write_bvh(progress=report)
+    except (MarkupActionError, MotionFileError) as error:
+        result = error
+    post(BvhWritten(result))
