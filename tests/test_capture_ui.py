@@ -11,7 +11,7 @@ from tui_mocap.ui.capture.dialogs import ConfirmScreen, GrabRangeScreen
 from tui_mocap.ui.dialogs import GotoFrameScreen, HelpScreen
 from tui_mocap.ui.halfblock import HalfBlockPicture
 from tui_mocap.ui.capture.scrubber import Scrubber
-from tui_mocap.ui.capture.screen import CAPTURE_BINDINGS
+from tui_mocap.ui.capture.capture_keys import CAPTURE_BINDINGS
 from tui_mocap.video.source import open_source
 
 SIZE = (100, 30)
@@ -448,10 +448,10 @@ async def test_grab_progress_is_visible_at_80_columns(tmp_path: Path) -> None:
 
 @run_async
 async def test_a_stopped_grab_says_how_far_it_got(tmp_path: Path, monkeypatch) -> None:
-    from tui_mocap.ui.capture import screen as screen_module
+    from tui_mocap.ui.capture import grab_worker
 
     app = make_app(tmp_path, count=60)
-    write = screen_module.write_frame_image
+    write = grab_worker.write_frame_image
     written = []
 
     def write_then_stop_after_five(folder, index, image):
@@ -459,7 +459,7 @@ async def test_a_stopped_grab_says_how_far_it_got(tmp_path: Path, monkeypatch) -
         if len(written) == 5:
             screen_of(app).action_stop_grab()  # what escape does
 
-    monkeypatch.setattr(screen_module, "write_frame_image", write_then_stop_after_five)
+    monkeypatch.setattr(grab_worker, "write_frame_image", write_then_stop_after_five)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("enter")
         app.screen.query_one("#amount", Input).value = "1"
@@ -499,15 +499,15 @@ async def test_the_saved_view_shows_direction_speed_and_loop(tmp_path: Path) -> 
 async def test_grabbing_frames_quickly_one_after_another_keeps_them_all(tmp_path: Path, monkeypatch) -> None:
     import time as clock
 
-    from tui_mocap.ui.capture import screen as screen_module
+    from tui_mocap.ui.capture import grab_worker
 
-    write = screen_module.write_frame_image
+    write = grab_worker.write_frame_image
 
     def slow_write(folder, index, image):  # a large frame: encoding the PNG takes a while
         clock.sleep(0.15)
         return write(folder, index, image)
 
-    monkeypatch.setattr(screen_module, "write_frame_image", slow_write)
+    monkeypatch.setattr(grab_worker, "write_frame_image", slow_write)
     app = make_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("c", "right", "c", "right", "c", "c")

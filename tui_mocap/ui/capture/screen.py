@@ -9,14 +9,13 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable, Hashable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
 import numpy as np
 from textual import work
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Vertical
 from textual.message import Message
 from textual.screen import Screen
@@ -24,46 +23,23 @@ from textual.strip import Strip
 from textual.widgets import ContentSwitcher, Static
 
 from ...playback import Playback, frame_label, timecode
-from ...progress import progress_line
-from ...project import GrabbedFrame, Project, write_frame_image
-from ...video.extract import RangeRequest, choose_frames, decode_selected
+from ...project import GrabbedFrame, Project
+from ...video.extract import RangeRequest
 from ...video.fetcher import PictureFetcher, PictureRequest
 from ...video.halfblock import CellImage, fit_cells
-from ...video.source import FrameSource, open_source
+from ...video.source import FrameSource
 from ..halfblock import HalfBlockPicture, cells_to_strips
 from ..keys import FittingFooter, KeysAction
 from ..names import HeaderLine, tighten
-from ..vcr import VCR_BINDINGS, VcrActions
+from ..vcr import VcrActions
+from .capture_keys import CAPTURE_BINDINGS, SAVED_ONLY, SOURCE_ONLY
 from .dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GrabRangeScreen
+from .grab_worker import FrameGrabbed, FramesRecorded, GrabFailed, GrabProgress, grab_one, grab_range
 from .scrubber import Scrubber
-from .steady import SteadyPicture
+from .steady import SteadyComputed, SteadyPicture, SteadyProgress, follow_camera
 from .strip import SavedStrip
 
 SAVED_REVIEW_FPS = 4.0  # playing the saved view steps through grabbed frames this fast
-
-# Every key is a priority binding, like the VCR keys: a priority binding acts as soon as its
-# key arrives while the others wait in the screen's queue, so `c` then `right` arriving in one
-# read (over SSH, key repeat) would otherwise step first and grab the next frame.
-# The Footer shows the keys with show=True; at 80 columns every one of them reads in full.
-CAPTURE_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
-    *VCR_BINDINGS,
-    Binding("i", "mark_in", "In", tooltip="Mark in: the range starts at this frame"),
-    Binding("o", "mark_out", "Out", tooltip="Mark out: the range ends at this frame"),
-    Binding("c", "grab", "Grab", tooltip="Grab this frame"),
-    Binding("enter", "grab_range", "Range", tooltip="Grab frames of the in..out range..."),
-    Binding("v", "toggle_view", "View", tooltip="Switch between the source and the saved frames"),
-    Binding("x", "remove", "Remove", tooltip="Remove this frame from the saved frames"),
-    Binding("X", "remove_all", "Remove all", show=False, tooltip="Remove all saved frames..."),
-    Binding("u", "undo_remove", "Undo", tooltip="Undo the last removal"),
-    Binding("escape", "stop_grab", "Stop grab", show=False, tooltip="Stop the running grab"),
-    Binding("ctrl+s", "save", "Save", show=False, tooltip="Save the project now (it autosaves too)"),
-    Binding("S", "steady", "Steady", show=False, tooltip="Steady picture: take the camera's own motion out (on / off)"),
-    Binding("question_mark", "keys", "Keys", tooltip="Show every key of this screen"),
-    Binding("q", "quit_capture", "Quit", tooltip="Quit (the project is saved)"),
-]]
-_SOURCE_ONLY = {"mark_in", "mark_out", "grab", "grab_range"}
-_SAVED_ONLY = {"remove", "remove_all", "undo_remove"}
-
 
 @dataclass
 class PictureReady(Message):
@@ -77,6 +53,10 @@ class PictureReady(Message):
 
 class PictureResized(Message):
     pass
+
+
+class ReadyToQuit(Message):
+    """Quitting, once the messages of the workers that were running have been handled."""
 
 
 class ResizingPicture(HalfBlockPicture):
@@ -107,7 +87,7 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         self._single_grabs: set[int] = set()  # frames of `c` being written
         self._range_choice = ("step", DEFAULT_AMOUNTS["step"])
         self._status_shown = ""
-        self.steady = SteadyPicture(self)
+        self.steady = SteadyPicture(project, self)
 
     # -- layout
     def compose(self) -> ComposeResult:
@@ -274,9 +254,9 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
 
     # -- marks
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        if action in _SOURCE_ONLY and self.view != "source":
+        if action in SOURCE_ONLY and self.view != "source":
             return False
-        if action in _SAVED_ONLY and self.view != "saved":
+        if action in SAVED_ONLY and self.view != "saved":
             return False
         return True
 
@@ -344,21 +324,16 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
 
     @work(thread=True, group="grab-one", exit_on_error=False)
     def _grab_one(self, index: int, label: str) -> None:
-        try:
-            write_frame_image(self.project.folder, index, self.source.read(index))
-            frame = GrabbedFrame(index, self.source.info.time_of(index), self.source.frame_name(index))
-            self.app.call_from_thread(self._grabbed_one, index, frame, f"Grabbed {label}")
-        except Exception as error:  # reported, never a traceback
-            self.app.call_from_thread(self._grabbed_one, index, None, f"Could not grab {label}: {error}")
+        grab_one(self.project.folder, self.source, index, label, self.post_message)
 
-    def _grabbed_one(self, index: int, frame: GrabbedFrame | None, message: str) -> None:
-        self._single_grabs.discard(index)
-        if frame is None:
-            self.notify(message, severity="error", timeout=10)
+    def on_frame_grabbed(self, message: FrameGrabbed) -> None:
+        self._single_grabs.discard(message.index)
+        if message.frame is None:
+            self.notify(message.text, severity="error", timeout=10)
             self._changed()
         else:
-            self.project.record(frame)
-            self._changed(message)
+            self.project.record(message.frame)
+            self._changed(message.text)
 
     def action_grab_range(self) -> None:
         if self._refuse_while_grabbing():
@@ -380,56 +355,27 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
 
     @work(thread=True, group="grab", exit_on_error=False)
     def _grab_range(self, request: RangeRequest, cancel: threading.Event) -> None:
-        call = self.app.call_from_thread
-        shown = [0.0]
+        grab_range(self.project.folder, self.source.info.path, self.project.has, request, cancel, self.post_message)
 
-        def progress(done: int, total: int, what: str) -> None:
-            if time.monotonic() - shown[0] > 0.2 or done == total:
-                shown[0] = time.monotonic()
-                call(self._show_progress, f"Grabbing {progress_line(done, total, what, width=12)} (escape stops)")
-
-        try:
-            # A source of its own: playback moving the shared decoder would break sequential decoding.
-            with open_source(self.source.info.path) as source:
-                indices = choose_frames(source, request, progress, cancel.is_set)
-                missing = [index for index in indices if not self.project.has(index)]
-                batch: list[GrabbedFrame] = []
-                saved_at = time.monotonic()
-                written = 0
-                for index, image in decode_selected(source, missing, progress, cancel.is_set):
-                    write_frame_image(self.project.folder, index, image)
-                    written += 1
-                    batch.append(GrabbedFrame(index, source.info.time_of(index), source.frame_name(index)))
-                    if time.monotonic() - saved_at > 1.0:
-                        call(self._recorded, batch, None, False)
-                        batch, saved_at = [], time.monotonic()
-            added = len(missing) if not cancel.is_set() else None
-            summary = request.describe()
-            if cancel.is_set():
-                message = f"Stopped after {written} of {len(missing)} frames: {summary}"
-            else:
-                already = len(indices) - len(missing)
-                message = f"Grabbed {added} frames: {summary}" + (f" ({already} were already grabbed)" if already else "")
-            call(self._recorded, batch, message, True)
-        except Exception as error:  # reported, never a traceback
-            call(self._grab_failed, f"Grab stopped: {error}")
+    def on_grab_progress(self, message: GrabProgress) -> None:
+        self._show_progress(message.text)
 
     def _show_progress(self, text: str) -> None:
         self.grab_progress = text
         self._show_status()
 
-    def _recorded(self, frames: list[GrabbedFrame], message: str | None, finished: bool) -> None:
-        for frame in frames:
+    def on_frames_recorded(self, message: FramesRecorded) -> None:
+        for frame in message.frames:
             self.project.record(frame)
-        if finished:
+        if message.finished:
             self._grab_cancel = None
             self.grab_progress = ""
-        self._changed(message)
+        self._changed(message.text)
 
-    def _grab_failed(self, message: str) -> None:
+    def on_grab_failed(self, message: GrabFailed) -> None:
         self._grab_cancel = None
         self.grab_progress = ""
-        self.notify(message, severity="error", timeout=10)
+        self.notify(message.text, severity="error", timeout=10)
         self._changed()
 
     def action_stop_grab(self) -> None:
@@ -500,6 +446,19 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
     def refresh_status(self) -> None:
         self._show_status()
 
+    def start_following_camera(self) -> None:
+        self._follow_camera()
+
+    @work(thread=True, group="steady", exclusive=True, exit_on_error=False)
+    def _follow_camera(self) -> None:
+        follow_camera(self.project, self.post_message)
+
+    def on_steady_progress(self, message: SteadyProgress) -> None:
+        self.steady.show_progress(message.text)
+
+    def on_steady_computed(self, message: SteadyComputed) -> None:
+        self.steady.done(message.result)
+
     # -- leaving
     async def action_quit_capture(self) -> None:
         if self.grabbing:
@@ -517,6 +476,10 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
             if self._grab_cancel is not None:
                 self._grab_cancel.set()
             await self.app.workers.wait_for_complete()
+        # After what the grabs posted: their frames are recorded before the project is saved.
+        self.post_message(ReadyToQuit())
+
+    def on_ready_to_quit(self, message: ReadyToQuit) -> None:
         self._changed()
         self.app.exit(0)
 

@@ -8,26 +8,74 @@ grabbed range and cached in the project folder; frames outside that range are sh
 from __future__ import annotations
 
 from collections.abc import Callable, Hashable
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
+from textual.message import Message
 
 from ...progress import progress_line
+from ...project import Project
 from ...stabilize.apply import into_shot_reference, steadied_image
 from ...stabilize.camera_motion import CameraMotion, CameraMotionError
 from ...stabilize.project_link import project_camera_motion, project_subject
 from ...video.source import SourceError
 
-if TYPE_CHECKING:
-    from .screen import CaptureScreen
-
 Load = Callable[[], np.ndarray]
+Post = Callable[[Message], bool]
+
+
+class SteadyProgress(Message):
+    """How far following the camera has got."""
+
+    def __init__(self, text: str) -> None:
+        super().__init__()
+        self.text = text
+
+
+class SteadyComputed(Message):
+    """The camera's motion over the grabbed frames, or why it could not be followed."""
+
+    def __init__(self, result: CameraMotion | str) -> None:
+        super().__init__()
+        self.result = result
+
+
+class SteadyScreen(Protocol):
+    """What the steadied picture asks of its screen."""
+
+    def notify(self, message: str, *, severity: str = ..., timeout: float | None = ...) -> None: ...
+
+    def refresh_picture(self) -> None: ...
+
+    def refresh_status(self) -> None: ...
+
+    def start_following_camera(self) -> None:
+        """Run :func:`follow_camera` in a worker; its messages come back to
+        :meth:`SteadyPicture.show_progress` and :meth:`SteadyPicture.done`."""
+
+
+def follow_camera(project: Project, post: Post) -> None:
+    """Follow the camera over the grabbed frames (slow: run it in a thread), posting progress
+    and then the motion."""
+    last = [-1]
+
+    def report(done: int, total: int, _: str) -> None:
+        if done == total or done - last[0] >= 10:
+            last[0] = done
+            post(SteadyProgress(progress_line(done, total, "frames steadied", width=16)))
+
+    try:
+        result: CameraMotion | str = project_camera_motion(project, project_subject(project), progress=report)
+    except (CameraMotionError, SourceError) as error:
+        result = f"Cannot steady the picture: {error.message}"
+    post(SteadyComputed(result))
 
 
 class SteadyPicture:
     """The toggle's state: wanted by the user, and the camera motion once computed."""
 
-    def __init__(self, screen: CaptureScreen) -> None:
+    def __init__(self, project: Project, screen: SteadyScreen) -> None:
+        self.project = project
         self.screen = screen
         self.wanted = False
         self.motion: CameraMotion | None = None
@@ -49,43 +97,27 @@ class SteadyPicture:
             screen.notify("Showing the picture as filmed", timeout=3)
             screen.refresh_picture()
             return
-        if not screen.project.frames:
+        if not self.project.frames:
             screen.notify("Grab frames first: the camera's motion is followed over the grabbed frames", severity="warning")
             return
         self.wanted = True
-        if self.motion is not None and self._computed_for == screen.project.indices:
+        if self.motion is not None and self._computed_for == self.project.indices:
             screen.refresh_picture()
         elif not self.computing:
             self._start()
 
     def _start(self) -> None:
         self.progress = "Steadying..."
-        self._computed_for = list(self.screen.project.indices)
+        self._computed_for = list(self.project.indices)
         self.screen.refresh_picture()
-        self.screen.run_worker(self._compute, thread=True, group="steady", exclusive=True, exit_on_error=False)
+        self.screen.start_following_camera()
 
-    def _compute(self) -> None:
-        app = self.screen.app
-        last = [-1]
-
-        def report(done: int, total: int, _: str) -> None:
-            if done == total or done - last[0] >= 10:
-                last[0] = done
-                app.call_from_thread(self._show_progress, progress_line(done, total, "frames steadied", width=16))
-
-        try:
-            project = self.screen.project
-            result: CameraMotion | str = project_camera_motion(project, project_subject(project), progress=report)
-        except (CameraMotionError, SourceError) as error:
-            result = f"Cannot steady the picture: {error.message}"
-        app.call_from_thread(self._done, result)
-
-    def _show_progress(self, text: str) -> None:
+    def show_progress(self, text: str) -> None:
         if self.progress:
             self.progress = text
             self.screen.refresh_status()
 
-    def _done(self, result: CameraMotion | str) -> None:
+    def done(self, result: CameraMotion | str) -> None:
         self.progress = ""
         if isinstance(result, str):
             self.wanted = False
@@ -106,8 +138,8 @@ class SteadyPicture:
     def wrap(self, key: Hashable, load: Load, index: int) -> tuple[Hashable, Load]:
         """The picture request for source frame ``index``, steadied when the toggle is on
         and the frame is in the computed range."""
-        if self.wanted and not self.computing and self.screen.project.indices != self._computed_for:
-            if self.screen.project.frames:
+        if self.wanted and not self.computing and self.project.indices != self._computed_for:
+            if self.project.frames:
                 self._start()  # frames were grabbed or removed: follow the camera over the new range
             else:
                 self.wanted = False
