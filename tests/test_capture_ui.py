@@ -531,3 +531,54 @@ async def test_keys_that_arrive_together_act_in_order(tmp_path: Path) -> None:
         await settle(pilot)
         assert saved_indices(tmp_path) == [0, 2]
         assert app.project.mark_in == 1 and screen_of(app).playback.frame == 3
+
+
+@run_async
+async def test_a_frame_grabbed_in_a_thread_reaches_the_screen_as_a_message(tmp_path: Path) -> None:
+    import threading
+
+    from tui_mocap.ui.capture.grab_worker import grab_one
+
+    app = make_app(tmp_path)
+    async with app.run_test(size=SIZE) as pilot:
+        screen = screen_of(app)
+        worker = threading.Thread(target=grab_one, args=(screen.project.folder, screen.source, 3, "Frame 4/40",
+                                                         screen.post_message))
+        worker.start()
+        worker.join()
+        await pilot.pause()
+        assert screen.project.indices == [3] and saved_indices(tmp_path) == [3]
+        assert any(n.message == "Grabbed Frame 4/40" for n in app._notifications)
+
+
+def test_the_steadied_picture_asks_its_screen_only_through_its_protocol() -> None:
+    from types import SimpleNamespace
+
+    from tui_mocap.ui.capture.steady import SteadyPicture
+
+    class Screen:  # the SteadyScreen protocol and nothing else
+        def __init__(self) -> None:
+            self.said: list[str] = []
+            self.calls: list[str] = []
+
+        def notify(self, message: str, *, severity: str = "information", timeout: float | None = None) -> None:
+            self.said.append(message)
+
+        def refresh_picture(self) -> None:
+            self.calls.append("picture")
+
+        def refresh_status(self) -> None:
+            self.calls.append("status")
+
+        def start_following_camera(self) -> None:
+            self.calls.append("follow")
+
+    project = SimpleNamespace(frames=[object(), object()], indices=[0, 8])
+    screen = Screen()
+    steady = SteadyPicture(project, screen)
+    steady.toggle()
+    assert steady.computing and screen.calls == ["picture", "follow"]
+    steady.show_progress("Steadying [####] 9/9 frames steadied")
+    assert steady.status() == "Steadying [####] 9/9 frames steadied" and screen.calls[-1] == "status"
+    steady.done("Cannot steady the picture: no background to follow")
+    assert not steady.wanted and not steady.computing and screen.said == ["Cannot steady the picture: no background to follow"]

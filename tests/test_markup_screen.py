@@ -527,3 +527,18 @@ async def _test_the_palette_finds(tmp_path: Path, typed: str, action: str) -> No
         titles = [command.title for command in app.get_system_commands(app.screen)]
         wanted = title_of(next(b for b in app.screen.BINDINGS if b.action == action))
         assert max(titles, key=matcher.match) == wanted
+
+
+def test_tracking_that_cannot_start_says_why_from_its_worker(tmp_path: Path) -> None:
+    asyncio.run(_test_tracking_that_cannot_start_says_why(tmp_path))
+
+
+async def _test_tracking_that_cannot_start_says_why(tmp_path: Path) -> None:
+    session = MarkupSession.open(plain_project(tmp_path))
+    app = MarkupApp(session)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("t")  # nothing placed: the worker posts why, the screen tells it
+        await app.workers.wait_for_complete()
+        await pilot.pause()
+        assert not app.screen.tracking
+        assert [n.severity for n in app._notifications if n.message.startswith("nothing to track from")] == ["warning"]
