@@ -9,7 +9,7 @@ from videos import write_video
 
 from tui_mocap.project import Project, open_or_create
 from tui_mocap.ui.capture import CaptureApp
-from tui_mocap.ui.halfblock import HalfBlockPicture
+from tui_mocap.ui.halfblock_picture import HalfBlockPicture
 from tui_mocap.ui.capture.screen import CaptureScreen
 from tui_mocap.video.source import open_source
 

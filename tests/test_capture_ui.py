@@ -7,10 +7,10 @@ from textual.widgets import Input
 from videos import digest, sequential_digests, synthetic_frame, write_video
 
 from tui_mocap.project import load_project
-from tui_mocap.ui.capture.dialogs import ConfirmScreen, GrabRangeScreen
+from tui_mocap.ui.capture.grab_dialogs import ConfirmScreen, GrabRangeScreen
 from tui_mocap.ui.dialogs import GotoFrameScreen, HelpScreen
-from tui_mocap.ui.halfblock import HalfBlockPicture
-from tui_mocap.ui.capture.scrubber import Scrubber
+from tui_mocap.ui.halfblock_picture import HalfBlockPicture
+from tui_mocap.ui.capture.scrubber import RangeScrubber
 from tui_mocap.ui.capture.capture_keys import CAPTURE_BINDINGS
 from tui_mocap.video.source import open_source
 
@@ -240,10 +240,10 @@ async def test_source_only_keys_do_nothing_in_the_saved_view(tmp_path: Path) -> 
 async def test_scrubber_click_seeks(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
-        scrubber = screen_of(app).query_one(Scrubber)
-        await pilot.click(Scrubber, offset=(scrubber.size.width - 1, 0))
+        scrubber = screen_of(app).query_one(RangeScrubber)
+        await pilot.click(RangeScrubber, offset=(scrubber.size.width - 1, 0))
         assert screen_of(app).playback.frame == 39
-        await pilot.click(Scrubber, offset=(scrubber.size.width // 2, 0))
+        await pilot.click(RangeScrubber, offset=(scrubber.size.width // 2, 0))
         assert 18 <= screen_of(app).playback.frame <= 21
         await settle(pilot)
 
@@ -403,13 +403,13 @@ async def test_a_project_without_its_source_opens_in_the_saved_view(tmp_path: Pa
 async def test_scrubber_drag_follows_the_mouse(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
-        scrubber = screen_of(app).query_one(Scrubber)
-        await pilot.mouse_down(Scrubber, offset=(0, 0))
+        scrubber = screen_of(app).query_one(RangeScrubber)
+        await pilot.mouse_down(RangeScrubber, offset=(0, 0))
         assert screen_of(app).playback.frame == 0
-        await pilot.hover(Scrubber, offset=(scrubber.size.width - 1, 0))
+        await pilot.hover(RangeScrubber, offset=(scrubber.size.width - 1, 0))
         assert screen_of(app).playback.frame == 39
-        await pilot.mouse_up(Scrubber, offset=(scrubber.size.width - 1, 0))
-        await pilot.hover(Scrubber, offset=(3, 0))
+        await pilot.mouse_up(RangeScrubber, offset=(scrubber.size.width - 1, 0))
+        await pilot.hover(RangeScrubber, offset=(3, 0))
         assert screen_of(app).playback.frame == 39  # released: moving no longer seeks
         await settle(pilot)
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from test_markup_snapshots import marked_horse, settle_depth_check
 
-from tui_mocap.ui.markup.depth_view import DepthCheckView
+from tui_mocap.ui.markup.depth_check_view import DepthCheckView
 
 
 @pytest.fixture(autouse=True)

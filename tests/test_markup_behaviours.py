@@ -12,7 +12,7 @@ from markup_projects import horse_project, plain_project
 
 from tui_mocap.annotation.history import fill_tracked
 from tui_mocap.markup_editor.session import MarkupSession
-from tui_mocap.markup_editor.timeline import FrameState, frame_states, timeline_cells
+from tui_mocap.markup_editor.timeline_cells import FrameState, frame_states, timeline_cells
 from tui_mocap.ui.markup import MarkupApp
 from tui_mocap.ui.markup.inspector import JointInspector
 from tui_mocap.ui.markup.timeline import Timeline

@@ -9,23 +9,23 @@ import pytest
 from tui_mocap.annotation.markup import empty_markup
 from tui_mocap.annotation.skeleton_definition import JointSpec, SkeletonDefinition
 from tui_mocap.markup_editor.tracking_plan import plan_tracking
-from tui_mocap.markup_editor.viewport import Viewport
+from tui_mocap.markup_editor.viewport import ImageViewport
 
 
 @pytest.mark.parametrize("zoom", [1.0, 2.0, 8.0])
 def test_viewport_maps_there_and_back_and_zooms_about_the_point(zoom: float) -> None:
-    view = Viewport(960, 540, 80, 20).zoomed(zoom, 300.0, 200.0)
+    view = ImageViewport(960, 540, 80, 20).zoomed(zoom, 300.0, 200.0)
     assert view.to_source(*view.to_display(123.25, 77.5)) == pytest.approx((123.25, 77.5))
-    before = Viewport(960, 540, 80, 20).to_display(300.0, 200.0)
+    before = ImageViewport(960, 540, 80, 20).to_display(300.0, 200.0)
     if zoom > 1:
         assert view.to_display(300.0, 200.0) == pytest.approx(before)
     assert view.source_per_pixel == pytest.approx(1 / (view.fit_scale * zoom))
 
 
 def test_viewport_cannot_be_panned_off_the_image() -> None:
-    view = Viewport(100, 100, 50, 25).zoomed(4, 50.0, 50.0).panned(10_000, -10_000)
+    view = ImageViewport(100, 100, 50, 25).zoomed(4, 50.0, 50.0).panned(10_000, -10_000)
     assert view.centre == (100.0, 0.0)
-    assert Viewport(100, 100, 50, 25).panned(30, 30).centre == (50.0, 50.0)  # at 1x the whole image shows
+    assert ImageViewport(100, 100, 50, 25).panned(30, 30).centre == (50.0, 50.0)  # at 1x the whole image shows
 
 
 def test_tracking_plan_uses_each_joints_own_placed_frames() -> None:

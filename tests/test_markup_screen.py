@@ -16,8 +16,8 @@ from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.project import load_project
 from tui_mocap.reconstruction import reconstruct_markup
 from tui_mocap.ui.markup import MarkupApp
-from tui_mocap.ui.markup.dialogs import ChoicePrompt
-from tui_mocap.ui.markup.picture import MarkupPicture
+from tui_mocap.ui.markup.prompts import ChoicePrompt
+from tui_mocap.ui.markup.markup_picture import MarkupPicture
 from tui_mocap.ui.markup.timeline import Timeline
 from tui_mocap.ui.markup.tree import SkeletonTree
 

@@ -14,7 +14,7 @@ from tui_mocap.project import load_project
 from tui_mocap.stabilize.project_link import CACHE_FILE, stabilize_choice
 from tui_mocap.synthetic import trotting_horse
 from tui_mocap.synthetic.handheld import handheld_clip
-from tui_mocap.ui.halfblock import HalfBlockPicture
+from tui_mocap.ui.halfblock_picture import HalfBlockPicture
 
 ROWS = np.arange(0, 24, 4)
 
@@ -132,7 +132,7 @@ async def test_the_3d_check_draws_the_root_path_steadied_once_the_camera_is_foll
     from test_markup_snapshots import settle_depth_check
     from tui_mocap.markup_editor.session import MarkupSession
     from tui_mocap.ui.markup.app import MarkupApp
-    from tui_mocap.ui.markup.depth_view import DepthCheckView
+    from tui_mocap.ui.markup.depth_check_view import DepthCheckView
 
     video = write_clip(tmp_path / "clip.avi", clip.frames)
     project = make_project(tmp_path / "clip.mocap", video, clip, ROWS)

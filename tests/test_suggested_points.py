@@ -20,7 +20,7 @@ from tui_mocap.cli import main
 from tui_mocap.markup_editor.overlay import JOINT_SUGGESTED, JOINT_VISIBLE, draw_overlay, joint_colour
 from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.markup_editor.tracking_plan import TrackingResult
-from tui_mocap.markup_editor.viewport import Viewport
+from tui_mocap.markup_editor.viewport import ImageViewport
 from tui_mocap.project import load_project
 from tui_mocap.project.markup_store import MARKUP_FILE, read_markup_file
 from tui_mocap.reconstruction import reconstruct_markup
@@ -110,7 +110,7 @@ def test_suggestions_are_drawn_dim(tmp_path: Path) -> None:
     some_unsure, some_sure = int(np.flatnonzero(unsure)[0]), int(np.flatnonzero(~unsure)[-1])
     assert joint_colour(overlay, some_unsure) == JOINT_SUGGESTED
     assert joint_colour(overlay, some_sure) == JOINT_VISIBLE
-    view = Viewport(session.image_width, session.image_height, session.image_width, session.image_height // 2)
+    view = ImageViewport(session.image_width, session.image_height, session.image_width, session.image_height // 2)
     canvas = draw_overlay(np.zeros((view.pixel_height, view.pixel_width, 3), np.uint8), view, overlay)
     assert (canvas == JOINT_SUGGESTED).all(axis=-1).sum() > 0
     session.select_frame(0)  # the user's frame: nothing dim

@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 
 from ..video.halfblock import CellImage, pack_colours
-from .viewport import Viewport
+from .viewport import ImageViewport
 
 BGR = tuple[int, int, int]
 
@@ -62,7 +62,7 @@ def joint_colour(overlay: SkeletonOverlay, joint: int) -> BGR:
     return JOINT_REVIEW if overlay.review[joint] else JOINT_OCCLUDED if overlay.occluded[joint] else JOINT_VISIBLE
 
 
-def sample_frame(image_bgr: np.ndarray, view: Viewport) -> np.ndarray:
+def sample_frame(image_bgr: np.ndarray, view: ImageViewport) -> np.ndarray:
     """The displayed pixels of ``image_bgr`` (``pixel_height x pixel_width x 3``).
 
     Zoomed out, the image is area-averaged first so fine texture does not alias; zoomed
@@ -86,7 +86,7 @@ def sample_frame(image_bgr: np.ndarray, view: Viewport) -> np.ndarray:
                           borderMode=cv2.BORDER_CONSTANT, borderValue=BACKGROUND)
 
 
-def _pixel(view: Viewport, point: np.ndarray) -> tuple[int, int] | None:
+def _pixel(view: ImageViewport, point: np.ndarray) -> tuple[int, int] | None:
     if not np.isfinite(point).all():
         return None
     px, py = view.to_display(float(point[0]), float(point[1]))
@@ -118,7 +118,7 @@ def _cursor(canvas: np.ndarray, x: int, y: int) -> None:
         canvas[y, x] = 255 - canvas[y, x]
 
 
-def draw_overlay(canvas: np.ndarray, view: Viewport, overlay: SkeletonOverlay) -> np.ndarray:
+def draw_overlay(canvas: np.ndarray, view: ImageViewport, overlay: SkeletonOverlay) -> np.ndarray:
     """Paint bones, joints and the cursor onto the displayed pixels ``canvas`` (in place)."""
     pixels = [_pixel(view, point) for point in overlay.points]
     if overlay.carried is not None:
@@ -151,11 +151,11 @@ def pixels_to_cells(pixels_bgr: np.ndarray) -> CellImage:
     return CellImage((colours[0::2] << 15) | colours[1::2])
 
 
-def render_markup_view(image_bgr: np.ndarray | None, view: Viewport, overlay: SkeletonOverlay | None) -> CellImage:
+def render_markup_view(image_bgr: np.ndarray | None, view: ImageViewport, overlay: SkeletonOverlay | None) -> CellImage:
     """The cells of the mark-up picture: the frame (or a blank when it cannot be read) with
     its skeleton and the cursor.
 
-    >>> view = Viewport(40, 40, 20, 10)
+    >>> view = ImageViewport(40, 40, 20, 10)
     >>> cells = render_markup_view(np.zeros((40, 40, 3), np.uint8), view, None)
     >>> cells.cols, cells.rows
     (20, 10)

@@ -35,7 +35,7 @@ from .action_error import MarkupActionError
 from .editor_state import Drag, PendingSuggestion
 from .images import FrameImages
 from .skeleton_building import suggest_name, valid_name
-from .viewport import Viewport
+from .viewport import ImageViewport
 
 __all__ = ["MarkupActionError", "MarkupSession", "PendingSuggestion", "suggest_name", "valid_name"]
 
@@ -176,7 +176,7 @@ class MarkupSession:
         if np.isfinite(point).all():
             self.cursor = (float(point[0]), float(point[1]))
 
-    def move_cursor(self, view: Viewport, dx_pixels: int, dy_pixels: int) -> None:
+    def move_cursor(self, view: ImageViewport, dx_pixels: int, dy_pixels: int) -> None:
         """Move by displayed pixels (the zoom decides how far that is in the source)."""
         step = view.source_per_pixel
         x, y = self.cursor

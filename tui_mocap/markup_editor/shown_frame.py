@@ -12,7 +12,7 @@ from ..annotation.markup import PointSource, Visibility
 from ..annotation.skeleton_definition import placement_prompt
 from .overlay import SkeletonOverlay
 from .skeleton_building import next_absent, parent_for_new, placed_here
-from .viewport import Viewport
+from .viewport import ImageViewport
 
 if TYPE_CHECKING:
     from .session import MarkupSession
@@ -128,7 +128,7 @@ def joint_details(session: MarkupSession) -> dict[str, str]:
     }
 
 
-def joint_near(session: MarkupSession, view: Viewport, x: float, y: float) -> int | None:
+def joint_near(session: MarkupSession, view: ImageViewport, x: float, y: float) -> int | None:
     """The joint drawn within grabbing distance of source point (x, y), if any."""
     points = shown_points(session)[0]
     return nearest_within(points, x, y, view.scale / 2, GRAB_RADIUS_CELLS)

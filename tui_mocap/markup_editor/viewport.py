@@ -16,7 +16,7 @@ MAX_ZOOM = 8.0
 
 
 @dataclass(frozen=True)
-class Viewport:
+class ImageViewport:
     image_width: int
     image_height: int
     cols: int
@@ -37,7 +37,7 @@ class Viewport:
     def fit_scale(self) -> float:
         """Displayed pixels per source pixel at zoom 1.
 
-        >>> Viewport(960, 540, 80, 20).fit_scale
+        >>> ImageViewport(960, 540, 80, 20).fit_scale
         0.07407407407407407
         """
         if self.image_width <= 0 or self.image_height <= 0 or self.cols <= 0 or self.rows <= 0:
@@ -68,7 +68,7 @@ class Viewport:
     def to_display(self, x: float, y: float) -> tuple[float, float]:
         """Source point to displayed-pixel coordinates (pixel ``i`` spans ``i..i+1``).
 
-        >>> Viewport(100, 100, 50, 25).to_display(50.0, 50.0)
+        >>> ImageViewport(100, 100, 50, 25).to_display(50.0, 50.0)
         (25.0, 25.0)
         """
         ox, oy = self.origin
@@ -81,18 +81,18 @@ class Viewport:
     def cell_to_source(self, col: int, row: int) -> tuple[float, float]:
         """The source point at the middle of a cell (where a mouse click lands).
 
-        >>> Viewport(100, 100, 50, 25).cell_to_source(0, 0)
+        >>> ImageViewport(100, 100, 50, 25).cell_to_source(0, 0)
         (1.0, 2.0)
         """
         return self.to_source(col + 0.5, 2 * row + 1.0)
 
-    def resized(self, cols: int, rows: int) -> Viewport:
+    def resized(self, cols: int, rows: int) -> ImageViewport:
         return self._clamped(replace(self, cols=cols, rows=rows))
 
-    def zoomed(self, zoom: float, x: float, y: float) -> Viewport:
+    def zoomed(self, zoom: float, x: float, y: float) -> ImageViewport:
         """Zoom to ``zoom`` (clamped to 1..8) keeping source point (x, y) where it is on screen.
 
-        >>> v = Viewport(100, 100, 50, 25).zoomed(2, 25.0, 25.0)
+        >>> v = ImageViewport(100, 100, 50, 25).zoomed(2, 25.0, 25.0)
         >>> v.to_display(25.0, 25.0), v.zoom
         ((12.5, 12.5), 2.0)
         """
@@ -106,12 +106,12 @@ class Viewport:
                         centre_y=origin_y + self.pixel_height / 2 / scale)
         return self._clamped(moved)
 
-    def panned(self, dx_pixels: float, dy_pixels: float) -> Viewport:
+    def panned(self, dx_pixels: float, dy_pixels: float) -> ImageViewport:
         """Move the view by displayed pixels (positive: show what lies right / below)."""
         x, y = self.centre
         return self._clamped(replace(self, centre_x=x + dx_pixels / self.scale, centre_y=y + dy_pixels / self.scale))
 
-    def following(self, x: float, y: float, margin: int = 2) -> Viewport:
+    def following(self, x: float, y: float, margin: int = 2) -> ImageViewport:
         """The view panned just enough that source point (x, y) is on screen."""
         px, py = self.to_display(x, y)
         dx = dy = 0.0
@@ -125,7 +125,7 @@ class Viewport:
             dy = py - (self.pixel_height - margin)
         return self.panned(dx, dy) if dx or dy else self
 
-    def _clamped(self, view: Viewport) -> Viewport:
+    def _clamped(self, view: ImageViewport) -> ImageViewport:
         """Keep the middle of the view on the image, so it can never be panned away."""
         if view.zoom <= MIN_ZOOM:
             return replace(view, centre_x=None, centre_y=None)

@@ -24,7 +24,7 @@ from ..render.camera import PRESETS, Camera, fit
 from ..render.scene import Scene, trail_points
 from ..wording import counted
 from .curves_view import ChannelCurves
-from .inspector import JointInspector
+from .channel_inspector import ChannelInspector
 from .joint_tree import JointTree
 from .keys import FittingFooter, KeysAction, ShellApp
 from .names import SIDE_PANEL_BINDINGS, SidePanelActions
@@ -131,7 +131,7 @@ class PlayerScreen(VcrActions, KeysAction, SidePanelActions, Screen[None]):
         with Horizontal(id="body"):
             with Vertical(id="side"):
                 yield JointTree(self.motion.skeleton, id="joints")
-                yield JointInspector(id="inspector")
+                yield ChannelInspector(id="inspector")
             with Vertical(id="main"):
                 yield SkeletonView(self.scene, self.renderer, id="view")
                 yield ChannelCurves(id="curves")
@@ -193,7 +193,7 @@ class PlayerScreen(VcrActions, KeysAction, SidePanelActions, Screen[None]):
     def _show_inspector(self, text: str) -> None:
         if text != self._inspector_text:
             self._inspector_text = text
-            self.query_one(JointInspector).show_text(text)
+            self.query_one(ChannelInspector).show_text(text)
 
     def _show_selection(self, points: np.ndarray) -> None:
         curves = self.query_one(ChannelCurves)

@@ -28,14 +28,14 @@ from ...video.extract import RangeRequest
 from ...video.fetcher import PictureFetcher, PictureRequest
 from ...video.halfblock import CellImage, fit_cells
 from ...video.source import FrameSource
-from ..halfblock import HalfBlockPicture, cells_to_strips
+from ..halfblock_picture import HalfBlockPicture, cells_to_strips
 from ..keys import FittingFooter, KeysAction
 from ..names import HeaderLine, tighten
 from ..vcr import VcrActions
 from .capture_keys import CAPTURE_BINDINGS, SAVED_ONLY, SOURCE_ONLY
-from .dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GrabRangeScreen
+from .grab_dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GrabRangeScreen
 from .grab_worker import FrameGrabbed, FramesRecorded, GrabFailed, GrabProgress, grab_one, grab_range
-from .scrubber import Scrubber
+from .scrubber import RangeScrubber
 from .steady import SteadyComputed, SteadyPicture, SteadyProgress, follow_camera
 from .strip import SavedStrip
 
@@ -95,7 +95,7 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         with ContentSwitcher(initial=f"{self.view}-view"):
             with Vertical(id="source-view"):
                 yield ResizingPicture(id="source-picture")
-                yield Scrubber(id="scrubber")
+                yield RangeScrubber(id="scrubber")
             with Vertical(id="saved-view"):
                 yield ResizingPicture(id="saved-picture")
                 yield SavedStrip(id="strip")
@@ -150,7 +150,7 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
 
     def _refresh_all(self) -> None:
         project = self.project
-        self.query_one(Scrubber).update_state(
+        self.query_one(RangeScrubber).update_state(
             self.source.info.frame_count, self.playback.frame, project.mark_in, project.mark_out, project.indices)
         self.query_one(SavedStrip).update_state(project.indices, self.saved_playback.frame)
         self._show_status()
@@ -248,7 +248,7 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         else:
             self.playback.seek(frame)
 
-    def on_scrubber_seek(self, message: Scrubber.Seek) -> None:
+    def on_range_scrubber_seek(self, message: RangeScrubber.Seek) -> None:
         self.playback.seek(message.frame)
         self._refresh_all()
 

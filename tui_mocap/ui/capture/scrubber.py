@@ -35,11 +35,11 @@ def scrubber_glyphs(width: int, frame_count: int, current: int, mark_in: int | N
     return cells
 
 
-class Scrubber(Widget):
-    """Posts :class:`Scrubber.Seek` when clicked or dragged."""
+class RangeScrubber(Widget):
+    """Posts :class:`RangeScrubber.Seek` when clicked or dragged."""
 
     DEFAULT_CSS = """
-    Scrubber { height: 1; width: 1fr; }
+    RangeScrubber { height: 1; width: 1fr; }
     """
 
     class Seek(FrameSeek):

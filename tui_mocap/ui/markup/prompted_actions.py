@@ -9,7 +9,7 @@ from textual.app import App
 
 from ...markup_editor.session import MarkupSession
 from ...markup_editor.skeleton_building import suggest_name
-from .dialogs import ChoicePrompt, NamePrompt
+from .prompts import ChoicePrompt, NamePrompt
 
 
 class PromptedActions:

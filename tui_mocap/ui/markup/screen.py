@@ -15,18 +15,18 @@ from textual.widgets import Static, Tree
 from ...errors import MotionFileError
 from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip
 from ...markup_editor.session import MarkupActionError, MarkupSession
-from ...markup_editor.timeline import frame_states
+from ...markup_editor.timeline_cells import frame_states
 from ...playback import Playback, frame_label
 from ...tracking.cuts import Cut
 from ..keys import FittingFooter, KeysAction
 from ..names import SidePanelActions
 from ..vcr import VcrActions
-from .depth_view import DepthCheckView, ReconstructionSettingsPrompt
+from .depth_check_view import DepthCheckView, ReconstructionSettingsPrompt
 from .inspector import JointInspector
 from .markup_keys import HELP_EXTRA, MARKUP_BINDINGS
 from .markup_workers import BvhWritten, ClipSolved, ClipUnsolved, FollowingCamera, TrackingFinished, track, \
     write_bvh_following_the_camera
-from .picture import MarkupPicture
+from .markup_picture import MarkupPicture
 from .prompted_actions import PromptedActions
 from .timeline import Timeline
 from .tree import SkeletonTree

@@ -8,7 +8,7 @@ from rich.text import Text
 from textual import events
 from textual.widget import Widget
 
-from ...markup_editor.timeline import LEGEND, FrameState, frame_at_column, timeline_cells
+from ...markup_editor.timeline_cells import LEGEND, FrameState, frame_at_column, timeline_cells
 from ..messages import FrameSeek
 
 STATE_STYLES = {

@@ -15,7 +15,7 @@ from ...reconstruction.settings import ORTHOGRAPHIC, PINHOLE, ReconstructionSett
 from ...render.camera import Camera
 from ...render.depth_view import THREE_QUARTER, depth_raster
 from ..raster_widget import RasterWidget
-from .dialogs import _DIALOG_CSS
+from .prompts import _DIALOG_CSS
 
 ORBIT_STEP = 30.0
 

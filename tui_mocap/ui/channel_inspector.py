@@ -28,7 +28,7 @@ def padded_lines(text: str, columns: int, rows: int) -> list[str]:
     return [line[:columns].ljust(columns) for line in lines]
 
 
-class JointInspector(RasterWidget):
+class ChannelInspector(RasterWidget):
     can_focus = False
 
     def __init__(self, *, id: str | None = None) -> None:

@@ -9,8 +9,8 @@ from textual import events
 from textual.message import Message
 
 from ...markup_editor.overlay import SkeletonOverlay, render_markup_view
-from ...markup_editor.viewport import Viewport
-from ..halfblock import HalfBlockPicture, cells_to_strips
+from ...markup_editor.viewport import ImageViewport
+from ..halfblock_picture import HalfBlockPicture, cells_to_strips
 
 _pictures = count()
 
@@ -45,7 +45,7 @@ class MarkupPicture(HalfBlockPicture):
 
     def __init__(self, image_width: int, image_height: int, *, id: str | None = None) -> None:
         super().__init__(id=id)
-        self.view = Viewport(image_width, image_height, 1, 1)
+        self.view = ImageViewport(image_width, image_height, 1, 1)
         self._image = None
         self._overlay: SkeletonOverlay | None = None
         self._dragging = False
@@ -58,7 +58,7 @@ class MarkupPicture(HalfBlockPicture):
         self._image, self._overlay = image, overlay
         self._rebuild()
 
-    def set_view(self, view: Viewport) -> None:
+    def set_view(self, view: ImageViewport) -> None:
         self.view = view
         self._rebuild()
 
