@@ -81,3 +81,17 @@ def tracking_project(tmp_path: Path, count: int = 11):
     folder = tmp_path / "trot.mocap"
     make_project(folder, [cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR) for frame in video.frames], fps=60.0)
     return folder, view.points, video.visible
+
+
+async def until_tracked(pilot, timeout: float = 60.0) -> None:
+    """After ``t``: wait until the screen has taken the tracker's result, which its worker
+    posts as a message (waiting for every worker could trip over a 3D-check solve that a
+    newer solve cancels)."""
+    import time
+
+    deadline = time.monotonic() + timeout
+    while pilot.app.screen.tracking:
+        if time.monotonic() > deadline:
+            raise AssertionError("tracking did not finish")
+        await pilot.pause(0.02)
+    await pilot.pause()

@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 import pytest
 from conftest import corpus_file
-from markup_projects import make_project
+from markup_projects import make_project, until_tracked
 
 from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.markup_editor.tracking_plan import Span, plan_tracking, run_tracking, split_at_cuts
@@ -119,8 +119,7 @@ async def _test_the_mark_up_screen_says_where_tracking_stopped(tmp_path: Path, s
     app = MarkupApp(session)
     async with app.run_test(size=(100, 30)) as pilot:
         await pilot.press("t")
-        await app.workers.wait_for_complete()
-        await pilot.pause()
+        await until_tracked(pilot)
         messages = [n for n in app._notifications if "tracking stopped" in n.message]
         assert messages and messages[0].severity == "warning"
         assert f"before Frame {CUT_AT + 1}/11" in messages[0].message

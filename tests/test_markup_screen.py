@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from markup_projects import horse_project, plain_project, tracking_project
+from markup_projects import horse_project, plain_project, tracking_project, until_tracked
 
 from tui_mocap import load, positions
 from tui_mocap.annotation.markup import markup_to_dict
@@ -245,8 +245,7 @@ async def _test_t_tracks(tmp_path: Path) -> None:
     app = MarkupApp(session)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("t")
-        await app.workers.wait_for_complete()
-        await pilot.pause()
+        await until_tracked(pilot)
         markup = session.markup
         tracked = np.isin(markup.source[1:10], (2, 3))  # tracked, or suggested when unsure
         assert tracked.mean() > 0.95 and not markup.present[1:10][~tracked].any()  # the rest were lost: absent
@@ -538,7 +537,6 @@ async def _test_tracking_that_cannot_start_says_why(tmp_path: Path) -> None:
     app = MarkupApp(session)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("t")  # nothing placed: the worker posts why, the screen tells it
-        await app.workers.wait_for_complete()
-        await pilot.pause()
+        await until_tracked(pilot)
         assert not app.screen.tracking
         assert [n.severity for n in app._notifications if n.message.startswith("nothing to track from")] == ["warning"]

@@ -27,6 +27,7 @@ from .markup_keys import HELP_EXTRA, MARKUP_BINDINGS
 from .markup_workers import BvhWritten, ClipSolved, ClipUnsolved, FollowingCamera, TrackingFinished, track, \
     write_bvh_following_the_camera
 from .markup_picture import MarkupPicture
+from .picture_actions import PictureActions
 from .prompted_actions import PromptedActions
 from .timeline import Timeline
 from .tree import SkeletonTree
@@ -43,7 +44,7 @@ def cut_message(cuts: tuple[Cut, ...], frame_count: int) -> str:
             "Place the joints after the cut to track on from there.")
 
 
-class MarkupScreen(PromptedActions, VcrActions, KeysAction, SidePanelActions, Screen):
+class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, SidePanelActions, Screen):
     BINDINGS = MARKUP_BINDINGS
     HELP_EXTRA = HELP_EXTRA
     DEFAULT_CSS = """
@@ -141,50 +142,6 @@ class MarkupScreen(PromptedActions, VcrActions, KeysAction, SidePanelActions, Sc
     def _say(self, message: object) -> None:
         if isinstance(message, str) and message:
             self.notify(message, timeout=3)
-
-    # ---- placing -------------------------------------------------------------------------------
-
-    def action_place(self) -> None:
-        self._attempt(self.session.place)
-
-    def action_cursor(self, dx: int, dy: int) -> None:
-        self.session.move_cursor(self.picture.view, dx, dy)
-        self.redraw(picture_only=True)
-
-    def action_pan(self, dx: int, dy: int) -> None:
-        self.picture.set_view(self.picture.view.panned(dx, dy))
-        self._info()
-
-    def action_zoom(self, steps: int) -> None:
-        self._zoom(steps, *self.session.cursor)
-
-    def _zoom(self, steps: int, x: float, y: float) -> None:
-        view = self.picture.view
-        zoom = view.zoom * 2 if steps > 0 else view.zoom / 2
-        self.picture.set_view(view.zoomed(zoom, x, y))
-        self._info()
-
-    def on_markup_picture_pressed(self, event: MarkupPicture.Pressed) -> None:
-        session = self.session
-        grabbed = session.joint_near(self.picture.view, event.x, event.y)
-        if grabbed is not None:
-            session.drag_start(grabbed)
-            self.redraw()
-        else:
-            self._attempt(lambda: session.place(event.x, event.y))
-
-    def on_markup_picture_dragged(self, event: MarkupPicture.Dragged) -> None:
-        self.session.drag_to(event.x, event.y)
-        self.redraw(picture_only=True)
-
-    def on_markup_picture_released(self, event: MarkupPicture.Released) -> None:
-        self._attempt(self.session.drag_end)
-
-    def on_markup_picture_zoom(self, event: MarkupPicture.Zoom) -> None:
-        self._zoom(event.steps, event.x, event.y)
-
-    def on_markup_picture_resized(self, event: MarkupPicture.Resized) -> None:
-        self.redraw(picture_only=True)
 
     # ---- joints ----------------------------------------------------------------------------------
 
