@@ -11,7 +11,7 @@ from tui_mocap.annotation.skeleton_json import format_skeleton_json, parse_skele
 from tui_mocap.annotation.templates import load_template
 from tui_mocap.cli import main
 from tui_mocap.errors import SkeletonFileError
-from tui_mocap.reconstruction.auto_depth import PriorWeights, solve_signs
+from tui_mocap.reconstruction.solved_signs import PriorWeights, solve_signs
 from tui_mocap.reconstruction.camera_model import CameraModel, CameraModelError, project, unproject
 from tui_mocap.reconstruction.from_points import ReconstructionOptions, reconstruct
 from tui_mocap.reconstruction.priors import body_model, facing, hinge_cost, sagittal_cost, sagittal_lean, world_up
@@ -307,7 +307,7 @@ def test_convert_refine_fits_the_scale(tmp_path):
 def test_the_two_state_viterbi_finds_the_cheapest_sequence_and_its_min_marginals():
     from itertools import product
 
-    from tui_mocap.reconstruction.auto_depth import viterbi_two_states
+    from tui_mocap.reconstruction.solved_signs import viterbi_two_states
 
     rng = np.random.default_rng(3)
     for frames in (1, 2, 5, 7):

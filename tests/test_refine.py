@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from tui_mocap.reconstruction.camera_model import CameraModel
-from tui_mocap.reconstruction.depth import depth_magnitudes
+from tui_mocap.reconstruction.geometry import depth_magnitudes
 from tui_mocap.reconstruction.from_points import ReconstructionOptions, reconstruct
 from tui_mocap.reconstruction.points2d import smooth_points
 from tui_mocap.reconstruction.refine import SIGN_MARGIN_PIXELS, length_sigma, refine_clip

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..annotation.markup import Markup
 from ..reconstruction import ReconstructionError, reconstruct_markup
-from ..reconstruction.auto_depth import UNSURE_MARGIN
+from ..reconstruction.solved_signs import UNSURE_MARGIN
 
 
 @dataclass(frozen=True)

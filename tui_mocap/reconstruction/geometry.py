@@ -1,8 +1,11 @@
-"""Batched rotations between vectors: every function works on ``(..., 3)`` arrays at once."""
+"""Batched rotations between vectors, and bone depths: every function works on whole
+``(..., 3)`` or ``(frames, joints)`` arrays at once."""
 
 from __future__ import annotations
 
 import numpy as np
+
+ROUNDING = 1e-9  # a bone in the image plane can come out a hair longer than itself
 
 
 def normalise(vectors: np.ndarray, eps: float = 1e-12) -> np.ndarray:
@@ -141,3 +144,29 @@ def kabsch_residual(rest: np.ndarray, current: np.ndarray) -> np.ndarray:
     trace = singular[..., 0] + singular[..., 1] + sign * singular[..., 2]
     total = np.einsum("...ni,...ni->...", current, current) + np.einsum("...ni,...ni->...", rest, rest)
     return np.maximum(total - 2 * trace, 0.0)
+
+
+def accumulate_depths(bone_depths: np.ndarray, parents: np.ndarray, root_depth: np.ndarray) -> np.ndarray:
+    """Joint depths ``(frames, joints)`` from each bone's depth difference, root to leaves.
+
+    >>> accumulate_depths(np.array([[0.0, 2.0, -1.0]]), np.array([-1, 0, 1]), np.array([[5.0]])).tolist()
+    [[5.0, 7.0, 6.0]]
+    """
+    depth = np.zeros(bone_depths.shape)
+    depth[:, parents < 0] = root_depth
+    for joint in np.flatnonzero(parents >= 0):  # parents come first; each step covers every frame
+        depth[:, joint] = depth[:, parents[joint]] + bone_depths[:, joint]
+    return depth
+
+
+def depth_magnitudes(bone_xy: np.ndarray, pixel_lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Taylor's ``|dZ| = sqrt(L² - |d|²)`` per bone ``(frames, joints)``, and where the
+    radicand was negative (the bone drawn longer than its length: clamped to 0).
+
+    >>> mag, clamped = depth_magnitudes(np.array([[[3.0, 0.0], [6.0, 0.0]]]), np.array([5.0, 5.0]))
+    >>> mag.tolist(), clamped.tolist()
+    ([[4.0, 0.0]], [[False, True]])
+    """
+    radicand = pixel_lengths**2 - np.sum(bone_xy**2, axis=-1)
+    clamped = radicand < -ROUNDING * pixel_lengths**2
+    return np.sqrt(np.maximum(radicand, 0.0)), clamped

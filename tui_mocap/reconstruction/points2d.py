@@ -1,4 +1,5 @@
-"""Preparing 2D points for reconstruction: filling gaps and light smoothing in time."""
+"""Preparing 2D points for reconstruction: filling gaps, light smoothing in time, and the
+image's rows-down pixels to X right, Y up."""
 
 from __future__ import annotations
 
@@ -43,3 +44,31 @@ def smooth_points(points: np.ndarray, window: int) -> np.ndarray:
     reach = np.minimum(half, np.minimum(index, frames - 1 - index))
     total = cumulative[index + reach + 1] - cumulative[index - reach]
     return total / (2 * reach + 1)[:, None, None]
+
+
+def image_to_world(points: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """Image pixels ``(..., 2)`` (rows grow downwards) to X right, Y up.
+
+    >>> image_to_world(np.array([12.0, 30.0]), np.array([10.0, 50.0])).tolist()
+    [2.0, 20.0]
+    """
+    return np.stack([points[..., 0] - origin[0], origin[1] - points[..., 1]], axis=-1)
+
+
+def world_to_image(positions: np.ndarray, origin: np.ndarray) -> np.ndarray:
+    """Orthographic projection of positions ``(..., 3)`` back to image pixels.
+
+    >>> world_to_image(np.array([2.0, 20.0, 7.0]), np.array([10.0, 50.0])).tolist()
+    [12.0, 30.0]
+    """
+    return np.stack([positions[..., 0] + origin[0], origin[1] - positions[..., 1]], axis=-1)
+
+
+def first_complete_frame(present: np.ndarray) -> int | None:
+    """The first frame with every joint present, or None.
+
+    >>> first_complete_frame(np.array([[True, False], [True, True]]))
+    1
+    """
+    complete = np.flatnonzero(present.all(axis=1))
+    return int(complete[0]) if complete.size else None

@@ -2,7 +2,7 @@
 
 Every function here scores bone vectors ``(frames, joints, 3)`` in camera coordinates
 (X right, Y up, Z towards the camera; see :mod:`.camera_model`) and returns a cost per
-frame; lower is more plausible. The sign solver (:mod:`.auto_depth`) adds them up.
+frame; lower is more plausible. The sign solver (:mod:`.solved_signs`) adds them up.
 
 - hinge: a joint with ``bend`` points its vertex forward or backward relative to the
   body's facing, which comes from its left and right joints;

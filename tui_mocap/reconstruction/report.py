@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..annotation.skeleton_definition import SkeletonDefinition
-from .auto_depth import UNSURE_MARGIN
-from .from_points import Reconstruction
+from .options import Reconstruction
+from .solved_signs import UNSURE_MARGIN
 
 
 def reconstruction_report(result: Reconstruction, definition: SkeletonDefinition) -> dict:

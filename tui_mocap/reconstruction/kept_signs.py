@@ -1,4 +1,5 @@
-"""Depth along the camera axis: Taylor's ``dZ = ±sqrt(L² - |d|²)`` and the sign of each bone.
+"""The depth signs the user set, carried forward over the clip (the "kept" depth setting),
+and the frames where a bone passes near the image plane.
 
 A bone's sign (+1 towards the camera, -1 away) is the user's. A sign the user sets is kept
 on later frames until the user sets another. The children of a branching joint (a pelvis
@@ -15,20 +16,7 @@ import numpy as np
 
 from .geometry import kabsch_residual
 
-MAX_RIGID_CHILDREN = 8
-ROUNDING = 1e-9  # a bone in the image plane can come out a hair longer than itself  # 2**8 sign combinations per frame is still cheap
-
-
-def depth_magnitudes(bone_xy: np.ndarray, pixel_lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``|dZ|`` per bone ``(frames, joints)`` and where the radicand was negative (clamped to 0).
-
-    >>> mag, clamped = depth_magnitudes(np.array([[[3.0, 0.0], [6.0, 0.0]]]), np.array([5.0, 5.0]))
-    >>> mag.tolist(), clamped.tolist()
-    ([[4.0, 0.0]], [[False, True]])
-    """
-    radicand = pixel_lengths**2 - np.sum(bone_xy**2, axis=-1)
-    clamped = radicand < -ROUNDING * pixel_lengths**2
-    return np.sqrt(np.maximum(radicand, 0.0)), clamped
+MAX_RIGID_CHILDREN = 8  # 2**8 sign combinations per frame is still cheap
 
 
 def kept_signs(user_signs: np.ndarray) -> np.ndarray:
