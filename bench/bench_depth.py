@@ -1,6 +1,6 @@
 """Depth accuracy on real captures the project has never seen, projected like footage.
 
-    python bench/bench_depth.py [--quick] [--final]
+    python bench/bench_depth.py [--quick] [--final] [--template-lengths SEEDS]
 
 Ground truth: the joints a person would mark on real captures in ../shared/corpus, in
 four sets: development (two dogs, CMU 01_01: the depth priors were built on these), held
@@ -25,6 +25,15 @@ signs, the least-squares refinement, the signs again on its bones and a second f
 "auto+fov" (pinhole views: the camera model given); "1 frame" (auto+refine with the first
 frame's true signs, as a user would set them). Figures are printed per clip, then as the
 median over each set of clips (development, held out, unseen) and over all of them.
+
+``--template-lengths SEEDS``: the default reconstruction (auto+refine; auto+fov seen
+through a pinhole) given SKELETON.json lengths from a template, each bone's true length
+off by 10-20% either way (paired limbs alike), one template per seed, beside the true
+lengths marked as measured ("true lengths") and the true lengths as a template ("true as
+template") in the same run, on the same noise draws. Extra figures for these: the share of
+the bones that pass within 5 degrees of the image plane whose length (proportion) comes
+out within 5% of the truth, and the flags (the bones the reconstruction calls doubtful):
+the share of the wrong signs they catch and the share of all bone-frames they flag.
 """
 
 from __future__ import annotations
@@ -38,7 +47,9 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import tui_mocap  # noqa: E402
+from tui_mocap.annotation.skeleton_definition import JointSpec, SkeletonDefinition  # noqa: E402
 from tui_mocap.reconstruction.camera_model import CameraModel  # noqa: E402
+from tui_mocap.reconstruction.lengths import length_groups  # noqa: E402
 from tui_mocap.reconstruction.from_points import ReconstructionOptions, reconstruct  # noqa: E402
 from tui_mocap.synthetic.camera_view import camera_view, marked_definition  # noqa: E402
 
@@ -137,7 +148,50 @@ def load_clip(path: Path, keep: list[str], bends: dict[str, str]):
     return definition, world[: FRAMES * step : step]
 
 
-def run(quick: bool, final: bool = False) -> None:
+def with_lengths(definition: SkeletonDefinition, lengths: np.ndarray, measured: bool) -> SkeletonDefinition:
+    joints = [JointSpec(j.name, j.parent, None if not np.isfinite(length) else float(length), j.rotation_order, j.bend,
+                        measured and np.isfinite(length)) for j, length in zip(definition.joints, lengths)]
+    return SkeletonDefinition(tuple(joints), definition.rotation_order, definition.name)
+
+
+def template_lengths(definition: SkeletonDefinition, seed: int) -> np.ndarray:
+    """The true lengths, each bone off by 10-20% either way; paired limbs alike."""
+    rng = np.random.default_rng(1000 + seed)
+    groups = length_groups(definition.names, definition.parents)
+    factor = 1 + rng.choice([-1.0, 1.0], groups.size) * rng.uniform(0.1, 0.2, groups.size)
+    return definition.lengths * factor[np.maximum(groups, 0)]
+
+
+def length_methods(definition: SkeletonDefinition, seeds: int, pinhole: bool, camera: CameraModel):
+    """(label, definition, options) of the lengths comparison (see the module's docstring)."""
+    options = (ReconstructionOptions(smoothing=3, depth="auto", camera=camera) if pinhole
+               else ReconstructionOptions(smoothing=3, depth="auto", refine=True))
+    methods = [("true lengths", with_lengths(definition, definition.lengths, True), options),
+               ("true as template", definition, options)]
+    methods += [(f"template {seed}", with_lengths(definition, template_lengths(definition, seed), False), options)
+                for seed in range(seeds)]
+    return methods
+
+
+def length_figures(result, view, definition: SkeletonDefinition) -> tuple[float, float, float]:
+    """Lengths within 5% (of the bones passing within 5 degrees of the image plane), the
+    flags' catch of the wrong signs and the share of bone-frames flagged, in percent."""
+    parents = definition.parents
+    bones = np.flatnonzero(parents >= 0)
+    truth = view.camera_positions[:, bones] - view.camera_positions[:, parents[bones]]
+    true_length = np.median(np.linalg.norm(truth, axis=-1), axis=0)
+    passes = (np.abs(truth[..., 2]) / np.maximum(true_length, 1e-12) < np.sin(np.radians(5.0))).any(axis=0)
+    found = result.positions[:, bones] - result.positions[:, parents[bones]]
+    ratio = np.median(np.linalg.norm(found, axis=-1), axis=0) / np.maximum(true_length, 1e-12)
+    ratio = ratio / np.median(ratio)  # proportions: the units differ by a scale
+    within = 100 * float(np.mean(np.abs(ratio[passes] - 1) <= 0.05)) if passes.any() else float("nan")
+    wrong = (np.sign(found[..., 2]) != np.sign(truth[..., 2])) & view.out_of_plane[:, bones]
+    flags = result.doubtful[:, bones]
+    catch = 100 * float(np.mean(flags[wrong])) if wrong.any() else float("nan")
+    return within, catch, 100 * float(np.mean(flags))
+
+
+def run(quick: bool, final: bool = False, template_seeds: int = 0) -> None:
     rng = np.random.default_rng(7)
     clips = CLIPS[:3] if quick else [clip for clip in CLIPS if final or clip[4] != FINAL]
     summary: dict[tuple[str, str, str], list[tuple[float, float, float]]] = {}
@@ -148,7 +202,8 @@ def run(quick: bool, final: bool = False) -> None:
             continue
         definition, world = load_clip(path, keep, bends)
         print(f"\n{label} ({group}): {world.shape[0]} frames, {len(definition.joints)} points")
-        print(f"  {'view':22s} {'method':12s} {'median':>7s} {'p95':>6s} {'wrong%':>7s} {'time':>6s}")
+        more = f" {'len5%':>6s} {'catch%':>6s} {'flag%':>6s}" if template_seeds else ""
+        print(f"  {'view':22s} {'method':12s} {'median':>7s} {'p95':>6s} {'wrong%':>7s}{more} {'time':>6s}")
         for view_label, elevation, kind, metres, noise in VIEWS:
             if kind == "pinhole":
                 camera = CameraModel.pinhole(60.0, IMAGE)
@@ -166,17 +221,23 @@ def run(quick: bool, final: bool = False) -> None:
                 methods.append(("1 frame+fov", ReconstructionOptions(smoothing=3, depth="auto", signs=first, camera=view.camera)))
             else:
                 methods.append(("1 frame", ReconstructionOptions(smoothing=3, depth="auto", refine=True, signs=first)))
-            for method, options in methods:
+            methods = [(method, definition, options) for method, options in methods]
+            if template_seeds:
+                methods = length_methods(definition, template_seeds, kind == "pinhole", view.camera)
+            for method, marked, options in methods:
                 start = time.perf_counter()
-                result = reconstruct(points, definition, options=options)
+                result = reconstruct(points, marked, options=options)
                 elapsed = time.perf_counter() - start
                 errors = bone_errors(result.positions, view.camera_positions, definition.parents)
                 wrong = wrong_signs(result.positions, view.camera_positions, definition.parents, view.out_of_plane)
                 figures = (float(np.nanmedian(errors)), float(np.nanpercentile(errors, 95)), 100 * wrong)
+                if template_seeds:
+                    figures += length_figures(result, view, definition)
                 for where in (group, "all"):
                     summary.setdefault((where, view_label, method), []).append(figures)
                 extra = f"  elev {result.elevation_degrees:5.1f}" if result.elevation_degrees is not None else ""
-                print(f"  {view_label:22s} {method:12s} {figures[0]:7.2f} {figures[1]:6.1f} {figures[2]:7.1f} {elapsed:5.2f}s{extra}")
+                more = "".join(f" {figure:6.1f}" for figure in figures[3:])
+                print(f"  {view_label:22s} {method:12s} {figures[0]:7.2f} {figures[1]:6.1f} {figures[2]:7.1f}{more} {elapsed:5.2f}s{extra}")
     for where in (DEVELOPMENT, HELD_OUT, UNSEEN, FINAL, "all"):
         rows_of = {(view, method): rows for (group, view, method), rows in summary.items() if group == where}
         if not rows_of:
@@ -185,8 +246,16 @@ def run(quick: bool, final: bool = False) -> None:
         print(f"\nmedian over the {count} clips ({where}) of each figure:")
         for (view_label, method), rows in rows_of.items():
             rows = np.array(rows)
-            print(f"  {view_label:22s} {method:12s} {np.nanmedian(rows[:, 0]):7.2f} {np.nanmedian(rows[:, 1]):6.1f} {np.nanmedian(rows[:, 2]):7.1f}")
+            cells = [f"{np.nanmedian(rows[:, 0]):7.2f}", f"{np.nanmedian(rows[:, 1]):6.1f}"] + [f"{v:7.1f}" for v in np.nanmedian(rows[:, 2:], axis=0)]
+            print(f"  {view_label:22s} {method:12s} " + " ".join(cells))
+
+
+def template_seeds_argument(argv: list[str]) -> int:
+    """``--template-lengths SEEDS`` (0 when absent)."""
+    if "--template-lengths" not in argv:
+        return 0
+    return int(argv[argv.index("--template-lengths") + 1])
 
 
 if __name__ == "__main__":
-    run("--quick" in sys.argv, "--final" in sys.argv)
+    run("--quick" in sys.argv, "--final" in sys.argv, template_seeds_argument(sys.argv))

@@ -144,10 +144,11 @@ def test_convert_project_folder_to_bvh(tmp_path, refine):
     error = np.abs(reprojected - view.points).max(axis=(1, 2))
     # The project stores points to 1/1000 px; frame 5 lacks the neck, whose interpolated
     # guess bends the withers' rigid fit a little. Unrefined, every bone is drawn at its
-    # length, so the BVH lands on the marks; the refinement trades up to about a pixel of
-    # that for one length per bone over the clip.
+    # length, so the BVH lands on the marks; the refinement trades up to about two pixels
+    # at the hooves for one length per bone over the clip, taken from the marks (within 1%
+    # of the truth on these twelve frames).
     exact = refine == "--no-refine"
-    assert np.delete(error, 5).max() < (0.01 if exact else 1.5) and error[5] < 3.0
+    assert np.delete(error, 5).max() < (0.01 if exact else 2.5) and error[5] < 3.0
 
 
 def test_convert_real_hand_labels(tmp_path, capsys):
@@ -200,7 +201,7 @@ def test_likelihood_threshold_option(tmp_path, capsys):
     skeleton.write_text(json.dumps({"joints": [{"name": "tail", "parent": None}, {"name": "nose", "parent": "tail"}]}))
     out = tmp_path / "o.bvh"
     assert main(["convert", str(labels), "--skeleton", str(skeleton), "-o", str(out)]) == 0
-    assert "1 absent points filled by interpolation: nose (1)" in capsys.readouterr().err
+    assert "1 points absent and filled by interpolation, on 1 point-frames: nose (1 frame)" in capsys.readouterr().err
     assert main(["convert", str(labels), "--skeleton", str(skeleton), "--likelihood-threshold", "0.4", "-o", str(out)]) == 0
     assert "filled" not in capsys.readouterr().err
     assert main(["convert", str(labels), "--skeleton", str(skeleton), "--fps", "0", "-o", str(out)]) == 2

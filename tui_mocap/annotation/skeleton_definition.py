@@ -19,6 +19,7 @@ class JointSpec:
     length: float | None = None  # relative length of the bone from the parent
     rotation_order: str | None = None  # None: the skeleton's order
     bend: str | None = None  # hinge: which way the joint's vertex points relative to the body's facing
+    length_measured: bool = False  # the length was measured on the subject: the reconstruction keeps it
 
 
 BENDS = ("forward", "backward")
@@ -60,6 +61,11 @@ class SkeletonDefinition:
     def lengths(self) -> np.ndarray:
         """Relative bone lengths, NaN where not given (and for the root)."""
         return np.array([np.nan if j.length is None else j.length for j in self.joints], dtype=np.float64)
+
+    @property
+    def measured(self) -> np.ndarray:
+        """Per joint: its bone's length was measured on the subject (kept as given)."""
+        return np.array([j.length_measured and j.length is not None for j in self.joints], dtype=bool)
 
     @property
     def bends(self) -> np.ndarray:

@@ -33,6 +33,8 @@ def definition_to_dict(definition: SkeletonDefinition) -> dict:
             entry["rotation_order"] = joint.rotation_order
         if joint.bend is not None:
             entry["bend"] = joint.bend
+        if joint.length_measured:
+            entry["length_measured"] = True
         joints.append(entry)
     data: dict = {"joints": joints, "rotation_order": definition.rotation_order}
     if definition.name:
@@ -69,9 +71,10 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
     for index, entry in enumerate(raw_joints):
         if not isinstance(entry, dict):
             raise fail(index, f"joint {index + 1}: expected an object with name and parent")
-        extra = sorted(set(entry) - {"name", "parent", "length", "rotation_order", "bend"})
+        extra = sorted(set(entry) - {"name", "parent", "length", "length_measured", "rotation_order", "bend"})
         if extra:
-            raise fail(index, f"joint {index + 1}: unknown key {extra[0]!r}, expected name, parent, length, rotation_order or bend")
+            raise fail(index, f"joint {index + 1}: unknown key {extra[0]!r}, expected name, parent, length, "
+                              "length_measured, rotation_order or bend")
         name, parent, length = entry.get("name"), entry.get("parent"), entry.get("length")
         if not isinstance(name, str):
             raise fail(index, f"joint {index + 1}: expected \"name\": a string")
@@ -80,11 +83,16 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
         if length is not None and (isinstance(length, bool) or not isinstance(length, (int, float))
                                    or not 0 < length <= MAX_LENGTH or not math.isfinite(length)):
             raise fail(index, f"joint {name!r}: expected \"length\": a positive number up to {MAX_LENGTH:g}")
+        measured = entry.get("length_measured", False)
+        if not isinstance(measured, bool):
+            raise fail(index, f"joint {name!r}: expected \"length_measured\": true or false", expected="true or false")
+        if measured and length is None:
+            raise fail(index, f"joint {name!r}: \"length_measured\" needs a \"length\"")
         order = entry.get("rotation_order")
         bend = entry.get("bend")
         if bend is not None and bend not in BENDS:
             raise fail(index, f"joint {name!r}: expected \"bend\": \"forward\" or \"backward\"", expected="forward or backward")
-        joints.append(JointSpec(name, parent, None if length is None else float(length), order, bend))
+        joints.append(JointSpec(name, parent, None if length is None else float(length), order, bend, measured))
     order = data.get("rotation_order", DEFAULT_ROTATION_ORDER)
     name = data.get("name")
     candidate = SkeletonDefinition.__new__(SkeletonDefinition)

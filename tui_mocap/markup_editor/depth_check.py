@@ -18,7 +18,6 @@ import numpy as np
 
 from ..annotation.markup import Markup
 from ..reconstruction import ReconstructionError, reconstruct_markup
-from ..reconstruction.solved_signs import UNSURE_MARGIN
 
 
 @dataclass(frozen=True)
@@ -47,10 +46,9 @@ def solve_clip(markup: Markup, frame_time: float = 1 / 30, steady_points: np.nda
         result = reconstruct_markup(markup, frame_time, steady_points)
     except (ReconstructionError, ValueError):
         return None
-    margin = result.sign_margin if result.sign_margin is not None else np.full(result.signs.shape, np.inf)
     lengths = np.nan_to_num(result.lengths) * (result.scale if result.distance is None else result.scale)
     root = int(np.flatnonzero(markup.skeleton.parents < 0)[0])
-    return ClipDepth(result.signs.copy(), margin < UNSURE_MARGIN, lengths, len(markup.skeleton.joints),
+    return ClipDepth(result.signs.copy(), result.doubtful.copy(), lengths, len(markup.skeleton.joints),
                      result.positions[:, root].copy(), steady_points is not None)
 
 

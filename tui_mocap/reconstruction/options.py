@@ -55,6 +55,15 @@ class Reconstruction:
     camera: CameraModel = CameraModel()
     distance: float | None = None  # pinhole: the subject's mean distance in relative length units
     refined: bool = False
+    length_source: tuple[str, ...] = ()  # per joint: "measured", "marks" or "template" (lengths.py); "" for the root
+    length_confidence: np.ndarray | None = None  # (joints,) 0-1: how sure each length is; NaN for the root
+
+    @property
+    def doubtful(self) -> np.ndarray:
+        """(frames, joints) bones whose depth the user should check: a sign the solve is
+        unsure of where it matters, or a length the marks disagree with. The warnings, the
+        report's "sure" share and the 3D check's magenta all count these."""
+        return self.clamped | self.near_plane
 
     @property
     def review(self) -> np.ndarray:

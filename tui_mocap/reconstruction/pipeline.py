@@ -2,12 +2,14 @@
 
 1. points (:func:`image_marks`): absent points filled, smoothed, in X right / Y up pixels,
    and each bone's drawn vector;
-2. scale (:func:`fit_scale`): pixels per unit of relative length and the lengths used;
+2. scale and lengths (:func:`fit_scale`): pixels per unit of relative length and, when
+   the clip is refined, the subject's own bone lengths from the marks (:mod:`.lengths`);
 3. depth magnitudes (:func:`.geometry.depth_magnitudes`): Taylor's ``|dZ|`` per bone;
 4. signs (:func:`choose_signs`): the user's carried forward ("kept") or solved over the
    clip ("auto", :mod:`.solved_signs`);
 5. refinement (:func:`refine_positions`): whole-clip least squares on the marks' lines of
-   sight (:mod:`.refine`), in the camera model given; with an orthographic camera and
+   sight (:mod:`.refine`), in the camera model given, fitting the lengths taken from the
+   marks with the scale; with an orthographic camera and
    solved signs, the signs are chosen again with the fitted scale and the clip fitted once
    more (:func:`second_pass`);
 6. pose and rig (:func:`pose_and_rig`): joint rotations and the BVH motion.
@@ -28,6 +30,7 @@ from ..motion import Motion
 from .camera_model import CameraModel
 from .geometry import accumulate_depths, depth_magnitudes
 from .kept_signs import near_plane_passes, resolve_signs
+from .lengths import FROM_TEMPLATE, MEASURED, SubjectLengths, length_confidence, length_groups, subject_lengths
 from .options import Reconstruction, ReconstructionError, ReconstructionOptions
 from .points2d import fill_absent, first_complete_frame, image_to_world, smooth_points
 from .pose import local_rotations, world_rotations
@@ -35,7 +38,20 @@ from .priors import BodyModel, body_model
 from .refine import refine_clip
 from .rig import build_rig, rig_motion
 from .scale import ScaleEstimate, estimate_scale
-from .solved_signs import UNSURE_MARGIN, solve_signs
+from .solved_signs import solve_signs
+
+# A flag is for a sign that matters: a wrong sign on a bone this far out of the image plane
+# turns it by twice as much (the depth benchmark counts wrong signs past 10 degrees too).
+SIGN_MATTERS_DEGREES = 10.0
+# A solved sign whose other sign costs less than this extra (the priors' units) is doubtful.
+# Chosen on the development captures (two dogs, CMU 01_01, 1 px, template lengths): flags
+# of 0.05, 0.2, 0.5, 1 and 2 caught 0-16%, 0-28%, 3-52%, 20-78% and 59-90% of the wrong
+# signs while flagging 0-2%, 1-5%, 3-12%, 12-23% and 32-55% of the bone-frames; 0.5 is the
+# largest that stays within 15% flagged.
+DOUBT_MARGIN = 0.5
+# A refined bone drawn longer than its fitted length by this much has its depth forced by a
+# length the marks disagree with (about two of the refinement's LENGTH_SIGMA).
+CONFLICT_PIXELS = 2.0
 
 
 @dataclass(frozen=True)
@@ -100,9 +116,20 @@ def image_marks(points: np.ndarray, definition: SkeletonDefinition, present: np.
     return Marks(used, filled, rest_frame, origin, xy, bone_xy, bone_pixels, parents)
 
 
-def fit_scale(marks: Marks, definition: SkeletonDefinition, options: ReconstructionOptions) -> ScaleEstimate:
-    """Stage 2: the first scale and lengths, before any depth is known."""
-    return estimate_scale(marks.bone_pixels, definition.lengths, scale=options.scale, side_on_frame=options.side_on_frame)
+def fit_scale(marks: Marks, definition: SkeletonDefinition, options: ReconstructionOptions,
+              from_subject: bool) -> tuple[ScaleEstimate, SubjectLengths]:
+    """Stage 2: the first scale and lengths, before any depth is known. Lengths the user
+    measured set the scale when there are any; ``from_subject``: the other lengths are
+    the subject's, from the marks (the template's are a prior), else the template's."""
+    measured = definition.measured
+    given = np.where(measured, definition.lengths, np.nan) if measured.any() and from_subject else definition.lengths
+    estimate = estimate_scale(marks.bone_pixels, given, scale=options.scale, side_on_frame=options.side_on_frame)
+    if not from_subject:
+        source = tuple("" if p < 0 else MEASURED if m else FROM_TEMPLATE for p, m in zip(marks.parents, measured))
+        return estimate, SubjectLengths(estimate.lengths, source, np.full(marks.parents.shape, -1))
+    subject = subject_lengths(marks.bone_pixels, definition.lengths, measured, length_groups(definition.names, marks.parents),
+                              estimate.scale)
+    return ScaleEstimate(estimate.scale, subject.lengths, estimate.method), subject
 
 
 def pixel_lengths(marks: Marks, scale: float, lengths: np.ndarray) -> np.ndarray:
@@ -152,20 +179,41 @@ def joint_depths(bone_depths: np.ndarray, typed_depth: np.ndarray | None, scale:
 def unsure_bones(margin: np.ndarray, user_signs: np.ndarray, typed: np.ndarray, is_bone: np.ndarray) -> np.ndarray:
     """Bones whose solved sign the user should look at: the other sign costs little more,
     and the user neither set the sign nor typed the depth."""
-    return (margin < UNSURE_MARGIN) & is_bone[None, :] & (user_signs == 0) & ~typed
+    return (margin < DOUBT_MARGIN) & is_bone[None, :] & (user_signs == 0) & ~typed
+
+
+def sign_matters(positions: np.ndarray, parents: np.ndarray) -> np.ndarray:
+    """``(frames, joints)``: the bone leans more than ``SIGN_MATTERS_DEGREES`` out of the
+    image plane, so the other sign would turn it visibly (False for the root).
+
+    >>> p = np.array([[[0.0, 0, 0], [1.0, 0, 0.01], [0.0, 1.0, 1.0]]])
+    >>> sign_matters(p, np.array([-1, 0, 0])).tolist()
+    [[False, False, True]]
+    """
+    vectors = positions - positions[:, parents.clip(0)]
+    length = np.maximum(np.linalg.norm(vectors, axis=-1), 1e-12)
+    return (np.abs(vectors[..., 2]) / length > np.sin(np.radians(SIGN_MATTERS_DEGREES))) & (parents >= 0)[None, :]
+
+
+def length_conflicts(marks: Marks, fit: Fit, free: np.ndarray) -> np.ndarray:
+    """``(frames, joints)``: a refined (orthographic) bone drawn longer than its fitted
+    length by more than ``CONFLICT_PIXELS``, where the user has not fixed its depth."""
+    lengths = np.where(marks.is_bone, fit.scale * np.nan_to_num(fit.lengths), np.inf)
+    return (np.nan_to_num(marks.bone_pixels) > lengths[None, :] + CONFLICT_PIXELS) & free
 
 
 def refine_positions(positions: np.ndarray, marks: Marks, definition: SkeletonDefinition, estimate: ScaleEstimate,
                      camera: CameraModel, fixed_scale: bool, user_signs: np.ndarray,
-                     typed_depth: np.ndarray | None) -> Fit:
+                     typed_depth: np.ndarray | None, subject: SubjectLengths) -> Fit:
     """Stage 5: the least-squares positions (in the orthographic frame's pixels), scale,
     lengths and (pinhole) distance, starting from the sign-resolved orthographic
     ``positions``; the user's signs and typed depths are kept."""
     parents = definition.parents
     constraints = dict(user_signs=user_signs, typed_depth=typed_depth)
+    fitted = np.where(subject.free, subject.group, -1)
     if not camera.is_pinhole:
         fit = refine_clip(marks.xy, positions, parents, estimate.lengths, camera, estimate.scale, fixed_scale=fixed_scale,
-                          **constraints)
+                          fitted_lengths=fitted, **constraints)
         return Fit(fit.positions, fit.scale, fit.lengths / fit.scale, None)
     used, origin = marks.used, marks.origin
     focal = camera.focal_pixels
@@ -173,7 +221,7 @@ def refine_positions(positions: np.ndarray, marks: Marks, definition: SkeletonDe
     centre = camera.principal_point
     depth = distance - positions[..., 2] / estimate.scale
     initial = np.stack([(used[..., 0] - centre[0]) * depth / focal, (centre[1] - used[..., 1]) * depth / focal, -depth], axis=-1)
-    fit = refine_clip(used, initial, parents, estimate.lengths, camera, estimate.scale, **constraints)
+    fit = refine_clip(used, initial, parents, estimate.lengths, camera, estimate.scale, fitted_lengths=fitted, **constraints)
     pixels = focal / fit.distance
     world = np.stack([fit.positions[..., 0] * pixels + centre[0] - origin[0], fit.positions[..., 1] * pixels + origin[1] - centre[1],
                       (fit.positions[..., 2] + fit.distance) * pixels], axis=-1)
@@ -181,15 +229,32 @@ def refine_positions(positions: np.ndarray, marks: Marks, definition: SkeletonDe
 
 
 def pose_and_rig(positions: np.ndarray, definition: SkeletonDefinition, rest_frame: int,
-                 frame_time: float) -> tuple[Motion, list[str]]:
+                 frame_time: float, lengths: np.ndarray | None = None) -> tuple[Motion, list[str]]:
     """Stage 6: the BVH motion of ``positions (frames, joints, 3)`` and each joint's name
-    among its points."""
+    among its points; ``lengths (joints,)`` (the positions' units, NaN for the root): the
+    bones' lengths in the BVH, else the rest frame's."""
     parents = definition.parents
-    rest = positions[rest_frame]
+    rest = positions[rest_frame] if lengths is None else with_lengths(positions[rest_frame], parents, lengths)
     local = local_rotations(world_rotations(positions, rest, parents), parents)
     rig = build_rig(definition, rest)
     motion = rig_motion(rig, definition, local, positions[:, parents < 0][:, 0], frame_time)
     return motion, rig.point_names
+
+
+def with_lengths(pose: np.ndarray, parents: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """``pose (joints, 3)`` with every bone given its length (its direction kept; a bone of
+    no length or direction stays as it is), root to leaves.
+
+    >>> with_lengths(np.array([[0.0, 0, 0], [0, 2, 0], [0, 2, 3]]), np.array([-1, 0, 1]), np.array([np.nan, 1, 1])).tolist()
+    [[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 1.0, 1.0]]
+    """
+    out = pose.copy()
+    for joint in np.flatnonzero(parents >= 0):  # parents come first
+        bone = pose[joint] - pose[parents[joint]]
+        size = np.linalg.norm(bone)
+        keep = not (np.isfinite(lengths[joint]) and size > 1e-12)
+        out[joint] = out[parents[joint]] + (bone if keep else bone * lengths[joint] / size)
+    return out
 
 
 def run(points: np.ndarray, definition: SkeletonDefinition, present: np.ndarray | None,
@@ -198,7 +263,12 @@ def run(points: np.ndarray, definition: SkeletonDefinition, present: np.ndarray 
     marks = image_marks(points, definition, present, options.smoothing)
     frames, joints = marks.bone_pixels.shape
     parents, is_bone = marks.parents, marks.is_bone
-    estimate = fit_scale(marks, definition, options)
+    camera = options.camera
+    refining = options.refine or camera.is_pinhole
+    # The subject's lengths are taken from the marks where the clip is refined; without a
+    # refinement the template's stay. A pinhole camera's refinement keeps them in
+    # proportion (refine.py): there the distance is fitted in their units.
+    estimate, subject = fit_scale(marks, definition, options, refining)
     lengths_px = pixel_lengths(marks, estimate.scale, estimate.lengths)
     magnitudes, clamped = depth_magnitudes(marks.bone_xy, lengths_px)
     user_signs = np.zeros((frames, joints), np.int8) if options.signs is None else np.asarray(options.signs, np.int8)
@@ -213,29 +283,40 @@ def run(points: np.ndarray, definition: SkeletonDefinition, present: np.ndarray 
         near &= (is_bone & ~chosen.rigid)[None, :] & (user_signs == 0) & ~typed
     fit = Fit(positions, estimate.scale, estimate.lengths, None)
     scale_method = estimate.method
-    camera = options.camera
     # Marks with no length between them (every point on one spot) leave nothing to fit.
-    refined = (options.refine or camera.is_pinhole) and estimate.scale > 0
+    refined = refining and estimate.scale > 0
     if refined:
         # A scale the user gave, or measured on the frame the user says is side-on, is kept:
         # on a clip whose bones stay in the image plane the fit cannot tell a larger scale
         # from bones leaning out of the plane, and noise tips it that way (refine.py).
         user_scale = options.scale is not None or options.side_on_frame is not None
-        fit = refine_positions(positions, marks, definition, estimate, camera, user_scale, user_signs, options.typed_depth)
+        # With every length fitted on its own (none measured), the scale is only their common
+        # unit: fitting it too lets every length drift with it, at no cost to the marks.
+        unit_only = subject.free.any() and not any(source == MEASURED for source in subject.source)
+        fit = refine_positions(positions, marks, definition, estimate, camera, user_scale or unit_only, user_signs, options.typed_depth,
+                               subject)
         scale_method = (estimate.method if user_scale else "least squares") + (", pinhole distance" if camera.is_pinhole else "")
-        clamped = np.zeros_like(clamped)
         if second_pass_pays(options, camera):
-            fit, chosen, near = second_pass(marks, definition, options, fit, chosen, user_signs, estimate.method)
-    motion, point_names = pose_and_rig(fit.positions, definition, marks.rest_frame, options.frame_time)
+            fit, chosen, near = second_pass(marks, definition, options, fit, chosen, user_signs, estimate.method, subject,
+                                            estimate.scale)
+        free = (user_signs == 0) & ~typed & is_bone[None, :]
+        clamped = np.zeros_like(clamped) if camera.is_pinhole else length_conflicts(marks, fit, free)
+    if chosen.margin is not None:
+        near &= sign_matters(fit.positions, parents)
+    # Refined orthographically, the BVH's bones have the lengths fitted over the clip.
+    bvh_lengths = fit.scale * fit.lengths if refined and not camera.is_pinhole else None
+    motion, point_names = pose_and_rig(fit.positions, definition, marks.rest_frame, options.frame_time, bvh_lengths)
     warnings = review_warnings(definition, clamped, marks.filled, near)
     motion.warnings.extend(warnings)
     return Reconstruction(motion, fit.positions, marks.used, fit.scale, scale_method, fit.lengths, marks.rest_frame,
                           chosen.signs.astype(np.int8), clamped, marks.filled, near, marks.origin, point_names, warnings,
-                          chosen.margin, chosen.elevation_degrees, chosen.elevation_method, camera, fit.distance, refined)
+                          chosen.margin, chosen.elevation_degrees, chosen.elevation_method, camera, fit.distance, refined,
+                          subject.source, length_confidence(fit.positions, parents, subject.source, subject.group))
 
 
 def second_pass(marks: Marks, definition: SkeletonDefinition, options: ReconstructionOptions, fit: Fit, first: Signs,
-                user_signs: np.ndarray, scale_method: str) -> tuple[Fit, Signs, np.ndarray]:
+                user_signs: np.ndarray, scale_method: str, subject: SubjectLengths,
+                first_scale: float) -> tuple[Fit, Signs, np.ndarray]:
     """Stages 3-5 again from the first fit's scale and lengths (see :func:`second_pass_pays`);
     the scale is kept: fitting it again from its own output only adds the noise's pull on
     it a second time."""
@@ -244,22 +325,43 @@ def second_pass(marks: Marks, definition: SkeletonDefinition, options: Reconstru
     chosen = choose_signs(marks, magnitudes, lengths_px, definition, options, user_signs, fit.scale, previous=first)
     typed, depth = joint_depths(chosen.signs * magnitudes, options.typed_depth, fit.scale, marks.parents)
     restart = np.concatenate([marks.xy, depth[..., None]], axis=-1)
-    refit = refine_positions(restart, marks, definition, ScaleEstimate(fit.scale, fit.lengths, scale_method),
-                             options.camera, True, user_signs, options.typed_depth)
+    # The lengths from the marks are held near their first estimate again, not near the
+    # first fit's: a bone whose sign bounces off the image plane instead of crossing it
+    # fits a little longer (its depth then turns smoothly), and holding the second fit to
+    # the first would add that twice.
+    held = np.where(subject.free, subject.lengths * first_scale / fit.scale, fit.lengths)
+    refit = refine_positions(restart, marks, definition, ScaleEstimate(fit.scale, held, scale_method),
+                             options.camera, True, user_signs, options.typed_depth, subject)
     return refit, chosen, unsure_bones(chosen.margin, user_signs, typed, marks.is_bone)
 
 
 def review_warnings(definition: SkeletonDefinition, clamped: np.ndarray, filled: np.ndarray, near: np.ndarray) -> list[str]:
-    """One line per kind of problem, naming the joints and how often (first eight joints)."""
+    """One line per kind of problem: how many bones, on how many of their frames in all,
+    and the first eight bones with their frames.
+
+    >>> from ..annotation.skeleton_definition import JointSpec
+    >>> d = SkeletonDefinition((JointSpec("hips"), JointSpec("knee", "hips"), JointSpec("foot", "knee")))
+    >>> none = np.zeros((4, 3), bool)
+    >>> review_warnings(d, none, none, np.array([[0, 0, 1], [0, 0, 1], [0, 1, 0], [0, 0, 0]], bool))
+    ['2 bones whose depth sign is doubtful (the other sign explains the marks about as well), on 3 bone-frames: knee (1 frame), foot (2 frames)']
+    """
     notes = []
-    for label, mask in (("bones drawn longer than their length (depth clamped to 0)", clamped),
-                        ("absent points filled by interpolation", filled),
-                        ("bones passing near the image plane (check their depth signs)", near)):
+    for label, mask, what in (("bones drawn longer than their length (their depth is forced)", clamped, "bone"),
+                              ("points absent and filled by interpolation", filled, "point"),
+                              ("bones whose depth sign is doubtful (the other sign explains the marks about as well)", near,
+                               "bone")):
         per_joint = mask.sum(axis=0)
-        named = [f"{definition.joints[j].name} ({per_joint[j]})" for j in np.flatnonzero(per_joint)]
-        if named:
-            notes.append(f"{int(mask.sum())} {label}: " + ", ".join(named[:8]) + (" ..." if len(named) > 8 else ""))
+        joints = np.flatnonzero(per_joint)
+        if joints.size == 0:
+            continue
+        named = [f"{definition.joints[j].name} ({_frames(per_joint[j])})" for j in joints]
+        notes.append(f"{joints.size} {label}, on {int(mask.sum())} {what}-frames: " + ", ".join(named[:8])
+                     + (" ..." if len(named) > 8 else ""))
     return notes
+
+
+def _frames(count: int) -> str:
+    return f"{count} frame{'' if count == 1 else 's'}"
 
 
 def _in_pixels(typed_depth: np.ndarray | None, scale: float) -> np.ndarray | None:

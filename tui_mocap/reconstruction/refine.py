@@ -32,6 +32,7 @@ import numpy as np
 from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
 
 from .camera_model import CameraModel
+from .lengths import LengthGroups
 
 LENGTH_SIGMA = 1.0  # px
 HUBER_K = 3.0  # bone-length residuals (in LENGTH_SIGMA) beyond which they count linearly
@@ -127,22 +128,27 @@ class _SignTerm:
 class _Problem:
     """Positions ``base + depth * direction``; residuals and their Jacobian."""
 
-    def __init__(self, base, direction, parents, lengths, free_scale, length_sigma, accel_sigma, unit_pixels=1.0):
+    def __init__(self, base, direction, parents, lengths, free_scale, length_sigma, accel_sigma, unit_pixels=1.0,
+                 groups: LengthGroups | None = None):
         self.base, self.direction = base, direction  # (frames, joints, 3) each
         self.frames, self.joints = base.shape[:2]
         self.bones = np.flatnonzero(parents >= 0)
         self.bone_parents = parents[self.bones]
-        known = np.isfinite(lengths[self.bones])
-        self.known_lengths = np.where(known, lengths[self.bones], 0.0)
-        self.unknown = np.flatnonzero(~known)
+        # Each bone's length is either known (the scale times its relative length) or one of
+        # the fitted lengths (extra unknowns after the scale): with no length given, or taken
+        # from the marks (``groups``: paired limbs share one, held near its first estimate).
+        self.groups = groups if groups is not None else LengthGroups.unknown_only(lengths[self.bones])
+        self.known_lengths = np.where(self.groups.slot < 0, np.nan_to_num(lengths[self.bones]), 0.0)
+        self.unknown = np.flatnonzero(self.groups.slot >= 0)
         self.free_scale = free_scale
         self.length_sigma = np.broadcast_to(np.asarray(length_sigma, np.float64), self.bones.shape)  # per bone
         self.accel_sigma = accel_sigma  # (joints,)
-        self.extra = int(free_scale) + self.unknown.size
+        self.extra = int(free_scale) + self.groups.count
         self.unit_pixels = unit_pixels  # pixels per unit of the positions
         self.sign_terms: list[_SignTerm] = []
         self.typed = self.typed_given = None
-        self.prior_count = 0.0
+        self.prior_count = 0.0  # bone-frames whose direction prior acts on the scale
+        self.group_prior_count = np.zeros(self.groups.count)  # ... on each fitted length
 
     def keep_signs(self, target: np.ndarray, sigma, margin: float = 0.0) -> None:
         """Pay ``((target * depth - margin) / sigma)²`` where a bone's depth (``target`` +1:
@@ -165,8 +171,11 @@ class _Problem:
     def lengths(self, extra, scale):
         lengths = self.known_lengths * (extra[0] if self.free_scale else scale)
         lengths = lengths.copy()
-        lengths[self.unknown] = extra[int(self.free_scale):]
+        lengths[self.unknown] = extra[int(self.free_scale):][self.groups.slot[self.unknown]]
         return lengths
+
+    def scale_now(self, extra, scale):
+        return extra[0] if self.free_scale else scale
 
     def project(self, depth, extra, scale):
         """``depth`` with the user's signs and typed depths made to hold exactly: each bone's
@@ -218,6 +227,9 @@ class _Problem:
         bone, accel = self.residuals(depth, extra, scale)
         total = float(np.sum(huber(bone)) + np.sum(accel**2))
         total += sum(float(np.sum(r**2)) for r in self.depth_residuals(depth, extra, scale))
+        fitted = extra[int(self.free_scale):]
+        total += float(np.sum(self.groups.residuals(fitted, self.scale_now(extra, scale)) ** 2))
+        total += 2 * float(np.sum(self.group_prior_count * np.log(np.maximum(fitted, 1e-12))))
         return total + self.prior_cost(depth, extra)
 
     def prior_cost(self, depth, extra):
@@ -285,9 +297,10 @@ class _Problem:
         columns = []
         if self.free_scale:
             columns.append(np.broadcast_to(-self.known_lengths / self.length_sigma, bone.shape) * root_weight)
-        for slot in self.unknown:
+        for group in range(self.groups.count):
             column = np.zeros(bone.shape)
-            column[:, slot] = -1.0 / self.length_sigma[slot]
+            slots = self.groups.slot == group
+            column[:, slots] = -1.0 / self.length_sigma[slots]
             columns.append(column * root_weight)
         add_pair_terms(bone * root_weight, jc, jp, columns)
 
@@ -323,8 +336,25 @@ class _Problem:
         scale_part, depth_part = self.prior_gradient(depth, extra)
         if self.free_scale:
             extra_gradient[0] += scale_part
+        self._add_length_priors(extra, scale, dense, extra_gradient)
         gradient += depth_part
         return band, gradient, coupling, dense, extra_gradient
+
+    def _add_length_priors(self, extra, scale, dense, extra_gradient) -> None:
+        """The fitted lengths' pull towards the scale times their first estimate, and the
+        direction prior on each (see :meth:`prior_cost`), into the dense normal equations."""
+        offset = int(self.free_scale)
+        fitted = extra[offset:]
+        residual = self.groups.residuals(fitted, self.scale_now(extra, scale))
+        held = np.flatnonzero(np.isfinite(self.groups.target))
+        for group in held:
+            jacobian = np.zeros(self.extra)
+            jacobian[offset + group] = 1.0 / self.groups.spread[group]
+            if self.free_scale:
+                jacobian[0] = -self.groups.target[group] / self.groups.spread[group]
+            dense += np.outer(jacobian, jacobian)
+            extra_gradient += jacobian * residual[group]
+        extra_gradient[offset:] += self.group_prior_count / np.maximum(fitted, 1e-12)
 
     def step(self, depth, extra, scale, damping):
         band, gradient, coupling, dense, extra_gradient = self.normal_equations(depth, extra, scale)
@@ -371,7 +401,8 @@ def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations)
 def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, lengths: np.ndarray,
                 camera: CameraModel, scale: float, fixed_scale: bool = False,
                 max_iterations: int = MAX_ITERATIONS, user_signs: np.ndarray | None = None,
-                typed_depth: np.ndarray | None = None, direction_prior: float = DIRECTION_PRIOR) -> Refinement:
+                typed_depth: np.ndarray | None = None, direction_prior: float = DIRECTION_PRIOR,
+                fitted_lengths: np.ndarray | None = None) -> Refinement:
     """Refine ``initial (frames, joints, 3)`` on the lines of sight of ``points (frames, joints, 2)``.
 
     Orthographic: ``points`` and ``initial`` are pixels about an origin the caller chose
@@ -383,7 +414,10 @@ def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, le
     ``user_signs (frames, joints)`` (+1 towards the camera, -1 away, 0 free) are kept: the
     bone leans that way by at least ``SIGN_MARGIN_PIXELS``. ``typed_depth`` (length units,
     NaN free) are kept as the bone's depth from its parent. ``direction_prior``: see
-    ``DIRECTION_PRIOR`` (a parameter for measuring).
+    ``DIRECTION_PRIOR`` (a parameter for measuring). ``fitted_lengths (joints,)``: a group
+    number per bone whose length is fitted, held near ``scale`` times its relative length
+    (paired limbs share a number), -1 where the length is kept in proportion (orthographic
+    only); lengths not given (NaN) are always fitted.
     """
     points = np.asarray(points, np.float64)
     initial = np.asarray(initial, np.float64)
@@ -410,7 +444,11 @@ def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, le
         sigma = LENGTH_SIGMA / unit_pixels
     else:
         sigma = length_sigma(initial, parents, lengths * float(scale), LENGTH_SIGMA)
-    problem = _Problem(base, direction, parents, lengths, free_scale, sigma, accel / unit_pixels, unit_pixels)
+    groups = None
+    if fitted_lengths is not None:
+        unit = 1.0 if camera.is_pinhole else float(scale)  # pinhole positions are in length units
+        groups = LengthGroups.held(lengths[parents >= 0], np.asarray(fitted_lengths)[parents >= 0], unit)
+    problem = _Problem(base, direction, parents, lengths, free_scale, sigma, accel / unit_pixels, unit_pixels, groups)
     is_bone = parents >= 0
     if user_signs is not None:
         problem.keep_signs(np.where(is_bone[None, :], user_signs, 0), HARD_SIGN_SIGMA_PIXELS / unit_pixels,
@@ -419,12 +457,12 @@ def refine_clip(points: np.ndarray, initial: np.ndarray, parents: np.ndarray, le
         problem.keep_typed(np.where(is_bone[None, :], typed_depth, np.nan))
     if direction_prior > 0 and (free_scale or camera.is_pinhole):  # a scale the user gave is not fitted
         problem.prior_count = direction_prior * frames * (problem.bones.size - problem.unknown.size)
+    if direction_prior > 0 and not camera.is_pinhole:  # a fitted length leans out at no cost like the scale
+        problem.group_prior_count = direction_prior * frames * problem.groups.held_bones
     extra = []
     if free_scale:
         extra.append(scale)
-    for slot in problem.unknown:
-        bone = problem.bones[slot]
-        extra.append(float(np.median(np.linalg.norm(initial[:, bone] - initial[:, parents[bone]], axis=-1))))
+    extra.extend(problem.groups.start(np.linalg.norm(initial[:, problem.bones] - initial[:, problem.bone_parents], axis=-1)))
     multiplier = 1.0 if camera.is_pinhole else float(scale)  # of the known lengths when the scale is not free
     depth, extra, iterations, before, after = _levenberg_marquardt(problem, depth, np.array(extra, np.float64), multiplier,
                                                                    max_iterations)

@@ -6,22 +6,31 @@ import numpy as np
 
 from ..annotation.skeleton_definition import SkeletonDefinition
 from .options import Reconstruction
-from .solved_signs import UNSURE_MARGIN
 
 
 def reconstruction_report(result: Reconstruction, definition: SkeletonDefinition) -> dict:
-    """Scale and how it was found, camera, elevation, and per bone: frames flagged for
-    review, frames towards and away from the camera, and how many of its signs are sure."""
+    """Scale and how it was found, camera, elevation, and per bone: its length (relative,
+    and in pixels), where the length came from and how sure it is, frames flagged for
+    review, frames towards and away from the camera, and the share of frames whose depth
+    is not doubtful (:attr:`Reconstruction.doubtful`, what the warnings and the 3D check
+    flag too)."""
     frames = result.positions.shape[0]
     bones = []
+    doubtful = result.doubtful
     for joint in np.flatnonzero(definition.parents >= 0):
         signs = result.signs[:, joint]
         entry = {"bone": f"{definition.joints[int(definition.parents[joint])].name}->{definition.joints[joint].name}",
                  "flagged_frames": int(result.review[:, joint].sum()),
-                 "towards_frames": int((signs > 0).sum()), "away_frames": int((signs < 0).sum())}
-        if result.sign_margin is not None:
-            margin = result.sign_margin[:, joint]
-            entry["sure_share"] = round(float(np.mean(margin >= UNSURE_MARGIN)), 3)
+                 "towards_frames": int((signs > 0).sum()), "away_frames": int((signs < 0).sum()),
+                 "sure_share": round(float(np.mean(~doubtful[:, joint])), 3)}
+        length = result.lengths[joint]
+        if np.isfinite(length):
+            entry["length"] = round(float(length), 6)
+            entry["length_pixels"] = round(float(length * result.scale), 2) if result.distance is None else None
+        if result.length_source:
+            entry["length_source"] = result.length_source[joint]
+        if result.length_confidence is not None and np.isfinite(result.length_confidence[joint]):
+            entry["length_sure"] = round(float(result.length_confidence[joint]), 3)
         bones.append(entry)
     return {"frames": frames, "scale": result.scale, "scale_method": result.scale_method,
             "camera": result.camera.describe(), "distance_lengths": result.distance,
@@ -35,8 +44,9 @@ def report_lines(report: dict) -> list[str]:
 
     >>> report_lines({"frames": 2, "scale": 2.0, "scale_method": "user", "camera": "orthographic",
     ...               "distance_lengths": None, "elevation_degrees": 15.0, "elevation_method": "user",
-    ...               "bones": [{"bone": "a->b", "flagged_frames": 1, "towards_frames": 2, "away_frames": 0, "sure_share": 0.5}]})
-    ['scale 2 px per unit (user); camera orthographic; elevation 15 deg (user)', 'a->b: 2 towards, 0 away, 50% sure, 1 frame flagged']
+    ...               "bones": [{"bone": "a->b", "flagged_frames": 1, "towards_frames": 2, "away_frames": 0, "sure_share": 0.5,
+    ...                          "length": 0.5, "length_pixels": 1.0, "length_source": "marks", "length_sure": 0.95}]})
+    ['scale 2 px per unit (user); camera orthographic; elevation 15 deg (user)', 'a->b: length 0.5 (1 px, from the marks, 95% sure); 2 towards, 0 away, 50% sure, 1 frame flagged']
     """
     head = f"scale {report['scale']:.4g} px per unit ({report['scale_method']}); camera {report['camera']}"
     if report.get("distance_lengths") is not None:
@@ -49,6 +59,21 @@ def report_lines(report: dict) -> list[str]:
     for bone in report["bones"]:
         sure = f", {100 * bone['sure_share']:.0f}% sure" if "sure_share" in bone else ""
         flagged = bone["flagged_frames"]
-        lines.append(f"{bone['bone']}: {bone['towards_frames']} towards, {bone['away_frames']} away{sure}, "
+        lines.append(f"{bone['bone']}: {_length_text(bone)}{bone['towards_frames']} towards, {bone['away_frames']} away{sure}, "
                      f"{flagged} frame{'' if flagged == 1 else 's'} flagged")
     return lines
+
+
+_SOURCES = {"marks": "from the marks", "template": "the template's", "measured": "measured"}
+
+
+def _length_text(bone: dict) -> str:
+    """``length 0.5 (120 px, from the marks, 95% sure); `` or nothing without a length."""
+    if "length" not in bone:
+        return ""
+    details = [f"{bone['length_pixels']:.4g} px"] if bone.get("length_pixels") is not None else []
+    if bone.get("length_source"):
+        details.append(_SOURCES.get(bone["length_source"], bone["length_source"]))
+    if "length_sure" in bone:
+        details.append(f"{100 * bone['length_sure']:.0f}% sure")
+    return f"length {bone['length']:.4g}" + (f" ({', '.join(details)})" if details else "") + "; "

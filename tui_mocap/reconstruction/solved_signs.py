@@ -250,6 +250,24 @@ def total_energy(clip: _Clip, signs: np.ndarray, free: np.ndarray, lengths: np.n
     return float(clip.cost(signs).sum() + clip.weights.smoothness * ((depths[1:] - depths[:-1]) ** 2).sum())
 
 
+def elevation_doubt(estimate: float) -> str:
+    """How the elevation was found, saying so when the legs' estimate fell outside
+    ``ELEVATION_LIMITS`` and was held at the limit: legs that lean towards the camera on
+    average (their lengths too long for the marks, or a subject that leans) read as a
+    camera below the subject, which a hand-held one rarely is, so the level it is held at
+    is a doubt, not a finding.
+
+    >>> elevation_doubt(12.0), elevation_doubt(-8.0)
+    ('estimated from the legs', 'level: the legs lean 8 deg towards the camera (unsure; set the elevation if the camera looks down)')
+    """
+    low, high = ELEVATION_LIMITS
+    if estimate < low - 1.0:
+        return f"level: the legs lean {low - estimate:.0f} deg towards the camera (unsure; set the elevation if the camera looks down)"
+    if estimate > high + 1.0:
+        return f"held at {high:.0f} deg: the legs lean {estimate:.0f} deg away from the camera (unsure)"
+    return "estimated from the legs"
+
+
 def _descend(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: np.ndarray, lengths: np.ndarray,
              elevation_degrees: float | None) -> tuple[str, int]:
     """Sweep ``signs`` (in place) to a local minimum, re-estimating the elevation between rounds."""
@@ -269,6 +287,7 @@ def _descend(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs
         if estimate is None:
             method = "level (no legs to estimate it)"
             break
+        method = elevation_doubt(estimate)
         estimate = float(np.clip(estimate, *ELEVATION_LIMITS))
         if abs(estimate - clip.elevation) < 1.0:
             clip.elevation = estimate
