@@ -84,7 +84,9 @@ def subject_lengths(bone_pixels: np.ndarray, template: np.ndarray, measured: np.
     for g in np.unique(group[is_bone]):
         members = np.flatnonzero(group == g)
         if measured[members].any():
-            lengths[members] = np.nanmax(np.where(measured[members], template[members], np.nan))
+            # Each measured side as typed; an unmeasured side of a pair takes its measured twin's.
+            twin = np.nanmax(np.where(measured[members], template[members], np.nan))
+            lengths[members] = np.where(measured[members], template[members], twin)
             kind = MEASURED
         else:
             reach = np.nanmax(envelope[members]) if np.isfinite(envelope[members]).any() else np.nan
