@@ -14,8 +14,8 @@ transform is the previous one moved by that step, pulled a little towards the an
 (``reference_pull``): a neighbour chain's smoothness with the anchor's hold on frame 0.
 
 A step that cannot be fitted to the anchor nor to fresh corners of the previous frame nor
-registered to earlier anchors is followed by the picture's overall shift (phase
-correlation) when the picture is recognisably the previous one moved as a camera moves
+registered to earlier anchors is followed by the whole picture's step (an ECC registration
+of small copies) when the picture is recognisably the previous one moved as a camera moves
 (status weak); only a picture unlike the previous one is a cut in the footage: the frame
 starts a new shot (``status`` CUT, a new ``segment``), with its own reference, and is
 reported, never chained across. Failures on many frames mean the background itself moves
@@ -25,19 +25,18 @@ reported, never chained across. Failures on many frames mean the background itse
 
 from __future__ import annotations
 
-from collections import deque
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
-from ..tracking.cuts import Likeness, likeness_picture, shift_likeness
+from ..tracking.cuts import likeness_picture, shift_likeness
 from .geometry import apply_homography, blend, fit_step, intrinsics, rotation_homography
 from .settings import MODELS, WORKING_WIDTH, TrackingSettings
 from .subject_mask import SubjectMask
 from .tracker import (KEYFRAMES_KEPT, STILL_DIFFERENCE, BackgroundTracker, Keyframe, fit_model, holding_still_explains,
-                      working_grey)
+                      picture_step, working_grey)
 
 __all__ = ["CUT", "MODELS", "REFERENCE", "STATUS_NAMES", "TRACKED", "WEAK", "WORKING_WIDTH", "CameraMotion",
            "CameraMotionError", "FeaturelessBackgroundError", "MovingBackgroundError", "TrackingSettings",
@@ -49,20 +48,14 @@ STATUS_NAMES = ("reference", "ok", "weak", "cut")
 
 Progress = Callable[[int, int, str], None]
 
-# A frame whose corners are all lost is followed by the picture's overall shift when the
-# shifted pictures correlate at least this well (the same place; another shot is near 0)...
-# (one dim, noisy shot: 0.93 or more from frame to frame; a background moving on its own as
-# water does 0.70-0.83; another shot near 0) ...
-SHIFT_LIKENESS = 0.85
-# ... the shift is one a hand-held camera makes: within this many pixels (working
-# resolution) of its predicted step ...
+# A frame whose corners are all lost is followed by the whole picture's step (ECC) when the
+# registered pictures correlate at least this well (one dim, noisy shot: 0.9 or more from
+# frame to frame; another shot near 0; a background moving on its own as water does is
+# alike too, but its corners disagree, which counts as a failure) ...
+SHIFT_LIKENESS = 0.6
+# ... and the step is one a hand-held camera makes: within this many pixels (working
+# resolution) of its predicted step.
 SHIFT_JOLT = 24.0
-# ... and the picture did not jump: its unlikeness (1 - correlation) is under this many
-# times the recent steps' (Muybridge's held photographs: the next photograph, from another
-# camera, correlates 0.84-0.93 with the last, the held copies 0.99 and more).
-SHIFT_JUMP_RATIO = 6.0
-SHIFT_UNLIKENESS_FLOOR = 0.005  # the least typical unlikeness: identical held frames are not a yardstick
-RECENT_PICTURES = 7  # small copies of the latest frames kept to say what is typical
 
 
 class CameraMotionError(ValueError):
@@ -125,8 +118,7 @@ class _Chain:
         self.residual = np.zeros(frame_count)
         self.status = np.full(frame_count, TRACKED, np.int8)
         self.segment = np.zeros(frame_count, np.int64)
-        self.by_shift: list[int] = []  # frames followed by the picture's overall shift alone
-        self.recent: deque[np.ndarray] = deque(maxlen=RECENT_PICTURES)  # small copies for the picture's likeness
+        self.by_shift: list[int] = []  # frames followed by the whole picture's step alone
         self.notes: list[str] = []
         self.anchor_transform = np.eye(3)  # the anchor frame's pixels -> the shot's reference
         self.previous_transform = np.eye(3)  # the last frame's anchored estimate, and the one before: the camera's last step
@@ -134,7 +126,7 @@ class _Chain:
         self.previous_output = np.eye(3)
         self.keyframes: list[Keyframe] = []
         self.shot = 0
-        self.failures = 0
+        self.failures: list[int] = []  # frames whose background corners could not be fitted at all
         self.starved: list[int] = []  # frames where too few corners were found to anchor on
 
     def first(self, grey: np.ndarray) -> None:
@@ -144,13 +136,11 @@ class _Chain:
         self.status[0] = REFERENCE
         self.inliers[0] = found
         self.keyframes = [Keyframe(grey, self.tracker.anchor_points.copy(), np.eye(3))]
-        self.recent.append(likeness_picture(grey, self.tracker.allowed(self.start, grey.shape)))
 
     def step(self, offset: int, previous: np.ndarray, grey: np.ndarray, scale: float) -> None:
         """Frame ``offset``: fitted to the anchor, else by the fallbacks; re-anchored if need be."""
         tracker, settings = self.tracker, self.settings
         frame = self.start + offset
-        self.recent.append(likeness_picture(grey, tracker.allowed(frame, grey.shape)))
         before = tracker.points
         moved, ok = tracker.track(previous, grey, frame, before)
         # The camera is predicted to repeat its last step.
@@ -194,7 +184,7 @@ class _Chain:
                  ) -> tuple[np.ndarray, np.ndarray | None]:
         """The anchor's corners are lost: the one step from fresh corners of the previous
         frame, else a registration to the shot's first frame or a recent anchor, else the
-        picture's overall shift if it is the previous picture moved as a camera moves, else
+        whole picture's step if it is the previous picture moved as a camera moves, else
         holding still if the picture did not change, else a cut. Returns the anchored
         estimate and the step from the previous frame (None: not measured on its own)."""
         tracker, settings = self.tracker, self.settings
@@ -212,35 +202,34 @@ class _Chain:
             return self.previous_transform @ fitted.matrix, fitted.matrix
         if self.keyframes and (registered := tracker.register(self.keyframes, grey, frame, predicted)) is not None:
             return registered, None  # the shot's first frame or a recent anchor still fits: no cut
-        likeness, typical = self._likeness()
-        shift_step = _shift_step(likeness)
-        if (likeness.correlation >= SHIFT_LIKENESS and _within_jolt(shift_step, expected_step)
-                and not _jumped(likeness.correlation, typical)):
+        shift_step, likeness = self._picture_step(previous, grey, frame, expected_step)
+        if likeness >= SHIFT_LIKENESS and _within_jolt(shift_step, expected_step):
             self.by_shift.append(frame)
-            if len(fresh) >= settings.min_corners:
-                self.failures += 1  # corners enough, but they do not move together: the background may move
+            if len(fresh) >= settings.min_corners or len(tracker.corners(previous, frame - 1)) >= settings.min_corners:
+                self.failures.append(frame)  # corners enough, but they do not move together: the background may move
             return self.previous_transform @ shift_step, shift_step
         if float(cv2.absdiff(previous, grey).mean()) < STILL_DIFFERENCE:
             # Nothing to follow, but the picture did not change either (noise on a blank
             # wall): the camera held still, and the anchor's corners are where they were.
             tracker.points = where_they_were
             return self.previous_transform, np.eye(3)
-        self.failures += 1
+        self.failures.append(frame)
         self.shot += 1
         self.status[offset] = CUT
-        self.notes.append(_cut_note(previous, grey, frame, likeness))
+        self.notes.append(_cut_note(previous, grey, frame, likeness, shift_step, expected_step))
         self.keyframes = []
-        self.recent = deque([self.recent[-1]], maxlen=RECENT_PICTURES)
         return np.eye(3), None
 
-    def _likeness(self) -> tuple[Likeness, float]:
-        """How the latest picture matches the one before it once shifted, and the typical
-        unlikeness (1 - correlation) of the recent steps before (NaN without two of them)."""
-        pictures = list(self.recent)
-        factor = pictures[-1].shape[1] / self.size[0]
-        latest = shift_likeness(pictures[-2], pictures[-1], factor)
-        earlier = [1.0 - shift_likeness(a, b).correlation for a, b in zip(pictures[:-2], pictures[1:-1])]
-        return latest, float(np.median(earlier)) if len(earlier) >= 2 else float("nan")
+    def _picture_step(self, previous: np.ndarray, grey: np.ndarray, frame: int, expected_step: np.ndarray
+                      ) -> tuple[np.ndarray, float]:
+        """``grey``'s step to ``previous`` read from the whole picture outside the subject
+        (from the predicted step, and from the pictures' phase correlation), and how alike
+        the two are once it is taken out."""
+        before = likeness_picture(previous, self.tracker.allowed(frame - 1, previous.shape))
+        after = likeness_picture(grey, self.tracker.allowed(frame, grey.shape))
+        factor = after.shape[1] / self.size[0]
+        shift = shift_likeness(before, after, factor).shift
+        return picture_step(before, after, [expected_step, _shift_step(shift)], factor)
 
     def _reanchor(self, grey: np.ndarray, frame: int, current: np.ndarray) -> np.ndarray:
         """Make this frame the anchor, registered first against earlier keyframes so the
@@ -257,25 +246,26 @@ class _Chain:
             self.keyframes = [key] if not self.keyframes else self.keyframes[:1] + self.keyframes[1:][-(KEYFRAMES_KEPT - 2):] + [key]
         elif len(tracker.points) < settings.min_inliers:
             # Too few corners here (the subject over them, or a blank stretch): follow what
-            # there is; the next frames are followed by the picture's shift, hold still, or
+            # there is; the next frames are followed by the whole picture's step, hold still, or
             # count as failures.
-            self.starved.append(frame)
+            if len(tracker.corners(grey, frame)) < settings.min_corners:
+                self.starved.append(frame)  # too few even where things moved: the picture itself is bare
             tracker.anchor(fresh)
             self.anchor_transform = current
         # else keep to the old anchor's corners that are left
         return current
 
     def finish_notes(self) -> None:
-        """Say which frames were followed by the picture's overall shift alone."""
+        """Say which frames were followed by the whole picture's step alone."""
         if self.by_shift:
-            self.notes.append(f"{len(self.by_shift)} frames ({_frame_runs(self.by_shift)}) had too few background "
-                              "corners and were followed by the picture's overall shift only (status weak)")
+            self.notes.append(f"{len(self.by_shift)} frames ({_frame_runs(self.by_shift)}) could not be followed by "
+                              "background corners and were followed by the whole picture's step only (status weak)")
 
     def refuse_if_unfollowable(self, frame_count: int) -> None:
-        settings, failures, starved = self.settings, self.failures, self.starved
+        settings, failures, starved = self.settings, len(self.failures), self.starved
         if failures <= max(3, settings.max_cut_fraction * frame_count):
             return
-        first = self.start + int(np.flatnonzero(self.status == CUT)[0])
+        first = self.failures[0]
         if 2 * len(starved) >= failures:
             raise FeaturelessBackgroundError(
                 f"the background has too few features to follow the camera from frame {starved[0] + 1} on: fewer than "
@@ -336,14 +326,15 @@ def _featureless(found: int, frame: int, settings: TrackingSettings) -> Featurel
         "turn stabilisation off, or film against something with texture", frame)
 
 
-def _shift_step(likeness: Likeness) -> np.ndarray:
-    """The step (this frame's pixels -> the previous frame's) of an overall shift.
+def _shift_step(shift: tuple[float, float]) -> np.ndarray:
+    """The step (this frame's pixels -> the previous frame's) of the picture's content
+    moving by ``shift``.
 
-    >>> _shift_step(Likeness((3.0, -1.0), 0.9))[:2, 2].tolist()
+    >>> _shift_step((3.0, -1.0))[:2, 2].tolist()
     [-3.0, 1.0]
     """
     step = np.eye(3)
-    step[:2, 2] = -np.asarray(likeness.shift)
+    step[:2, 2] = -np.asarray(shift)
     return step
 
 
@@ -357,18 +348,6 @@ def _within_jolt(step: np.ndarray, expected: np.ndarray) -> bool:
     """
     centre = np.array([[0.0, 0.0]])
     return float(np.linalg.norm(apply_homography(step, centre) - apply_homography(expected, centre))) <= SHIFT_JOLT
-
-
-def _jumped(correlation: float, typical: float) -> bool:
-    """Whether a picture correlating ``correlation`` with the previous one changed many times
-    more than the recent steps' ``typical`` unlikeness (NaN: nothing to compare with).
-
-    >>> _jumped(0.88, 0.002), _jumped(0.93, 0.05), _jumped(0.88, float("nan"))
-    (True, False, False)
-    """
-    if not np.isfinite(typical):
-        return False
-    return 1.0 - correlation > SHIFT_JUMP_RATIO * max(typical, SHIFT_UNLIKENESS_FLOOR)
 
 
 def _frame_runs(frames: list[int]) -> str:
@@ -386,14 +365,16 @@ def _frame_runs(frames: list[int]) -> str:
     return ", ".join(f"{a + 1}" if a == b else f"{a + 1}-{b + 1}" for a, b in runs)
 
 
-def _cut_note(previous: np.ndarray, grey: np.ndarray, frame: int, likeness: Likeness) -> str:
+def _cut_note(previous: np.ndarray, grey: np.ndarray, frame: int, likeness: float, step: np.ndarray,
+              expected_step: np.ndarray) -> str:
     """Why a frame starts a new shot, with the picture's change as evidence."""
     before = cv2.calcHist([previous], [0], None, [32], [0, 256])
     after = cv2.calcHist([grey], [0], None, [32], [0, 256])
     histogram = cv2.compareHist(before, after, cv2.HISTCMP_CORREL)
-    if likeness.correlation < SHIFT_LIKENESS:
+    if likeness < SHIFT_LIKENESS:
         how = "the picture changes"
     else:
-        how = f"the picture jumps by {np.hypot(*likeness.shift):.0f} px at once, further than a camera's step changes"
+        jump = np.linalg.norm(step[:2, 2] - expected_step[:2, 2])
+        how = f"the picture jumps by {jump:.0f} px at once, further than a camera's step changes"
     return (f"cut in the footage before frame {frame + 1}: {how} (correlation with the previous picture "
-            f"{likeness.correlation:.2f} at best, brightness histogram correlation {histogram:.2f})")
+            f"{likeness:.2f} at best, brightness histogram correlation {histogram:.2f})")

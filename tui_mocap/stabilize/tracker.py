@@ -254,3 +254,37 @@ class BackgroundTracker:
             xs, ys = moved[ok].astype(int).T
             ok[np.flatnonzero(ok)] = allowed[ys, xs] > 0
         return moved, ok
+
+
+ECC_CRITERIA = (cv2.TERM_CRITERIA_EPS | cv2.TERM_CRITERIA_COUNT, 50, 1e-4)
+
+
+def picture_step(previous: np.ndarray, current: np.ndarray, guesses: list[np.ndarray], factor: float
+                 ) -> tuple[np.ndarray, float]:
+    """The camera's step (``current``'s pixels -> ``previous``'s, a similarity) read from
+    the whole picture, not from corners: the enhanced-correlation (ECC) registration of two
+    small copies (``factor`` times the working size, see
+    :func:`tui_mocap.tracking.cuts.likeness_picture`), started from each of ``guesses``
+    (steps at the working size); returns the best step and its correlation (0 when none
+    converges). ECC maximises the normalised correlation, so a dim, flat, noisy picture whose
+    corners are too weak to follow is still registered by its shading.
+
+    >>> rng = np.random.default_rng(0)
+    >>> scene = cv2.GaussianBlur(rng.normal(0, 1, (120, 220)).astype(np.float32), (0, 0), 4)
+    >>> scene = 60 + 3 * scene / scene.std() + rng.normal(0, 0.5, scene.shape).astype(np.float32)
+    >>> step, likeness = picture_step(scene[10:100, 10:170], scene[10:100, 13:173], [np.eye(3)], 0.5)
+    >>> step[:2, 2].round(1).tolist(), likeness > 0.9
+    ([6.0, 0.0], True)
+    """
+    scaling = np.diag([factor, factor, 1.0])
+    best, best_likeness = np.eye(3), 0.0
+    for guess in guesses:
+        warp = (scaling @ guess @ np.linalg.inv(scaling))[:2].astype(np.float32)
+        try:
+            likeness, warp = cv2.findTransformECC(current, previous, warp, cv2.MOTION_EUCLIDEAN, ECC_CRITERIA, None, 3)
+        except cv2.error:
+            continue  # did not converge from this guess
+        if likeness > best_likeness:
+            best_likeness = float(likeness)
+            best = np.linalg.inv(scaling) @ np.vstack([warp.astype(np.float64), [0.0, 0.0, 1.0]]) @ scaling
+    return best, best_likeness
