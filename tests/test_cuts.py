@@ -16,7 +16,7 @@ from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.markup_editor.tracking_plan import Span, plan_tracking, run_tracking, split_at_cuts
 from tui_mocap.synthetic import HORSE_END_NAMES, orthographic_view, trotting_horse
 from tui_mocap.synthetic.textured_video import render_textured_video
-from tui_mocap.tracking.cuts import Cut, cuts_in, measure_steps
+from tui_mocap.tracking.cuts import Cut, StepChange, cuts_in, find_cuts, measure_steps
 from tui_mocap.ui.markup import MarkupApp
 
 CUT_AT = 6  # the first frame of the spliced-in shot
@@ -137,3 +137,29 @@ def test_stepping_onto_the_frame_after_a_cut_does_not_carry_the_skeleton(tmp_pat
     message = session.suggest_from_previous()
     assert message is not None and message.startswith("not carried over") and "cut" in message
     assert not session.markup.present[CUT_AT].any() and session.pending is None
+
+
+def _dim(frame: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A quarter of the light, 0.6 of the contrast and 4 grey levels of sensor noise."""
+    light = frame.astype(np.float32)
+    mean = float(light.mean())
+    return np.clip(np.round(0.5 * (mean + 0.3 * (light - mean)) + rng.normal(0, 4.0, light.shape)), 0, 255).astype(np.uint8)
+
+
+def test_a_splice_in_dim_noisy_footage_is_found_by_the_picture_and_a_pan_is_not(spliced) -> None:
+    frames, _ = spliced
+    rng = np.random.default_rng(0)
+    panned = [_dim(np.roll(frame, 8 * i, axis=1), rng) for i, frame in enumerate(frames[:CUT_AT])]
+    dim = panned + [_dim(frame, rng) for frame in frames[CUT_AT:]]
+    steps = measure_steps(dim, range(len(dim)))
+    assert steps[CUT_AT - 1].change < 3.0  # too little change in grey levels to say so
+    assert [cut.frame for cut in find_cuts(steps, range(len(dim)))] == [CUT_AT]
+    assert max(s.likeness for i, s in enumerate(steps) if i != CUT_AT - 1) > 3 * steps[CUT_AT - 1].likeness
+
+
+def test_corners_lost_in_one_picture_are_no_cut() -> None:
+    # A blurred, noisy step of a pan: most corners fail there and back, the picture is the same.
+    lost = [StepChange(2.4, 0.1, 0.97), StepChange(4.5, 0.9, 0.93), StepChange(2.6, 0.1, 0.96)]
+    assert find_cuts(lost, [0, 1, 2, 3]) == []
+    changed = [StepChange(2.4, 0.1, 0.97), StepChange(4.5, 0.9, 0.1), StepChange(2.6, 0.1, 0.96)]
+    assert [cut.frame for cut in find_cuts(changed, [0, 1, 2, 3])] == [2]

@@ -6,10 +6,11 @@ import cv2
 import numpy as np
 import pytest
 
-from tui_mocap.stabilize import (CUT, FeaturelessBackgroundError, MovingBackgroundError, TrackingSettings,
+from tui_mocap.stabilize import (CUT, WEAK, FeaturelessBackgroundError, MovingBackgroundError, TrackingSettings,
                                  apply_homography, estimate_camera_motion, intrinsics, stabilize_points,
                                  subject_mask_from_points, transforms_for_frames)
 from tui_mocap.stabilize.camera_motion import CameraMotionError
+from tui_mocap.stabilize.tracker import corner_strength_floor
 from tui_mocap.synthetic import trotting_horse
 from tui_mocap.synthetic.handheld import handheld_clip
 
@@ -126,3 +127,88 @@ def test_a_static_camera_comes_out_still_without_a_mask():
     corners = np.array([[0.0, 0.0], [SIZE[0], 0.0], [0.0, SIZE[1]], [SIZE[0], SIZE[1]]])
     drift = max(np.abs(apply_homography(m, corners) - corners).max() for m in motion.transforms)
     assert motion.cuts == [] and drift < 0.5
+
+
+def _dimmed(frames, light: float, contrast: float, noise: float, seed: int = 0):
+    """The frames as a dim evening films them: less light, less contrast, sensor noise."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for frame in frames:
+        pixels = frame.astype(np.float32) * light
+        mean = float(pixels.mean())
+        out.append(np.clip(np.round(mean + contrast * (pixels - mean) + rng.normal(0, noise, pixels.shape)), 0, 255).astype(np.uint8))
+    return out
+
+
+def test_a_dim_low_contrast_pan_is_followed_on_every_frame():
+    from tui_mocap.synthetic.handheld import CameraPath
+
+    clip = handheld_clip(trotting_horse(frames=60), size=SIZE, path=CameraPath(pan_lag_frames=4.0))
+    frames = _dimmed(clip.frames, light=0.3, contrast=0.5, noise=1.5)  # grey contrast ~5 levels, as a dim clip
+    assert cv2.cvtColor(frames[0], cv2.COLOR_BGR2GRAY).std() < 6.0
+    assert np.ptp(clip.truth[:, 0, 2]) > 100  # the camera pans
+    motion = estimate_camera_motion(frames, len(frames), clip.size, _mask(clip))
+    corners = np.array([[0.0, 0.0], [SIZE[0], 0.0], [0.0, SIZE[1]], [SIZE[0], SIZE[1]]])
+    error = [np.abs(apply_homography(m, corners) - apply_homography(t, corners)).max() for m, t in zip(motion.transforms, clip.truth)]
+    assert motion.cuts == [] and max(error) < 0.5
+
+
+def _pan_over_a_bare_stretch(count: int = 80):
+    """A dim, noisy pan of 5 px a frame over a wall whose fine texture stops for 500 px: in
+    the middle frames only soft shading is left (no corner above the noise), then texture
+    comes back. Returns the frames and the true transforms."""
+    rng = np.random.default_rng(4)
+    coarse = cv2.GaussianBlur(rng.standard_normal((400, 900)).astype(np.float32), (0, 0), 8)
+    fine = cv2.GaussianBlur(rng.standard_normal((400, 900)).astype(np.float32), (0, 0), 1.5)
+    fine[:, 200:700] = 0
+    wall = 60 + 5 * coarse / coarse.std() + 5 * fine / fine.std()
+    frames, truth = [], []
+    for f in range(count):
+        x, y = 20 + 5.0 * f + 1.5 * np.sin(f / 3), 100 + 2 * np.cos(f / 4)
+        picture = cv2.warpAffine(wall, np.float32([[1, 0, -x], [0, 1, -y]]), SIZE, flags=cv2.INTER_LINEAR)
+        frames.append(np.clip(np.round(picture + rng.normal(0, 1.5, picture.shape)), 0, 255).astype(np.uint8))
+        truth.append(np.array([[1.0, 0, x - 20], [0, 1.0, y - 102], [0, 0, 1.0]]))
+    return frames, np.array(truth)
+
+
+def test_frames_without_corners_are_followed_by_the_whole_picture_not_held_nor_cut():
+    frames, truth = _pan_over_a_bare_stretch()
+    motion = estimate_camera_motion(frames, len(frames), SIZE)
+    assert motion.cuts == []
+    followed_by_picture = motion.inliers == 0
+    assert followed_by_picture[40:70].all() and (motion.status[followed_by_picture] == WEAK).all()
+    assert any("followed by the whole picture's step" in note for note in motion.notes)
+    # The motion follows the true pan on every frame, the steps too, and no frame repeats the last.
+    error = np.abs(motion.transforms[:, :2, 2] - truth[:, :2, 2]).max(axis=1)
+    step_error = np.abs(np.diff(motion.transforms[:, :2, 2], axis=0) - np.diff(truth[:, :2, 2], axis=0)).max(axis=1)
+    assert error.max() < 2.0 and step_error.max() < 0.3
+    assert not any(np.allclose(a, b) for a, b in zip(motion.transforms, motion.transforms[1:]))
+
+
+def test_the_corner_floor_follows_the_picture_noise():
+    rng = np.random.default_rng(7)
+    scene = cv2.GaussianBlur(rng.standard_normal((180, 320)).astype(np.float32), (0, 0), 1.5)
+    scene = scene / scene.std()
+    settings = TrackingSettings()
+
+    def picture(contrast: float, noise: float) -> np.ndarray:
+        return np.clip(np.round(100 + contrast * scene + rng.normal(0, noise, scene.shape)), 0, 255).astype(np.uint8)
+
+    def kept(grey: np.ndarray) -> int:
+        found = cv2.goodFeaturesToTrack(grey, 200, settings.corner_quality, 8, blockSize=3).reshape(-1, 2)
+        xs, ys = np.round(found).astype(int).T
+        return int((cv2.cornerMinEigenVal(grey, 3)[ys, xs] >= corner_strength_floor(grey, settings)).sum())
+
+    dim = picture(4.0, 1.0)  # four grey levels of contrast: the fixed floor of 0.0005 passed a handful
+    assert kept(dim) >= 150
+    assert kept(picture(0.0, 1.5)) == kept(picture(0.0, 3.0)) == 0  # noise alone, at any level
+    assert corner_strength_floor(picture(0.0, 3.0), settings) > 3 * corner_strength_floor(picture(0.0, 1.5), settings)
+
+
+def test_the_steadied_camera_neither_jitters_nor_drifts_on_the_synthetic_clip():
+    clip = _clip()
+    motion = estimate_camera_motion(clip.frames, len(clip.frames), clip.size, _mask(clip))
+    corners = np.array([[0.0, 0.0], [SIZE[0], 0.0], [0.0, SIZE[1]], [SIZE[0], SIZE[1]]])
+    error = np.array([apply_homography(m, corners) - apply_homography(t, corners) for m, t in zip(motion.transforms, clip.truth)])
+    jitter = np.linalg.norm(np.diff(error, axis=0), axis=2).mean(axis=1)
+    assert np.median(jitter) < 0.03 and np.linalg.norm(error, axis=2).max() < 0.5

@@ -17,13 +17,16 @@ A step is a jump when its change is many times the typical change of the steps a
 it (the median of the other steps in a window), and above what compression noise gives;
 it is a cut when most corners cannot be followed there and back *and* the picture is
 unlike the previous one: failing corners alone (a dim, noisy or blurred stretch of one
-shot) are no cut.
+shot) are no cut, and a cut in dim footage, whose grey levels change little, is found by
+its likeness where its change is under ``MIN_CHANGE``.
 
 Measured at 240 pixels wide (tests/test_cuts.py): Muybridge's gallop (540 frames) holds
 each photograph for 2-3 frames with changes of 0.0-0.5 grey levels and jumps by 12-30; all
 224 new photographs are found and nothing else. A rendered textured trot at 480x270
 changes by 1.2-2.5 per step, a spliced-in shot by 11.8 with 80% of corners failing; a
-steady 5 px/frame pan stays at 1.5-3.2, about twice its neighbours at most.
+steady 5 px/frame pan stays at 1.5-3.2, about twice its neighbours at most. The same
+splice dimmed to 0.15 of its contrast with noise of 4 grey levels changes by 2.1 only, but
+its likeness is 0.07 against 0.67-0.77 within either shot.
 """
 
 from __future__ import annotations
@@ -51,7 +54,7 @@ WINDOW = 7  # steps around a step that say what is typical there
 class StepChange:
     change: float  # mean |difference| in grey levels after removing the camera's motion
     failed: float  # 0..1 share of corners that failed the forward-backward check (NaN: no corners)
-    likeness: float = float("nan")  # correlation of the aligned pictures (NaN: not measured, taken as unlike)
+    likeness: float = float("nan")  # correlation of the aligned pictures (NaN: not measured; the change decides)
 
 
 @dataclass(frozen=True)
@@ -153,8 +156,11 @@ def find_cuts(steps: Sequence[StepChange], numbers: Sequence[int]) -> list[Cut]:
     for i, step in enumerate(steps):
         frame = int(numbers[i + 1])
         failed = step.failed if np.isfinite(step.failed) else 0.0
-        unlike = not step.likeness >= CUT_LIKENESS  # NaN (not measured) counts as unlike
-        if failed >= CUT_FAILED and step.change >= MIN_CHANGE and unlike:
+        if np.isfinite(step.likeness):  # the picture's likeness says whether it changed, however dim
+            changed = step.likeness < CUT_LIKENESS
+        else:
+            changed = step.change >= MIN_CHANGE
+        if failed >= CUT_FAILED and changed:
             reason = f"a cut: {failed:.0%} of the picture's corners cannot be followed there and back"
         elif np.isfinite(typical[i]) and step.change >= MIN_CHANGE and step.change >= JUMP_RATIO * typical[i]:
             reason = (f"a jump: the picture changes by {step.change:.1f} grey levels, "
