@@ -1,7 +1,13 @@
-"""Camera motion from the background: accuracy on a synthetic hand-held clip, the static
-corpus videos, and speed beside a bare Lucas-Kanade baseline measured in the same run.
+"""Camera motion from the background: accuracy on a synthetic hand-held clip, on real
+hand-held footage (as filmed, and dimmed), on the static corpus videos, and speed beside a
+bare Lucas-Kanade baseline measured in the same run.
 
-    python bench/bench_stabilize.py [--frames 150]
+    python bench/bench_stabilize.py [--frames 150] [--against REVISION] [--only synthetic|real|static]
+
+``--against main`` also runs ``tui_mocap/stabilize/camera_motion.py`` as it is at that git
+revision (loaded beside today's package), so every figure has yesterday's beside it; the
+chained neighbour estimate (each frame fitted to the previous one alone, multiplied out)
+runs always.
 
 Synthetic clip (``tui_mocap.synthetic.handheld``): 640x360, the corpus dog walking
 (``bvh/animal/mann_dog_example_30fps.bvh``, or the procedural horse without the corpus)
@@ -17,6 +23,14 @@ largest roll. The Muybridge clip is in fact not one camera: each photograph came
 another of the cameras along the track (the backdrop's post moves about 100 px from one
 photograph to the next, the frame number in the corner changes), and each is held for 2-3
 video frames; it is expected to be refused as pictures from many cameras.
+
+Real hand-held footage (``video/handheld_person_walking_plaza.mkv``, see the corpus's
+SOURCES.md: a man walks towards a hand-held camera on a sunny plaza, 640x360, 250 frames;
+no subject mask), then the same frames dimmed here (x0.25 light, x0.3 contrast about the
+mean, Gaussian noise of 2 grey levels per channel, seed 0), then dimmed with the walker's
+band painted out. No ground truth: jitter, drift to frame 0 and held transforms are read
+from the clip as filmed (see ``Yardstick``). On the synthetic clip the same estimators are
+compared with the true camera.
 
 Speed: camera estimation on frames already in memory (decoding not counted), against the
 bare baseline of one ``cv2.calcOpticalFlowPyrLK`` call per frame on as many fixed corners as
@@ -43,7 +57,7 @@ from tui_mocap.reconstruction.from_points import ReconstructionOptions, reconstr
 from tui_mocap import stabilize  # noqa: E402
 from tui_mocap.stabilize import (CUT, WEAK, SubjectMask, apply_homography, estimate_camera_motion,  # noqa: E402
                                  stabilize_points, subject_mask_from_points)
-from tui_mocap.stabilize.camera_motion import CameraMotionError, TrackingSettings  # noqa: E402
+from tui_mocap.stabilize.camera_motion import TrackingSettings  # noqa: E402
 from tui_mocap.synthetic import trotting_horse  # noqa: E402
 from tui_mocap.synthetic.handheld import handheld_clip  # noqa: E402
 from tui_mocap.video.source import open_source  # noqa: E402
@@ -140,28 +154,32 @@ def against_truth(clip, mask, estimators: dict[str, "Estimator"]) -> None:
               f"{len(clip.frames) / estimate.seconds:.0f} frames/s")
 
 
-def bench_static_videos(frames: int) -> None:
+def bench_static_videos(frames: int, modules: dict) -> None:
+    """Each stabiliser module on the static corpus videos (decoded again for each)."""
     for path in STATIC_VIDEOS:
         if not path.exists():
             print(f"{path.name}: not found (corpus absent), skipped")
             continue
-        with open_source(path) as source:
-            info = source.info
-            count = min(frames, info.frame_count)
-            started = time.perf_counter()
-            try:
-                camera = estimate_camera_motion((image for _, image in source.frames(0, count)), count, (info.width, info.height))
-            except CameraMotionError as error:
-                print(f"{path.name}: {count} frames {info.width}x{info.height}: refused: {error.message}")
-                continue
-            elapsed = time.perf_counter() - started
-        centre = np.array([info.width / 2, info.height / 2])
-        shift = np.array([np.linalg.norm(apply_homography(m, centre) - centre) for m in camera.transforms])
-        roll = np.degrees(np.abs(np.arctan2(camera.transforms[:, 1, 0], camera.transforms[:, 0, 0])))
-        scale = np.abs(np.hypot(camera.transforms[:, 0, 0], camera.transforms[:, 1, 0]) - 1)
-        print(f"{path.name}: {count} frames {info.width}x{info.height}: centre shift max {shift.max():.2f} px "
-              f"(median {np.median(shift):.2f}), roll max {roll.max():.3f} deg, scale change max {100 * scale.max():.2f}%, "
-              f"cuts {len(camera.cuts)}, {count / elapsed:.0f} frames/s with decoding")
+        for name, module in modules.items():
+            with open_source(path) as source:
+                info = source.info
+                count = min(frames, info.frame_count)
+                label = f"{path.name}: {count} frames {info.width}x{info.height}, {name}"
+                started = time.perf_counter()
+                try:
+                    camera = module.estimate_camera_motion((image for _, image in source.frames(0, count)), count,
+                                                           (info.width, info.height))
+                except ValueError as error:  # CameraMotionError, of whichever module's revision
+                    print(f"{label}: refused: {getattr(error, 'message', error)}")
+                    continue
+                elapsed = time.perf_counter() - started
+            centre = np.array([info.width / 2, info.height / 2])
+            shift = np.array([np.linalg.norm(apply_homography(m, centre) - centre) for m in camera.transforms])
+            roll = np.degrees(np.abs(np.arctan2(camera.transforms[:, 1, 0], camera.transforms[:, 0, 0])))
+            scale = np.abs(np.hypot(camera.transforms[:, 0, 0], camera.transforms[:, 1, 0]) - 1)
+            print(f"{label}: centre shift max {shift.max():.2f} px (median {np.median(shift):.2f}), roll max "
+                  f"{roll.max():.3f} deg, scale change max {100 * scale.max():.2f}%, cuts {len(camera.cuts)}, "
+                  f"weak {int((camera.status == WEAK).sum())}, {count / elapsed:.0f} frames/s with decoding")
 
 
 def bench_speed(frames: np.ndarray, other=None, other_name: str = "") -> None:
@@ -248,7 +266,19 @@ def _probe(grey: np.ndarray) -> np.ndarray:
 
 @dataclass
 class Yardstick:
-    """The clip as filmed, and its corners' frame-to-frame motion (measured once)."""
+    """The clip as filmed, and its corners' frame-to-frame motion (measured once), read the
+    same way whatever variant the estimators saw, so the noise of a dim variant does not
+    blur the yardstick:
+
+    - jitter: for each pair of consecutive frames, corners (500, blockSize 7, other than the
+      estimators' own) followed by Lucas-Kanade (31 px, 4 levels, forward-backward within
+      0.5 px) from one frame to the next; the median distance between where the two frames'
+      transforms put each corner in the reference is the residual frame-to-frame motion;
+    - drift to frame 0: every 5th frame warped into frame 0's view by its transform, and
+      frame 0's corners followed into it: the median displacement (the pictures not lined up);
+    - held: the longest run of frames repeating one transform exactly, and how far the
+      background moved meanwhile (the median corner step, summed).
+    """
 
     greys: list[np.ndarray]
     steps: list[tuple[np.ndarray, np.ndarray]]  # per pair: corners in frame f - 1 and where they are in f
@@ -356,8 +386,8 @@ def report(label: str, frames: list[np.ndarray], yardstick: Yardstick, estimator
     for name, estimator in estimators.items():
         try:
             estimate = estimator(frames, size, subject)
-        except CameraMotionError as error:
-            print(f"  {name:22s} refused: {error.message}")
+        except ValueError as error:  # CameraMotionError, of whichever module's revision
+            print(f"  {name:22s} refused: {getattr(error, 'message', error)}")
             continue
         jitter, drift = yardstick.jitter(estimate.transforms), yardstick.drift(estimate.transforms)
         run, moved = yardstick.held(estimate.transforms)
@@ -399,7 +429,10 @@ def main() -> None:
     if args.only in (None, "real"):
         bench_real(estimators, 250)
     if args.only in (None, "static"):
-        bench_static_videos(args.frames * 4)
+        modules = {"stabiliser": stabilize}
+        if other is not None:
+            modules[f"stabiliser at {args.against}"] = other
+        bench_static_videos(args.frames * 4, modules)
 
 
 if __name__ == "__main__":

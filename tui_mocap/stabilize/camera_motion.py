@@ -52,10 +52,10 @@ Progress = Callable[[int, int, str], None]
 # registered pictures correlate at least this well (one dim, noisy shot: 0.9 or more from
 # frame to frame; another shot near 0; a background moving on its own as water does is
 # alike too, but its corners disagree, which counts as a failure) ...
-SHIFT_LIKENESS = 0.6
+PICTURE_LIKENESS = 0.6
 # ... and the step is one a hand-held camera makes: within this many pixels (working
 # resolution) of its predicted step.
-SHIFT_JOLT = 24.0
+STEP_JOLT = 24.0
 
 
 class CameraMotionError(ValueError):
@@ -118,7 +118,7 @@ class _Chain:
         self.residual = np.zeros(frame_count)
         self.status = np.full(frame_count, TRACKED, np.int8)
         self.segment = np.zeros(frame_count, np.int64)
-        self.by_shift: list[int] = []  # frames followed by the whole picture's step alone
+        self.by_picture: list[int] = []  # frames followed by the whole picture's step alone
         self.notes: list[str] = []
         self.anchor_transform = np.eye(3)  # the anchor frame's pixels -> the shot's reference
         self.previous_transform = np.eye(3)  # the last frame's anchored estimate, and the one before: the camera's last step
@@ -202,12 +202,12 @@ class _Chain:
             return self.previous_transform @ fitted.matrix, fitted.matrix
         if self.keyframes and (registered := tracker.register(self.keyframes, grey, frame, predicted)) is not None:
             return registered, None  # the shot's first frame or a recent anchor still fits: no cut
-        shift_step, likeness = self._picture_step(previous, grey, frame, expected_step)
-        if likeness >= SHIFT_LIKENESS and _within_jolt(shift_step, expected_step):
-            self.by_shift.append(frame)
+        whole, likeness = self._picture_step(previous, grey, frame, expected_step)
+        if likeness >= PICTURE_LIKENESS and _within_jolt(whole, expected_step):
+            self.by_picture.append(frame)
             if len(fresh) >= settings.min_corners or len(tracker.corners(previous, frame - 1)) >= settings.min_corners:
                 self.failures.append(frame)  # corners enough, but they do not move together: the background may move
-            return self.previous_transform @ shift_step, shift_step
+            return self.previous_transform @ whole, whole
         if float(cv2.absdiff(previous, grey).mean()) < STILL_DIFFERENCE:
             # Nothing to follow, but the picture did not change either (noise on a blank
             # wall): the camera held still, and the anchor's corners are where they were.
@@ -216,7 +216,7 @@ class _Chain:
         self.failures.append(frame)
         self.shot += 1
         self.status[offset] = CUT
-        self.notes.append(_cut_note(previous, grey, frame, likeness, shift_step, expected_step))
+        self.notes.append(_cut_note(previous, grey, frame, likeness, whole, expected_step))
         self.keyframes = []
         return np.eye(3), None
 
@@ -257,8 +257,8 @@ class _Chain:
 
     def finish_notes(self) -> None:
         """Say which frames were followed by the whole picture's step alone."""
-        if self.by_shift:
-            self.notes.append(f"{len(self.by_shift)} frames ({_frame_runs(self.by_shift)}) could not be followed by "
+        if self.by_picture:
+            self.notes.append(f"{len(self.by_picture)} frames ({_frame_runs(self.by_picture)}) could not be followed by "
                               "background corners and were followed by the whole picture's step only (status weak)")
 
     def refuse_if_unfollowable(self, frame_count: int) -> None:
@@ -339,7 +339,7 @@ def _shift_step(shift: tuple[float, float]) -> np.ndarray:
 
 
 def _within_jolt(step: np.ndarray, expected: np.ndarray) -> bool:
-    """Whether ``step`` moves the picture's centre within ``SHIFT_JOLT`` pixels of where
+    """Whether ``step`` moves the picture's top-left corner within ``STEP_JOLT`` pixels of where
     the ``expected`` step moves it: a hand-held camera's step changes that little.
 
     >>> shift = lambda x: np.array([[1.0, 0, x], [0, 1, 0], [0, 0, 1]])
@@ -347,7 +347,7 @@ def _within_jolt(step: np.ndarray, expected: np.ndarray) -> bool:
     (True, False)
     """
     centre = np.array([[0.0, 0.0]])
-    return float(np.linalg.norm(apply_homography(step, centre) - apply_homography(expected, centre))) <= SHIFT_JOLT
+    return float(np.linalg.norm(apply_homography(step, centre) - apply_homography(expected, centre))) <= STEP_JOLT
 
 
 def _frame_runs(frames: list[int]) -> str:
@@ -371,7 +371,7 @@ def _cut_note(previous: np.ndarray, grey: np.ndarray, frame: int, likeness: floa
     before = cv2.calcHist([previous], [0], None, [32], [0, 256])
     after = cv2.calcHist([grey], [0], None, [32], [0, 256])
     histogram = cv2.compareHist(before, after, cv2.HISTCMP_CORREL)
-    if likeness < SHIFT_LIKENESS:
+    if likeness < PICTURE_LIKENESS:
         how = "the picture changes"
     else:
         jump = np.linalg.norm(step[:2, 2] - expected_step[:2, 2])

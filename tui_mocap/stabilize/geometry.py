@@ -141,7 +141,10 @@ def fit_step(model: str, current: np.ndarray, previous: np.ndarray, camera: np.n
     """
     current, previous = np.asarray(current, np.float32), np.asarray(previous, np.float32)
     if model == "similarity":
-        _, inliers = cv2.estimateAffinePartial2D(current, previous, method=cv2.RANSAC, ransacReprojThreshold=STEP_TOLERANCE)
+        matrix, inliers = cv2.estimateAffinePartial2D(current, previous, method=cv2.RANSAC,
+                                                      ransacReprojThreshold=STEP_TOLERANCE, refineIters=10)
+        if matrix is not None and inliers.sum() >= 4:
+            return np.vstack([matrix, [0.0, 0.0, 1.0]])  # already refined on its inliers
     else:
         _, inliers = cv2.findHomography(current, previous, cv2.RANSAC, STEP_TOLERANCE)
     keep = np.ones(len(current), bool) if inliers is None or inliers.sum() < 4 else inliers.ravel().astype(bool)
@@ -157,7 +160,11 @@ def blend(model: str, first: np.ndarray, second: np.ndarray, weight: float, size
     >>> shift = lambda x: np.array([[1.0, 0, x], [0, 1, 0], [0, 0, 1]])
     >>> bool(np.allclose(blend("similarity", shift(0.0), shift(10.0), 0.25, (64, 36), None), shift(2.5)))
     True
+    >>> bool(np.allclose(blend("homography", shift(0.0), shift(10.0), 0.25, (64, 36), None), shift(2.5)))
+    True
     """
+    if model == "similarity":
+        return (1.0 - weight) * first + weight * second  # a similarity's points move linearly with its entries
     width, height = size
     points = np.array([[0.0, 0.0], [width, 0.0], [0.0, height], [width, height], [width / 2, height / 2]])
     mixed = (1.0 - weight) * apply_homography(first, points) + weight * apply_homography(second, points)

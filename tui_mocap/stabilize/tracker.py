@@ -40,7 +40,9 @@ def noise_level(grey: np.ndarray) -> float:
     0.0
     """
     kernel = np.array([[1, -2, 1], [-2, 4, -2], [1, -2, 1]], np.float32)
-    response = cv2.filter2D(grey.astype(np.float32), -1, kernel)[1:-1, 1:-1]
+    response = cv2.filter2D(grey, cv2.CV_16S, kernel)[1:-1:2, 1:-1:2]  # every other pixel is plenty for a median
+    if response.size == 0:
+        return 0.0
     return float(np.median(np.abs(response))) / (0.6745 * 6.0)
 
 
