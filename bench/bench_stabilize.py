@@ -145,7 +145,11 @@ def against_truth(clip, mask, estimators: dict[str, "Estimator"]) -> None:
     truth = np.array([apply_homography(m, points) for m in clip.truth])
     print("  against the true camera (error at the picture's corners and centre):")
     for name, estimator in estimators.items():
-        estimate = estimator(clip.frames, clip.size, mask)
+        try:
+            estimate = estimator(clip.frames, clip.size, mask)
+        except ValueError as error:  # CameraMotionError, of whichever module's revision
+            print(f"    {name:22s} refused: {getattr(error, 'message', error)}")
+            continue
         error = np.array([apply_homography(m, points) for m in estimate.transforms]) - truth
         jitter = np.linalg.norm(np.diff(error, axis=0), axis=2).mean(axis=1)
         drift = np.linalg.norm(error, axis=2).mean(axis=1)
@@ -398,6 +402,28 @@ def report(label: str, frames: list[np.ndarray], yardstick: Yardstick, estimator
               f"{len(frames) / estimate.seconds:.0f} frames/s")
 
 
+def bare_stretch_pan(count: int = 80, size: tuple[int, int] = (320, 180)):
+    """A dim, noisy pan (5 px a frame, grey contrast ~7 levels, noise 1.5) over a wall whose
+    fine texture stops for 500 px: in the middle frames only soft shading is left, no corner
+    above the noise. The same clip as ``tests/test_stabilize.py``'s. Returns an object with
+    ``frames``, ``size`` and ``truth`` like a hand-held clip's."""
+    from types import SimpleNamespace
+
+    rng = np.random.default_rng(4)
+    coarse = cv2.GaussianBlur(rng.standard_normal((400, 900)).astype(np.float32), (0, 0), 8)
+    fine = cv2.GaussianBlur(rng.standard_normal((400, 900)).astype(np.float32), (0, 0), 1.5)
+    fine[:, 200:700] = 0
+    wall = 60 + 5 * coarse / coarse.std() + 5 * fine / fine.std()
+    frames, truth = [], []
+    for f in range(count):
+        x, y = 20 + 5.0 * f + 1.5 * np.sin(f / 3), 100 + 2 * np.cos(f / 4)
+        picture = cv2.warpAffine(wall, np.float32([[1, 0, -x], [0, 1, -y]]), size, flags=cv2.INTER_LINEAR)
+        grey = np.clip(np.round(picture + rng.normal(0, 1.5, picture.shape)), 0, 255).astype(np.uint8)
+        frames.append(cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR))
+        truth.append(np.array([[1.0, 0, x - 20], [0, 1.0, y - 102], [0, 0, 1.0]]))
+    return SimpleNamespace(frames=frames, size=size, truth=np.array(truth))
+
+
 def bench_real(estimators: dict[str, Estimator], frames_wanted: int) -> None:
     if not HANDHELD.exists():
         print(f"{HANDHELD.name}: not found (corpus absent), skipped")
@@ -425,6 +451,8 @@ def main() -> None:
     if args.only in (None, "synthetic"):
         clip, mask = bench_synthetic(args.frames)
         against_truth(clip, mask, estimators)
+        print("dim pan over a wall whose fine texture stops for 500 px, 80 frames 320x180:")
+        against_truth(bare_stretch_pan(), None, estimators)
         bench_speed(np.array(clip.frames), other, args.against or "")
     if args.only in (None, "real"):
         bench_real(estimators, 250)
