@@ -81,15 +81,15 @@ def test_markup_json_round_trip_keeps_everything():
     markup.review[2, 3] = True
     markup.depth_signs[0, 1] = -1
     markup.typed_depth[3, 3] = 0.25
-    markup.scale, markup.smoothing, markup.selected_frame, markup.selected_joint = 120.0, 3, 2, 3
-    markup.extra = {"future": [1, 2]}
+    markup.selected_frame, markup.selected_joint = 2, 3
+    markup.extra = {"future": [1, 2], "reconstruction": {"scale": 120.0, "smoothing": 3}}  # as version 1 kept it
     text = json.dumps({"markup": markup_to_dict(markup)})
     back = markup_from_dict(json.loads(text)["markup"])
     for name in ("visibility", "keyframes", "review", "depth_signs"):
         assert np.array_equal(getattr(back, name), getattr(markup, name))
     assert np.allclose(back.points, markup.points, equal_nan=True)
     assert np.allclose(back.typed_depth, markup.typed_depth, equal_nan=True)
-    assert (back.scale, back.smoothing, back.selected_frame, back.selected_joint, back.extra) == (120.0, 3, 2, 3, {"future": [1, 2]})
+    assert (back.selected_frame, back.selected_joint, back.extra) == (2, 3, markup.extra)
 
 
 def test_markup_errors_name_the_json_path():
@@ -178,7 +178,8 @@ def test_the_documented_examples_parse():
     markup = markup_from_dict(json.loads(_first_json_block(REPO / "docs" / "markup-json.md")))
     assert markup.visibility.tolist() == [[1, 1], [2, 0]]
     assert markup.depth_signs[0, 1] == -1 and markup.typed_depth[1, 1] == 0.1
-    assert markup.review[1].tolist() == [True, False] and markup.selected_joint == 1 and markup.smoothing == 3
+    assert markup.review[1].tolist() == [True, False] and markup.selected_joint == 1
+    assert markup.extra["reconstruction"]["smoothing"] == 3  # a version-1 block, the project's settings once read
 
 
 def test_a_users_skeleton_saved_as_a_template_is_reused(tmp_path, monkeypatch):

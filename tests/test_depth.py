@@ -16,7 +16,7 @@ from tui_mocap.reconstruction.camera_model import CameraModel, CameraModelError,
 from tui_mocap.reconstruction.from_points import ReconstructionOptions, reconstruct
 from tui_mocap.reconstruction.priors import body_model, facing, hinge_cost, sagittal_cost, sagittal_lean, world_up
 from tui_mocap.reconstruction.refine import refine_clip
-from tui_mocap.reconstruction.settings import ReconstructionSettings, SettingsError, markup_settings, store_markup_settings
+from tui_mocap.reconstruction.settings import ReconstructionSettings, SettingsError
 from tui_mocap.synthetic import HORSE_END_NAMES, orthographic_view, trotting_horse
 from tui_mocap.synthetic.camera_view import camera_view, marked_definition
 
@@ -216,12 +216,9 @@ def test_on_a_real_dog_seen_level_fewer_than_a_tenth_of_the_signs_are_wrong():
 
 # settings and the command line
 
-def test_settings_validate_and_round_trip_through_the_markup():
-    from tui_mocap.annotation.markup import empty_markup
-
-    markup = empty_markup(load_template("dog"), 3)
-    store_markup_settings(markup, ReconstructionSettings(smoothing=3, camera="pinhole", fov_degrees=55.0))
-    assert markup_settings(markup) == ReconstructionSettings(smoothing=3, camera="pinhole", fov_degrees=55.0)
+def test_settings_validate_and_round_trip_through_their_dict():
+    settings = ReconstructionSettings(smoothing=3, camera="pinhole", fov_degrees=55.0)
+    assert ReconstructionSettings.from_dict(settings.to_dict()) == settings
     with pytest.raises(SettingsError, match="smoothing"):
         ReconstructionSettings(smoothing=-1)
 

@@ -9,6 +9,7 @@ from conftest import corpus_file
 
 import tui_mocap
 from tui_mocap.annotation.markup import PointSource, Visibility, empty_markup
+from tui_mocap.reconstruction.settings import ReconstructionSettings
 from tui_mocap.project import GrabbedFrame, new_project, read_project_markup
 from tui_mocap.video.source import SourceInfo
 from tui_mocap.annotation.skeleton_json import write_skeleton
@@ -40,13 +41,13 @@ def horse_project(tmp_path, frames=12):
     markup.visibility[:] = Visibility.VISIBLE
     markup.source[:] = PointSource.USER
     markup.depth_signs[:] = view.signs
-    markup.scale = view.pixels_per_unit
     markup.points[5, 3] = np.nan
     markup.visibility[5, 3] = Visibility.ABSENT
     project = new_project(tmp_path / "trot.mocap", SourceInfo(tmp_path / "clip", "images", 640, 480, frames, 30.0))
     for n in range(frames):  # frames listed without their images: export and convert read only the mark-up
         project.record(GrabbedFrame(n, n / 30))
     project.store_markup(markup)
+    project.settings = ReconstructionSettings(scale=view.pixels_per_unit)
     project.save()
     return project.folder, view
 
@@ -132,11 +133,9 @@ def test_convert_project_folder_to_bvh(tmp_path, refine):
     assert main(["convert", str(folder), "-o", str(bvh), refine]) == 0
     project = read_project_markup(folder)
     assert project.markup.frame_count == 12
-    from tui_mocap.reconstruction.from_points import reconstruct_markup
-    from tui_mocap.reconstruction.settings import markup_settings, store_markup_settings
+    from tui_mocap.workflows import reconstruct_markup
 
-    store_markup_settings(project.markup, markup_settings(project.markup).with_overrides(refine=refine == "--refine"))
-    result = reconstruct_markup(project.markup)
+    result = reconstruct_markup(project.markup, project.project.settings.with_overrides(refine=refine == "--refine"))
     motion = tui_mocap.load(bvh)
     all_names = motion.skeleton.point_names
     points = positions(motion)[:, [all_names.index(n) for n in result.point_names]]

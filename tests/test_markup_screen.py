@@ -14,7 +14,7 @@ from tui_mocap import load, positions
 from tui_mocap.annotation.markup import markup_to_dict
 from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.project import load_project
-from tui_mocap.reconstruction import reconstruct_markup
+from tui_mocap.workflows import reconstruct_markup
 from tui_mocap.ui.markup import MarkupApp
 from tui_mocap.ui.markup.dialogs import ChoicePrompt
 from tui_mocap.ui.markup.picture import MarkupPicture
@@ -203,7 +203,7 @@ async def _test_w_writes_a_bvh_of_every_frame(tmp_path: Path) -> None:
     seen = world[:, withers, :2] - world[:, pelvis, :2]
     marked = truth[:, 2] - truth[:, 0]
     # Where the reconstruction doubts a depth, the frame asks for review on the timeline.
-    doubtful = reconstruct_markup(session.markup).near_plane
+    doubtful = reconstruct_markup(session.markup, session.reconstruction_settings()).near_plane
     assert doubtful.any() and flagged[doubtful].all()
     assert np.allclose(seen[:, 0], marked[:, 0], atol=0.25) and np.allclose(seen[:, 1], -marked[:, 1], atol=0.25)
 
@@ -467,7 +467,7 @@ async def _test_typed_depth(tmp_path: Path) -> None:
         assert stored_markup(folder)["frames"][0]["typed_depth"] == {"joint_2": 0.5}
         reopened = MarkupSession.open(folder)
         assert reopened.markup.typed_depth[0, joint] == 0.5
-        result = reconstruct_markup(session.markup, session.frame_time)
+        result = reconstruct_markup(session.markup, session.reconstruction_settings(), session.frame_time)
         depth = result.positions[0, joint, 2] - result.positions[0, 0, 2]
         assert depth == pytest.approx(0.5 * result.scale)  # typed in length units, written in pixels
         await pilot.press("D", "backspace", "enter")  # empty: from the reconstruction again

@@ -55,7 +55,9 @@ def test_a_version_1_project_opens_with_nothing_lost_and_is_upgraded_on_first_sa
     assert project.markup.frame_index.tolist() == [2, 5, 7, 9]  # the removed frame's row is kept
     for name in ("points", "visibility", "source", "confidence", "review", "keyframes", "depth_signs", "typed_depth"):
         assert np.array_equal(getattr(project.markup.rows, name), getattr(truth, name), equal_nan=True), name
-    assert project.settings == ReconstructionSettings(scale=41.5, side_on_frame=5, smoothing=2)
+    # The side-on row becomes its source frame; the even window is read as the one it averaged over.
+    assert project.settings == ReconstructionSettings(scale=41.5, side_on_frame=5, smoothing=3)
+    assert project.warnings == ["reconstruction.smoothing 2 is read as 3, the window it always averaged over"]
     assert (project.editor.frame, project.editor.joint, project.editor.building) == (9, "head", False)
     assert project.markup.extra == {"future_key": [1, 2]} and project.markup.skeleton.name == "pony"
     project.save()
@@ -77,7 +79,8 @@ def test_version_1_opened_by_the_editor_shows_the_rows_of_the_grabbed_frames(tmp
     truth = v1_markup()
     assert session.frame_count == 3 and session.frame == 2 and session.joint_name == "head"
     assert np.array_equal(session.markup.points, truth.points[[0, 1, 3]], equal_nan=True)
-    assert session.markup.side_on_frame == 1 and session.markup.scale == 41.5
+    settings = session.reconstruction_settings()
+    assert settings.side_on_frame == 5 and settings.scale == 41.5  # a source frame, as everywhere
     session.project.close()
 
 

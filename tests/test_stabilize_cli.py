@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import cv2
@@ -205,7 +206,7 @@ def test_painted_out_rectangles_reach_the_mask_and_the_cache_key(clip, video, tm
 
     project = make_project(tmp_path / "clip.mocap", video, clip)
     before = cache_key(project, TrackingSettings(), True)
-    project.settings = project.settings.with_changes(stabilize_exclude=((10.0, 20.0, 30.0, 40.0),))
+    project.stabilization = replace(project.stabilization, exclude=((10.0, 20.0, 30.0, 40.0),))
     assert project_subject(project).rectangles == ((10.0, 20.0, 30.0, 40.0),)
     assert cache_key(project, TrackingSettings(), True) != before
 
@@ -218,7 +219,7 @@ def test_a_pinhole_camera_follows_the_camera_with_the_rotation_model(clip, video
     points = clip.points[ROWS]
     assert project_tracking_settings(project).model == "similarity"
     assert "(similarity)" in stabilized_points(project, points).notes[0] and not camera_motion_pending(project, points)
-    project.settings = project.settings.with_changes(camera="pinhole", fov_degrees=60.0)
+    project.settings = replace(project.settings, camera="pinhole", fov_degrees=60.0)
     chosen = project_tracking_settings(project)
     assert (chosen.model, chosen.fov_degrees) == ("rotation", 60.0)
     assert camera_motion_pending(project, points)  # the similarity in the cache does not answer for it

@@ -23,7 +23,7 @@ from tui_mocap.markup_editor.tracking_plan import TrackingResult
 from tui_mocap.markup_editor.viewport import Viewport
 from tui_mocap.project import load_project
 from tui_mocap.project.markup_store import MARKUP_FILE, read_markup_file
-from tui_mocap.reconstruction import reconstruct_markup
+from tui_mocap.workflows import reconstruct_markup
 from tui_mocap.ui.markup import MarkupApp
 from tui_mocap.ui.markup.inspector import JointInspector
 

@@ -36,10 +36,11 @@ def v1_markup():
     markup.keyframes[0] = True
     markup.depth_signs[2, 2] = -1
     markup.typed_depth[0, 1] = 0.25
-    markup.scale, markup.side_on_frame, markup.smoothing = 41.5, 1, 2
     markup.selected_frame, markup.selected_joint = 3, 2
     markup.extra = {"editor": {"frame_indices": [2, 5, 7, 9], "building": False, "choosing_parent": False,
-                               "next_parent": None}, "future_key": [1, 2]}
+                               "next_parent": None}, "future_key": [1, 2],
+                    # side_on_frame a row, as version 1 kept it; an even window, as it allowed
+                    "reconstruction": {"scale": 41.5, "side_on_frame": 1, "smoothing": 2}}
     return markup
 
 

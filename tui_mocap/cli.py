@@ -183,27 +183,31 @@ def _is_project(path: str) -> bool:
     return Path(path).is_dir() and (Path(path) / "project.json").exists()
 
 
-def _convert_settings(args: argparse.Namespace, saved=None):
-    """The reconstruction settings: the project's (or the defaults) with the command line's over them."""
+# The command line's name of each reconstruction setting, for its messages.
+SETTING_OPTIONS = {"scale": "--scale", "side_on_frame": "--side-on-frame", "smoothing": "--smoothing",
+                   "fov_degrees": "--fov", "elevation_degrees": "--elevation", "refine": "--refine", "camera": "--fov"}
+
+
+def _setting_overrides(args: argparse.Namespace) -> dict:
+    """The reconstruction settings given on the command line (None: the project's, else the default)."""
+    return {"scale": args.scale, "side_on_frame": args.side_on_frame, "smoothing": args.smoothing,
+            "fov_degrees": args.fov, "elevation_degrees": args.elevation, "refine": args.refine}
+
+
+def _usage(error) -> UsageError:
+    """A setting the table refused, named as the command line spells it."""
+    name = getattr(error, "name", None)
+    return UsageError(f"{SETTING_OPTIONS.get(name, name)}: {error.message}" if name else str(error))
+
+
+def _convert_settings(args: argparse.Namespace):
+    """The reconstruction settings of 2D labels: the defaults with the command line's over them."""
     from .reconstruction.settings import ReconstructionSettings, SettingsError
 
     try:
-        settings = saved if saved is not None else ReconstructionSettings()
-        return settings.with_overrides(scale=args.scale, side_on_frame=args.side_on_frame, smoothing=args.smoothing,
-                                       fov_degrees=args.fov, elevation_degrees=args.elevation,
-                                       refine=args.refine)
+        return ReconstructionSettings().with_overrides(**_setting_overrides(args))
     except SettingsError as error:
-        raise UsageError(str(error)) from None
-
-
-def _project_image_size(folder: Path, names: list[str]) -> tuple[int, int] | None:
-    from PIL import Image
-
-    try:
-        with Image.open(folder / names[0]) as image:
-            return image.size
-    except (OSError, IndexError):
-        return None
+        raise _usage(error) from None
 
 
 def _load_for_convert(args: argparse.Namespace):
@@ -211,40 +215,8 @@ def _load_for_convert(args: argparse.Namespace):
     reconstruction report (None for a motion file)."""
     from .reconstruction.settings import SettingsError
 
-    if args.scale is not None and not args.scale > 0:
-        raise UsageError(f"--scale must be positive, got {args.scale:g}")
-    if args.fov is not None and not 0 < args.fov < 180:
-        raise UsageError(f"--fov must be between 0 and 180 degrees, got {args.fov:g}")
     if _is_project(args.input):
-        from .annotation.markup import suggestion_share
-        from .project import read_project_markup
-        from .wording import suggestions_left_out
-        from .reconstruction.from_points import ReconstructionError, reconstruct, settings_options
-        from .reconstruction.report import reconstruction_report
-        from .reconstruction.settings import markup_settings
-
-        project = read_project_markup(args.input)
-        markup = project.markup
-        try:
-            settings = _convert_settings(args, markup_settings(markup))
-        except SettingsError as error:
-            raise MotionFileError(project.path, 0, 0, f"reconstruction settings: {error}") from None
-        size = args.image_size or project.project.image_size or _project_image_size(project.path.parent, project.frame_names)
-        points, notes = _project_points(args, project)
-        try:
-            options = settings_options(settings, size, project.frame_time, markup.depth_signs, markup.typed_depth)
-            result = reconstruct(markup.points if points is None else points, markup.skeleton, markup.used, options)
-        except SettingsError as error:
-            raise UsageError(f"{error}: add --image-size WxH") from None
-        except ReconstructionError as error:
-            raise MotionFileError(project.path, 0, 0, str(error)) from None
-        motion = _at_source_rate(result.motion, project.project)
-        motion.source = project.path
-        motion.warnings[:0] = notes
-        left_out = suggestions_left_out(suggestion_share(markup))
-        if left_out is not None:
-            motion.warnings.insert(0, left_out)
-        return motion, reconstruction_report(result, markup.skeleton)
+        return _reconstruct_project(args)
     if Path(args.input).suffix.lower() == ".csv":
         from .reconstruction.from_labels import reconstruct_dlc
         from .reconstruction.from_points import settings_options
@@ -252,12 +224,11 @@ def _load_for_convert(args: argparse.Namespace):
 
         if not args.skeleton:
             raise UsageError("2D labels (.csv) need --skeleton SKELETON.json")
-        from .formats.text import MAX_ABS_VALUE, MAX_FRAME_TIME, MIN_FRAME_TIME
+        from .formats.text import MAX_FRAME_TIME, MIN_FRAME_TIME
 
         if not 1 / MAX_FRAME_TIME <= args.fps <= 1 / MIN_FRAME_TIME:
             raise UsageError(f"--fps must be positive, from {1 / MAX_FRAME_TIME:.3g} to {1 / MIN_FRAME_TIME:g}, got {args.fps:g}")
-        if args.scale is not None and not 0 < args.scale <= MAX_ABS_VALUE:
-            raise UsageError(f"--scale must be positive, up to {MAX_ABS_VALUE:g}, got {args.scale:g}")
+        settings = _convert_settings(args)
         prepare = None
         if args.stabilize:
             if not args.video:
@@ -267,16 +238,43 @@ def _load_for_convert(args: argparse.Namespace):
             prepare = label_stabilizer(args.input, args.video, progress=_terminal_progress())
         elif args.video:
             raise UsageError("--video is used with --stabilize (to take the camera's motion out of the labels)")
-        settings = _convert_settings(args)
         try:
             options = settings_options(settings, args.image_size, 1.0 / args.fps)
         except SettingsError as error:
-            raise UsageError(f"--fov needs --image-size WxH ({error})") from None
+            raise UsageError(f"--fov needs --image-size WxH ({error.message})") from None
         result, definition = reconstruct_dlc(args.input, args.skeleton, args.likelihood_threshold, options, prepare)
         return result.motion, reconstruction_report(result, definition)
     if args.stabilize is not None or args.video:
         raise UsageError("--stabilize, --no-stabilize and --video apply to a project folder or 2D labels (.csv)")
     return _load(args.input, args), None
+
+
+def _reconstruct_project(args: argparse.Namespace):
+    """A project folder's mark-up reconstructed by the one project workflow; the camera
+    motion it follows is kept in the project's cache."""
+    from .project import PROJECT_FILE
+    from .workflows import (CAMERA_STAGE, SETTINGS_STAGE, ProjectWorkflowError, camera_motion_needed, open_project,
+                            reconstruct_project, take_snapshot)
+
+    project, cache_note = open_project(args.input)
+    try:
+        snapshot = take_snapshot(project)
+        overrides = _setting_overrides(args)
+        following = cache_note is not None and camera_motion_needed(snapshot, overrides, args.stabilize)
+        outcome = reconstruct_project(snapshot, overrides, stabilize=args.stabilize, image_size=args.image_size,
+                                      progress=_terminal_progress())
+    except ProjectWorkflowError as error:
+        path = project.folder / PROJECT_FILE
+        if error.stage == SETTINGS_STAGE:
+            raise UsageError(f"{SETTING_OPTIONS.get(error.setting, error.setting)}: {error.message}") from None
+        raise MotionFileError(project.folder if error.stage == CAMERA_STAGE else path, 0, 0, error.message) from None
+    finally:
+        project.close()
+    motion = outcome.motion
+    motion.source = project.folder / PROJECT_FILE
+    if following and outcome.steady.applied:
+        motion.warnings.append(cache_note)
+    return motion, outcome.report()
 
 
 def _terminal_progress():
@@ -286,22 +284,6 @@ def _terminal_progress():
     from .progress import ProgressBar
 
     return ProgressBar()
-
-
-def _project_points(args: argparse.Namespace, read) -> tuple[np.ndarray | None, list[str]]:
-    """The mark-up's points with the camera's motion taken out as the project (or
-    --stabilize / --no-stabilize) says; None to use the mark-up as it is."""
-    from .stabilize.camera_motion import CameraMotionError
-    from .stabilize.project_link import stabilized_points
-
-    if args.stabilize is False:
-        return None, []
-    project = read.project
-    try:
-        result = stabilized_points(project, read.markup.present_points, args.stabilize, progress=_terminal_progress())
-    except CameraMotionError as error:
-        raise MotionFileError(project.folder, 0, 0, f"cannot take the camera's motion out: {error.message}") from None
-    return (result.points if result.applied else None), result.notes
 
 
 def cmd_stabilize(args: argparse.Namespace) -> int:
@@ -361,14 +343,6 @@ def _rectangle(text: str) -> tuple[float, float, float, float]:
     if not (w > 0 and h > 0):
         raise argparse.ArgumentTypeError(f"width and height must be positive, got {text!r}")
     return x, y, w, h
-def _at_source_rate(motion, project):
-    """A project's motion with irregularly grabbed frames written at the source's rate (the
-    frames between interpolated, and a warning saying how many)."""
-    from .reconstruction.resample import at_source_rate
-
-    return at_source_rate(motion, project.indices, project.source.fps).motion
-
-
 def convert_file(args: argparse.Namespace) -> tuple[Motion, dict | None]:
     """Read ``args.input``, write ``args.output``: all of single-file convert but its printing;
     the motion written and, for a reconstruction, its report. A dataset run calls it once per
@@ -810,7 +784,8 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--scale", type=float, metavar="PX",
                          help="2D labels or project: pixels per unit of bone length (default: the project's, else fitted)")
     convert.add_argument("--side-on-frame", type=int, metavar="N",
-                         help="2D labels or project: a frame (from 0) where the animal is side-on")
+                         help="2D labels or project: a frame (from 0) where the animal is side-on; of a project, "
+                              "source frame N (the frame numbers of project.json), which must be grabbed")
     convert.add_argument("--fov", type=float, metavar="DEGREES",
                          help="pinhole camera with this horizontal field of view (default: orthographic)")
     convert.add_argument("--image-size", type=_image_size, metavar="WxH",
@@ -823,8 +798,8 @@ def build_parser() -> argparse.ArgumentParser:
                               "solves the signs again on its bones (default: the project's setting, else on; "
                               "always on with --fov)")
     convert.add_argument("--smoothing", type=int, default=None, metavar="FRAMES",
-                         help="2D labels or project: moving-average window over frames before reconstruction "
-                              "(default: the project's, else 0: off)")
+                         help="2D labels or project: centred moving-average window over frames before reconstruction, "
+                              "0 (off) or odd (default: the project's, else 0)")
     convert.add_argument("--stabilize", action=argparse.BooleanOptionalAction, default=None,
                          help="take the hand-held camera's motion out of the 2D points before reconstruction "
                               "(a project: default from its setting, automatic; 2D labels: needs --video)")

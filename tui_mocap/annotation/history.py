@@ -15,13 +15,12 @@ from .skeleton_definition import SkeletonDefinition
 from .skeleton_edits import append_joint
 
 ARRAY_FIELDS = ("points", "visibility", "source", "confidence", "review", "keyframes", "depth_signs", "typed_depth")
-SETTING_FIELDS = ("scale", "side_on_frame", "smoothing")
 
 
 @dataclass(frozen=True)
 class Patch:
     field: str
-    index: tuple  # numpy index into the field's array; () for a setting
+    index: tuple  # numpy index into the field's array
     before: object
     after: object
 
@@ -45,10 +44,7 @@ def _apply_patches(markup: Markup, patches: tuple[Patch, ...], use_after: bool) 
     # move that made it the user's), and the first patch's "before" is the true one.
     for patch in patches if use_after else reversed(patches):
         value = patch.after if use_after else patch.before
-        if patch.field in SETTING_FIELDS:
-            setattr(markup, patch.field, value)
-        else:
-            getattr(markup, patch.field)[patch.index] = value
+        getattr(markup, patch.field)[patch.index] = value
     return markup
 
 
@@ -58,13 +54,10 @@ def apply_edit(markup: Markup, edit: Edit, forward: bool = True) -> Markup:
 
 
 def array_edit(markup: Markup, label: str, changes: dict[str, tuple[tuple, object]]) -> Edit:
-    """An edit setting ``field[index] = value`` for each ``field: (index, value)``; the
-    settings (scale, side_on_frame, smoothing) take ``((), value)``."""
+    """An edit setting ``field[index] = value`` for each ``field: (index, value)``."""
     patches = []
     for name, (index, value) in changes.items():
-        if name in SETTING_FIELDS:
-            patches.append(Patch(name, (), getattr(markup, name), value))
-        elif name in ARRAY_FIELDS:
+        if name in ARRAY_FIELDS:
             target = getattr(markup, name)
             before = np.array(target[index], copy=True)
             after = np.broadcast_to(np.asarray(value, dtype=target.dtype), before.shape).copy()

@@ -50,13 +50,11 @@ class Markup:
     keyframes: np.ndarray  # (frames,) bool: frames the user marked as keyframes
     depth_signs: np.ndarray  # (frames, joints) int8 bone sign set by the user, 0 where not set
     typed_depth: np.ndarray  # (frames, joints) float64 depth from the parent (length units), NaN where not set
-    scale: float | None = None  # user override of the reconstruction scale
-    side_on_frame: int | None = None
-    smoothing: int = 0
     selected_frame: int = 0
     selected_joint: int = 0
-    extra: dict = field(default_factory=dict)  # keys of a newer version, kept on save
-    reconstruction_extra: dict = field(default_factory=dict)  # other reconstruction settings (camera, field of view)
+    # Keys of a newer version, kept on save; and, read from a version-1 project, its
+    # "reconstruction" block (the project's settings hold it from then on).
+    extra: dict = field(default_factory=dict)
 
     @property
     def frame_count(self) -> int:
@@ -145,8 +143,7 @@ def with_skeleton(markup: Markup, skeleton: SkeletonDefinition, came_from: dict[
         getattr(fresh, name)[:, new_columns] = getattr(markup, name)[:, old_columns]
     selected = markup.skeleton.names[markup.selected_joint] if markup.selected_joint < len(old_names) else None
     joint = skeleton.names.index(selected) if selected in skeleton.names else 0
-    return replace(fresh, keyframes=markup.keyframes.copy(), scale=markup.scale, side_on_frame=markup.side_on_frame,
-                   smoothing=markup.smoothing, selected_frame=markup.selected_frame, selected_joint=joint,
+    return replace(fresh, keyframes=markup.keyframes.copy(), selected_frame=markup.selected_frame, selected_joint=joint,
                    extra=dict(markup.extra))
 
 
@@ -157,7 +154,8 @@ def _round(value: float) -> float:
 
 
 def markup_to_dict(markup: Markup) -> dict:
-    """The JSON-ready form (see docs/markup-json.md)."""
+    """The JSON-ready form (see docs/markup-json.md); a ``"reconstruction"`` block read
+    with it is in ``extra`` and written back as it was."""
     frames = []
     present = markup.present
     for f in range(markup.frame_count):
@@ -185,8 +183,6 @@ def markup_to_dict(markup: Markup) -> dict:
         "version": MARKUP_VERSION,
         "skeleton": definition_to_dict(markup.skeleton),
         "frames": frames,
-        "reconstruction": {**markup.reconstruction_extra, "scale": markup.scale, "side_on_frame": markup.side_on_frame,
-                           "smoothing": markup.smoothing},
         "selected": {"frame": markup.selected_frame, "joint": markup.skeleton.names[markup.selected_joint]},
     })
     return data
@@ -262,15 +258,10 @@ def markup_from_dict(data: object, path: str | Path = "project.json") -> Markup:
                 raise fail(f"{where}.typed_depth", f"expected joint: number, found {name!r}: {depth!r}")
             markup.typed_depth[f, names.index(name)] = depth
     markup.points[markup.visibility == Visibility.ABSENT] = np.nan
-    settings = data.get("reconstruction", {}) or {}
-    markup.scale = settings.get("scale")
-    markup.side_on_frame = settings.get("side_on_frame")
-    markup.smoothing = int(settings.get("smoothing", 0) or 0)
-    markup.reconstruction_extra = {k: v for k, v in settings.items() if k not in ("scale", "side_on_frame", "smoothing")}
     selected = data.get("selected", {}) or {}
     markup.selected_frame = min(max(int(selected.get("frame", 0)), 0), max(len(frames) - 1, 0))
     markup.selected_joint = names.index(selected["joint"]) if selected.get("joint") in names else 0
-    known = {"version", "skeleton", "frames", "reconstruction", "selected"}
+    known = {"version", "skeleton", "frames", "selected"}
     markup.extra = {k: v for k, v in data.items() if k not in known}
     return markup
 

@@ -1,7 +1,7 @@
 """The live 3D check of the mark-up: this frame's reconstruction, fast enough for every edit.
 
-The whole clip is solved now and then (:func:`solve_clip`, seconds on a long clip: run it
-in the background); between solves, :func:`frame_pose` rebuilds one frame from its marks
+The whole clip is solved now and then (:func:`solve_clip`, the same reconstruction writing
+the BVH runs, seconds on a long clip: run it in the background on a snapshot); between solves, :func:`frame_pose` rebuilds one frame from its marks
 with the clip's scale, lengths and signs, the user's signs and typed depths on top, in
 well under a millisecond, so a flipped bone moves at once.
 
@@ -17,8 +17,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..annotation.markup import Markup
-from ..reconstruction import ReconstructionError, reconstruct_markup
 from ..reconstruction.auto_depth import UNSURE_MARGIN
+from ..reconstruction.from_points import Reconstruction
+from ..stabilize.project_link import Stabilized
+from ..workflows import ProjectSnapshot, ProjectWorkflowError, reconstruct_project
 
 
 @dataclass(frozen=True)
@@ -39,19 +41,50 @@ class FramePose:
     unsure: np.ndarray  # (joints,) bool: the bone into this joint has an uncertain sign
 
 
-def solve_clip(markup: Markup, frame_time: float = 1 / 30, steady_points: np.ndarray | None = None) -> ClipDepth | None:
-    """The whole-clip reconstruction's signs, lengths and root path, or None while it cannot
-    run (no frame has every joint yet). ``steady_points`` are the mark-up's points with the
-    camera's motion taken out, when they are at hand."""
-    try:
-        result = reconstruct_markup(markup, frame_time, steady_points)
-    except (ReconstructionError, ValueError):
-        return None
+@dataclass(frozen=True)
+class ClipCheck:
+    """A whole-clip solve for the 3D check and what the root's path is drawn from."""
+
+    clip: ClipDepth | None  # None while the clip cannot be solved (no frame has every joint yet)
+    subtitle: str  # a few words under the view
+    note: str  # the whole story, for its tooltip
+
+
+def clip_depth(result: Reconstruction, parents: np.ndarray, steadied: bool) -> ClipDepth:
+    """What the 3D check keeps of a whole-clip reconstruction."""
     margin = result.sign_margin if result.sign_margin is not None else np.full(result.signs.shape, np.inf)
-    lengths = np.nan_to_num(result.lengths) * (result.scale if result.distance is None else result.scale)
-    root = int(np.flatnonzero(markup.skeleton.parents < 0)[0])
-    return ClipDepth(result.signs.copy(), margin < UNSURE_MARGIN, lengths, len(markup.skeleton.joints),
-                     result.positions[:, root].copy(), steady_points is not None)
+    lengths = np.nan_to_num(result.lengths) * result.scale
+    root = int(np.flatnonzero(parents < 0)[0])
+    return ClipDepth(result.signs.copy(), margin < UNSURE_MARGIN, lengths, len(parents), result.positions[:, root].copy(),
+                     steadied)
+
+
+def solve_clip(snapshot: ProjectSnapshot) -> ClipCheck:
+    """The whole clip solved as writing the BVH solves it, with the camera's motion from
+    the cache only: following it reads the whole source, which writing the BVH does with a
+    progress bar. Safe on any thread: it reads only the snapshot."""
+    try:
+        outcome = reconstruct_project(snapshot, follow_camera=False)
+    except ProjectWorkflowError:
+        return ClipCheck(None, "", "")
+    steady = outcome.steady
+    return ClipCheck(clip_depth(outcome.result, snapshot.markup.skeleton.parents, steady.applied),
+                     *path_note(steady))
+
+
+def path_note(steady: Stabilized) -> tuple[str, str]:
+    """The subtitle and tooltip saying what the root's path is drawn from.
+
+    >>> path_note(Stabilized(np.zeros((1, 1, 2)), False, ["camera motion not taken out: not computed yet"], pending=True))[0]
+    'path as filmed: camera not followed yet'
+    """
+    if steady.applied:
+        subtitle = "root path steadied"
+    elif steady.pending:
+        subtitle = "path as filmed: camera not followed yet"
+    else:
+        subtitle = "root path as filmed"
+    return subtitle, "; ".join(steady.notes) + ("; writing the BVH (w) follows the camera" if steady.pending else "")
 
 
 def root_trail(clip: ClipDepth | None, frame: int, joints: int) -> np.ndarray | None:

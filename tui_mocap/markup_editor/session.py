@@ -28,12 +28,12 @@ from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition, plac
 from ..annotation.skeleton_edits import append_joint, insert_joint, remove_joint, rename_joint, reparent_joint
 from ..annotation.templates import load_template, save_user_template, template_names
 from ..errors import MotionFileError
-from ..formats import save
 from ..playback import frame_label
-from ..wording import suggestions_left_out
-from ..reconstruction import ReconstructionError, reconstruct_markup
-from ..reconstruction.resample import Resampled, at_source_rate
+from ..reconstruction.resample import Resampled
+from ..reconstruction.settings import ReconstructionSettings
 from ..project import HISTORY_FILE, PROJECT_FILE, Project, load_project, project_frame_time, read_history
+from ..workflows import (CAMERA_STAGE, RECONSTRUCTION_STAGE, ProjectReconstruction, ProjectSnapshot, ProjectWorkflowError, camera_motion_needed,
+                         reconstruct_project, take_snapshot, write_bvh_and_report)
 from .images import FrameImages
 from ..tracking.cuts import cuts_in
 from .overlay import SkeletonOverlay
@@ -513,18 +513,15 @@ class MarkupSession:
 
     depth_sign_hint = None  # (frame, joint) -> the sign shown now, 0 if unknown; set by the 3D check
 
-    def reconstruction_settings(self):
-        from ..reconstruction.settings import markup_settings
+    def reconstruction_settings(self) -> ReconstructionSettings:
+        return self.project.settings
 
-        return markup_settings(self.markup)
-
-    def set_reconstruction_settings(self, settings) -> str:
-        """Keep ``settings`` (ReconstructionSettings) with the project."""
-        from ..reconstruction.settings import store_markup_settings
-
-        store_markup_settings(self.markup, settings)
-        self._save(markup_changed=True)  # the document takes its settings with the mark-up
-        return "reconstruction settings saved: " + (settings.camera if settings.fov_degrees is None else
+    def set_reconstruction_settings(self, settings: ReconstructionSettings) -> str:
+        """Keep ``settings`` with the project (a setting, not an edit of the mark-up: no undo step)."""
+        self._refuse_if_read_only()
+        self.project.settings = settings
+        self._save()
+        return "reconstruction settings saved: " + (settings.camera if settings.camera != "pinhole" else
                                                      f"pinhole camera, {settings.fov_degrees:g} degree field of view")
 
     def toggle_depth_sign(self) -> str:
@@ -835,30 +832,30 @@ class MarkupSession:
         return project_frame_time(self.project)
 
     def default_bvh_path(self) -> Path:
+        """Where ``w`` writes: beside the mark-up in the project, or, for a read-only
+        session (another holds the project), in the working folder outside it."""
         folder = self.project.folder
         stem = folder.name[: -len(".mocap")] if folder.name.endswith(".mocap") else folder.name
-        return folder / f"{stem or 'motion'}.bvh"
+        name = f"{stem or 'motion'}.bvh"
+        if not self.read_only:
+            return folder / name
+        here = Path.cwd()
+        return (folder.parent if _inside(here, folder) else here) / name
+
+    def snapshot(self) -> ProjectSnapshot:
+        """The project and this mark-up as they are now, for a reconstruction on another thread."""
+        return take_snapshot(self.project, self.markup)
 
     def camera_motion_needed(self) -> bool:
         """Whether writing the BVH must first follow the camera through the source (slow)."""
-        from ..stabilize.project_link import camera_motion_pending
-
-        return camera_motion_pending(self.project, self._marked_points())
-
-    def _marked_points(self) -> np.ndarray:
-        return self.markup.present_points
+        return camera_motion_needed(self.snapshot())
 
     def camera_setting(self) -> str:
-        from ..stabilize.project_link import stabilize_choice
-
-        return {None: "automatic", True: "on", False: "off"}[stabilize_choice(self.project)]
+        return self.project.stabilization.setting_name
 
     def cycle_camera_setting(self) -> str:
         """Taking the camera's motion out before reconstruction: automatic, on, off, in turn."""
-        from ..stabilize.project_link import set_stabilize_choice, stabilize_choice
-
-        following = {None: True, True: False, False: None}[stabilize_choice(self.project)]
-        set_stabilize_choice(self.project, following)
+        self.project.stabilization = self.project.stabilization.cycled()
         self._save()
         explained = {"automatic": "when the source is a video whose background can be followed",
                      "on": "the BVH is refused if the background cannot be followed",
@@ -866,46 +863,68 @@ class MarkupSession:
         setting = self.camera_setting()
         return f"camera motion taken out before reconstruction: {setting} ({explained[setting]})"
 
-    def write_bvh(self, path: str | Path | None = None, progress=None) -> tuple[Path, list[str]]:
-        """Reconstruct the 3D motion and write it; returns the file and the warnings. The
-        camera's motion is taken out first as the project's setting says (``progress``
-        reports following the camera through the source when it is not cached)."""
-        from ..stabilize.camera_motion import CameraMotionError
-        from ..stabilize.project_link import stabilized_points
+    def bvh_target(self, path: str | Path | None = None) -> Path:
+        """The file ``w`` writes; a read-only session writes only outside the project."""
+        target = Path(path) if path is not None else self.default_bvh_path()
+        if self.read_only and _inside(target, self.project.folder):
+            raise MarkupActionError("this project is open read-only (another session holds it): "
+                                    "name a BVH file outside the project folder")
+        return target
 
-        path = Path(path) if path is not None else self.default_bvh_path()
-        if len(self.skeleton.joints) < 2:
-            raise MarkupActionError("a BVH needs a skeleton of at least two joints: add joints first")
+    def compute_bvh(self, snapshot: ProjectSnapshot, path: str | Path | None = None,
+                    progress=None) -> tuple[Path, ProjectReconstruction]:
+        """Reconstruct the snapshot and write its BVH (the slow part: it touches no state of
+        the session, so it may run off the UI thread); :meth:`bvh_written` takes the result
+        in. The camera's motion is taken out first as the project's setting says
+        (``progress`` reports following the camera through the source when it is not cached)."""
+        target = self.bvh_target(path)
         try:
-            steady = stabilized_points(self.project, self._marked_points(), progress=progress)
-        except CameraMotionError as error:
-            raise MarkupActionError(f"cannot take the camera's motion out: {error.message} "
-                                    "(C sets it to automatic or off)") from None
+            outcome = reconstruct_project(snapshot, progress=progress)
+        except ProjectWorkflowError as error:
+            if error.stage == RECONSTRUCTION_STAGE:
+                raise MarkupActionError(f"cannot reconstruct yet: {error.message}") from None
+            hint = " (C sets it to automatic or off)" if error.stage == CAMERA_STAGE else ""
+            raise MarkupActionError(str(error) + hint) from None
         try:
-            result = reconstruct_markup(self.markup, self.frame_time, steady.points if steady.applied else None)
-        except ReconstructionError as error:
-            raise MarkupActionError(f"cannot reconstruct yet: {error}") from None
-        result.warnings[:0] = steady.notes
-        left_out = suggestions_left_out(suggestion_share(self.markup))
-        if left_out is not None:
-            result.warnings.insert(0, left_out)
-        # Irregular grabs are written at the source's rate, the frames between interpolated.
-        timed = at_source_rate(result.motion, self.project.indices, self.project.source.fps)
-        try:
-            save(timed.motion, path)
+            write_bvh_and_report(outcome.motion, target)
         except OSError as error:
-            raise MarkupActionError(f"cannot write {path}: {error.strerror or error}") from None
-        self.written = timed
-        self._flag_for_review(result.near_plane | result.clamped)
-        return path, timed.notes + list(result.warnings)
+            raise MarkupActionError(f"cannot write {target}: {error.strerror or error}") from None
+        except MotionFileError as error:
+            raise MarkupActionError(str(error)) from None
+        return target, outcome
+
+    def bvh_written(self, written: tuple[Path, ProjectReconstruction]) -> tuple[Path, list[str]]:
+        """After :meth:`compute_bvh`: the file and the warnings to show; doubtful depths are
+        flagged on the timeline."""
+        path, outcome = written
+        self.written = outcome.timed
+        if outcome.result.near_plane.shape == self.markup.review.shape:
+            self._flag_for_review(outcome.result.near_plane | outcome.result.clamped)
+        return path, list(outcome.warnings)
+
+    def write_bvh(self, path: str | Path | None = None, progress=None) -> tuple[Path, list[str]]:
+        """Reconstruct the 3D motion and write it; returns the file and the warnings."""
+        return self.bvh_written(self.compute_bvh(self.snapshot(), path, progress))
 
     def _flag_for_review(self, doubtful: np.ndarray) -> None:
         """Bones near the image plane (the depth sign is a guess there) and bones drawn
-        longer than they are go on the timeline as frames to review (one undo step)."""
+        longer than they are go on the timeline as frames to review. The reconstruction's
+        finding, not the user's edit: no undo step, so ``u`` still undoes the user's last
+        edit (undoing an edit that covered a flagged point takes its flag back with it)."""
         doubtful = doubtful & self.markup.present & ~self.markup.review
         if doubtful.any():
-            self._do(array_edit(self.markup, "flag doubtful depths for review",
-                                {"review": ((slice(None), slice(None)), self.markup.review | doubtful)}))
+            self.markup.review |= doubtful
+            self._save(markup_changed=True)
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    """Whether ``path`` is ``folder`` or lies under it (links and ``..`` resolved).
+
+    >>> _inside(Path("/a/b.mocap/x.bvh"), Path("/a/b.mocap")), _inside(Path("/a/x.bvh"), Path("/a/b.mocap"))
+    (True, False)
+    """
+    resolved, base = path.resolve(), folder.resolve()
+    return resolved == base or base in resolved.parents
 
 
 def _flags_only_for(edit: Edit, tracked_from: np.ndarray) -> Edit:

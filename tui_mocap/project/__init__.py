@@ -10,13 +10,14 @@ from .markup_store import MARKUP_FILE, StoredMarkup
 from .model import (CACHE_FOLDER, FORMAT_NAME, FORMAT_VERSION, FRAMES_FOLDER, PROJECT_FILE, REMOVED_FOLDER, EditorState,
                     GrabbedFrame, Project, frame_filename, new_project, write_frame_image)
 from .reading import ProjectMarkup, frame_reader, grabbed_frame_time, project_frame_time, read_project_markup
-from .settings import ReconstructionSettings
+from ..reconstruction.settings import ReconstructionSettings
+from ..stabilize.settings import StabilizeSettings
 
 __all__ = [
     "CACHE_FOLDER", "EditorState", "FORMAT_NAME", "FORMAT_VERSION", "FRAMES_FOLDER", "GrabbedFrame", "HISTORY_FILE",
     "LOCK_FILE", "LockHolder", "MARKUP_FILE", "PROJECT_FILE", "Project", "ProjectError", "ProjectLock",
     "ProjectLockedError", "ProjectMarkup", "ProjectReadOnlyError", "REMOVED_FOLDER", "ReconstructionSettings",
-    "StoredMarkup", "default_project_folder", "encode_history", "frame_filename", "frame_reader",
+    "StabilizeSettings", "StoredMarkup", "default_project_folder", "encode_history", "frame_filename", "frame_reader",
     "grabbed_frame_time", "is_project_folder", "load_project", "new_project", "open_or_create", "project_frame_time",
     "read_cached", "read_document", "read_history", "read_holder", "read_project_markup", "source_changes",
     "write_cached", "write_frame_image",

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from ..annotation.history import ARRAY_FIELDS, SETTING_FIELDS, Edit, History, Patch
+from ..annotation.history import ARRAY_FIELDS, Edit, History, Patch
 from ..annotation.markup import Markup, empty_markup
 from ..annotation.skeleton_json import definition_from_dict, definition_to_dict
 from ..errors import SkeletonFileError
@@ -29,7 +29,7 @@ PERSISTED_BYTES = 16 * 2**20  # ... and no more than this of arrays (a skeleton 
 
 
 def _edit_bytes(edit: Edit) -> int:
-    size = sum(np.asarray(p.before).nbytes + np.asarray(p.after).nbytes for p in edit.patches if p.field not in SETTING_FIELDS)
+    size = sum(np.asarray(p.before).nbytes + np.asarray(p.after).nbytes for p in edit.patches)
     for markup in (edit.markup_before, edit.markup_after):
         if markup is not None:
             size += sum(np.asarray(getattr(markup, name)).nbytes for name in ARRAY_FIELDS)
@@ -67,20 +67,16 @@ def encode_history(history: History, frame_indices: list[int], revision: int) ->
     def put_markup(prefix: str, markup: Markup) -> dict:
         for name in ARRAY_FIELDS:
             arrays[f"{prefix}.{name}"] = np.asarray(getattr(markup, name))
-        return {"skeleton": definition_to_dict(markup.skeleton), "settings": [getattr(markup, n) for n in SETTING_FIELDS],
-                "selected_joint": markup.selected_joint}
+        return {"skeleton": definition_to_dict(markup.skeleton), "selected_joint": markup.selected_joint}
 
     done = _within_budget(history.done[-PERSISTED_EDITS:], PERSISTED_BYTES)
     undone = _within_budget(history.undone[-PERSISTED_EDITS:], PERSISTED_BYTES // 4)  # the last undone is redone first
     for number, edit in enumerate(done + undone):
         entry: dict[str, Any] = {"label": edit.label, "patches": [], "renamed": [list(pair) for pair in edit.renamed]}
         for p, patch in enumerate(edit.patches):
-            if patch.field in SETTING_FIELDS:
-                entry["patches"].append({"field": patch.field, "before": patch.before, "after": patch.after})
-            else:
-                arrays[f"e{number}.p{p}.before"] = np.asarray(patch.before)
-                arrays[f"e{number}.p{p}.after"] = np.asarray(patch.after)
-                entry["patches"].append({"field": patch.field, "index": _index_to_json(patch.index)})
+            arrays[f"e{number}.p{p}.before"] = np.asarray(patch.before)
+            arrays[f"e{number}.p{p}.after"] = np.asarray(patch.after)
+            entry["patches"].append({"field": patch.field, "index": _index_to_json(patch.index)})
         if edit.markup_before is not None and edit.markup_after is not None:
             entry["markup_before"] = put_markup(f"e{number}.before", edit.markup_before)
             entry["markup_after"] = put_markup(f"e{number}.after", edit.markup_after)
@@ -108,18 +104,17 @@ def read_history(path: Path, frame_indices: list[int], revision: int) -> History
             markup = empty_markup(skeleton, len(frame_indices))
             for name in ARRAY_FIELDS:
                 getattr(markup, name)[...] = arrays[f"{prefix}.{name}"]
-            settings = dict(zip(SETTING_FIELDS, data["settings"]))
-            return replace(markup, selected_joint=int(data["selected_joint"]), **settings)
+            # Earlier versions kept the settings with each mark-up; the project keeps them now.
+            return replace(markup, selected_joint=int(data["selected_joint"]))
 
         edits = []
         for number, entry in enumerate(header["edits"]):
             patches = []
             for p, data in enumerate(entry["patches"]):
-                if data["field"] in SETTING_FIELDS:
-                    patches.append(Patch(data["field"], (), data["before"], data["after"]))
-                else:
-                    patches.append(Patch(data["field"], _index_from_json(data["index"]),
-                                         arrays[f"e{number}.p{p}.before"], arrays[f"e{number}.p{p}.after"]))
+                if data["field"] not in ARRAY_FIELDS:
+                    continue  # a setting's patch of an earlier version: settings are no undo step now
+                patches.append(Patch(data["field"], _index_from_json(data["index"]),
+                                     arrays[f"e{number}.p{p}.before"], arrays[f"e{number}.p{p}.after"]))
             before = get_markup(f"e{number}.before", entry["markup_before"]) if "markup_before" in entry else None
             after = get_markup(f"e{number}.after", entry["markup_after"]) if "markup_after" in entry else None
             renamed = tuple((str(new), str(old)) for new, old in entry.get("renamed", []))

@@ -28,7 +28,7 @@ from .lock import LOCK_FILE
 from .markup_store import MARKUP_FILE, StoredMarkup, read_markup_file
 from .model import (FORMAT_NAME, FORMAT_VERSION, FRAME_KEYS, FRAMES_FOLDER, PROJECT_FILE, EditorState, GrabbedFrame,
                     Project, new_project)
-from .settings import ReconstructionSettings
+from .settings import decode_settings, upgrade_saved
 
 V1_KEYS = {"format", "version", "source", "marks", "frames", "removed", "markup"}
 V2_KEYS = V1_KEYS | {"image_size", "reconstruction", "editor", "cache"}
@@ -138,7 +138,9 @@ def _project_from_json(folder: Path, data: Any) -> Project:
         size = J.obj(size, ["image_size"])
         project.image_size = (J.whole(size.get("width"), ["image_size", "width"], 1),
                               J.whole(size.get("height"), ["image_size", "height"], 1))
-    project.settings = ReconstructionSettings.from_dict(data.get("reconstruction"), ["reconstruction"], source.frame_count)
+    block, notes = upgrade_saved(data.get("reconstruction"))
+    project.settings, project.stabilization = decode_settings(block, ["reconstruction"], source.frame_count)
+    project.warnings.extend(notes)
     project.editor = _editor(data.get("editor"), ["editor"])
     markup = data.get("markup")
     if markup is not None:
@@ -204,19 +206,23 @@ def _migrate_v1_markup(project: Project, data: Any) -> None:
                 project.warnings.append(f"{lost} mark-up rows of the version-1 project had no grabbed frame; they are "
                                         f"kept in {PROJECT_FILE.replace('.json', '.v1.json')} only")
             markup = _first_rows(markup, len(indices))
-    source_count = project.source.frame_count
-    side = markup.side_on_frame
+    block = markup.extra.pop("reconstruction", None)
+    block = dict(block) if isinstance(block, dict) else {}
+    side = block.get("side_on_frame")
     if side is not None and not (isinstance(side, int) and not isinstance(side, bool) and 0 <= side < len(rows)):
         raise J.Invalid(["markup", "reconstruction", "side_on_frame"],
                         f"expected a whole number from 0 to {len(rows) - 1} (a row of the mark-up) or null, found {J.shown(side)}")
-    scale = markup.scale
+    scale = block.get("scale")
     if scale is not None and (isinstance(scale, bool) or not isinstance(scale, (int, float)) or not np.isfinite(scale) or scale <= 0):
         raise J.Invalid(["markup", "reconstruction", "scale"], f"expected a number above 0 or null, found {J.shown(scale)}")
-    project.settings = ReconstructionSettings(scale=None if scale is None else float(scale),
-                                              side_on_frame=None if side is None else rows[side],
-                                              smoothing=int(markup.smoothing))
-    if project.settings.side_on_frame is not None and source_count and project.settings.side_on_frame >= source_count:
-        project.settings = project.settings.with_changes(side_on_frame=None)
+    source_count = project.source.frame_count
+    if side is not None:
+        # Version 1 kept the side-on frame as a row; the document keeps a source frame.
+        block["side_on_frame"] = None if source_count and rows[side] >= source_count else rows[side]
+    block["smoothing"] = block.get("smoothing") or 0
+    block, notes = upgrade_saved(block)
+    project.settings, project.stabilization = decode_settings(block, ["markup", "reconstruction"], source_count)
+    project.warnings.extend(notes)
     project.markup = StoredMarkup.from_rows(markup, rows, markup.extra)
     project.markup_revision = 1
     project._markup_dirty = True

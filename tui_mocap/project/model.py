@@ -38,7 +38,9 @@ from .errors import ProjectReadOnlyError
 from .history_store import HISTORY_FILE, encode_history
 from .lock import ProjectLock
 from .markup_store import MARKUP_FILE, StoredMarkup, encode_markup
-from .settings import CAMERA_KEYS, ReconstructionSettings
+from ..reconstruction.settings import ReconstructionSettings
+from ..stabilize.settings import StabilizeSettings
+from .settings import encode_settings
 from .writer import BackgroundWriter, Snapshot
 from ..video.source import SourceInfo
 
@@ -122,6 +124,7 @@ class Project:
     extra: dict[str, Any] = field(default_factory=dict)  # top-level keys of a newer version, kept on save
     markup: StoredMarkup | None = None
     settings: ReconstructionSettings = field(default_factory=ReconstructionSettings)
+    stabilization: StabilizeSettings = field(default_factory=StabilizeSettings)
     editor: EditorState = field(default_factory=EditorState)
     image_size: tuple[int, int] | None = None  # (width, height) of the frames; None: the source's
     read_only: bool = False
@@ -199,16 +202,13 @@ class Project:
     # ---- mark-up -------------------------------------------------------------------------------
 
     def markup_view(self) -> Markup | None:
-        """The mark-up with one row per grabbed frame (a copy), settings and selection in
-        place; None when nothing was marked up yet."""
+        """The mark-up with one row per grabbed frame (a copy), selection in place; None
+        when nothing was marked up yet. The settings are the project's own
+        (:attr:`settings`), not the mark-up's."""
         if self.markup is None:
             return None
         indices = self.indices
         markup = self.markup.view(indices)
-        settings = self.settings
-        markup.scale, markup.smoothing = settings.scale, settings.smoothing
-        markup.side_on_frame = indices.index(settings.side_on_frame) if settings.side_on_frame in indices else None
-        markup.reconstruction_extra = {key: getattr(settings, key) for key in CAMERA_KEYS}
         if self.editor.frame in indices:
             markup.selected_frame = indices.index(self.editor.frame)
         if self.editor.joint in markup.skeleton.names:
@@ -218,7 +218,7 @@ class Project:
 
     def store_markup(self, markup: Markup, came_from: dict[str, str] | None = None) -> None:
         """Take an edited view (one row per grabbed frame) back into the document, with its
-        settings and selection; rows of frames not grabbed now are kept."""
+        selection; rows of frames not grabbed now are kept."""
         self._refuse_if_read_only()
         indices = self.indices
         if markup.frame_count != len(indices):
@@ -227,11 +227,6 @@ class Project:
             self.markup = StoredMarkup.empty(markup.skeleton)
         self.markup.merge(markup, indices, came_from)
         self.markup.extra = dict(markup.extra)
-        side = markup.side_on_frame
-        self.settings = self.settings.with_changes(
-            scale=markup.scale, smoothing=int(markup.smoothing),
-            side_on_frame=indices[side] if side is not None and 0 <= side < len(indices) else self.settings.side_on_frame,
-            **{key: markup.reconstruction_extra[key] for key in CAMERA_KEYS if key in markup.reconstruction_extra})
         self.select(markup)
         self.markup_revision += 1
         self._markup_dirty = True
@@ -284,7 +279,7 @@ class Project:
             "frames": self._frames_json(),
             "removed": [[frame.to_json() for frame in group] for group in self.removed],
             "markup": None if self.markup is None else {"file": MARKUP_FILE},
-            "reconstruction": self.settings.to_dict(),
+            "reconstruction": encode_settings(self.settings, self.stabilization),
             "editor": self.editor.to_dict(),
             "cache": {"folder": CACHE_FOLDER},
         })

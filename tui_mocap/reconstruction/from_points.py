@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..annotation.markup import Markup
 from ..annotation.skeleton_definition import SkeletonDefinition
 from ..motion import Motion
 from .auto_depth import UNSURE_MARGIN, solve_signs
@@ -24,6 +23,7 @@ from .pose import local_rotations, world_rotations
 from .refine import refine_clip
 from .rig import build_rig, rig_motion
 from .scale import ScaleEstimate, estimate_scale
+from .settings import ReconstructionSettings, side_on_row
 
 NEAR_PLANE_FRACTION = 0.2  # |dZ| below 20% of the bone (within ~12 degrees of the image plane)
 
@@ -255,33 +255,16 @@ def _refined(positions: np.ndarray, used: np.ndarray, xy: np.ndarray, origin: np
     return world, pixels, fit.lengths, fit.distance
 
 
-def markup_options(markup: Markup, frame_time: float = 1 / 30, image_size: tuple[int, int] | None = None) -> ReconstructionOptions:
-    """The reconstruction settings the user made in the mark-up (a pinhole camera needs
-    ``image_size``; without it the camera is taken as orthographic)."""
-    from .settings import ORTHOGRAPHIC, markup_settings
-
-    settings = markup_settings(markup)
-    if image_size is None and settings.camera != ORTHOGRAPHIC:
-        settings = settings.with_overrides(camera=ORTHOGRAPHIC)
-    return settings_options(settings, image_size, frame_time, markup.depth_signs, markup.typed_depth)
-
-
-def settings_options(settings, image_size: tuple[int, int] | None = None, frame_time: float = 1 / 30,
-                     signs: np.ndarray | None = None, typed_depth: np.ndarray | None = None) -> ReconstructionOptions:
-    """Options for :class:`~.settings.ReconstructionSettings` (what a user set) and the clip."""
-    return ReconstructionOptions(scale=settings.scale, side_on_frame=settings.side_on_frame, smoothing=settings.smoothing,
-                                 signs=signs, typed_depth=typed_depth, frame_time=frame_time, depth=settings.depth,
-                                 camera=settings.camera_model(image_size), elevation_degrees=settings.elevation_degrees,
-                                 refine=settings.refine)
-
-
-def reconstruct_markup(markup: Markup, frame_time: float = 1 / 30, points: np.ndarray | None = None,
-                       image_size: tuple[int, int] | None = None) -> Reconstruction:
-    """Reconstruct a mark-up with the user's signs, typed depths and settings; ``points``
-    replaces the mark-up's own (e.g. with the camera's motion taken out). Tracking
-    suggestions the user has not accepted are left out, as if absent."""
-    return reconstruct(markup.points if points is None else points, markup.skeleton, markup.used,
-                       markup_options(markup, frame_time, image_size))
+def settings_options(settings: ReconstructionSettings, image_size: tuple[int, int] | None = None, frame_time: float = 1 / 30,
+                     signs: np.ndarray | None = None, typed_depth: np.ndarray | None = None,
+                     frame_indices: list[int] | None = None) -> ReconstructionOptions:
+    """Options for what a user set (:class:`~.settings.ReconstructionSettings`) and the clip;
+    ``frame_indices`` are the source frames of the points' rows (None: row n is frame n),
+    for the side-on frame. A pinhole camera needs ``image_size``."""
+    return ReconstructionOptions(scale=settings.scale, side_on_frame=side_on_row(settings.side_on_frame, frame_indices),
+                                 smoothing=settings.smoothing, signs=signs, typed_depth=typed_depth, frame_time=frame_time,
+                                 depth=settings.depth, camera=settings.camera_model(image_size),
+                                 elevation_degrees=settings.elevation_degrees, refine=settings.refine)
 
 
 def _warnings(definition: SkeletonDefinition, clamped: np.ndarray, filled: np.ndarray, near: np.ndarray) -> list[str]:

@@ -7,9 +7,9 @@
                                                    "stabilize_exclude": [[x, y, w, h], ...]}
         cache/camera_motion.npz     the camera motion over the grabbed range, with its key
 
-Both go through the project document (:mod:`tui_mocap.project`): the setting is a field of
-its :class:`~tui_mocap.project.ReconstructionSettings`, the cache one of its derived-data
-files, which reads as absent once frames are grabbed or removed.
+Both go through the project document (:mod:`tui_mocap.project`): the setting is its
+:class:`~tui_mocap.stabilize.settings.StabilizeSettings`, the cache one of its
+derived-data files, which reads as absent once frames are grabbed or removed.
 
 Automatic (the default) means on for a video source whose background can be followed, and
 off, with the reason given, for an image folder (its pictures need not be one continuous
@@ -17,16 +17,17 @@ shot) or a background that cannot be followed. Besides the frames, the cache's k
 the source's identity (path, size, frame count), the model and the mask, so another source
 or another model computes it again.
 
-The model follows the project's camera: with a pinhole camera of known field of view a
-camera that only turns moves every image point by ``K R K^-1`` whatever its depth, so the
-rotation model removes a pure rotation exactly; otherwise a similarity.
+The model follows the reconstruction's camera (the project's, or the one a command line
+gives over it): with a pinhole camera of known field of view a camera that only turns
+moves every image point by ``K R K^-1`` whatever its depth, so the rotation model removes
+a pure rotation exactly; otherwise a similarity.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -40,30 +41,31 @@ CACHE_FILE = f"cache/{CACHE_NAME}.npz"
 
 def stabilize_choice(project: Project) -> bool | None:
     """The user's setting: True, False, or None for automatic."""
-    return project.settings.stabilize
+    return project.stabilization.stabilize
 
 
 def set_stabilize_choice(project: Project, value: bool | None) -> None:
     """Record the setting in the document (the caller saves it); None returns to automatic."""
-    project.settings = project.settings.with_changes(stabilize=value)
+    project.stabilization = replace(project.stabilization, stabilize=value)
+
+
+def camera_tracking_settings(camera: str, fov_degrees: float | None) -> TrackingSettings:
+    """How the camera is followed for a reconstruction camera: the rotation model
+    (``K R K^-1``) with a pinhole camera of known field of view, a similarity otherwise.
+
+    >>> camera_tracking_settings("pinhole", 50.0).model, camera_tracking_settings("pinhole", 50.0).fov_degrees
+    ('rotation', 50.0)
+    >>> camera_tracking_settings("orthographic", None).model
+    'similarity'
+    """
+    if camera == "pinhole" and fov_degrees is not None:
+        return TrackingSettings(model="rotation", fov_degrees=fov_degrees)
+    return TrackingSettings()
 
 
 def project_tracking_settings(project: Project) -> TrackingSettings:
-    """How the camera is followed for this project: the rotation model (``K R K^-1``) with
-    a pinhole camera of known field of view, a similarity otherwise.
-
-    >>> from types import SimpleNamespace
-    >>> from tui_mocap.project import ReconstructionSettings
-    >>> pinhole = SimpleNamespace(settings=ReconstructionSettings(camera="pinhole", fov_degrees=50.0))
-    >>> project_tracking_settings(pinhole).model, project_tracking_settings(pinhole).fov_degrees
-    ('rotation', 50.0)
-    >>> project_tracking_settings(SimpleNamespace(settings=ReconstructionSettings())).model
-    'similarity'
-    """
-    settings = project.settings
-    if settings.camera == "pinhole" and settings.fov_degrees is not None:
-        return TrackingSettings(model="rotation", fov_degrees=settings.fov_degrees)
-    return TrackingSettings()
+    """How the camera is followed for the project's own reconstruction camera."""
+    return camera_tracking_settings(project.settings.camera, project.settings.fov_degrees)
 
 
 def cache_key(project: Project, settings: TrackingSettings, masked: bool) -> str:
@@ -134,8 +136,8 @@ def project_camera_motion(project: Project, subject: SubjectMask | None = None, 
 
 def excluded_rectangles(project: Project) -> tuple[tuple[float, float, float, float], ...]:
     """Rectangles ``(x, y, width, height)`` (source pixels) the user painted out of the
-    background, kept in the project's reconstruction settings."""
-    return project.settings.stabilize_exclude
+    background, kept in the project's stabilisation settings."""
+    return project.stabilization.exclude
 
 
 def _subject(project: Project, points: np.ndarray) -> SubjectMask | None:
@@ -147,9 +149,11 @@ def _subject(project: Project, points: np.ndarray) -> SubjectMask | None:
     return SubjectMask(rectangles=rectangles) if rectangles else None
 
 
-def camera_motion_pending(project: Project, points: np.ndarray, settings: TrackingSettings | None = None) -> bool:
+def camera_motion_pending(project: Project, points: np.ndarray, settings: TrackingSettings | None = None,
+                          choice: bool | None = None) -> bool:
     """Whether :func:`stabilized_points` would have to compute the camera motion (not cached)."""
-    if stabilize_choice(project) is False or project.source.kind != "video" or not project.frames:
+    choice = stabilize_choice(project) if choice is None else choice
+    if choice is False or project.source.kind != "video" or not project.frames:
         return False
     subject = _subject(project, points) or SubjectMask()
     return read_cached(project, cache_key(project, settings or project_tracking_settings(project), not subject.empty)) is None
@@ -188,15 +192,17 @@ def stabilized_points(project: Project, points: np.ndarray, choice: bool | None 
     return Stabilized(stabilize_points(points, transforms), True, notes)
 
 
-def cached_stabilized_points(project: Project, points: np.ndarray) -> Stabilized:
+def cached_stabilized_points(project: Project, points: np.ndarray, choice: bool | None = None,
+                             settings: TrackingSettings | None = None) -> Stabilized:
     """:func:`stabilized_points` as far as it goes without following the camera through the
     source: from the cache, or the points as filmed (``pending`` when the camera motion is
     simply not computed yet). Never reads a video, so a screen may call it for a preview."""
-    if stabilize_choice(project) is False:
+    choice = stabilize_choice(project) if choice is None else choice
+    if choice is False:
         return Stabilized(points, False, ["camera motion not taken out: the setting is off"])
-    if camera_motion_pending(project, points):
+    if camera_motion_pending(project, points, settings, choice):
         return Stabilized(points, False, ["camera motion not taken out: not computed yet"], pending=True)
     try:
-        return stabilized_points(project, points, choice=None)
+        return stabilized_points(project, points, choice=choice, settings=settings)
     except CameraMotionError as error:
         return Stabilized(points, False, [f"camera motion not taken out: {error.message}"])

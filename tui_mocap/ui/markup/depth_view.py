@@ -11,7 +11,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Checkbox, Input, Label
 
 from ...markup_editor.depth_check import FramePose
-from ...reconstruction.settings import ORTHOGRAPHIC, PINHOLE, ReconstructionSettings, SettingsError
+from ...reconstruction.settings import ORTHOGRAPHIC, ReconstructionSettings, SettingsError, settings_from_text, side_on_row
 from ...render.camera import Camera
 from ...render.depth_view import THREE_QUARTER, depth_raster
 from ..raster_widget import RasterWidget
@@ -70,30 +70,37 @@ class DepthCheckView(RasterWidget):
 class ReconstructionSettingsPrompt(ModalScreen[ReconstructionSettings | None]):
     """Scale, side-on frame, smoothing, camera (a field of view makes it a pinhole),
     elevation and the least-squares refinement; an empty field means "found by the
-    reconstruction". Enter saves, escape cancels."""
+    reconstruction". The side-on frame is a source frame, as everywhere (the frame numbers
+    the mark-up shows). Enter saves, escape cancels; a value the settings' table refuses is
+    said under the fields with what is allowed."""
 
     DEFAULT_CSS = _DIALOG_CSS.format(name="ReconstructionSettingsPrompt") + \
         "ReconstructionSettingsPrompt .error { color: $error; }"
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
     FIELDS = (("scale", "Scale (pixels per unit of length; empty: fitted)"),
-              ("side_on_frame", "Side-on frame (empty: none)"),
-              ("smoothing", "Smoothing (frames; 0: off)"),
+              ("side_on_frame", "Side-on source frame (empty: none)"),
+              ("smoothing", "Smoothing (frames, odd; 0: off)"),
               ("fov_degrees", "Field of view, degrees (empty: orthographic camera)"),
               ("elevation_degrees", "Camera elevation, degrees (empty: estimated)"))
 
-    def __init__(self, settings: ReconstructionSettings) -> None:
+    def __init__(self, settings: ReconstructionSettings, frame_indices: list[int] | None = None,
+                 here: int | None = None) -> None:
+        """``frame_indices``: the grabbed source frames (a side-on frame must be one);
+        ``here``: the source frame on screen, named beside the question."""
         super().__init__()
         self.settings = settings
+        self.frame_indices = frame_indices
+        self.here = here
 
     def compose(self) -> ComposeResult:
         values = self.settings.to_dict()
-        if values["side_on_frame"] is not None:
-            values["side_on_frame"] += 1  # frames count from 1 on screen
         if values["camera"] == ORTHOGRAPHIC:
             values["fov_degrees"] = None
         with Vertical():
             yield Label("Reconstruction settings (saved in the project)")
             for key, question in self.FIELDS:
+                if key == "side_on_frame" and self.here is not None:
+                    question = question.replace("(empty", f"(this one: {self.here}; empty")
                 yield Label(question)
                 value = values[key]
                 yield Input("" if value is None else f"{value:g}", id=key, compact=True)
@@ -111,24 +118,10 @@ class ReconstructionSettingsPrompt(ModalScreen[ReconstructionSettings | None]):
             self.query_one("#error", Label).update(str(error))
 
     def read(self) -> ReconstructionSettings:
-        values: dict = {}
-        for key, _ in self.FIELDS:
-            text = self.query_one(f"#{key}", Input).value.strip()
-            if not text:
-                values[key] = None
-                continue
-            try:
-                number = float(text)
-            except ValueError:
-                raise SettingsError(f"{key.replace('_', ' ')}: expected a number, got {text!r}") from None
-            values[key] = int(number) if key in ("side_on_frame", "smoothing") and number.is_integer() else number
-        if values["side_on_frame"] is not None:
-            values["side_on_frame"] = values["side_on_frame"] - 1 if isinstance(values["side_on_frame"], int) else values["side_on_frame"]
-        values["smoothing"] = values["smoothing"] or 0
-        values["camera"] = PINHOLE if values["fov_degrees"] is not None else ORTHOGRAPHIC
-        values["depth"] = self.settings.depth
-        values["refine"] = self.query_one("#refine", Checkbox).value
-        return ReconstructionSettings.from_dict(values)
+        texts = {key: self.query_one(f"#{key}", Input).value for key, _ in self.FIELDS}
+        chosen = settings_from_text(self.settings, texts)
+        side_on_row(chosen.side_on_frame, self.frame_indices)  # a frame that is grabbed, or SettingsError
+        return chosen.with_overrides(refine=self.query_one("#refine", Checkbox).value)
 
     def action_cancel(self) -> None:
         self.dismiss(None)

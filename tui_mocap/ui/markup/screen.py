@@ -15,7 +15,7 @@ from textual.screen import Screen
 from textual.widgets import Static, Tree
 
 from ...errors import MotionFileError
-from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip
+from ...markup_editor.depth_check import ClipCheck, ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline import frame_states
 from ...playback import Playback, frame_label
@@ -393,16 +393,24 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         if self.following_camera:
             self.notify("following the camera through the source; the BVH is written when it is done", severity="warning")
             return
+        if self.session.read_only:  # the project is another session's: the user names a file outside it
+            self.app.push_screen(NamePrompt("The project is open read-only. Write the BVH to (outside the project):",
+                                            str(self.session.default_bvh_path())),
+                                 lambda path: path is not None and self._write_bvh(path.strip() or None))
+            return
+        self._write_bvh(None)
+
+    def _write_bvh(self, path: str | None) -> None:
         if self.session.camera_motion_needed():
             # Following the camera reads every source frame of the grabbed range: in a thread, with progress.
             self.following_camera = "following the camera..."
             self._info()
-            self._write_in_background()
+            self._write_in_background(self.session.snapshot(), path)
             return
-        self._wrote(self._attempt(self.session.write_bvh, redraw=False))
+        self._wrote(self._attempt(lambda: self.session.write_bvh(path), redraw=False))
 
     @work(thread=True, exclusive=True, group="camera")
-    def _write_in_background(self) -> None:
+    def _write_in_background(self, snapshot, path: str | None) -> None:
         last = [-1]
 
         def report(done: int, total: int, _: str) -> None:
@@ -411,7 +419,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
                 self.app.call_from_thread(self._following, progress_line(done, total, "frames: following the camera", width=12))
 
         try:
-            result: object = self.session.write_bvh(progress=report)
+            result: object = self.session.compute_bvh(snapshot, path, progress=report)
         except (MarkupActionError, MotionFileError) as error:
             result = error
         self.app.call_from_thread(self._written_in_background, result)
@@ -430,7 +438,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         elif isinstance(result, MotionFileError):
             self.notify(str(result), severity="error")
         else:
-            self._wrote(result)
+            self._wrote(self._attempt(lambda: self.session.bvh_written(result), redraw=False))
 
     def _wrote(self, written: object) -> None:
         if written is None:
@@ -438,6 +446,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         path, warnings = written
         self.notify(f"wrote {path}" + (f"\n{len(warnings)} warnings: " + "; ".join(warnings) if warnings else ""),
                     timeout=6)
+        self.redraw()  # the doubtful depths are flagged on the timeline now
 
     def action_undo(self) -> None:
         self._say(self._attempt(self.session.undo))
@@ -522,36 +531,22 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         # source: accepting a suggestion changes only it, and brings the point into the solve.
         return b"".join([m.points.tobytes(), m.visibility.tobytes(), m.source.tobytes(), m.depth_signs.tobytes(),
                          m.typed_depth.tobytes(),
-                         "/".join(m.skeleton.names).encode(), repr(self.session.reconstruction_settings()).encode(),
-                         repr((project.settings, project.indices)).encode()])
+                         "/".join(m.skeleton.names).encode(),
+                         repr((project.settings, project.stabilization, project.indices)).encode()])
 
     def _start_solve(self) -> None:
-        import copy
-
         self._solved_for = self._fingerprint()
-        self._solve_in_background(copy.deepcopy(self.session.markup), self.session.frame_time)
+        self._solve_in_background(self.session.snapshot())
 
     @work(thread=True, exclusive=True, group="depth-check")
-    def _solve_in_background(self, markup, frame_time: float) -> None:
-        from ...stabilize.project_link import cached_stabilized_points
-
-        # The camera's motion only from the cache: following it reads the whole source,
-        # which writing the BVH does with a progress bar.
-        steady = cached_stabilized_points(self.session.project, markup.present_points)
+    def _solve_in_background(self, snapshot) -> None:
         try:
-            clip = solve_clip(markup, frame_time, steady.points if steady.applied else None)
+            check = solve_clip(snapshot)
         except Exception as error:  # a failed check must not end the session the user is marking up
             self.app.call_from_thread(self.notify, f"3D check: could not solve the clip ({type(error).__name__}: {error})",
                                       severity="error", timeout=6)
-            clip = None
-        if steady.applied:
-            subtitle = "root path steadied"
-        elif steady.pending:
-            subtitle = "path as filmed: camera not followed yet"
-        else:
-            subtitle = "root path as filmed"
-        note = "; ".join(steady.notes) + ("; writing the BVH (w) follows the camera" if steady.pending else "")
-        self.app.call_from_thread(self._clip_solved, clip, subtitle, note)
+            check = ClipCheck(None, "", "")
+        self.app.call_from_thread(self._clip_solved, check.clip, check.subtitle, check.note)
 
     def _clip_solved(self, clip: ClipDepth | None, subtitle: str = "", note: str = "") -> None:
         self._clip = clip
@@ -592,7 +587,9 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
             if settings is not None:
                 self._say(self._attempt(lambda: self.session.set_reconstruction_settings(settings)))
 
-        self.app.push_screen(ReconstructionSettingsPrompt(self.session.reconstruction_settings()), chosen)
+        indices = self.session.project.indices
+        self.app.push_screen(ReconstructionSettingsPrompt(self.session.reconstruction_settings(), indices,
+                                                          indices[self.session.frame]), chosen)
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         if action == "back":

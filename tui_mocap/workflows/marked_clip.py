@@ -1,0 +1,24 @@
+"""A mark-up reconstructed with the user's signs, typed depths and settings: the one place
+the mark-up model meets the reconstruction (which knows only arrays and a skeleton)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..annotation.markup import Markup
+from ..reconstruction.from_points import Reconstruction, reconstruct, settings_options
+from ..reconstruction.settings import ReconstructionSettings
+
+
+def reconstruct_markup(markup: Markup, settings: ReconstructionSettings | None = None, frame_time: float = 1 / 30,
+                       points: np.ndarray | None = None, image_size: tuple[int, int] | None = None,
+                       frame_indices: list[int] | None = None) -> Reconstruction:
+    """Reconstruct ``markup`` (default settings when none are given); ``points`` replaces
+    its own (e.g. with the camera's motion taken out); ``frame_indices`` are the source
+    frames of its rows, for the side-on frame (None: row n is frame n). Tracking
+    suggestions the user has not accepted are left out, as if absent.
+    Raises :class:`~tui_mocap.reconstruction.ReconstructionError` or
+    :class:`~tui_mocap.reconstruction.settings.SettingsError`."""
+    options = settings_options(settings or ReconstructionSettings(), image_size, frame_time, markup.depth_signs,
+                               markup.typed_depth, frame_indices)
+    return reconstruct(markup.points if points is None else points, markup.skeleton, markup.used, options)
