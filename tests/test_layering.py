@@ -66,7 +66,7 @@ def test_the_graph_sees_relative_and_function_level_imports() -> None:
 
 
 CORE = ["annotation", "formats", "kinematics", "markup_editor", "motion", "playback", "project", "reconstruction",
-        "render", "skeleton", "tracking", "video"]
+        "render", "skeleton", "stabilize", "tracking", "video", "workflows"]
 
 
 @pytest.mark.parametrize("layer", CORE)
@@ -92,6 +92,62 @@ def test_the_project_may_know_its_video_but_video_never_the_project() -> None:
 @pytest.mark.parametrize("one, other", [("capture", "markup"), ("markup", "capture")])
 def test_the_capture_and_mark_up_screens_do_not_import_each_other(one: str, other: str) -> None:
     assert offending_imports(f"tui_mocap.ui.{one}", f"tui_mocap.ui.{other}") == []
+
+
+# ---- the workflows join the project, the reconstruction and the stabilisation ----------------------
+
+JOINED = ("tui_mocap.project", "tui_mocap.reconstruction", "tui_mocap.stabilize")
+ABOVE_THE_WORKFLOWS = ("tui_mocap.workflows", "tui_mocap.ui", "tui_mocap.cli", "tui_mocap.__main__")
+
+
+def is_settings(module: str) -> bool:
+    """The settings of a package are values every layer may hold (the project stores them)."""
+    return module.rpartition(".")[2] == "settings"
+
+
+def joined_packages(module: str, graph: dict[str, set[str]] = GRAPH) -> list[str]:
+    """Which of the project, reconstruction and stabilisation packages ``module`` imports
+    (their settings aside), its own package included."""
+    own = [package for package in JOINED if inside(module, package)]
+    return sorted(set(own) | {package for package in JOINED for target in graph[module]
+                              if inside(target, package) and not is_settings(target)})
+
+
+def joins(graph: dict[str, set[str]] = GRAPH) -> list[str]:
+    return sorted(f"{module} joins {', '.join(joined_packages(module, graph))}" for module in graph
+                  if not any(inside(module, top) for top in ABOVE_THE_WORKFLOWS) and len(joined_packages(module, graph)) > 1
+                  and module != "tui_mocap.stabilize.project_link")  # the stabilisation's one adapter to the project
+
+
+def test_only_the_workflows_join_the_project_the_reconstruction_and_the_stabilisation() -> None:
+    assert joins() == []
+
+
+def test_the_join_check_finds_a_module_that_joins() -> None:
+    graph = {"tui_mocap.markup_editor.x": {"tui_mocap.project.model", "tui_mocap.stabilize.apply"},
+             "tui_mocap.markup_editor.y": {"tui_mocap.project.model", "tui_mocap.reconstruction.settings"},
+             "tui_mocap.project.model": set(), "tui_mocap.stabilize.apply": set(), "tui_mocap.reconstruction.settings": set()}
+    assert joins(graph) == ["tui_mocap.markup_editor.x joins tui_mocap.project, tui_mocap.stabilize"]
+
+
+def test_the_project_holds_only_the_settings_of_the_reconstruction_and_the_stabilisation() -> None:
+    assert [line for line in offending_imports("tui_mocap.project", "tui_mocap.reconstruction")
+            + offending_imports("tui_mocap.project", "tui_mocap.stabilize") if not is_settings(line.split()[-1])] == []
+
+
+@pytest.mark.parametrize("imported", ["tui_mocap.annotation.markup", "tui_mocap.markup_editor", "tui_mocap.project",
+                                      "tui_mocap.stabilize", "tui_mocap.workflows"])
+def test_the_reconstruction_knows_arrays_and_a_skeleton_not_the_mark_up_or_the_project(imported: str) -> None:
+    assert offending_imports("tui_mocap.reconstruction", imported) == []
+
+
+def test_the_stabilisation_needs_nothing_of_the_reconstruction() -> None:
+    assert offending_imports("tui_mocap.stabilize", "tui_mocap.reconstruction") == []
+
+
+@pytest.mark.parametrize("layer", ["annotation", "formats", "project", "reconstruction", "stabilize", "tracking", "video"])
+def test_nothing_the_workflows_build_on_imports_them(layer: str) -> None:
+    assert offending_imports(f"tui_mocap.{layer}", "tui_mocap.workflows") == []
 
 
 def test_the_check_finds_a_forbidden_import() -> None:

@@ -213,40 +213,38 @@ def _convert_settings(args: argparse.Namespace):
 def _load_for_convert(args: argparse.Namespace):
     """A motion file, a project folder's mark-up, or 2D labels with a skeleton; and the
     reconstruction report (None for a motion file)."""
-    from .reconstruction.settings import SettingsError
-
     if _is_project(args.input):
         return _reconstruct_project(args)
     if Path(args.input).suffix.lower() == ".csv":
-        from .reconstruction.from_labels import reconstruct_dlc
-        from .reconstruction.from_points import settings_options
-        from .reconstruction.report import reconstruction_report
-
-        if not args.skeleton:
-            raise UsageError("2D labels (.csv) need --skeleton SKELETON.json")
-        from .formats.text import MAX_FRAME_TIME, MIN_FRAME_TIME
-
-        if not 1 / MAX_FRAME_TIME <= args.fps <= 1 / MIN_FRAME_TIME:
-            raise UsageError(f"--fps must be positive, from {1 / MAX_FRAME_TIME:.3g} to {1 / MIN_FRAME_TIME:g}, got {args.fps:g}")
-        settings = _convert_settings(args)
-        prepare = None
-        if args.stabilize:
-            if not args.video:
-                raise UsageError("--stabilize for 2D labels needs --video VIDEO, the video the labels came from")
-            from .stabilize.labels import label_stabilizer
-
-            prepare = label_stabilizer(args.input, args.video, progress=_terminal_progress())
-        elif args.video:
-            raise UsageError("--video is used with --stabilize (to take the camera's motion out of the labels)")
-        try:
-            options = settings_options(settings, args.image_size, 1.0 / args.fps)
-        except SettingsError as error:
-            raise UsageError(f"--fov needs --image-size WxH ({error.message})") from None
-        result, definition = reconstruct_dlc(args.input, args.skeleton, args.likelihood_threshold, options, prepare)
-        return result.motion, reconstruction_report(result, definition)
+        return _reconstruct_labels(args)
     if args.stabilize is not None or args.video:
         raise UsageError("--stabilize, --no-stabilize and --video apply to a project folder or 2D labels (.csv)")
     return _load(args.input, args), None
+
+
+def _reconstruct_labels(args: argparse.Namespace):
+    """2D labels and a skeleton reconstructed by the labels workflow."""
+    from .formats.text import MAX_FRAME_TIME, MIN_FRAME_TIME
+    from .reconstruction.report import reconstruction_report
+    from .reconstruction.settings import SettingsError
+    from .workflows import reconstruct_labels
+
+    if not args.skeleton:
+        raise UsageError("2D labels (.csv) need --skeleton SKELETON.json")
+    if not 1 / MAX_FRAME_TIME <= args.fps <= 1 / MIN_FRAME_TIME:
+        raise UsageError(f"--fps must be positive, from {1 / MAX_FRAME_TIME:.3g} to {1 / MIN_FRAME_TIME:g}, got {args.fps:g}")
+    settings = _convert_settings(args)
+    if args.stabilize and not args.video:
+        raise UsageError("--stabilize for 2D labels needs --video VIDEO, the video the labels came from")
+    if args.video and not args.stabilize:
+        raise UsageError("--video is used with --stabilize (to take the camera's motion out of the labels)")
+    try:
+        result, definition = reconstruct_labels(args.input, args.skeleton, settings, args.fps, args.likelihood_threshold,
+                                                args.image_size, args.video if args.stabilize else None,
+                                                _terminal_progress())
+    except SettingsError as error:
+        raise UsageError(f"--fov needs --image-size WxH ({error.message})") from None
+    return result.motion, reconstruction_report(result, definition)
 
 
 def _reconstruct_project(args: argparse.Namespace):
@@ -372,9 +370,19 @@ def convert_file(args: argparse.Namespace) -> tuple[Motion, dict | None]:
         from .formats.portable import with_channel_layout
 
         sys.stdout.write(format_bvh(with_channel_layout(motion, args.channels), args.precision))
+    elif _report_with_output(args, report):
+        from .workflows import write_bvh_and_report
+
+        write_bvh_and_report(motion, args.output, report, args.report, args.precision, args.channels)
     else:
         save(motion, args.output, **options)
     return motion, report
+
+
+def _report_with_output(args: argparse.Namespace, report: dict | None) -> bool:
+    """A BVH file and its ``--report`` are written together (both or neither)."""
+    return (report is not None and bool(getattr(args, "report", None)) and args.output != "-"
+            and Path(args.output).suffix.lower() == ".bvh")
 
 
 def cmd_convert(args: argparse.Namespace) -> int:
@@ -398,12 +406,11 @@ def cmd_convert(args: argparse.Namespace) -> int:
 
         for line in report_lines(report):
             print(line)
-        if args.report:
-            import json
+        if args.report and not _report_with_output(args, report):
+            from .atomic import atomic_write_bytes
+            from .workflows.project_bvh import report_bytes
 
-            from .atomic import atomic_write_text
-
-            atomic_write_text(Path(args.report), json.dumps(report, indent=1) + "\n")
+            atomic_write_bytes(Path(args.report), report_bytes(report))
     elif args.report:
         raise UsageError("--report describes a reconstruction: give a project or 2D labels")
     return EXIT_OK

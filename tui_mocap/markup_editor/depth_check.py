@@ -19,8 +19,7 @@ import numpy as np
 from ..annotation.markup import Markup
 from ..reconstruction.auto_depth import UNSURE_MARGIN
 from ..reconstruction.from_points import Reconstruction
-from ..stabilize.project_link import Stabilized
-from ..workflows import ProjectSnapshot, ProjectWorkflowError, reconstruct_project
+from ..workflows import ProjectSnapshot, ProjectWorkflowError, Stabilized, reconstruct_project
 
 
 @dataclass(frozen=True)

@@ -29,10 +29,10 @@ from ..annotation.skeleton_edits import append_joint, insert_joint, remove_joint
 from ..annotation.templates import load_template, save_user_template, template_names
 from ..errors import MotionFileError
 from ..playback import frame_label
-from ..reconstruction.resample import Resampled
 from ..reconstruction.settings import ReconstructionSettings
 from ..project import HISTORY_FILE, PROJECT_FILE, Project, load_project, project_frame_time, read_history
-from ..workflows import (CAMERA_STAGE, RECONSTRUCTION_STAGE, ProjectReconstruction, ProjectSnapshot, ProjectWorkflowError, camera_motion_needed,
+from ..workflows import (CAMERA_STAGE, RECONSTRUCTION_STAGE, ProjectReconstruction, ProjectSnapshot, ProjectWorkflowError,
+                         Resampled, camera_motion_needed,
                          reconstruct_project, take_snapshot, write_bvh_and_report)
 from .images import FrameImages
 from ..tracking.cuts import cuts_in

@@ -7,16 +7,22 @@ camera motion is computed over every frame from the first row's to the last row'
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import LabelsFileError, MotionFileError
 from ..formats.dlc_csv import Labels, row_frame_numbers
-from ..reconstruction.from_labels import PreparePoints
 from .apply import stabilize_points, transforms_for_frames
 from .camera_motion import CameraMotionError, Progress, TrackingSettings
 from .subject_mask import subject_mask_from_points
+
+
+# The labels' points (rows, joints, 2) in the first row's frame, and notes: the ``prepare``
+# step of tui_mocap.reconstruction.from_labels (the same shape, named here so stabilisation
+# needs nothing of the reconstruction).
+PreparePoints = Callable[[Labels, np.ndarray], tuple[np.ndarray, list[str]]]
 
 
 def label_stabilizer(labels_path: str | Path, video: str | Path, settings: TrackingSettings | None = None,
