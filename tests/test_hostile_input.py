@@ -375,13 +375,18 @@ def test_cli_prints_path_line_column(tmp_path, capsys):
     assert capsys.readouterr().err.startswith(f"{path}:12:9: error:")
 
 
-@pytest.mark.parametrize("option", [["--scale", "1e308"], ["--scale", "inf"], ["--fps", "1e-320"], ["--fps", "inf"], ["--fps", "nan"]])
-def test_convert_of_labels_refuses_absurd_options_before_reconstruction(tmp_path, capsys, option):
+SCALE_REFUSED = "--scale: expected a number of pixels per length unit above 0 and at most 1e+12"  # the settings' table
+
+
+@pytest.mark.parametrize("option, told", [(["--scale", "1e308"], SCALE_REFUSED), (["--scale", "inf"], SCALE_REFUSED),
+                                          (["--fps", "1e-320"], "must be positive"), (["--fps", "inf"], "must be positive"),
+                                          (["--fps", "nan"], "must be positive")])
+def test_convert_of_labels_refuses_absurd_options_before_reconstruction(tmp_path, capsys, option, told):
     (tmp_path / "SKELETON.json").write_text(json.dumps(SKELETON))
     (tmp_path / "labels.csv").write_text(CSV)
     out = tmp_path / "out.bvh"
     assert main(["convert", str(tmp_path / "labels.csv"), "--skeleton", str(tmp_path / "SKELETON.json"), "-o", str(out)] + option) == 2
-    assert "must be positive" in capsys.readouterr().err and not out.exists()
+    assert told in capsys.readouterr().err and not out.exists()
 
 
 @needs_fifo

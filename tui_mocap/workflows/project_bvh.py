@@ -109,8 +109,8 @@ class ProjectReconstruction:
 
 
 def effective_settings(snapshot: ProjectSnapshot, overrides: Mapping[str, Any] | None) -> ReconstructionSettings:
-    """The project's settings with the overrides that are not None on top; a side-on frame
-    the project keeps but that is no longer grabbed is left out (said in the warnings)."""
+    """The project's settings with the overrides that are not None on top (checked against
+    the settings' table: a :class:`ProjectWorkflowError` naming the setting)."""
     try:
         return snapshot.settings.with_overrides(**dict(overrides or {}))
     except SettingsError as error:
