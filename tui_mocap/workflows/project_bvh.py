@@ -23,7 +23,7 @@ from ..annotation.markup import Markup, suggestion_share
 from ..errors import MotionFileError
 from ..motion import Motion
 from ..project import Project
-from ..project.reading import project_frame_time
+from ..project.reading import first_frame_size, project_frame_time
 from ..reconstruction.from_points import Reconstruction, ReconstructionError
 from ..reconstruction.report import reconstruction_report
 from ..reconstruction.resample import Resampled, at_source_rate
@@ -68,7 +68,11 @@ class ProjectSnapshot:
 
     @property
     def image_size(self) -> tuple[int, int]:
-        return self.project.width, self.project.height
+        """The image the points are in: the recorded size, else the first frame's (a project
+        saved before it recorded one), else the source's."""
+        project = self.project
+        recorded = project.image_size or first_frame_size(project.folder, [frame.file for frame in project.frames])
+        return recorded or (project.width, project.height)
 
 
 def take_snapshot(project: Project, markup: Markup | None = None) -> ProjectSnapshot:
