@@ -21,6 +21,7 @@ from ...markup_editor.timeline import frame_states
 from ...playback import Playback, frame_label
 from ...progress import progress_line
 from ...tracking.cuts import Cut
+from ...workflows import ProjectSnapshot
 from ..keys import FittingFooter, KeysAction
 from ..names import SIDE_PANEL_BINDINGS, SidePanelActions
 from ..vcr import VCR_BINDINGS_BESIDE_A_CURSOR, VcrActions
@@ -410,7 +411,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         self._wrote(self._attempt(lambda: self.session.write_bvh(path), redraw=False))
 
     @work(thread=True, exclusive=True, group="camera")
-    def _write_in_background(self, snapshot, path: str | None) -> None:
+    def _write_in_background(self, snapshot: ProjectSnapshot, path: str | None) -> None:
         last = [-1]
 
         def report(done: int, total: int, _: str) -> None:
@@ -539,7 +540,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         self._solve_in_background(self.session.snapshot())
 
     @work(thread=True, exclusive=True, group="depth-check")
-    def _solve_in_background(self, snapshot) -> None:
+    def _solve_in_background(self, snapshot: ProjectSnapshot) -> None:
         try:
             check = solve_clip(snapshot)
         except Exception as error:  # a failed check must not end the session the user is marking up
