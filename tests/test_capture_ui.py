@@ -7,11 +7,11 @@ from textual.widgets import Input
 from videos import digest, sequential_digests, synthetic_frame, write_video
 
 from tui_mocap.project import load_project
-from tui_mocap.ui.capture.dialogs import ConfirmScreen, GrabRangeScreen
+from tui_mocap.ui.capture.grab_dialogs import ConfirmScreen, GrabRangeScreen
 from tui_mocap.ui.dialogs import GotoFrameScreen, HelpScreen
-from tui_mocap.ui.halfblock import HalfBlockPicture
-from tui_mocap.ui.capture.scrubber import Scrubber
-from tui_mocap.ui.capture.screen import CAPTURE_BINDINGS
+from tui_mocap.ui.halfblock_picture import HalfBlockPicture
+from tui_mocap.ui.capture.scrubber import RangeScrubber
+from tui_mocap.ui.capture.capture_keys import CAPTURE_BINDINGS
 from tui_mocap.video.source import open_source
 
 SIZE = (100, 30)
@@ -240,10 +240,10 @@ async def test_source_only_keys_do_nothing_in_the_saved_view(tmp_path: Path) -> 
 async def test_scrubber_click_seeks(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
-        scrubber = screen_of(app).query_one(Scrubber)
-        await pilot.click(Scrubber, offset=(scrubber.size.width - 1, 0))
+        scrubber = screen_of(app).query_one(RangeScrubber)
+        await pilot.click(RangeScrubber, offset=(scrubber.size.width - 1, 0))
         assert screen_of(app).playback.frame == 39
-        await pilot.click(Scrubber, offset=(scrubber.size.width // 2, 0))
+        await pilot.click(RangeScrubber, offset=(scrubber.size.width // 2, 0))
         assert 18 <= screen_of(app).playback.frame <= 21
         await settle(pilot)
 
@@ -403,13 +403,13 @@ async def test_a_project_without_its_source_opens_in_the_saved_view(tmp_path: Pa
 async def test_scrubber_drag_follows_the_mouse(tmp_path: Path) -> None:
     app = make_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
-        scrubber = screen_of(app).query_one(Scrubber)
-        await pilot.mouse_down(Scrubber, offset=(0, 0))
+        scrubber = screen_of(app).query_one(RangeScrubber)
+        await pilot.mouse_down(RangeScrubber, offset=(0, 0))
         assert screen_of(app).playback.frame == 0
-        await pilot.hover(Scrubber, offset=(scrubber.size.width - 1, 0))
+        await pilot.hover(RangeScrubber, offset=(scrubber.size.width - 1, 0))
         assert screen_of(app).playback.frame == 39
-        await pilot.mouse_up(Scrubber, offset=(scrubber.size.width - 1, 0))
-        await pilot.hover(Scrubber, offset=(3, 0))
+        await pilot.mouse_up(RangeScrubber, offset=(scrubber.size.width - 1, 0))
+        await pilot.hover(RangeScrubber, offset=(3, 0))
         assert screen_of(app).playback.frame == 39  # released: moving no longer seeks
         await settle(pilot)
 
@@ -448,10 +448,10 @@ async def test_grab_progress_is_visible_at_80_columns(tmp_path: Path) -> None:
 
 @run_async
 async def test_a_stopped_grab_says_how_far_it_got(tmp_path: Path, monkeypatch) -> None:
-    from tui_mocap.ui.capture import screen as screen_module
+    from tui_mocap.ui.capture import grab_worker
 
     app = make_app(tmp_path, count=60)
-    write = screen_module.write_frame_image
+    write = grab_worker.write_frame_image
     written = []
 
     def write_then_stop_after_five(folder, index, image):
@@ -459,7 +459,7 @@ async def test_a_stopped_grab_says_how_far_it_got(tmp_path: Path, monkeypatch) -
         if len(written) == 5:
             screen_of(app).action_stop_grab()  # what escape does
 
-    monkeypatch.setattr(screen_module, "write_frame_image", write_then_stop_after_five)
+    monkeypatch.setattr(grab_worker, "write_frame_image", write_then_stop_after_five)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("enter")
         app.screen.query_one("#amount", Input).value = "1"
@@ -499,15 +499,15 @@ async def test_the_saved_view_shows_direction_speed_and_loop(tmp_path: Path) -> 
 async def test_grabbing_frames_quickly_one_after_another_keeps_them_all(tmp_path: Path, monkeypatch) -> None:
     import time as clock
 
-    from tui_mocap.ui.capture import screen as screen_module
+    from tui_mocap.ui.capture import grab_worker
 
-    write = screen_module.write_frame_image
+    write = grab_worker.write_frame_image
 
     def slow_write(folder, index, image):  # a large frame: encoding the PNG takes a while
         clock.sleep(0.15)
         return write(folder, index, image)
 
-    monkeypatch.setattr(screen_module, "write_frame_image", slow_write)
+    monkeypatch.setattr(grab_worker, "write_frame_image", slow_write)
     app = make_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("c", "right", "c", "right", "c", "c")
@@ -531,3 +531,54 @@ async def test_keys_that_arrive_together_act_in_order(tmp_path: Path) -> None:
         await settle(pilot)
         assert saved_indices(tmp_path) == [0, 2]
         assert app.project.mark_in == 1 and screen_of(app).playback.frame == 3
+
+
+@run_async
+async def test_a_frame_grabbed_in_a_thread_reaches_the_screen_as_a_message(tmp_path: Path) -> None:
+    import threading
+
+    from tui_mocap.ui.capture.grab_worker import grab_one
+
+    app = make_app(tmp_path)
+    async with app.run_test(size=SIZE) as pilot:
+        screen = screen_of(app)
+        worker = threading.Thread(target=grab_one, args=(screen.project.folder, screen.source, 3, "Frame 4/40",
+                                                         screen.post_message))
+        worker.start()
+        worker.join()
+        await pilot.pause()
+        assert screen.project.indices == [3] and saved_indices(tmp_path) == [3]
+        assert any(n.message == "Grabbed Frame 4/40" for n in app._notifications)
+
+
+def test_the_steadied_picture_asks_its_screen_only_through_its_protocol() -> None:
+    from types import SimpleNamespace
+
+    from tui_mocap.ui.capture.steady import SteadyPicture
+
+    class Screen:  # the SteadyScreen protocol and nothing else
+        def __init__(self) -> None:
+            self.said: list[str] = []
+            self.calls: list[str] = []
+
+        def notify(self, message: str, *, severity: str = "information", timeout: float | None = None) -> None:
+            self.said.append(message)
+
+        def refresh_picture(self) -> None:
+            self.calls.append("picture")
+
+        def refresh_status(self) -> None:
+            self.calls.append("status")
+
+        def start_following_camera(self) -> None:
+            self.calls.append("follow")
+
+    project = SimpleNamespace(frames=[object(), object()], indices=[0, 8])
+    screen = Screen()
+    steady = SteadyPicture(project, screen)
+    steady.toggle()
+    assert steady.computing and screen.calls == ["picture", "follow"]
+    steady.show_progress("Steadying [####] 9/9 frames steadied")
+    assert steady.status() == "Steadying [####] 9/9 frames steadied" and screen.calls[-1] == "status"
+    steady.done("Cannot steady the picture: no background to follow")
+    assert not steady.wanted and not steady.computing and screen.said == ["Cannot steady the picture: no background to follow"]

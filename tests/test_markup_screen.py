@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from markup_projects import horse_project, plain_project, tracking_project
+from markup_projects import horse_project, plain_project, tracking_project, until_tracked
 
 from tui_mocap import load, positions
 from tui_mocap.annotation.markup import markup_to_dict
@@ -16,8 +16,8 @@ from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.project import load_project
 from tui_mocap.workflows import reconstruct_markup
 from tui_mocap.ui.markup import MarkupApp
-from tui_mocap.ui.markup.dialogs import ChoicePrompt
-from tui_mocap.ui.markup.picture import MarkupPicture
+from tui_mocap.ui.markup.prompts import ChoicePrompt
+from tui_mocap.ui.markup.markup_picture import MarkupPicture
 from tui_mocap.ui.markup.timeline import Timeline
 from tui_mocap.ui.markup.tree import SkeletonTree
 
@@ -245,8 +245,7 @@ async def _test_t_tracks(tmp_path: Path) -> None:
     app = MarkupApp(session)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("t")
-        await app.workers.wait_for_complete()
-        await pilot.pause()
+        await until_tracked(pilot)
         markup = session.markup
         tracked = np.isin(markup.source[1:10], (2, 3))  # tracked, or suggested when unsure
         assert tracked.mean() > 0.95 and not markup.present[1:10][~tracked].any()  # the rest were lost: absent
@@ -527,3 +526,17 @@ async def _test_the_palette_finds(tmp_path: Path, typed: str, action: str) -> No
         titles = [command.title for command in app.get_system_commands(app.screen)]
         wanted = title_of(next(b for b in app.screen.BINDINGS if b.action == action))
         assert max(titles, key=matcher.match) == wanted
+
+
+def test_tracking_that_cannot_start_says_why_from_its_worker(tmp_path: Path) -> None:
+    asyncio.run(_test_tracking_that_cannot_start_says_why(tmp_path))
+
+
+async def _test_tracking_that_cannot_start_says_why(tmp_path: Path) -> None:
+    session = MarkupSession.open(plain_project(tmp_path))
+    app = MarkupApp(session)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("t")  # nothing placed: the worker posts why, the screen tells it
+        await until_tracked(pilot)
+        assert not app.screen.tracking
+        assert [n.severity for n in app._notifications if n.message.startswith("nothing to track from")] == ["warning"]

@@ -224,7 +224,7 @@ def test_w_in_a_read_only_mark_up_asks_for_a_file_outside_the_project(tmp_path, 
 
 async def _w_read_only(tmp_path: Path, monkeypatch) -> None:
     from tui_mocap.ui.markup.app import MarkupApp
-    from tui_mocap.ui.markup.dialogs import NamePrompt
+    from tui_mocap.ui.markup.prompts import NamePrompt
 
     folder = marked_project(tmp_path)
     holder = MarkupSession.open(folder)

@@ -9,14 +9,13 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable, Hashable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
 import numpy as np
 from textual import work
 from textual.app import ComposeResult
-from textual.binding import Binding
 from textual.containers import Vertical
 from textual.message import Message
 from textual.screen import Screen
@@ -24,46 +23,22 @@ from textual.strip import Strip
 from textual.widgets import ContentSwitcher, Static
 
 from ...playback import Playback, frame_label, timecode
-from ...progress import progress_line
-from ...project import GrabbedFrame, Project, write_frame_image
-from ...video.extract import RangeRequest, choose_frames, decode_selected
+from ...project import GrabbedFrame, Project
 from ...video.fetcher import PictureFetcher, PictureRequest
 from ...video.halfblock import CellImage, fit_cells
-from ...video.source import FrameSource, open_source
-from ..halfblock import HalfBlockPicture, cells_to_strips
+from ...video.source import FrameSource
+from ..halfblock_picture import HalfBlockPicture, cells_to_strips
 from ..keys import FittingFooter, KeysAction
 from ..names import HeaderLine, tighten
-from ..vcr import VCR_BINDINGS, VcrActions
-from .dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GrabRangeScreen
-from .scrubber import Scrubber
-from .steady import SteadyPicture
+from ..vcr import VcrActions
+from .capture_keys import CAPTURE_BINDINGS, SAVED_ONLY, SOURCE_ONLY
+from .grab_dialogs import DEFAULT_AMOUNTS, ConfirmScreen
+from .grab_actions import GrabActions
+from .scrubber import RangeScrubber
+from .steady import SteadyComputed, SteadyPicture, SteadyProgress, follow_camera
 from .strip import SavedStrip
 
 SAVED_REVIEW_FPS = 4.0  # playing the saved view steps through grabbed frames this fast
-
-# Every key is a priority binding, like the VCR keys: a priority binding acts as soon as its
-# key arrives while the others wait in the screen's queue, so `c` then `right` arriving in one
-# read (over SSH, key repeat) would otherwise step first and grab the next frame.
-# The Footer shows the keys with show=True; at 80 columns every one of them reads in full.
-CAPTURE_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
-    *VCR_BINDINGS,
-    Binding("i", "mark_in", "In", tooltip="Mark in: the range starts at this frame"),
-    Binding("o", "mark_out", "Out", tooltip="Mark out: the range ends at this frame"),
-    Binding("c", "grab", "Grab", tooltip="Grab this frame"),
-    Binding("enter", "grab_range", "Range", tooltip="Grab frames of the in..out range..."),
-    Binding("v", "toggle_view", "View", tooltip="Switch between the source and the saved frames"),
-    Binding("x", "remove", "Remove", tooltip="Remove this frame from the saved frames"),
-    Binding("X", "remove_all", "Remove all", show=False, tooltip="Remove all saved frames..."),
-    Binding("u", "undo_remove", "Undo", tooltip="Undo the last removal"),
-    Binding("escape", "stop_grab", "Stop grab", show=False, tooltip="Stop the running grab"),
-    Binding("ctrl+s", "save", "Save", show=False, tooltip="Save the project now (it autosaves too)"),
-    Binding("S", "steady", "Steady", show=False, tooltip="Steady picture: take the camera's own motion out (on / off)"),
-    Binding("question_mark", "keys", "Keys", tooltip="Show every key of this screen"),
-    Binding("q", "quit_capture", "Quit", tooltip="Quit (the project is saved)"),
-]]
-_SOURCE_ONLY = {"mark_in", "mark_out", "grab", "grab_range"}
-_SAVED_ONLY = {"remove", "remove_all", "undo_remove"}
-
 
 @dataclass
 class PictureReady(Message):
@@ -79,12 +54,16 @@ class PictureResized(Message):
     pass
 
 
+class ReadyToQuit(Message):
+    """Quitting, once the messages of the workers that were running have been handled."""
+
+
 class ResizingPicture(HalfBlockPicture):
     def on_resize(self) -> None:
         self.post_message(PictureResized())
 
 
-class CaptureScreen(VcrActions, KeysAction, Screen):
+class CaptureScreen(GrabActions, VcrActions, KeysAction, Screen):
     BINDINGS = CAPTURE_BINDINGS
     DEFAULT_CSS = """
     CaptureScreen #info, CaptureScreen #status { height: 1; background: $panel; color: $text; padding: 0 1; }
@@ -107,7 +86,7 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         self._single_grabs: set[int] = set()  # frames of `c` being written
         self._range_choice = ("step", DEFAULT_AMOUNTS["step"])
         self._status_shown = ""
-        self.steady = SteadyPicture(self)
+        self.steady = SteadyPicture(project, self)
 
     # -- layout
     def compose(self) -> ComposeResult:
@@ -115,7 +94,7 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         with ContentSwitcher(initial=f"{self.view}-view"):
             with Vertical(id="source-view"):
                 yield ResizingPicture(id="source-picture")
-                yield Scrubber(id="scrubber")
+                yield RangeScrubber(id="scrubber")
             with Vertical(id="saved-view"):
                 yield ResizingPicture(id="saved-picture")
                 yield SavedStrip(id="strip")
@@ -170,7 +149,7 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
 
     def _refresh_all(self) -> None:
         project = self.project
-        self.query_one(Scrubber).update_state(
+        self.query_one(RangeScrubber).update_state(
             self.source.info.frame_count, self.playback.frame, project.mark_in, project.mark_out, project.indices)
         self.query_one(SavedStrip).update_state(project.indices, self.saved_playback.frame)
         self._show_status()
@@ -268,15 +247,15 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         else:
             self.playback.seek(frame)
 
-    def on_scrubber_seek(self, message: Scrubber.Seek) -> None:
+    def on_range_scrubber_seek(self, message: RangeScrubber.Seek) -> None:
         self.playback.seek(message.frame)
         self._refresh_all()
 
     # -- marks
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
-        if action in _SOURCE_ONLY and self.view != "source":
+        if action in SOURCE_ONLY and self.view != "source":
             return False
-        if action in _SAVED_ONLY and self.view != "saved":
+        if action in SAVED_ONLY and self.view != "saved":
             return False
         return True
 
@@ -313,128 +292,6 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
     def action_save(self) -> None:
         if self._changed():
             self.notify(f"Saved {self.project.folder.name} ({len(self.project.frames)} frames)", timeout=3)
-
-    # -- grabbing
-    @property
-    def grabbing(self) -> bool:
-        return self._grab_cancel is not None
-
-    def _refuse_while_grabbing(self) -> bool:
-        """Changing the frames waits for a running grab, and never happens in a project
-        opened read-only (another session holds it)."""
-        if self.project.read_only:
-            self.notify("This project is open read-only (another session holds it): nothing can change",
-                        severity="warning", timeout=5)
-            return True
-        if self.grabbing:
-            self.notify("A grab is running; escape stops it", severity="warning", timeout=3)
-        return self.grabbing
-
-    def action_grab(self) -> None:
-        if self._refuse_while_grabbing():
-            return
-        index = self.playback.frame
-        label = frame_label(index, self.source.info.frame_count)
-        if self.project.has(index) or index in self._single_grabs:
-            self.notify(f"{label} is already grabbed", timeout=3)
-            return
-        # Single grabs do not wait for one another: `c`, step, `c` as fast as keys repeat.
-        self._single_grabs.add(index)
-        self._grab_one(index, label)
-
-    @work(thread=True, group="grab-one", exit_on_error=False)
-    def _grab_one(self, index: int, label: str) -> None:
-        try:
-            write_frame_image(self.project.folder, index, self.source.read(index))
-            frame = GrabbedFrame(index, self.source.info.time_of(index), self.source.frame_name(index))
-            self.app.call_from_thread(self._grabbed_one, index, frame, f"Grabbed {label}")
-        except Exception as error:  # reported, never a traceback
-            self.app.call_from_thread(self._grabbed_one, index, None, f"Could not grab {label}: {error}")
-
-    def _grabbed_one(self, index: int, frame: GrabbedFrame | None, message: str) -> None:
-        self._single_grabs.discard(index)
-        if frame is None:
-            self.notify(message, severity="error", timeout=10)
-            self._changed()
-        else:
-            self.project.record(frame)
-            self._changed(message)
-
-    def action_grab_range(self) -> None:
-        if self._refuse_while_grabbing():
-            return
-        last = self.source.info.frame_count - 1
-        start = self.project.mark_in if self.project.mark_in is not None else 0
-        stop = (self.project.mark_out if self.project.mark_out is not None else last) + 1
-        method, amount = self._range_choice
-        self.app.push_screen(GrabRangeScreen(start, stop, method, amount), self._range_chosen)
-
-    def _range_chosen(self, request: RangeRequest | None) -> None:
-        if request is None:
-            return
-        self._range_choice = (request.method, request.amount)
-        self._grab_cancel = threading.Event()
-        self.grab_progress = "Grabbing..."
-        self._refresh_all()
-        self._grab_range(request, self._grab_cancel)
-
-    @work(thread=True, group="grab", exit_on_error=False)
-    def _grab_range(self, request: RangeRequest, cancel: threading.Event) -> None:
-        call = self.app.call_from_thread
-        shown = [0.0]
-
-        def progress(done: int, total: int, what: str) -> None:
-            if time.monotonic() - shown[0] > 0.2 or done == total:
-                shown[0] = time.monotonic()
-                call(self._show_progress, f"Grabbing {progress_line(done, total, what, width=12)} (escape stops)")
-
-        try:
-            # A source of its own: playback moving the shared decoder would break sequential decoding.
-            with open_source(self.source.info.path) as source:
-                indices = choose_frames(source, request, progress, cancel.is_set)
-                missing = [index for index in indices if not self.project.has(index)]
-                batch: list[GrabbedFrame] = []
-                saved_at = time.monotonic()
-                written = 0
-                for index, image in decode_selected(source, missing, progress, cancel.is_set):
-                    write_frame_image(self.project.folder, index, image)
-                    written += 1
-                    batch.append(GrabbedFrame(index, source.info.time_of(index), source.frame_name(index)))
-                    if time.monotonic() - saved_at > 1.0:
-                        call(self._recorded, batch, None, False)
-                        batch, saved_at = [], time.monotonic()
-            added = len(missing) if not cancel.is_set() else None
-            summary = request.describe()
-            if cancel.is_set():
-                message = f"Stopped after {written} of {len(missing)} frames: {summary}"
-            else:
-                already = len(indices) - len(missing)
-                message = f"Grabbed {added} frames: {summary}" + (f" ({already} were already grabbed)" if already else "")
-            call(self._recorded, batch, message, True)
-        except Exception as error:  # reported, never a traceback
-            call(self._grab_failed, f"Grab stopped: {error}")
-
-    def _show_progress(self, text: str) -> None:
-        self.grab_progress = text
-        self._show_status()
-
-    def _recorded(self, frames: list[GrabbedFrame], message: str | None, finished: bool) -> None:
-        for frame in frames:
-            self.project.record(frame)
-        if finished:
-            self._grab_cancel = None
-            self.grab_progress = ""
-        self._changed(message)
-
-    def _grab_failed(self, message: str) -> None:
-        self._grab_cancel = None
-        self.grab_progress = ""
-        self.notify(message, severity="error", timeout=10)
-        self._changed()
-
-    def action_stop_grab(self) -> None:
-        if self._grab_cancel is not None:
-            self._grab_cancel.set()
 
     # -- the saved sequence
     def action_toggle_view(self) -> None:
@@ -500,6 +357,19 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
     def refresh_status(self) -> None:
         self._show_status()
 
+    def start_following_camera(self) -> None:
+        self._follow_camera()
+
+    @work(thread=True, group="steady", exclusive=True, exit_on_error=False)
+    def _follow_camera(self) -> None:
+        follow_camera(self.project, self.post_message)
+
+    def on_steady_progress(self, message: SteadyProgress) -> None:
+        self.steady.show_progress(message.text)
+
+    def on_steady_computed(self, message: SteadyComputed) -> None:
+        self.steady.done(message.result)
+
     # -- leaving
     async def action_quit_capture(self) -> None:
         if self.grabbing:
@@ -517,6 +387,10 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
             if self._grab_cancel is not None:
                 self._grab_cancel.set()
             await self.app.workers.wait_for_complete()
+        # After what the grabs posted: their frames are recorded before the project is saved.
+        self.post_message(ReadyToQuit())
+
+    def on_ready_to_quit(self, message: ReadyToQuit) -> None:
         self._changed()
         self.app.exit(0)
 
