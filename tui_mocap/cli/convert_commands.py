@@ -60,9 +60,19 @@ def convert_file(args: argparse.Namespace) -> tuple[Motion, dict | None]:
         options.update(force=args.force, skeleton_out=args.skeleton_out)
     if args.output == "-":
         sys.stdout.write(format_bvh(with_channel_layout(motion, args.channels), args.precision))
+    elif report_with_output(args, report):
+        from ..workflows import write_bvh_and_report  # the reconstruction loads only for a reconstruction
+
+        write_bvh_and_report(motion, args.output, report, args.report, args.precision, args.channels)
     else:
         save(motion, args.output, **options)
     return motion, report
+
+
+def report_with_output(args: argparse.Namespace, report: dict | None) -> bool:
+    """A BVH file and its ``--report`` are written together: both or neither."""
+    return (report is not None and bool(getattr(args, "report", None)) and args.output != "-"
+            and Path(args.output).suffix.lower() == ".bvh")
 
 
 def cmd_convert(args: argparse.Namespace) -> int:
@@ -83,7 +93,7 @@ def cmd_convert(args: argparse.Namespace) -> int:
 
         for line in report_lines(report):
             print(line)
-        if args.report:
+        if args.report and not report_with_output(args, report):
             atomic_write_text(Path(args.report), json.dumps(report, indent=1) + "\n")
     elif args.report:
         raise UsageError("--report describes a reconstruction: give a project or 2D labels")

@@ -77,7 +77,8 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--scale", type=float, metavar="PX",
                          help="2D labels or project: pixels per unit of bone length (default: the project's, else fitted)")
     convert.add_argument("--side-on-frame", type=int, metavar="N",
-                         help="2D labels or project: a frame (from 0) where the animal is side-on")
+                         help="2D labels or project: a frame (from 0) where the animal is side-on; of a project, "
+                              "source frame N (the frame numbers of project.json), which must be grabbed")
     convert.add_argument("--fov", type=float, metavar="DEGREES",
                          help="pinhole camera with this horizontal field of view (default: orthographic)")
     convert.add_argument("--image-size", type=_image_size, metavar="WxH",
@@ -90,8 +91,8 @@ def build_parser() -> argparse.ArgumentParser:
                               "solves the signs again on its bones (default: the project's setting, else on; "
                               "always on with --fov)")
     convert.add_argument("--smoothing", type=int, default=None, metavar="FRAMES",
-                         help="2D labels or project: moving-average window over frames before reconstruction "
-                              "(default: the project's, else 0: off)")
+                         help="2D labels or project: centred moving-average window over frames before reconstruction, "
+                              "0 (off) or odd, up to 1001 (default: the project's, else 0)")
     convert.add_argument("--stabilize", action=argparse.BooleanOptionalAction, default=None,
                          help="take the hand-held camera's motion out of the 2D points before reconstruction "
                               "(a project: default from its setting, automatic; 2D labels: needs --video)")

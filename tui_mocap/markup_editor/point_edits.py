@@ -16,7 +16,8 @@ from ..annotation.history import (
     set_visibility, toggle_depth_sign as toggle_frame_depth_sign, toggle_keyframe as toggle_frame_keyframe,
 )
 from ..annotation.markup import Markup, Visibility, suggestion_share as markup_suggestion_share
-from ..reconstruction import ReconstructionError, reconstruct_markup
+from ..reconstruction.from_points import ReconstructionError
+from ..workflows import reconstruct_markup
 from .action_error import MarkupActionError
 from .editor_state import Drag
 from .shown_frame import shown_points, sign_set_by_user
@@ -115,7 +116,9 @@ def current_depth_sign(session: MarkupSession, joint: int, shown: int = 0) -> in
     if shown:
         return shown
     try:
-        return int(reconstruct_markup(session.markup, session.frame_time).signs[session.frame, joint]) or 1
+        result = reconstruct_markup(session.markup, session.reconstruction_settings(), session.frame_time,
+                                    frame_indices=session.project.indices)
+        return int(result.signs[session.frame, joint]) or 1
     except (ReconstructionError, ValueError):
         return sign_set_by_user(session, joint) or 1
 

@@ -21,16 +21,13 @@ from pathlib import Path
 
 import numpy as np
 
-from ..annotation.history import Edit, History, apply_edit, array_edit
-from ..annotation.markup import Markup, empty_markup, suggestion_share
+from ..annotation.history import Edit, History, apply_edit
+from ..annotation.markup import Markup, empty_markup
 from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition
-from ..formats import save
 from ..playback import frame_label
-from ..wording import suggestions_left_out
-from ..reconstruction import ReconstructionError, reconstruct_markup
-from ..reconstruction.resample import Resampled, at_source_rate
 from ..project import HISTORY_FILE, Project, load_project, project_frame_time, read_history
-from . import point_edits, shown_frame, skeleton_building, tracking_edits
+from ..workflows import Resampled
+from . import bvh_output, point_edits, shown_frame, skeleton_building, tracking_edits
 from .action_error import MarkupActionError
 from .editor_state import Drag, PendingSuggestion
 from .images import FrameImages
@@ -314,98 +311,22 @@ class MarkupSession:
         except OSError as error:
             raise MarkupActionError(f"could not save {self.project.folder}: {error.strerror or error}") from None
 
-    # ---- reconstruction settings ---------------------------------------------------------------
-
-    def reconstruction_settings(self):
-        from ..reconstruction.settings import markup_settings
-
-        return markup_settings(self.markup)
-
-    def set_reconstruction_settings(self, settings) -> str:
-        """Keep ``settings`` (ReconstructionSettings) with the project."""
-        from ..reconstruction.settings import store_markup_settings
-
-        store_markup_settings(self.markup, settings)
-        self._save(markup_changed=True)  # the document takes its settings with the mark-up
-        return "reconstruction settings saved: " + (settings.camera if settings.fov_degrees is None else
-                                                     f"pinhole camera, {settings.fov_degrees:g} degree field of view")
-
-    # ---- output ---------------------------------------------------------------------------------
+    # ---- reconstruction settings and the BVH (the functions live in bvh_output.py) ---------------
 
     @property
     def frame_time(self) -> float:
         """Seconds between grabbed frames (they may be every k-th frame of the source)."""
         return project_frame_time(self.project)
 
-    def default_bvh_path(self) -> Path:
-        folder = self.project.folder
-        stem = folder.name[: -len(".mocap")] if folder.name.endswith(".mocap") else folder.name
-        return folder / f"{stem or 'motion'}.bvh"
-
-    def camera_motion_needed(self) -> bool:
-        """Whether writing the BVH must first follow the camera through the source (slow)."""
-        from ..stabilize.project_link import camera_motion_pending
-
-        return camera_motion_pending(self.project, self._marked_points())
-
-    def _marked_points(self) -> np.ndarray:
-        return self.markup.present_points
-
-    def camera_setting(self) -> str:
-        from ..stabilize.project_link import stabilize_choice
-
-        return {None: "automatic", True: "on", False: "off"}[stabilize_choice(self.project)]
-
-    def cycle_camera_setting(self) -> str:
-        """Taking the camera's motion out before reconstruction: automatic, on, off, in turn."""
-        from ..stabilize.project_link import set_stabilize_choice, stabilize_choice
-
-        following = {None: True, True: False, False: None}[stabilize_choice(self.project)]
-        set_stabilize_choice(self.project, following)
-        self._save()
-        explained = {"automatic": "when the source is a video whose background can be followed",
-                     "on": "the BVH is refused if the background cannot be followed",
-                     "off": "the points are used as filmed"}
-        setting = self.camera_setting()
-        return f"camera motion taken out before reconstruction: {setting} ({explained[setting]})"
-
-    def write_bvh(self, path: str | Path | None = None, progress=None) -> tuple[Path, list[str]]:
-        """Reconstruct the 3D motion and write it; returns the file and the warnings. The
-        camera's motion is taken out first as the project's setting says (``progress``
-        reports following the camera through the source when it is not cached)."""
-        from ..stabilize.camera_motion import CameraMotionError
-        from ..stabilize.project_link import stabilized_points
-
-        path = Path(path) if path is not None else self.default_bvh_path()
-        if len(self.skeleton.joints) < 2:
-            raise MarkupActionError("a BVH needs a skeleton of at least two joints: add joints first")
-        try:
-            steady = stabilized_points(self.project, self._marked_points(), progress=progress)
-        except CameraMotionError as error:
-            raise MarkupActionError(f"cannot take the camera's motion out: {error.message} "
-                                    "(C sets it to automatic or off)") from None
-        try:
-            result = reconstruct_markup(self.markup, self.frame_time, steady.points if steady.applied else None)
-        except ReconstructionError as error:
-            raise MarkupActionError(f"cannot reconstruct yet: {error}") from None
-        result.warnings[:0] = steady.notes
-        left_out = suggestions_left_out(suggestion_share(self.markup))
-        if left_out is not None:
-            result.warnings.insert(0, left_out)
-        # Irregular grabs are written at the source's rate, the frames between interpolated.
-        timed = at_source_rate(result.motion, self.project.indices, self.project.source.fps)
-        try:
-            save(timed.motion, path)
-        except OSError as error:
-            raise MarkupActionError(f"cannot write {path}: {error.strerror or error}") from None
-        self.written = timed
-        self._flag_for_review(result.near_plane | result.clamped)
-        return path, timed.notes + list(result.warnings)
-
-    def _flag_for_review(self, doubtful: np.ndarray) -> None:
-        """Bones near the image plane (the depth sign is a guess there) and bones drawn
-        longer than they are go on the timeline as frames to review (one undo step)."""
-        doubtful = doubtful & self.markup.present & ~self.markup.review
-        if doubtful.any():
-            self._do(array_edit(self.markup, "flag doubtful depths for review",
-                                {"review": ((slice(None), slice(None)), self.markup.review | doubtful)}))
+    reconstruction_settings = bvh_output.reconstruction_settings
+    set_reconstruction_settings = bvh_output.set_reconstruction_settings
+    camera_setting = bvh_output.camera_setting
+    cycle_camera_setting = bvh_output.cycle_camera_setting
+    default_bvh_path = bvh_output.default_bvh_path
+    snapshot = bvh_output.snapshot
+    camera_motion_needed = bvh_output.camera_motion_needed
+    bvh_target = bvh_output.bvh_target
+    compute_bvh = bvh_output.compute_bvh
+    bvh_written = bvh_output.bvh_written
+    write_bvh = bvh_output.write_bvh
+    _flag_for_review = bvh_output.flag_for_review

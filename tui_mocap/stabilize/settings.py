@@ -1,43 +1,74 @@
-"""What the camera's motion is estimated with: the model and the tracking's constants."""
+"""The user's stabilisation settings: whether the hand-held camera's own motion is taken
+out before reconstruction, and which parts of the picture are kept out of the background.
+
+Stored with the project beside the reconstruction settings (``"stabilize"`` and
+``"stabilize_exclude"`` of project.json's ``"reconstruction"`` block).
+"""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Any
 
-MODELS = ("similarity", "homography", "rotation")
-WORKING_WIDTH = 640  # wider frames are tracked at this width: as exact for a camera's motion, and faster
+Rectangle = tuple[float, float, float, float]  # x, y, width, height in source pixels
+
+
+class StabilizeSettingsError(ValueError):
+    """A stabilisation setting that cannot be used; ``name`` is the setting, ``index`` the
+    rectangle (None for the on/off setting)."""
+
+    def __init__(self, name: str, message: str, index: int | None = None) -> None:
+        super().__init__(f"{name}{'' if index is None else f'[{index}]'}: {message}")
+        self.name, self.message, self.index = name, message, index
 
 
 @dataclass(frozen=True)
-class TrackingSettings:
-    model: str = "similarity"
-    max_corners: int = 200
-    corner_quality: float = 0.01  # of the strongest corner's response: the threshold follows the clip's contrast
-    min_corner_distance: int = 8
-    # A corner must be this many times stronger (OpenCV's minimum eigenvalue, blockSize 3,
-    # 8-bit grey) than the strongest that the picture's own sensor noise gives on a blank
-    # wall: noise corners track nowhere. The floor follows the noise measured in each picture.
-    noise_corner_margin: float = 2.0
-    min_corner_strength: float = 1e-5  # the floor of a picture with no noise at all (rendered)
-    min_corners: int = 12
-    window: int = 21
-    levels: int = 3
-    ransac_threshold: float = 1.0  # pixels at the working resolution
-    min_inliers: int = 10
-    min_inlier_fraction: float = 0.25
-    refresh_fraction: float = 0.5  # re-anchor when fewer of the anchor's corners survive than this
-    max_cut_fraction: float = 0.1  # more failed steps than this (and more than 3): a moving background
-    # Each frame's transform is the previous one moved by the neighbour step, pulled this far
-    # towards the fit to the anchor: the step's low jitter, the anchor's freedom from drift
-    # (a time constant of 1 / reference_pull frames).
-    reference_pull: float = 0.1
-    fov_degrees: float | None = None  # horizontal field of view, for the rotation model
-    working_width: int = WORKING_WIDTH
+class StabilizeSettings:
+    """``stabilize``: True (on: refuse a BVH when the background cannot be followed), False
+    (off: the points as filmed) or None (automatic: on for a video whose background can be
+    followed). ``exclude``: rectangles kept out of the background.
+
+    >>> StabilizeSettings(None, ((0, 0, 10, 5),)).exclude
+    ((0.0, 0.0, 10.0, 5.0),)
+    >>> StabilizeSettings(exclude=((0, 0, -1, 5),))
+    Traceback (most recent call last):
+    ...
+    tui_mocap.stabilize.settings.StabilizeSettingsError: stabilize_exclude[0]: expected [x, y, width, height] with width and height above 0, got [0, 0, -1, 5]
+    """
+
+    stabilize: bool | None = None
+    exclude: tuple[Rectangle, ...] = ()
 
     def __post_init__(self) -> None:
-        if self.model not in MODELS:
-            raise ValueError(f"model must be one of {', '.join(MODELS)}, not {self.model!r}")
-        if self.model == "rotation" and not (self.fov_degrees and 0 < self.fov_degrees < 180):
-            raise ValueError("the rotation model needs the lens's horizontal field of view (0-180 degrees)")
-        if not 0.0 < self.reference_pull <= 1.0:
-            raise ValueError("reference_pull must be in (0, 1]")
+        if self.stabilize is not None and not isinstance(self.stabilize, bool):
+            raise StabilizeSettingsError("stabilize", f"expected true, false or null (automatic), got {self.stabilize!r}")
+        object.__setattr__(self, "exclude", tuple(_rectangle(entry, number) for number, entry in enumerate(self.exclude)))
+
+    @property
+    def setting_name(self) -> str:
+        """The setting in a word.
+
+        >>> StabilizeSettings(True).setting_name
+        'on'
+        """
+        return {None: "automatic", True: "on", False: "off"}[self.stabilize]
+
+    def cycled(self) -> StabilizeSettings:
+        """Automatic, on, off, in turn.
+
+        >>> StabilizeSettings().cycled().cycled().stabilize
+        False
+        """
+        return StabilizeSettings({None: True, True: False, False: None}[self.stabilize], self.exclude)
+
+
+def _rectangle(entry: Any, number: int) -> Rectangle:
+    values = list(entry) if isinstance(entry, (list, tuple)) else None
+    if (values is None or len(values) != 4
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values)
+            or not (values[2] > 0 and values[3] > 0)):
+        raise StabilizeSettingsError("stabilize_exclude", "expected [x, y, width, height] with width and height above 0, "
+                                     f"got {list(entry) if isinstance(entry, (list, tuple)) else entry!r}", number)
+    x, y, width, height = (float(v) for v in values)
+    return x, y, width, height

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..tracking.lucas_kanade import to_gray
 from .geometry import apply_homography, rotation_homography
-from .settings import TrackingSettings
+from .tracking_settings import TrackingSettings
 from .subject_mask import SubjectMask
 
 # The strongest minimum eigenvalue (blockSize 3, 8-bit grey) that Gaussian noise of one grey

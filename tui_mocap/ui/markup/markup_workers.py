@@ -14,9 +14,10 @@ from ...markup_editor.depth_check import ClipDepth
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.tracking_plan import TrackingResult
 from ...progress import progress_line
+from ...workflows import ProjectReconstruction, ProjectSnapshot
 
 Post = Callable[[Message], bool]
-Written = tuple[Path, list[str]]
+Written = tuple[Path, ProjectReconstruction]  # the file and what was reconstructed, for the session to take in
 
 
 class TrackingFinished(Message):
@@ -71,8 +72,10 @@ def track(session: MarkupSession, post: Post) -> None:
     post(TrackingFinished(result))
 
 
-def write_bvh_following_the_camera(session: MarkupSession, post: Post) -> None:
-    """Write the BVH, following the camera through the source first, with progress."""
+def write_bvh_following_the_camera(session: MarkupSession, snapshot: ProjectSnapshot, path: str | None,
+                                   post: Post) -> None:
+    """Write the BVH of ``snapshot``, following the camera through the source first, with
+    progress (it reads only the snapshot); the screen hands the result to the session."""
     last = [-1]
 
     def report(done: int, total: int, _: str) -> None:
@@ -81,7 +84,7 @@ def write_bvh_following_the_camera(session: MarkupSession, post: Post) -> None:
             post(FollowingCamera(progress_line(done, total, "frames: following the camera", width=12)))
 
     try:
-        result: Written | MarkupActionError | MotionFileError = session.write_bvh(progress=report)
+        result: Written | MarkupActionError | MotionFileError = session.compute_bvh(snapshot, path, progress=report)
     except (MarkupActionError, MotionFileError) as error:
         result = error
     post(BvhWritten(result))

@@ -13,11 +13,12 @@ from textual.screen import Screen
 from textual.widgets import Static, Tree
 
 from ...errors import MotionFileError
-from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip
+from ...markup_editor.depth_check import ClipCheck, ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline_cells import frame_states
 from ...playback import Playback, frame_label
 from ...tracking.cuts import Cut
+from ...workflows import ProjectSnapshot
 from ..keys import FittingFooter, KeysAction
 from ..names import SidePanelActions
 from ..vcr import VcrActions
@@ -29,6 +30,7 @@ from .markup_workers import BvhWritten, ClipSolved, ClipUnsolved, FollowingCamer
 from .markup_picture import MarkupPicture
 from .picture_actions import PictureActions
 from .prompted_actions import PromptedActions
+from .prompts import NamePrompt
 from .timeline import Timeline
 from .tree import SkeletonTree
 
@@ -214,17 +216,25 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         if self.following_camera:
             self.notify("following the camera through the source; the BVH is written when it is done", severity="warning")
             return
+        if self.session.read_only:  # the project is another session's: the user names a file outside it
+            self.app.push_screen(NamePrompt("The project is open read-only. Write the BVH to (outside the project):",
+                                            str(self.session.default_bvh_path())),
+                                 lambda path: path is not None and self._write_bvh(path.strip() or None))
+            return
+        self._write_bvh(None)
+
+    def _write_bvh(self, path: str | None) -> None:
         if self.session.camera_motion_needed():
             # Following the camera reads every source frame of the grabbed range: in a thread, with progress.
             self.following_camera = "following the camera..."
             self._info()
-            self._write_in_background()
+            self._write_in_background(self.session.snapshot(), path)
             return
-        self._wrote(self._attempt(self.session.write_bvh, redraw=False))
+        self._wrote(self._attempt(lambda: self.session.write_bvh(path), redraw=False))
 
     @work(thread=True, exclusive=True, group="camera")
-    def _write_in_background(self) -> None:
-        write_bvh_following_the_camera(self.session, self.post_message)
+    def _write_in_background(self, snapshot: ProjectSnapshot, path: str | None) -> None:
+        write_bvh_following_the_camera(self.session, snapshot, path, self.post_message)
 
     def on_following_camera(self, message: FollowingCamera) -> None:
         self.following_camera = message.text
@@ -241,7 +251,7 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         elif isinstance(result, MotionFileError):
             self.notify(str(result), severity="error")
         else:
-            self._wrote(result)
+            self._wrote(self._attempt(lambda: self.session.bvh_written(result), redraw=False))
 
     def _wrote(self, written: object) -> None:
         if written is None:
@@ -249,6 +259,7 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         path, warnings = written
         self.notify(f"wrote {path}" + (f"\n{len(warnings)} warnings: " + "; ".join(warnings) if warnings else ""),
                     timeout=6)
+        self.redraw()  # the doubtful depths are flagged on the timeline now
 
     def action_undo(self) -> None:
         self._say(self._attempt(self.session.undo))
@@ -333,35 +344,21 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         # source: accepting a suggestion changes only it, and brings the point into the solve.
         return b"".join([m.points.tobytes(), m.visibility.tobytes(), m.source.tobytes(), m.depth_signs.tobytes(),
                          m.typed_depth.tobytes(),
-                         "/".join(m.skeleton.names).encode(), repr(self.session.reconstruction_settings()).encode(),
-                         repr((project.settings, project.indices)).encode()])
+                         "/".join(m.skeleton.names).encode(),
+                         repr((project.settings, project.stabilization, project.indices)).encode()])
 
     def _start_solve(self) -> None:
-        import copy
-
         self._solved_for = self._fingerprint()
-        self._solve_in_background(copy.deepcopy(self.session.markup), self.session.frame_time)
+        self._solve_in_background(self.session.snapshot())
 
     @work(thread=True, exclusive=True, group="depth-check")
-    def _solve_in_background(self, markup, frame_time: float) -> None:
-        from ...stabilize.project_link import cached_stabilized_points
-
-        # The camera's motion only from the cache: following it reads the whole source,
-        # which writing the BVH does with a progress bar.
-        steady = cached_stabilized_points(self.session.project, markup.present_points)
+    def _solve_in_background(self, snapshot: ProjectSnapshot) -> None:
         try:
-            clip = solve_clip(markup, frame_time, steady.points if steady.applied else None)
+            check = solve_clip(snapshot)
         except Exception as error:  # a failed check must not end the session the user is marking up
             self.post_message(ClipUnsolved(f"3D check: could not solve the clip ({type(error).__name__}: {error})"))
-            clip = None
-        if steady.applied:
-            subtitle = "root path steadied"
-        elif steady.pending:
-            subtitle = "path as filmed: camera not followed yet"
-        else:
-            subtitle = "root path as filmed"
-        note = "; ".join(steady.notes) + ("; writing the BVH (w) follows the camera" if steady.pending else "")
-        self.post_message(ClipSolved(clip, subtitle, note))
+            check = ClipCheck(None, "", "")
+        self.post_message(ClipSolved(check.clip, check.subtitle, check.note))
 
     def on_clip_unsolved(self, message: ClipUnsolved) -> None:
         self.notify(message.text, severity="error", timeout=6)
@@ -405,7 +402,9 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
             if settings is not None:
                 self._say(self._attempt(lambda: self.session.set_reconstruction_settings(settings)))
 
-        self.app.push_screen(ReconstructionSettingsPrompt(self.session.reconstruction_settings()), chosen)
+        indices = self.session.project.indices
+        self.app.push_screen(ReconstructionSettingsPrompt(self.session.reconstruction_settings(), indices,
+                                                          indices[self.session.frame]), chosen)
 
     def check_action(self, action: str, parameters: tuple[object, ...]) -> bool | None:
         if action == "back":
