@@ -5,17 +5,29 @@ frame with the skeleton drawn in.
 Strips are built once per picture (in the decoding thread) from runs of equal cells with
 one cached Style per colour pair; painting a line is then a lookup, which keeps video at
 15+ frames a second where building Rich renderables per frame does not.
+
+Given the picture's cell keys, the painter repaints only the rows that changed, up to
+their last changed cell: a marker moved or a still background costs the terminal only the
+rows it touches (see :mod:`tui_mocap.video.bandwidth`).
 """
 
 from __future__ import annotations
 
+import fcntl
+import struct
+import sys
+import termios
 from collections.abc import Hashable
 
+import numpy as np
 from rich.segment import Segment
 from rich.style import Style
+from textual.app import App
+from textual.geometry import Region
 from textual.strip import Strip
 from textual.widget import Widget
 
+from ..video.bandwidth import changed_ends
 from ..video.halfblock import UPPER_HALF_BLOCK, CellImage, key_colours
 
 _STYLE_CACHE_LIMIT = 100_000
@@ -73,21 +85,40 @@ class HalfBlockPicture(Widget):
         self._last_painted: Hashable | None = None
         self._padded: list[Strip] = []
         self._padded_for: tuple | None = None
+        self.shown_keys: np.ndarray | None = None  # the cells on the terminal, when known
 
     @property
     def size_shown(self) -> tuple[int, int]:
         """(cols, rows) of the picture shown."""
         return (self._width, len(self._strips)) if self._strips else (0, 0)
 
-    def show(self, key: Hashable, strips: list[Strip], width: int) -> None:
+    def show(self, key: Hashable, strips: list[Strip], width: int, keys: np.ndarray | None = None) -> np.ndarray | None:
+        """Show a picture; with its ``keys``, repaint only what differs from the picture
+        shown in the same place. Returns the row ends repainted (None: all of it)."""
+        ends = None
+        if keys is not None and self.shown_keys is not None and self.shown_keys.shape == keys.shape \
+                and self._width == width and not self.message and self._padded_for is not None:
+            ends = changed_ends(self.shown_keys, keys)
         self.shown_key, self._strips, self._width, self.message = key, strips, width, ""
+        self.shown_keys = keys
         self._padded_for = None
-        self.refresh()
+        if ends is None:
+            self.refresh()
+        else:
+            top, left = self._origin(*self.size)
+            rows = np.flatnonzero(ends)
+            self.refresh(*(Region(0, top + int(row), left + int(ends[row]), 1) for row in rows))
+        return ends
 
     def show_message(self, message: str, key: Hashable | None = None) -> None:
         self.shown_key, self._strips, self.message = key, [], message
+        self.shown_keys = None
         self._padded_for = None
         self.refresh()
+
+    def _origin(self, width: int, height: int) -> tuple[int, int]:
+        """(top, left) of the picture centred in the widget."""
+        return max(0, (height - len(self._strips)) // 2), max(0, (width - self._width) // 2)
 
     def _lines(self, width: int, height: int) -> list[Strip]:
         """The picture padded to the widget, computed once per picture and size."""
@@ -96,8 +127,7 @@ class HalfBlockPicture(Widget):
         blank = self.rich_style
         lines = [Strip.blank(width, blank) for _ in range(height)]
         if self._strips:
-            top = max(0, (height - len(self._strips)) // 2)
-            left = max(0, (width - self._width) // 2)
+            top, left = self._origin(width, height)
             padding = [Segment(" " * left, blank)] if left else []
             for row, strip in enumerate(self._strips[: max(0, height - top)]):
                 lines[top + row] = Strip([*padding, *strip], left + self._width).extend_cell_length(width, blank).crop(0, width)
@@ -110,8 +140,24 @@ class HalfBlockPicture(Widget):
 
     def render_line(self, y: int) -> Strip:
         width, height = self.size
-        if y == 0 and self._last_painted != self.shown_key:
+        if self._last_painted != self.shown_key:  # any row: only changed rows are painted
             self._last_painted = self.shown_key
             self.painted_frames += 1
         lines = self._lines(width, height)
         return lines[y] if 0 <= y < len(lines) else Strip.blank(width, self.rich_style)
+
+
+def terminal_backlog(app: App) -> tuple[int, int]:
+    """(updates queued for the terminal, bytes written but not yet read by its side) as
+    the back-pressure of :class:`~tui_mocap.video.budget.LinkMonitor`. The first is the
+    queue of Textual's writer thread (waiting behind a slow terminal); the second a pty's
+    output queue (TIOCOUTQ), which over SSH is what sshd has not taken yet. (0, 0) where
+    either cannot be read."""
+    writer = getattr(getattr(app, "_driver", None), "_writer_thread", None)
+    queue = getattr(writer, "_queue", None)
+    queued = queue.qsize() if queue is not None else 0
+    try:
+        unread = struct.unpack("i", fcntl.ioctl(sys.__stdout__.fileno(), termios.TIOCOUTQ, b"\0\0\0\0"))[0]
+    except (OSError, ValueError, AttributeError):
+        unread = 0
+    return queued, unread

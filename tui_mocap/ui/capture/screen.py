@@ -33,6 +33,7 @@ from ...video.source import FrameSource, open_source
 from ..halfblock import HalfBlockPicture, cells_to_strips
 from ..keys import FittingFooter, KeysAction
 from ..names import HeaderLine, tighten
+from ..picture_budget import BANDWIDTH_HELP, ScreenBudget
 from ..vcr import VCR_BINDINGS, VcrActions
 from .dialogs import DEFAULT_AMOUNTS, ConfirmScreen, GrabRangeScreen
 from .scrubber import Scrubber
@@ -73,6 +74,7 @@ class PictureReady(Message):
     strips: list[Strip]
     width: int
     error: str | None
+    keys: np.ndarray | None = None  # the cells, so that the painter repaints only what changed
 
 
 class PictureResized(Message):
@@ -86,6 +88,7 @@ class ResizingPicture(HalfBlockPicture):
 
 class CaptureScreen(VcrActions, KeysAction, Screen):
     BINDINGS = CAPTURE_BINDINGS
+    HELP_EXTRA = [BANDWIDTH_HELP]
     DEFAULT_CSS = """
     CaptureScreen #info, CaptureScreen #status { height: 1; background: $panel; color: $text; padding: 0 1; }
     CaptureScreen ContentSwitcher { height: 1fr; }
@@ -108,6 +111,8 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
         self._range_choice = ("step", DEFAULT_AMOUNTS["step"])
         self._status_shown = ""
         self.steady = SteadyPicture(self)
+        self.picture_budget: ScreenBudget | None = None  # made on mount, when the terminal is known
+        self._budget_header = ""
 
     # -- layout
     def compose(self) -> ComposeResult:
@@ -133,9 +138,12 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
             source = info.path.name
             details = [f"{info.width}x{info.height}", f"{info.fps:.4g} fps", *([info.codec] if info.codec else []),
                        f"{info.frame_count} frames"]
+        if self._budget_header:
+            details.insert(0, self._budget_header)
         self.query_one(HeaderLine).set_parts(self.project.folder.name, f"← {source}", details)
 
     def on_mount(self) -> None:
+        self.picture_budget = ScreenBudget(self.app)
         self._show_header()
         for warning in self.source.warnings:
             self.notify(warning, title=self.source.info.path.name, severity="warning", timeout=10)
@@ -227,23 +235,40 @@ class CaptureScreen(VcrActions, KeysAction, Screen):
             picture = self.query_one("#source-picture", HalfBlockPicture)
             index = self.playback.frame
             key = ("source", index)
+            if self.picture_budget is not None and not self.picture_budget.may_send(self.playback.playing):
+                return  # over budget or the terminal is behind: this frame is skipped
             load = lambda: self.source.read(index)  # noqa: E731
             key, load = self.steady.wrap(key, load, index)
         cols, rows = fit_cells(self.source.info.width, self.source.info.height, picture.size.width, picture.size.height)
+        if self.view == "source" and self.picture_budget is not None:
+            cols, rows = self.picture_budget.cells_for(cols, rows)
         if cols and rows and (picture.shown_key != key or picture.message or picture.size_shown != (cols, rows)):
             self.fetcher.request(PictureRequest(key, load, cols, rows))
 
     def _deliver(self, request: PictureRequest, cells: CellImage | None, error: str | None) -> None:
-        strips = cells_to_strips(cells) if cells is not None else []
-        self.post_message(PictureReady(request.key, strips, request.cols, error))
+        """In the decoding thread: strips of the picture, reduced to the budget's quality
+        (over what the painter shows) when it is the source playing."""
+        if cells is None:
+            self.post_message(PictureReady(request.key, [], request.cols, error))
+            return
+        if request.key[0] == "source" and self.picture_budget is not None:
+            strips, keys = self.picture_budget.reduce(cells)
+        else:
+            strips, keys = cells_to_strips(cells), cells.keys
+        self.post_message(PictureReady(request.key, strips, request.cols, error, keys))
 
     def on_picture_ready(self, message: PictureReady) -> None:
         kind = message.key[0] if isinstance(message.key, tuple) else ""
         picture = self.query_one("#saved-picture" if kind == "saved" else "#source-picture", HalfBlockPicture)
         if message.error:
             picture.show_message(message.error, message.key)
-        else:
-            picture.show(message.key, message.strips, message.width)
+            return
+        ends = picture.show(message.key, message.strips, message.width, message.keys)
+        if kind == "source" and self.picture_budget is not None:
+            self.picture_budget.shown(message.keys, ends)
+            if (header := self.picture_budget.header()) != self._budget_header:
+                self._budget_header = header
+                self._show_header()
 
     def on_picture_resized(self, message: PictureResized) -> None:
         self._request_picture()

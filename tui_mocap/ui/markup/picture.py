@@ -1,5 +1,10 @@
 """The frame with its skeleton as half-block cells; mouse presses and drags become source
-points (the core's viewport does the mapping)."""
+points (the core's viewport does the mapping).
+
+Only the rows that changed are sent to the terminal (a marker moved costs a few rows), and
+while the screen plays, frames keep within the bandwidth budget (:mod:`..picture_budget`):
+skipped when over it, reduced in colour when twelve a second would not fit.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +16,7 @@ from textual.message import Message
 from ...markup_editor.overlay import SkeletonOverlay, render_markup_view
 from ...markup_editor.viewport import Viewport
 from ..halfblock import HalfBlockPicture, cells_to_strips
+from ..picture_budget import ScreenBudget
 
 _pictures = count()
 
@@ -49,6 +55,10 @@ class MarkupPicture(HalfBlockPicture):
         self._image = None
         self._overlay: SkeletonOverlay | None = None
         self._dragging = False
+        self.budget: ScreenBudget | None = None  # made on mount, when the terminal is known
+
+    def on_mount(self) -> None:
+        self.budget = ScreenBudget(self.app)
 
     @property
     def has_image(self) -> bool:
@@ -68,8 +78,15 @@ class MarkupPicture(HalfBlockPicture):
             return
         if (self.view.cols, self.view.rows) != (width, height):
             self.view = self.view.resized(width, height)
+        playback = getattr(self.screen, "playback", None)
+        if self.budget is not None and not self.budget.may_send(bool(getattr(playback, "playing", False))):
+            return  # over budget while playing: this frame is skipped
         cells = render_markup_view(self._image, self.view, self._overlay)
-        self.show(next(_pictures), cells_to_strips(cells), cells.cols)
+        if self.budget is None:
+            self.show(next(_pictures), cells_to_strips(cells), cells.cols, cells.keys)
+            return
+        strips, keys = self.budget.reduce(cells)
+        self.budget.shown(keys, self.show(next(_pictures), strips, cells.cols, keys))
 
     def on_resize(self, event: events.Resize) -> None:
         self._rebuild()

@@ -1,0 +1,204 @@
+"""How many bytes of pictures a second the terminal may receive, and which frames.
+
+:class:`PictureBudget` paces pictures with a token bucket: a frame may be sent while the
+bucket is not in debt, and its bytes are taken out. It keeps full pictures and drops frames
+first; only when the budget would show fewer than :data:`MIN_FPS` frames a second does it
+step down the quality ladder of :func:`.bandwidth.ladder` (and up again with room to
+spare). :class:`LinkMonitor` lowers the budget while the link does not keep up: writes
+queued behind the terminal (back-pressure) halve it at once, a second without raises it
+again, additive increase and multiplicative decrease as a network does.
+
+Times come from the caller (a monotonic clock), so everything here is testable without
+sleeping.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+from .bandwidth import Quality, ladder, parse_bandwidth
+
+KIB = 1024
+DEFAULT_RATE = 250 * KIB  # bytes/s of pictures at REFERENCE_CELLS
+REFERENCE_CELLS = 120 * 40
+MIN_FPS = 12.0  # below this the picture is reduced rather than the frame rate
+UPGRADE_MARGIN = 1.4  # step up only when the better picture would still show 1.4 x MIN_FPS
+STEP_DOWN_AFTER, STEP_UP_AFTER = 0.4, 2.0  # seconds between quality changes
+BURST_SECONDS = 0.25  # the bucket holds at most this much of the rate
+ENVIRONMENT_VARIABLE = "TUI_MOCAP_BANDWIDTH"
+
+# Back-pressure: writes still queued for the terminal at a tick, or this many bytes the
+# terminal side has not read yet (a pty's output queue), mean the link is behind.
+BACKLOG_BYTES = 4 * KIB
+DECREASE, INCREASE = 0.7, 1.1
+DECREASE_EVERY, INCREASE_AFTER = 0.3, 1.0  # seconds
+FLOOR_RATE = 8 * KIB
+
+
+def default_rate(cols: int, rows: int) -> int:
+    """The default budget for a terminal of ``cols`` x ``rows``: 250 KiB/s at 120x40,
+    proportionally less for a smaller one (a larger one gets no more: the link does not
+    grow with the window).
+
+    >>> default_rate(120, 40) // KIB, default_rate(80, 24) // KIB, default_rate(200, 60) // KIB
+    (250, 100, 250)
+    """
+    return int(DEFAULT_RATE * min(1.0, cols * rows / REFERENCE_CELLS))
+
+
+def configured_rate(setting: str | None, cols: int, rows: int) -> int:
+    """Bytes/s from a ``--bandwidth`` setting, else the environment variable, else the
+    default for the terminal; 0 means no budget. Raises ValueError for a bad setting.
+
+    >>> configured_rate("100k", 80, 24), configured_rate("off", 80, 24)
+    (102400, 0)
+    """
+    text = setting if setting is not None else os.environ.get(ENVIRONMENT_VARIABLE)
+    if text is None or not text.strip():
+        return default_rate(cols, rows)
+    return parse_bandwidth(text)
+
+
+def describe_rate(rate: float) -> str:
+    """A rate in the words of the header.
+
+    >>> describe_rate(256000), describe_rate(1.5 * 1024 * 1024)
+    ('250 KiB/s', '1.5 MiB/s')
+    """
+    return f"{rate / KIB / KIB:.2g} MiB/s" if rate >= KIB * KIB else f"{rate / KIB:.0f} KiB/s"
+
+
+class LinkMonitor:
+    """The rate the link is believed to carry, from the back-pressure seen at each tick."""
+
+    def __init__(self, ceiling: float) -> None:
+        self.ceiling = ceiling
+        self.rate = ceiling
+        self.congested = False
+        self._last_decrease = float("-inf")
+        self._clear_since: float | None = None
+
+    @property
+    def limiting(self) -> bool:
+        return self.rate < self.ceiling
+
+    def observe(self, now: float, queued_writes: int, unread_bytes: int = 0) -> bool:
+        """Note the backlog at ``now``; True while the link is behind (send nothing new).
+
+        >>> link = LinkMonitor(100_000)
+        >>> link.observe(0.0, 3), link.rate
+        (True, 70000.0)
+        >>> [link.observe(t, 0) for t in (0.5, 1.6)], round(link.rate)
+        ([False, False], 77000)
+        """
+        self.congested = queued_writes > 0 or unread_bytes > BACKLOG_BYTES
+        if self.congested:
+            self._clear_since = None
+            if now - self._last_decrease >= DECREASE_EVERY:
+                self.rate = max(FLOOR_RATE, self.rate * DECREASE)
+                self._last_decrease = now
+        else:
+            if self._clear_since is None:
+                self._clear_since = now
+            elif now - self._clear_since >= INCREASE_AFTER and self.rate < self.ceiling:
+                self.rate = min(self.ceiling, self.rate * INCREASE)
+                self._clear_since = now
+        return self.congested
+
+
+@dataclass
+class BudgetState:
+    """What the header says: the quality shown and, when reduced, why."""
+
+    quality: Quality
+    reduced: bool
+    reason: str
+
+    def header(self) -> str:
+        """The header's words, empty when the picture is not reduced.
+
+        >>> BudgetState(Quality(8, 2), True, "budget 250 KiB/s").header()
+        'picture reduced (8 levels): budget 250 KiB/s'
+        """
+        return f"picture reduced ({self.quality.describe()}): {self.reason}" if self.reduced else ""
+
+
+class PictureBudget:
+    """Paces pictures within ``rate`` bytes/s (0: no budget) and picks their quality."""
+
+    def __init__(self, rate: float, colour_system: str = "truecolor") -> None:
+        self.rate = rate
+        self.steps = ladder(colour_system)
+        self.colour_system = colour_system
+        self.level = 0
+        self.link = LinkMonitor(rate) if rate else None
+        self._tokens = 0.0
+        self._filled_at: float | None = None
+        self._frame_bytes: dict[int, float] = {}
+        self._changed_at = float("-inf")
+        self.sent_frames = 0
+        self.held_frames = 0
+
+    @property
+    def quality(self) -> Quality:
+        return self.steps[self.level] if self.rate else Quality()
+
+    @property
+    def effective_rate(self) -> float:
+        """The budget, or less while the link is behind."""
+        return min(self.rate, self.link.rate) if self.link else float("inf")
+
+    def may_send(self, now: float, queued_writes: int = 0, unread_bytes: int = 0) -> bool:
+        """Whether a new picture may go out at ``now`` (the bucket is not in debt and the
+        terminal is not behind)."""
+        if not self.rate:
+            return True
+        assert self.link is not None
+        congested = self.link.observe(now, queued_writes, unread_bytes)
+        self._refill(now)
+        allowed = not congested and self._tokens >= 0
+        if not allowed:
+            self.held_frames += 1
+        return allowed
+
+    def spent(self, now: float, nbytes: int) -> None:
+        """A picture of ``nbytes`` went out at ``now``; adapt the quality to what it cost."""
+        self.sent_frames += 1
+        if not self.rate or nbytes <= 0:
+            return
+        self._refill(now)
+        self._tokens -= nbytes
+        previous = self._frame_bytes.get(self.level)
+        self._frame_bytes[self.level] = nbytes if previous is None else 0.7 * previous + 0.3 * nbytes
+        self._adapt(now)
+
+    def state(self) -> BudgetState:
+        quality = self.quality
+        if self.link is not None and self.link.limiting:
+            reason = f"the link carries about {describe_rate(self.link.rate)}"
+        else:
+            reason = f"budget {describe_rate(self.rate)}"
+        return BudgetState(quality, self.level > 0 or (self.link is not None and self.link.limiting), reason)
+
+    def _refill(self, now: float) -> None:
+        if self._filled_at is None:
+            self._filled_at = now
+        rate = self.effective_rate
+        self._tokens = min(rate * BURST_SECONDS, self._tokens + rate * (now - self._filled_at))
+        self._filled_at = now
+
+    def _adapt(self, now: float) -> None:
+        """Step down when this quality cannot show MIN_FPS, up when the better one could
+        with a margin (its cost as last measured, or guessed from this one)."""
+        rate, cost = self.effective_rate, self._frame_bytes[self.level]
+        if rate / cost < MIN_FPS and self.level < len(self.steps) - 1:
+            if now - self._changed_at >= STEP_DOWN_AFTER:
+                self.level += 1
+                self._changed_at = now
+        elif self.level > 0 and now - self._changed_at >= STEP_UP_AFTER:
+            better = self._frame_bytes.get(self.level - 1, 1.6 * cost)
+            if rate / better >= UPGRADE_MARGIN * MIN_FPS:
+                self.level -= 1
+                self._changed_at = now
+                self._frame_bytes.pop(self.level, None)  # measure it afresh
