@@ -80,6 +80,11 @@ def child(video: Path, mode: str, seconds: float, speed: float, report: Path) ->
                 end = time.monotonic()
                 result.update(painted=picture.painted_frames - painted, delivered=delivered[0] - before,
                               start=start, end=end, cpu=(_cpu() - cpu) / (end - start))
+                if (budget := getattr(screen, "picture_budget", None)) is not None:  # bench_bandwidth.py reads these
+                    state = budget.budget
+                    result["budget"] = {"level": state.level, "quality": state.quality.describe(), "rate": state.rate,
+                                        "effective_rate": state.effective_rate, "sent": state.sent_frames,
+                                        "held": state.held_frames, "header": budget.header()}
             else:
                 result["rss_before_kib"] = _rss_kib()
                 order = list(range(source.info.frame_count))

@@ -90,13 +90,16 @@ def dither_offsets(rows: int, cols: int, levels: int) -> np.ndarray:
 @dataclass(frozen=True)
 class Quality:
     """How a picture is reduced: colour levels per channel, the tolerance (5-bit units)
-    under which a cell keeps what it shows, ordered dithering, the picture's linear scale."""
+    under which a cell keeps what it shows (past half a level's step, so that a value
+    wavering about a boundary does not flip), ordered dithering, the picture's linear scale,
+    wide cells; ``cost`` is what it was seen to cost against the top of its ladder."""
 
     levels: int = 32
     hold: int = 0
     dither: bool = False
     scale: float = 1.0
     pairs: bool = False
+    cost: float = 1.0
 
     def describe(self) -> str:
         """Short words for the header.
@@ -228,19 +231,23 @@ def reduce_picture(shown: np.ndarray | None, keys: np.ndarray, quality: Quality,
 
 
 def ladder(colour_system: str) -> tuple[Quality, ...]:
-    """The steps from the full picture down, cheapest last (measured on the corpus videos,
-    bench/bench_bandwidth.py: each step takes 15-45% off a frame). A 256-colour terminal
-    starts at the cube's six levels (it shows no more); wide cells, then a smaller
-    picture, come when colours alone no longer pay for twelve frames a second.
+    """The steps from the full picture down, cheapest last. A 256-colour terminal starts
+    at the cube's six levels (it shows no more); wide cells, then a smaller picture, come
+    when colours alone no longer pay for twelve frames a second. Each step's ``cost`` is
+    the mean over the two corpus videos of its bytes a frame against the top step
+    (bench/bench_bandwidth.py); the budget uses it only to guess how far to step before
+    it has measured the step itself.
 
     >>> [q.levels for q in ladder("256")]
     [6, 6, 6, 4, 4, 3]
     """
-    tail = (Quality(CUBE_LEVELS, 3), Quality(CUBE_LEVELS, 3, pairs=True), Quality(4, 4, pairs=True),
-            Quality(4, 4, scale=0.75, pairs=True), Quality(3, 5, scale=0.5, pairs=True))
     if colour_system == "truecolor":
-        return (Quality(), Quality(16, 1), Quality(8, 2), *tail)
-    return (Quality(CUBE_LEVELS), *tail)
+        return (Quality(), Quality(16, 2, cost=0.68), Quality(8, 3, cost=0.5), Quality(CUBE_LEVELS, 4, cost=0.42),
+                Quality(CUBE_LEVELS, 4, pairs=True, cost=0.25), Quality(4, 6, pairs=True, cost=0.22),
+                Quality(4, 6, scale=0.75, pairs=True, cost=0.13), Quality(3, 8, scale=0.5, pairs=True, cost=0.05))
+    return (Quality(CUBE_LEVELS), Quality(CUBE_LEVELS, 4, cost=0.87), Quality(CUBE_LEVELS, 4, pairs=True, cost=0.55),
+            Quality(4, 6, pairs=True, cost=0.5), Quality(4, 6, scale=0.75, pairs=True, cost=0.3),
+            Quality(3, 8, scale=0.5, pairs=True, cost=0.12))
 
 
 _RATE = re.compile(r"^\s*(\d+(?:\.\d+)?)\s*([kKmM]?)(?:i?B)?(?:/s)?\s*$")

@@ -25,14 +25,19 @@ REFERENCE_CELLS = 120 * 40
 MIN_FPS = 12.0  # below this the picture is reduced rather than the frame rate
 UPGRADE_MARGIN = 1.4  # step up only when the better picture would still show 1.4 x MIN_FPS
 STEP_DOWN_AFTER, STEP_UP_AFTER = 0.4, 2.0  # seconds between quality changes
+MEASURED_FRAMES = 2  # frames measured at a quality before it is judged
 BURST_SECONDS = 0.25  # the bucket holds at most this much of the rate
 ENVIRONMENT_VARIABLE = "TUI_MOCAP_BANDWIDTH"
 
-# Back-pressure: writes still queued for the terminal at a tick, or this many bytes the
-# terminal side has not read yet (a pty's output queue), mean the link is behind.
+# Back-pressure: writes still queued for the terminal, or this many bytes its side has not
+# read yet (a pty's output queue), for BACKLOG_SECONDS on end mean the link is behind; a
+# terminal that keeps up drains even a whole picture within a few milliseconds.
 BACKLOG_BYTES = 4 * KIB
-DECREASE, INCREASE = 0.7, 1.1
-DECREASE_EVERY, INCREASE_AFTER = 0.3, 1.0  # seconds
+BACKLOG_SECONDS = 0.1
+# One decrease when a backlog sets in, another each DECREASE_EVERY while it lasts (a backlog
+# takes a while to drain even once the rate is right); an increase each INCREASE_AFTER without.
+DECREASE, INCREASE = 0.7, 1.25
+DECREASE_EVERY, INCREASE_AFTER = 1.0, 0.5  # seconds
 FLOOR_RATE = 8 * KIB
 
 
@@ -78,24 +83,33 @@ class LinkMonitor:
         self.congested = False
         self._last_decrease = float("-inf")
         self._clear_since: float | None = None
+        self._backlog_since: float | None = None
 
     @property
     def limiting(self) -> bool:
         return self.rate < self.ceiling
 
     def observe(self, now: float, queued_writes: int, unread_bytes: int = 0) -> bool:
-        """Note the backlog at ``now``; True while the link is behind (send nothing new).
+        """Note the backlog at ``now``; True while there is one (send nothing new until
+        it drains). A backlog that lasts BACKLOG_SECONDS lowers the rate.
 
         >>> link = LinkMonitor(100_000)
-        >>> link.observe(0.0, 3), link.rate
-        (True, 70000.0)
-        >>> [link.observe(t, 0) for t in (0.5, 1.6)], round(link.rate)
-        ([False, False], 77000)
+        >>> link.observe(0.0, 3), link.rate, link.observe(0.2, 2), link.observe(0.5, 2), link.rate
+        (True, 100000, True, True, 70000.0)
+        >>> [link.observe(t, 0) for t in (0.6, 1.1)], round(link.rate)
+        ([False, False], 87500)
         """
-        self.congested = queued_writes > 0 or unread_bytes > BACKLOG_BYTES
+        backlog = queued_writes > 0 or unread_bytes > BACKLOG_BYTES
+        if backlog:
+            if self._backlog_since is None:
+                self._backlog_since = now
+        else:
+            self._backlog_since = None
+        was_congested = self.congested
+        self.congested = self._backlog_since is not None and now - self._backlog_since >= BACKLOG_SECONDS
         if self.congested:
             self._clear_since = None
-            if now - self._last_decrease >= DECREASE_EVERY:
+            if not was_congested or now - self._last_decrease >= DECREASE_EVERY:
                 self.rate = max(FLOOR_RATE, self.rate * DECREASE)
                 self._last_decrease = now
         else:
@@ -104,7 +118,7 @@ class LinkMonitor:
             elif now - self._clear_since >= INCREASE_AFTER and self.rate < self.ceiling:
                 self.rate = min(self.ceiling, self.rate * INCREASE)
                 self._clear_since = now
-        return self.congested
+        return backlog
 
 
 @dataclass
@@ -135,7 +149,8 @@ class PictureBudget:
         self.link = LinkMonitor(rate) if rate else None
         self._tokens = 0.0
         self._filled_at: float | None = None
-        self._frame_bytes: dict[int, float] = {}
+        self._frame_bytes: dict[int, float] = {}  # bytes a changed frame costs, per ladder step
+        self._measured = 0  # frames measured since the last change of quality
         self._changed_at = float("-inf")
         self.sent_frames = 0
         self.held_frames = 0
@@ -155,9 +170,9 @@ class PictureBudget:
         if not self.rate:
             return True
         assert self.link is not None
-        congested = self.link.observe(now, queued_writes, unread_bytes)
+        backlog = self.link.observe(now, queued_writes, unread_bytes)
         self._refill(now)
-        allowed = not congested and self._tokens >= 0
+        allowed = not backlog and self._tokens >= 0
         if not allowed:
             self.held_frames += 1
         return allowed
@@ -169,6 +184,9 @@ class PictureBudget:
             return
         self._refill(now)
         self._tokens -= nbytes
+        self._measured += 1
+        if self._measured == 1 and self._changed_at > float("-inf"):
+            return  # the first frame after a change repaints every cell: not what this step costs
         previous = self._frame_bytes.get(self.level)
         self._frame_bytes[self.level] = nbytes if previous is None else 0.7 * previous + 0.3 * nbytes
         self._adapt(now)
@@ -188,17 +206,27 @@ class PictureBudget:
         self._tokens = min(rate * BURST_SECONDS, self._tokens + rate * (now - self._filled_at))
         self._filled_at = now
 
+    def _predicted(self, level: int) -> float:
+        """Bytes a changed frame would cost at ``level``: as last measured there, else
+        scaled from this step by the ladder's costs."""
+        measured = self._frame_bytes.get(level)
+        if measured is not None:
+            return measured
+        return self._frame_bytes[self.level] * self.steps[level].cost / self.steps[self.level].cost
+
     def _adapt(self, now: float) -> None:
-        """Step down when this quality cannot show MIN_FPS, up when the better one could
-        with a margin (its cost as last measured, or guessed from this one)."""
-        rate, cost = self.effective_rate, self._frame_bytes[self.level]
-        if rate / cost < MIN_FPS and self.level < len(self.steps) - 1:
-            if now - self._changed_at >= STEP_DOWN_AFTER:
-                self.level += 1
-                self._changed_at = now
+        """Step down, at once to the first step predicted to show MIN_FPS, when this one
+        cannot; step up one when the better one could with a margin."""
+        rate, last = self.effective_rate, len(self.steps) - 1
+        if rate / self._frame_bytes[self.level] < MIN_FPS and self.level < last:
+            if now - self._changed_at >= STEP_DOWN_AFTER and self._measured >= MEASURED_FRAMES:
+                fitting = [j for j in range(self.level + 1, last + 1) if rate / self._predicted(j) >= MIN_FPS]
+                self._change(now, fitting[0] if fitting else last)
         elif self.level > 0 and now - self._changed_at >= STEP_UP_AFTER:
-            better = self._frame_bytes.get(self.level - 1, 1.6 * cost)
-            if rate / better >= UPGRADE_MARGIN * MIN_FPS:
-                self.level -= 1
-                self._changed_at = now
-                self._frame_bytes.pop(self.level, None)  # measure it afresh
+            if rate / self._predicted(self.level - 1) >= UPGRADE_MARGIN * MIN_FPS:
+                self._change(now, self.level - 1)
+
+    def _change(self, now: float, level: int) -> None:
+        self.level = level
+        self._changed_at, self._measured = now, 0
+        self._frame_bytes.pop(self.level, None)  # measured afresh: the footage has moved on

@@ -4,6 +4,7 @@ the current frame; click or drag to go anywhere."""
 from __future__ import annotations
 
 from collections.abc import Iterable
+from itertools import groupby
 
 from rich.text import Text
 from textual import events
@@ -58,13 +59,19 @@ class Scrubber(Widget):
     def update_state(self, frame_count: int, current: int, mark_in: int | None, mark_out: int | None, grabbed: list[int]) -> None:
         state = (frame_count, current, mark_in, mark_out, grabbed)
         if state != (self.frame_count, self.current, self.mark_in, self.mark_out, self.grabbed):
+            before = self._glyphs()
             self.frame_count, self.current, self.mark_in, self.mark_out, self.grabbed = frame_count, current, mark_in, mark_out, list(grabbed)
-            self.refresh()
+            if self._glyphs() != before:  # playing moves the dot one column every few frames
+                self.refresh()
+
+    def _glyphs(self) -> list[tuple[str, str]]:
+        return scrubber_glyphs(self.size.width, self.frame_count, self.current, self.mark_in, self.mark_out, self.grabbed)
 
     def render(self) -> Text:
+        # One span per run of a role: the terminal gets one colour sequence per run, not per cell.
         text = Text(no_wrap=True, overflow="crop")
-        for glyph, role in scrubber_glyphs(self.size.width, self.frame_count, self.current, self.mark_in, self.mark_out, self.grabbed):
-            text.append(glyph, self.ROLE_STYLES[role])
+        for (glyph, role), run in groupby(self._glyphs()):
+            text.append(glyph * len(list(run)), self.ROLE_STYLES[role])
         return text
 
     def _seek_to(self, x: int) -> None:
