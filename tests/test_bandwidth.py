@@ -6,24 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tui_mocap.video.bandwidth import (
-    RUN_BYTES,
-    Quality,
-    changed_ends,
-    estimate_bytes,
-    ladder,
-    parse_bandwidth,
-    quantise,
-    reduce_picture,
-)
-from tui_mocap.video.budget import (
-    KIB,
-    MIN_FPS,
-    LinkMonitor,
-    PictureBudget,
-    configured_rate,
-    default_rate,
-)
+from tui_mocap.bandwidth_setting import KIB, configured_rate, default_rate, parse_bandwidth
+from tui_mocap.video.bandwidth import RUN_BYTES, Quality, changed_ends, estimate_bytes, ladder, quantise, reduce_picture
+from tui_mocap.video.budget import MIN_FPS, LinkMonitor, PictureBudget
 from tui_mocap.video.halfblock import fit_cells, to_cells
 
 COLS, ROWS = 120, 34  # the capture picture at 120x40
@@ -206,7 +191,7 @@ def test_back_pressure_lowers_the_rate_until_the_writes_keep_up() -> None:
     worst = play_into(terminal, budget, 0.0, 10.0)
     assert worst < 0.5  # a key typed now reaches the screen within half a second
     assert budget.link is not None and budget.link.rate < 150 * KIB
-    assert "link carries about" in budget.state().header()
+    assert "picture reduced: link ~" in budget.state().header()
 
 
 def test_the_rate_comes_back_when_the_link_does() -> None:

@@ -13,6 +13,7 @@ from collections.abc import Callable, Sequence
 from functools import partial
 from pathlib import Path
 
+from .bandwidth_setting import add_bandwidth_option
 from .errors import MotionFileError
 from .wording import counted
 
@@ -874,6 +875,7 @@ def build_parser() -> argparse.ArgumentParser:
     annotate.add_argument("source", metavar="SOURCE", help="video file, folder of images, or an existing project folder to resume")
     annotate.add_argument("-o", "--project", metavar="DIR", help="project folder (default: NAME.mocap in the working folder)")
     annotate.add_argument("--read-only", action="store_true", help="look without changing anything (another session may hold the project)")
+    add_bandwidth_option(annotate)
     annotate.set_defaults(handler=cmd_annotate)
 
     renderers = ["braille", "ascii", "matplotlib"]
@@ -900,6 +902,7 @@ def build_parser() -> argparse.ArgumentParser:
     markup = commands.add_parser("markup", help="mark up the skeleton on a project's frames and write BVH (the mark-up screen)")
     markup.add_argument("project", metavar="PROJECT", help="a NAME.mocap project folder with grabbed frames")
     markup.add_argument("--read-only", action="store_true", help="look without changing anything (another session may hold the project)")
+    add_bandwidth_option(markup)
     markup.set_defaults(handler=cmd_markup)
     return parser
 

@@ -15,7 +15,8 @@ from textual.app import App
 from textual.strip import Strip
 
 from ..video.bandwidth import Quality, estimate_bytes, reduce_picture
-from ..video.budget import PictureBudget, configured_rate
+from ..bandwidth_setting import configured_rate
+from ..video.budget import PictureBudget
 from ..video.halfblock import CellImage
 from .halfblock import cells_to_strips, terminal_backlog
 

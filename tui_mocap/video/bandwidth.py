@@ -7,15 +7,14 @@ cheaper by (a) repainting only the rows that changed, up to their last changed c
 coarser colours, so that neighbouring cells share one sequence and small changes (noise,
 compression) no longer change a cell, and (c) holding a cell whose new colour is within a
 tolerance of the one shown. :func:`reduce_picture` does all three on the packed keys of
-:mod:`.halfblock`; :class:`PictureBudget` (in :mod:`.budget`) decides how far to go and when
-a frame may be sent at all.
+:mod:`.halfblock`; :class:`~.budget.PictureBudget` decides how far to go and when a frame
+may be sent at all.
 
 Plain numpy, no terminal: the painter turns keys into text.
 """
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -248,25 +247,3 @@ def ladder(colour_system: str) -> tuple[Quality, ...]:
     return (Quality(CUBE_LEVELS), Quality(CUBE_LEVELS, 4, cost=0.87), Quality(CUBE_LEVELS, 4, pairs=True, cost=0.55),
             Quality(4, 6, pairs=True, cost=0.5), Quality(4, 6, scale=0.75, pairs=True, cost=0.3),
             Quality(3, 8, scale=0.5, pairs=True, cost=0.12))
-
-
-_RATE = re.compile(r"^\s*(\d+(?:\.\d+)?)\s*([kKmM]?)(?:i?B)?(?:/s)?\s*$")
-
-
-def parse_bandwidth(text: str) -> int:
-    """Bytes per second of a setting like ``250k``, ``1.5M`` or ``80000`` (k = 1024 bytes);
-    ``0`` or ``off`` turns the budget off (returns 0). Raises ValueError saying what was
-    expected.
-
-    >>> parse_bandwidth("250k"), parse_bandwidth("1M"), parse_bandwidth("off")
-    (256000, 1048576, 0)
-    """
-    if text.strip().lower() in ("off", "none", "0"):
-        return 0
-    match = _RATE.match(text)
-    if not match:
-        raise ValueError(f"bandwidth {text!r}: expected bytes per second such as 250k, 1.5M or 80000, or off")
-    value = float(match.group(1)) * {"": 1, "k": 1024, "m": 1024 * 1024}[match.group(2).lower()]
-    if value < 8 * 1024:
-        raise ValueError(f"bandwidth {text!r}: at least 8k is needed to show a picture at all")
-    return int(value)

@@ -4,9 +4,9 @@
 bucket is not in debt, and its bytes are taken out. It keeps full pictures and drops frames
 first; only when the budget would show fewer than :data:`MIN_FPS` frames a second does it
 step down the quality ladder of :func:`.bandwidth.ladder` (and up again with room to
-spare). :class:`LinkMonitor` lowers the budget while the link does not keep up: writes
-queued behind the terminal (back-pressure) halve it at once, a second without raises it
-again, additive increase and multiplicative decrease as a network does.
+spare). :class:`LinkMonitor` holds pictures while writes are queued behind the terminal
+(back-pressure) and lowers the budget when such a backlog lasts: down by a factor at once,
+up by steps while none is seen, as a network's congestion control does.
 
 Times come from the caller (a monotonic clock), so everything here is testable without
 sleeping.
@@ -14,20 +14,16 @@ sleeping.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 
-from .bandwidth import Quality, ladder, parse_bandwidth
+from ..bandwidth_setting import KIB, describe_rate
+from .bandwidth import Quality, ladder
 
-KIB = 1024
-DEFAULT_RATE = 250 * KIB  # bytes/s of pictures at REFERENCE_CELLS
-REFERENCE_CELLS = 120 * 40
 MIN_FPS = 12.0  # below this the picture is reduced rather than the frame rate
 UPGRADE_MARGIN = 1.4  # step up only when the better picture would still show 1.4 x MIN_FPS
 STEP_DOWN_AFTER, STEP_UP_AFTER = 0.4, 2.0  # seconds between quality changes
 MEASURED_FRAMES = 2  # frames measured at a quality before it is judged
 BURST_SECONDS = 0.25  # the bucket holds at most this much of the rate
-ENVIRONMENT_VARIABLE = "TUI_MOCAP_BANDWIDTH"
 
 # Back-pressure: writes still queued for the terminal, or this many bytes its side has not
 # read yet (a pty's output queue), for BACKLOG_SECONDS on end mean the link is behind; a
@@ -39,39 +35,6 @@ BACKLOG_SECONDS = 0.1
 DECREASE, INCREASE = 0.7, 1.25
 DECREASE_EVERY, INCREASE_AFTER = 1.0, 0.5  # seconds
 FLOOR_RATE = 8 * KIB
-
-
-def default_rate(cols: int, rows: int) -> int:
-    """The default budget for a terminal of ``cols`` x ``rows``: 250 KiB/s at 120x40,
-    proportionally less for a smaller one (a larger one gets no more: the link does not
-    grow with the window).
-
-    >>> default_rate(120, 40) // KIB, default_rate(80, 24) // KIB, default_rate(200, 60) // KIB
-    (250, 100, 250)
-    """
-    return int(DEFAULT_RATE * min(1.0, cols * rows / REFERENCE_CELLS))
-
-
-def configured_rate(setting: str | None, cols: int, rows: int) -> int:
-    """Bytes/s from a ``--bandwidth`` setting, else the environment variable, else the
-    default for the terminal; 0 means no budget. Raises ValueError for a bad setting.
-
-    >>> configured_rate("100k", 80, 24), configured_rate("off", 80, 24)
-    (102400, 0)
-    """
-    text = setting if setting is not None else os.environ.get(ENVIRONMENT_VARIABLE)
-    if text is None or not text.strip():
-        return default_rate(cols, rows)
-    return parse_bandwidth(text)
-
-
-def describe_rate(rate: float) -> str:
-    """A rate in the words of the header.
-
-    >>> describe_rate(256000), describe_rate(1.5 * 1024 * 1024)
-    ('250 KiB/s', '1.5 MiB/s')
-    """
-    return f"{rate / KIB / KIB:.2g} MiB/s" if rate >= KIB * KIB else f"{rate / KIB:.0f} KiB/s"
 
 
 class LinkMonitor:
@@ -130,12 +93,13 @@ class BudgetState:
     reason: str
 
     def header(self) -> str:
-        """The header's words, empty when the picture is not reduced.
+        """The header's words (short: they must fit beside the project at 80 columns),
+        empty when the picture is not reduced.
 
         >>> BudgetState(Quality(8, 2), True, "budget 250 KiB/s").header()
-        'picture reduced (8 levels): budget 250 KiB/s'
+        'picture reduced: budget 250 KiB/s'
         """
-        return f"picture reduced ({self.quality.describe()}): {self.reason}" if self.reduced else ""
+        return f"picture reduced: {self.reason}" if self.reduced else ""
 
 
 class PictureBudget:
@@ -194,7 +158,7 @@ class PictureBudget:
     def state(self) -> BudgetState:
         quality = self.quality
         if self.link is not None and self.link.limiting:
-            reason = f"the link carries about {describe_rate(self.link.rate)}"
+            reason = f"link ~{describe_rate(self.link.rate)}"
         else:
             reason = f"budget {describe_rate(self.rate)}"
         return BudgetState(quality, self.level > 0 or (self.link is not None and self.link.limiting), reason)
