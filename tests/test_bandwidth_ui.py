@@ -111,3 +111,37 @@ def test_the_reduced_picture_renders_at_80x24(tmp_path: Path, snap_compare) -> N
         await pilot.pause()
 
     assert snap_compare(app, terminal_size=(80, 24), run_before=playing_reduced)
+
+
+@run_async
+async def test_moving_a_marker_repaints_only_the_rows_it_touches(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from markup_projects import horse_project
+
+    from tui_mocap.markup_editor.session import MarkupSession
+    from tui_mocap.ui.markup import MarkupApp
+    from tui_mocap.ui.markup.picture import MarkupPicture
+
+    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(tmp_path / "templates"))
+    folder, truth = horse_project(tmp_path, count=3)
+    session = MarkupSession.open(folder)
+    session.apply_template("horse")
+    session.select_joint(0)
+    session.place(*truth[0, 0])
+    app = MarkupApp(session)
+    async with app.run_test(size=(100, 30)) as pilot:
+        await pilot.pause()
+        picture = app.screen.query_one(MarkupPicture)
+        repainted: list = []
+        show = picture.show
+
+        def recording(*args, **kwargs):
+            repainted.append(show(*args, **kwargs))
+            return repainted[-1]
+
+        picture.show = recording
+        session.place(truth[0, 0][0] + 6, truth[0, 0][1])
+        app.screen.redraw(picture_only=True)
+        await pilot.pause()
+        ends = repainted[-1]
+        assert ends is not None and 0 < np.count_nonzero(ends) <= 6  # of the picture's rows
+        assert np.count_nonzero(ends) < picture.size_shown[1] / 3

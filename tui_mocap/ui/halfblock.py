@@ -96,8 +96,9 @@ class HalfBlockPicture(Widget):
         """Show a picture; with its ``keys``, repaint only what differs from the picture
         shown in the same place. Returns the row ends repainted (None: all of it)."""
         ends = None
+        # Rows changed by a picture not painted yet are still marked dirty: the union is right.
         if keys is not None and self.shown_keys is not None and self.shown_keys.shape == keys.shape \
-                and self._width == width and not self.message and self._padded_for is not None:
+                and self._width == width and not self.message:
             ends = changed_ends(self.shown_keys, keys)
         self.shown_key, self._strips, self._width, self.message = key, strips, width, ""
         self.shown_keys = keys

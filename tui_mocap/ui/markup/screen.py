@@ -23,6 +23,7 @@ from ...progress import progress_line
 from ...tracking.cuts import Cut
 from ..keys import FittingFooter, KeysAction
 from ..names import SIDE_PANEL_BINDINGS, SidePanelActions
+from ..picture_budget import BANDWIDTH_HELP
 from ..vcr import VCR_BINDINGS_BESIDE_A_CURSOR, VcrActions
 from .depth_view import DepthCheckView, ReconstructionSettingsPrompt
 from .dialogs import ChoicePrompt, NamePrompt
@@ -116,6 +117,7 @@ HELP_EXTRA = [
     ("wheel", "zoom around the mouse"),
     ("click timeline", "go to that frame"),
     ("click tree", "select that joint"),
+    BANDWIDTH_HELP,
 ]
 
 
