@@ -75,6 +75,7 @@ def rendered_bytes(keys: np.ndarray, colour_system: str) -> int:
     from tui_mocap.video.halfblock import CellImage, key_colours
 
     console = Console(file=io.StringIO(), color_system=colour_system, force_terminal=True)
+    Style.parse.cache_clear()  # a Style keeps the codes of the colour system it first met
     total = 0
     cells = CellImage(keys)
     for row in range(cells.rows):

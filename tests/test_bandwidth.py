@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from tui_mocap.bandwidth_setting import KIB, configured_rate, default_rate, parse_bandwidth
-from tui_mocap.video.bandwidth import RUN_BYTES, Quality, changed_ends, estimate_bytes, ladder, quantise, reduce_picture
+from tui_mocap.video.bandwidth import FLAT_RUN_BYTES, RUN_BYTES, Quality, changed_ends, estimate_bytes, ladder, quantise, reduce_picture
 from tui_mocap.video.budget import MIN_FPS, LinkMonitor, PictureBudget
 from tui_mocap.video.halfblock import fit_cells, to_cells
 
@@ -59,8 +59,9 @@ def test_only_changed_rows_are_repainted_up_to_their_last_change() -> None:
     keys[3, [0, 8]] = 9
     assert changed_ends(shown, keys).tolist() == [0, 4, 0, 9]
     assert changed_ends(None, keys).tolist() == [10] * 4
-    # Row 1: runs 000|7, four cells (three spaces, a half block); row 3: 9|0000000|9.
-    row_1, row_3 = 2 * RUN_BYTES["truecolor"] + 3 + 3 + 8, 3 * RUN_BYTES["truecolor"] + 3 + 7 + 3 + 8
+    # Row 1: a flat run 000 (spaces) and a half block 7; row 3: 9|0000000|9.
+    run, flat = RUN_BYTES["truecolor"], FLAT_RUN_BYTES["truecolor"]
+    row_1, row_3 = flat + run + 3 + 3 + 8, 2 * run + flat + 3 + 7 + 3 + 8
     assert estimate_bytes(keys, changed_ends(shown, keys)) == row_1 + row_3
 
 

@@ -24,10 +24,12 @@ _CHANNEL = (1 << _BITS) - 1
 # Bit offsets of the six 5-bit channels of a key: top r, g, b then bottom r, g, b.
 _SHIFTS = np.array([25, 20, 15, 10, 5, 0], np.uint32)
 
-# Bytes a terminal receives per run of cells, measured on what Textual writes for these
-# pictures (``\x1b[38;2;r;g;b;48;2;r;g;bm`` ... ``\x1b[0m``): the colour sequence and the
-# reset. Per cell: the upper half block is 3 bytes of UTF-8, a space (both halves alike) 1.
-RUN_BYTES = {"truecolor": 39, "256": 26, "standard": 16}
+# Bytes a terminal receives per run of cells, as Textual writes these pictures: the colour
+# sequence and the reset, ``\x1b[38;2;r;g;b;48;2;r;g;bm`` ... ``\x1b[0m`` for half blocks
+# (foreground and background), ``\x1b[48;2;r;g;bm`` for a flat run of spaces. Per cell: the
+# upper half block is 3 bytes of UTF-8, a space 1.
+RUN_BYTES = {"truecolor": 38, "256": 24, "standard": 16}
+FLAT_RUN_BYTES = {"truecolor": 22, "256": 15, "standard": 12}
 HALF_BLOCK_BYTES, SPACE_BYTES = 3, 1
 ROW_BYTES = 8  # the cursor move before each repainted row
 
@@ -186,7 +188,7 @@ def estimate_bytes(keys: np.ndarray, ends: np.ndarray, colour_system: str = "tru
     run of equal cells, the cells' characters, a cursor move per row.
 
     >>> estimate_bytes(np.zeros((1, 10), np.uint32), np.array([10]))  # one run of spaces
-    57
+    40
     >>> estimate_bytes(np.zeros((3, 10), np.uint32), np.array([0, 0, 0]))
     0
     """
@@ -196,10 +198,12 @@ def estimate_bytes(keys: np.ndarray, ends: np.ndarray, colour_system: str = "tru
     inside = np.arange(cols)[None, :] < ends[:, None]
     starts = np.ones_like(keys, dtype=bool)
     starts[:, 1:] = keys[:, 1:] != keys[:, :-1]
-    runs = int((starts & inside).sum())
     flat = (keys >> 15) == (keys & 0x7FFF)
+    runs, flat_runs = int((starts & inside).sum()), int((starts & inside & flat).sum())
     glyphs = int(np.where(flat, SPACE_BYTES, HALF_BLOCK_BYTES)[inside].sum())
-    return runs * RUN_BYTES.get(colour_system, RUN_BYTES["truecolor"]) + glyphs + ROW_BYTES * int((ends > 0).sum())
+    system = colour_system if colour_system in RUN_BYTES else "truecolor"
+    sequences = (runs - flat_runs) * RUN_BYTES[system] + flat_runs * FLAT_RUN_BYTES[system]
+    return sequences + glyphs + ROW_BYTES * int((ends > 0).sum())
 
 
 @dataclass(frozen=True)
