@@ -223,3 +223,12 @@ def test_settings_of_the_budget(monkeypatch: pytest.MonkeyPatch) -> None:
     assert configured_rate(None, 80, 24) == default_rate(80, 24) == 100 * KIB
     monkeypatch.setenv("TUI_MOCAP_BANDWIDTH", "64k")
     assert configured_rate(None, 80, 24) == 64 * KIB and configured_rate("off", 80, 24) == 0
+
+
+def test_playing_starts_at_the_step_the_full_picture_predicts() -> None:
+    budget = PictureBudget(250 * KIB, "truecolor")
+    budget.full_picture(300 * KIB)  # a 200x60 terminal's hand-held frame
+    fps = [250 / (300 * quality.cost) for quality in budget.steps]
+    assert budget.level > 0 and fps[budget.level] >= MIN_FPS > fps[budget.level - 1]
+    budget.full_picture(12 * KIB)
+    assert budget.level == 0

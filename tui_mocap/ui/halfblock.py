@@ -105,6 +105,9 @@ class HalfBlockPicture(Widget):
         self._padded_for = None
         if ends is None:
             self.refresh()
+        elif not ends.any():  # the terminal shows it already: painted at no cost
+            self._last_painted = key
+            self.painted_frames += 1
         else:
             top, left = self._origin(*self.size)
             rows = np.flatnonzero(ends)

@@ -65,7 +65,10 @@ class ScreenBudget:
     def shown(self, keys: np.ndarray | None, ends: np.ndarray | None) -> None:
         """The painter repainted ``ends`` of ``keys`` (None: all of it)."""
         self._shown = keys
-        if keys is None or not self.playing:
+        if keys is None:
+            return
+        if not self.playing:  # a still picture: what a full one costs tells where to start playing
+            self.budget.full_picture(estimate_bytes(keys, np.full(keys.shape[0], keys.shape[1]), self.budget.colour_system))
             return
         if ends is None:
             ends = np.full(keys.shape[0], keys.shape[1])

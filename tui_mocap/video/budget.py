@@ -115,6 +115,7 @@ class PictureBudget:
         self._filled_at: float | None = None
         self._frame_bytes: dict[int, float] = {}  # bytes a changed frame costs, per ladder step
         self._measured = 0  # frames measured since the last change of quality
+        self._settling = False  # the next frame repaints every cell (the quality changed)
         self._changed_at = float("-inf")
         self.sent_frames = 0
         self.held_frames = 0
@@ -148,12 +149,25 @@ class PictureBudget:
             return
         self._refill(now)
         self._tokens -= nbytes
-        self._measured += 1
-        if self._measured == 1 and self._changed_at > float("-inf"):
+        if self._settling:
+            self._settling = False
             return  # the first frame after a change repaints every cell: not what this step costs
+        self._measured += 1
         previous = self._frame_bytes.get(self.level)
         self._frame_bytes[self.level] = nbytes if previous is None else 0.7 * previous + 0.3 * nbytes
         self._adapt(now)
+
+    def full_picture(self, nbytes: int) -> None:
+        """A still picture in full cost ``nbytes``: start playing at the first step
+        predicted to show MIN_FPS, rather than learn it from frames that each take
+        seconds of the budget (a 200x60 terminal's full picture is ~450 KiB)."""
+        if not self.rate or nbytes <= 0:
+            return
+        self.level, self._frame_bytes = 0, {0: float(nbytes)}
+        fitting = [j for j in range(len(self.steps)) if self.effective_rate / self._predicted(j) >= MIN_FPS]
+        self.level = fitting[0] if fitting else len(self.steps) - 1
+        self._frame_bytes = {}
+        self._measured, self._changed_at, self._settling = 0, float("-inf"), self.level > 0
 
     def state(self) -> BudgetState:
         quality = self.quality
@@ -192,5 +206,5 @@ class PictureBudget:
 
     def _change(self, now: float, level: int) -> None:
         self.level = level
-        self._changed_at, self._measured = now, 0
+        self._changed_at, self._measured, self._settling = now, 0, True
         self._frame_bytes.pop(self.level, None)  # measured afresh: the footage has moved on
