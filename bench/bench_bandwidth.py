@@ -15,8 +15,10 @@ What it measures:
   and counts the bytes, the child counts the distinct pictures painted. Today's output is
   the same child run against ``--baseline-repo`` (default ../main).
 - Key to screen: the same app playing at 120x40 in 256 colours while this process reads the
-  pty at only 100 KiB/s (a thin link); ``i`` and then ``o`` are pressed, and the time until
-  the status line's ``in N`` / ``out N`` arrives is the latency.
+  pty at only 100 KiB/s (a thin link); ``i`` and then ``o`` are pressed 2 s and 5 s after
+  the status line first says ``playing``, and the time until their echo arrives (the
+  status line's ``in N`` / ``out N`` or the notification ``In at`` / ``Out at``, which
+  covers the end of the status line) is the latency.
 """
 
 from __future__ import annotations
@@ -179,12 +181,14 @@ def live(repo: Path, video: Path, size: tuple[int, int], truecolor: bool, second
 
 
 def key_latency(repo: Path, video: Path, environment: dict[str, str], rate: float = 100 * KIB,
-                presses: tuple[tuple[float, bytes, bytes], ...] = ((4.0, b"i", rb"  in \d"), (8.0, b"o", rb" out \d")),
+                presses: tuple[tuple[float, bytes, bytes], ...] = ((2.0, b"i", rb"In at|  in \d"), (5.0, b"o", rb"Out at| out \d")),
                 seconds: float = 12.0) -> list[float | None]:
     """Seconds from each key press to its echo on a pty read at ``rate`` bytes/s (None:
-    not seen before the app stopped)."""
+    not seen before the app stopped). Presses are timed from the moment the status line
+    first says ``playing`` (start-up on a loaded machine takes seconds of its own)."""
     process, master, report = spawn(repo, video, (120, 40), False, seconds, environment)
-    started, tokens, last = time.monotonic(), 0.0, time.monotonic()
+    tokens, last = 0.0, time.monotonic()
+    playing_since: float | None = None
     pending = list(presses)
     waiting: list[tuple[float, re.Pattern[bytes]]] = []
     seen, latencies = b"", []
@@ -192,7 +196,7 @@ def key_latency(repo: Path, video: Path, environment: dict[str, str], rate: floa
         now = time.monotonic()
         tokens = min(rate * 0.05, tokens + rate * (now - last))
         last = now
-        while pending and now - started >= pending[0][0]:
+        while playing_since is not None and pending and now - playing_since >= pending[0][0]:
             _, key, echo = pending.pop(0)
             os.write(master, key)
             waiting.append((time.monotonic(), re.compile(echo)))
@@ -207,6 +211,8 @@ def key_latency(repo: Path, video: Path, environment: dict[str, str], rate: floa
             if b"\x1b[c" in data or b"\x1b[>c" in data:
                 os.write(master, b"\x1b[?62;22c")
             seen = seen[-64:] + data
+            if playing_since is None and b"playing" in seen:
+                playing_since = time.monotonic()
             if waiting and waiting[0][1].search(seen):
                 latencies.append(time.monotonic() - waiting.pop(0)[0])
                 seen = b""

@@ -209,7 +209,7 @@ def test_a_short_burst_of_backlog_is_not_a_slow_link() -> None:
     # Held while it lasts, but the rate stays: a terminal that keeps up drains it at once.
     assert link.observe(0.0, 2) and not link.observe(0.05, 0) and link.observe(0.1, 1)
     assert link.rate == 250 * KIB and not link.congested
-    assert link.observe(0.12, 0, unread_bytes=64 * KIB) and link.observe(0.3, 0, unread_bytes=64 * KIB)
+    assert link.observe(0.12, 1) and link.observe(0.3, 1)
     assert link.congested and link.rate < 250 * KIB
 
 

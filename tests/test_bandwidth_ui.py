@@ -48,8 +48,39 @@ async def test_the_painter_repaints_only_the_rows_that_changed() -> None:
 async def test_the_backlog_is_read_without_a_terminal() -> None:
     app = OnePicture()
     async with app.run_test(size=(40, 12)):
-        queued, unread = terminal_backlog(app)
-        assert queued >= 0 and unread >= 0
+        assert terminal_backlog(app) == 0  # the test driver has no writer thread
+
+
+def test_a_write_in_progress_counts_as_backlog() -> None:
+    """The writer thread's item is pending from taking it until it asks the size again."""
+    import queue
+    import threading
+    from types import SimpleNamespace
+
+    writes: queue.Queue = queue.Queue()
+    started, release, done = threading.Event(), threading.Event(), threading.Event()
+
+    def run() -> None:  # as Textual's WriterThread.run: get, write, qsize
+        writes.get()
+        started.set()
+        release.wait(5)
+        writes.qsize()
+        done.set()
+
+    writer = threading.Thread(target=run)
+    app = SimpleNamespace(_driver=SimpleNamespace(_writer_thread=writer))
+    writer._queue = writes
+    assert terminal_backlog(app) == 0
+    writer.start()
+    writes.put("picture")
+    started.wait(5)
+    writes.put("status line")
+    assert terminal_backlog(app) == 2  # one being written, one waiting
+    writes.get_nowait()
+    release.set()
+    done.wait(5)
+    writer.join(5)
+    assert terminal_backlog(app) == 0
 
 
 @run_async

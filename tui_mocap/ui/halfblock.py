@@ -13,10 +13,7 @@ rows it touches (see :mod:`tui_mocap.video.bandwidth`).
 
 from __future__ import annotations
 
-import fcntl
-import struct
-import sys
-import termios
+import threading
 from collections.abc import Hashable
 
 import numpy as np
@@ -151,17 +148,40 @@ class HalfBlockPicture(Widget):
         return lines[y] if 0 <= y < len(lines) else Strip.blank(width, self.rich_style)
 
 
-def terminal_backlog(app: App) -> tuple[int, int]:
-    """(updates queued for the terminal, bytes written but not yet read by its side) as
-    the back-pressure of :class:`~tui_mocap.video.budget.LinkMonitor`. The first is the
-    queue of Textual's writer thread (waiting behind a slow terminal); the second a pty's
-    output queue (TIOCOUTQ), which over SSH is what sshd has not taken yet. (0, 0) where
-    either cannot be read."""
+def terminal_backlog(app: App) -> int:
+    """Writes handed to the terminal and not finished yet: the queue of Textual's writer
+    thread plus the write it is in (blocked while a slow link drains). The back-pressure
+    of :class:`~tui_mocap.video.budget.LinkMonitor`; 0 where it cannot be seen.
+
+    A pty's own output queue cannot be read (TIOCOUTQ is always 0 on one), so the write in
+    progress is watched instead: the writer thread takes an item (``_get``) and asks the
+    queue's size once it is written (``_qsize``)."""
     writer = getattr(getattr(app, "_driver", None), "_writer_thread", None)
     queue = getattr(writer, "_queue", None)
-    queued = queue.qsize() if queue is not None else 0
-    try:
-        unread = struct.unpack("i", fcntl.ioctl(sys.__stdout__.fileno(), termios.TIOCOUTQ, b"\0\0\0\0"))[0]
-    except (OSError, ValueError, AttributeError):
-        unread = 0
-    return queued, unread
+    if queue is None or not hasattr(queue, "_get") or not hasattr(queue, "_qsize"):
+        return 0
+    watch = getattr(queue, "_tui_mocap_watch", None)
+    if watch is None:
+        watch = _WriteWatch(queue, writer)
+    return queue.qsize() + watch.writing
+
+
+class _WriteWatch:
+    """Marks the writer thread's item as in progress from taking it until it asks the
+    queue's size again, by wrapping the two methods the queue calls under its lock."""
+
+    def __init__(self, queue, writer) -> None:
+        self.writing = 0
+        take, size = queue._get, queue._qsize
+
+        def taking():
+            self.writing = 1
+            return take()
+
+        def sizing():
+            if threading.current_thread() is writer:
+                self.writing = 0
+            return size()
+
+        queue._get, queue._qsize = taking, sizing
+        queue._tui_mocap_watch = self

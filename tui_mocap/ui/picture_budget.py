@@ -49,7 +49,7 @@ class ScreenBudget:
     def may_send(self, playing: bool) -> bool:
         """Whether a new frame may be requested now (always, for a still picture)."""
         self.playing = playing
-        return not playing or self.budget.may_send(self.clock(), *terminal_backlog(self.app))
+        return not playing or self.budget.may_send(self.clock(), terminal_backlog(self.app))
 
     def cells_for(self, cols: int, rows: int) -> tuple[int, int]:
         """The picture's size in cells at the current quality (smaller on the last steps)."""

@@ -25,10 +25,8 @@ STEP_DOWN_AFTER, STEP_UP_AFTER = 0.4, 2.0  # seconds between quality changes
 MEASURED_FRAMES = 2  # frames measured at a quality before it is judged
 BURST_SECONDS = 0.25  # the bucket holds at most this much of the rate
 
-# Back-pressure: writes still queued for the terminal, or this many bytes its side has not
-# read yet (a pty's output queue), for BACKLOG_SECONDS on end mean the link is behind; a
-# terminal that keeps up drains even a whole picture within a few milliseconds.
-BACKLOG_BYTES = 4 * KIB
+# Back-pressure: writes not finished yet for BACKLOG_SECONDS on end mean the link is
+# behind; a terminal that keeps up takes even a whole picture within a few milliseconds.
 BACKLOG_SECONDS = 0.1
 # One decrease when a backlog sets in, another each DECREASE_EVERY while it lasts (a backlog
 # takes a while to drain even once the rate is right); an increase each INCREASE_AFTER without.
@@ -52,7 +50,7 @@ class LinkMonitor:
     def limiting(self) -> bool:
         return self.rate < self.ceiling
 
-    def observe(self, now: float, queued_writes: int, unread_bytes: int = 0) -> bool:
+    def observe(self, now: float, queued_writes: int) -> bool:
         """Note the backlog at ``now``; True while there is one (send nothing new until
         it drains). A backlog that lasts BACKLOG_SECONDS lowers the rate.
 
@@ -62,7 +60,7 @@ class LinkMonitor:
         >>> [link.observe(t, 0) for t in (0.6, 1.1)], round(link.rate)
         ([False, False], 87500)
         """
-        backlog = queued_writes > 0 or unread_bytes > BACKLOG_BYTES
+        backlog = queued_writes > 0
         if backlog:
             if self._backlog_since is None:
                 self._backlog_since = now
@@ -129,13 +127,13 @@ class PictureBudget:
         """The budget, or less while the link is behind."""
         return min(self.rate, self.link.rate) if self.link else float("inf")
 
-    def may_send(self, now: float, queued_writes: int = 0, unread_bytes: int = 0) -> bool:
+    def may_send(self, now: float, queued_writes: int = 0) -> bool:
         """Whether a new picture may go out at ``now`` (the bucket is not in debt and the
         terminal is not behind)."""
         if not self.rate:
             return True
         assert self.link is not None
-        backlog = self.link.observe(now, queued_writes, unread_bytes)
+        backlog = self.link.observe(now, queued_writes)
         self._refill(now)
         allowed = not backlog and self._tokens >= 0
         if not allowed:
