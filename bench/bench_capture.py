@@ -46,7 +46,7 @@ def child(video: Path, mode: str, seconds: float, speed: float, report: Path) ->
     """Run inside the pty: the capture app with a scripted workload."""
     from tui_mocap.project import new_project
     from tui_mocap.ui.capture import CaptureApp
-    from tui_mocap.ui.halfblock import HalfBlockPicture
+    from tui_mocap.ui.halfblock_picture import HalfBlockPicture
     from tui_mocap.video.source import open_source
 
     source = open_source(video)
@@ -150,7 +150,7 @@ def run_in_pty(video: Path, cols: int, rows: int, mode: str, seconds: float, spe
 
 
 def pipeline_costs(video: Path, cols: int, rows: int, frames: int = 120) -> dict:
-    from tui_mocap.ui.halfblock import cells_to_strips
+    from tui_mocap.ui.halfblock_picture import cells_to_strips
     from tui_mocap.video.halfblock import fit_cells, to_cells
     from tui_mocap.video.source import open_source
 

@@ -72,7 +72,7 @@ def test_the_estimate_follows_what_rich_writes() -> None:
     from rich.console import Console
     from rich.style import Style
 
-    from tui_mocap.ui import halfblock
+    from tui_mocap.ui import halfblock_picture as halfblock
     from tui_mocap.video.halfblock import CellImage
 
     keys = to_cells(textured(), COLS, ROWS).keys

@@ -11,7 +11,7 @@ import pytest
 from capture_app import make_app, run_async, screen_of, settle
 from textual.app import App, ComposeResult
 
-from tui_mocap.ui.halfblock import HalfBlockPicture, cells_to_strips, terminal_backlog
+from tui_mocap.ui.halfblock_picture import HalfBlockPicture, cells_to_strips, terminal_backlog
 from tui_mocap.ui.picture_budget import BANDWIDTH_HELP
 from tui_mocap.video.halfblock import CellImage
 
@@ -99,12 +99,13 @@ async def test_playing_on_a_thin_budget_reduces_the_picture_and_the_header_says_
         for step in range(40):  # the clock is the test's: each step is one frame of the clip
             app.clock.now += 0.1
             await pilot.pause(0.03)
-        await pilot.press("space")
         assert budget.budget.level > 0
         header = screen.query_one("#info").parts[2]
         assert any(part.startswith("picture reduced") and "budget 8 KiB/s" in part for part in header)
+        await pilot.press("space")
         await settle(pilot)
-        assert picture.size_shown == full  # paused: the full picture again
+        assert picture.size_shown == full  # paused: the full picture again, and the header says so
+        assert not any(part.startswith("picture reduced") for part in screen.query_one("#info").parts[2])
 
 
 @run_async
@@ -150,7 +151,7 @@ async def test_moving_a_marker_repaints_only_the_rows_it_touches(tmp_path: Path,
 
     from tui_mocap.markup_editor.session import MarkupSession
     from tui_mocap.ui.markup import MarkupApp
-    from tui_mocap.ui.markup.picture import MarkupPicture
+    from tui_mocap.ui.markup.markup_picture import MarkupPicture
 
     monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(tmp_path / "templates"))
     folder, truth = horse_project(tmp_path, count=3)

@@ -18,7 +18,7 @@ from ..video.bandwidth import Quality, estimate_bytes, reduce_picture
 from ..bandwidth_setting import configured_rate
 from ..video.budget import PictureBudget
 from ..video.halfblock import CellImage
-from .halfblock import cells_to_strips, terminal_backlog
+from .halfblock_picture import cells_to_strips, terminal_backlog
 
 BANDWIDTH_HELP = ("--bandwidth 250k", "pictures within this many bytes a second (or TUI_MOCAP_BANDWIDTH; off: no limit)")
 
@@ -75,4 +75,5 @@ class ScreenBudget:
         self.budget.spent(self.clock(), estimate_bytes(keys, ends, self.budget.colour_system))
 
     def header(self) -> str:
-        return self.budget.state().header()
+        """The header's words while playing reduced; a still picture is never reduced."""
+        return self.budget.state().header() if self.playing else ""
