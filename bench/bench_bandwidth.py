@@ -1,7 +1,7 @@
 """Video over a thin link: what the capture screen sends while playing, within the bandwidth
 budget against today's output (the main repository's code) in the same run.
 
-    python bench/bench_bandwidth.py [--seconds S] [--baseline-repo DIR] [--skip-live] [--skip-latency]
+    python bench/bench_bandwidth.py [--seconds S] [--baseline REF] [--skip-offline] [--skip-live] [--skip-latency]
 
 What it measures:
 - Offline, per step of the quality ladder (``tui_mocap.video.bandwidth.ladder``) and for
@@ -13,7 +13,8 @@ What it measures:
   of 80x24, 120x40 and 200x60, in true colour and in 256 colours (no COLORTERM, as over
   SSH); this process reads the pty master as fast as a terminal (or tmux's pipe-pane) would
   and counts the bytes, the child counts the distinct pictures painted. Today's output is
-  the same child run against ``--baseline-repo`` (default ../main).
+  the same child run against the code of ``--baseline`` (a git ref, default ``main``,
+  exported with ``git archive`` into a temporary folder).
 - Key to screen: the same app playing at 120x40 in 256 colours while this process reads the
   pty at only 100 KiB/s (a thin link); ``i`` and then ``o`` are pressed 2 s and 5 s after
   the status line first says ``playing``, and the time until their echo arrives (the
@@ -29,6 +30,7 @@ import json
 import os
 import re
 import select
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -140,7 +142,8 @@ def spawn(repo: Path, video: Path, size: tuple[int, int], truecolor: bool, secon
     env.update(TERM="xterm-256color", PYTHONPATH=str(repo), **environment)
     if truecolor:
         env["COLORTERM"] = "truecolor"
-    command = [sys.executable, str(repo / "bench" / "bench_capture.py"), "--child", "play", str(video),
+    env["TUI_MOCAP_CODE"] = str(repo)
+    command = [sys.executable, str(REPO / "bench" / "bench_capture.py"), "--child", "play", str(video),
                "--seconds", str(seconds), "--report", str(report)]
     process = subprocess.Popen(command, stdin=slave, stdout=slave, stderr=slave, env=env, close_fds=True, start_new_session=True)
     os.close(slave)
@@ -225,17 +228,28 @@ def key_latency(repo: Path, video: Path, environment: dict[str, str], rate: floa
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--seconds", type=float, default=4.0)
-    parser.add_argument("--baseline-repo", default=str(REPO.parent / "main"))
+    parser.add_argument("--baseline", default="main", help="git ref of today's code (default main)")
     parser.add_argument("--skip-offline", action="store_true")
     parser.add_argument("--skip-live", action="store_true")
     parser.add_argument("--skip-latency", action="store_true")
     args = parser.parse_args()
-    baseline = Path(args.baseline_repo)
     missing = [video for video in VIDEOS if not video.exists()]
     if missing:
         sys.exit(f"{missing[0]}:0:0: error: no such video (the corpus lives in ../shared/corpus)")
-    commit = subprocess.run(["git", "-C", str(baseline), "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
-    print(f"{os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}; today's output from {baseline} at {commit or '?'}")
+    commit = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", args.baseline], capture_output=True, text=True,
+                            check=True).stdout.strip()
+    baseline = Path(tempfile.mkdtemp(prefix="bench-baseline-"))
+    archive = subprocess.run(["git", "-C", str(REPO), "archive", commit], capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(baseline)], input=archive, check=True)
+    print(f"{os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}; today's output: {args.baseline} at {commit}")
+    try:
+        measure(args, baseline)
+    finally:
+        shutil.rmtree(baseline, ignore_errors=True)
+    return 0
+
+
+def measure(args: argparse.Namespace, baseline: Path) -> None:
     if not args.skip_offline:
         for video in VIDEOS:
             offline(video, 120, 40 - PICTURE_ROWS_TAKEN)
@@ -249,7 +263,8 @@ def main() -> int:
                     colours = "truecolor" if truecolor else "256"
                     print(f"  {video.name[:24]:24s} {size[0]:3d}x{size[1]:<3d} {colours:9s} today {today['kib_per_s']:6.0f} KiB/s "
                           f"{today['fps']:4.1f} fps | budget {budget['kib_per_s']:5.0f} KiB/s {budget['fps']:4.1f} fps "
-                          f"(bytes {budget['kib_per_s'] / today['kib_per_s']:.2f} of today, frames {budget['fps'] / today['fps']:.2f})")
+                          f"(bytes {budget['kib_per_s'] / today['kib_per_s']:.2f} of today, frames {budget['fps'] / today['fps']:.2f}; "
+                          f"{budget.get('budget', {}).get('quality', '?')})")
     if not args.skip_latency:
         print("\nkey to screen while playing, 120x40, 256 colours, the terminal reading 100 KiB/s")
         for video in VIDEOS:
@@ -257,7 +272,6 @@ def main() -> int:
                 found = key_latency(repo, video, environment)
                 words = ", ".join("not seen" if t is None else f"{t:.2f} s" for t in found)
                 print(f"  {video.name[:24]:24s} {label:7s} i, o: {words}")
-    return 0
 
 
 if __name__ == "__main__":

@@ -38,7 +38,8 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO))
+# bench_bandwidth.py runs this child against another tree's code (today's, to compare).
+sys.path.insert(0, os.environ.get("TUI_MOCAP_CODE", str(REPO)))
 HORSE = REPO.parent / "shared" / "corpus" / "video" / "muybridge_race_horse_gallop.mp4"
 
 
