@@ -30,8 +30,9 @@ def modules_after(*argv: str) -> set[str]:
 def test_version_imports_neither_numpy_nor_any_reader() -> None:
     modules = modules_after("--version")
     ours = {m for m in modules if m.startswith("tui_mocap")}
+    # The parser, the exit codes and the --bandwidth option (the standard library only); no command's module.
     assert ours <= {"tui_mocap", "tui_mocap.cli", "tui_mocap.cli.parser", "tui_mocap.cli.output", "tui_mocap.errors",
-                    "tui_mocap.wording"}, ours  # the parser and the exit codes, no command's module
+                    "tui_mocap.wording", "tui_mocap.bandwidth_setting"}, ours
     assert not {"numpy", "textual", "tempfile"} & modules
 
 

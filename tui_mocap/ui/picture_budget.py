@@ -9,6 +9,7 @@ what the painter repainted with :meth:`ScreenBudget.shown`.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 from textual.app import App
@@ -28,7 +29,7 @@ _COLOUR_SYSTEMS = {"truecolor": "truecolor", "256": "256", "standard": "standard
 class ScreenBudget:
     """One budget per screen, made when the app knows its terminal."""
 
-    def __init__(self, app: App, clock=time.monotonic) -> None:
+    def __init__(self, app: App, clock: Callable[[], float] = time.monotonic) -> None:
         self.app = app
         self.clock = clock
         colour_system = _COLOUR_SYSTEMS.get(app.console.color_system or "truecolor", "truecolor")
