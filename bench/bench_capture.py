@@ -38,7 +38,8 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO))
+# bench_bandwidth.py runs this child against another tree's code (today's, to compare).
+sys.path.insert(0, os.environ.get("TUI_MOCAP_CODE", str(REPO)))
 HORSE = REPO.parent / "shared" / "corpus" / "video" / "muybridge_race_horse_gallop.mp4"
 
 
@@ -46,7 +47,7 @@ def child(video: Path, mode: str, seconds: float, speed: float, report: Path) ->
     """Run inside the pty: the capture app with a scripted workload."""
     from tui_mocap.project import new_project
     from tui_mocap.ui.capture import CaptureApp
-    from tui_mocap.ui.halfblock import HalfBlockPicture
+    from tui_mocap.ui.halfblock_picture import HalfBlockPicture
     from tui_mocap.video.source import open_source
 
     source = open_source(video)
@@ -80,6 +81,11 @@ def child(video: Path, mode: str, seconds: float, speed: float, report: Path) ->
                 end = time.monotonic()
                 result.update(painted=picture.painted_frames - painted, delivered=delivered[0] - before,
                               start=start, end=end, cpu=(_cpu() - cpu) / (end - start))
+                if (budget := getattr(screen, "picture_budget", None)) is not None:  # bench_bandwidth.py reads these
+                    state = budget.budget
+                    result["budget"] = {"level": state.level, "quality": state.quality.describe(), "rate": state.rate,
+                                        "effective_rate": state.effective_rate, "sent": state.sent_frames,
+                                        "held": state.held_frames, "header": budget.header()}
             else:
                 result["rss_before_kib"] = _rss_kib()
                 order = list(range(source.info.frame_count))
@@ -145,7 +151,7 @@ def run_in_pty(video: Path, cols: int, rows: int, mode: str, seconds: float, spe
 
 
 def pipeline_costs(video: Path, cols: int, rows: int, frames: int = 120) -> dict:
-    from tui_mocap.ui.halfblock import cells_to_strips
+    from tui_mocap.ui.halfblock_picture import cells_to_strips
     from tui_mocap.video.halfblock import fit_cells, to_cells
     from tui_mocap.video.source import open_source
 

@@ -7,6 +7,7 @@ from dataclasses import replace
 from textual.binding import Binding
 
 from ..names import SIDE_PANEL_BINDINGS
+from ..picture_budget import BANDWIDTH_HELP
 from ..vcr import VCR_BINDINGS_BESIDE_A_CURSOR
 
 # The arrows move the placing cursor here, so frames step with , and . (< and > by ten).
@@ -82,4 +83,5 @@ HELP_EXTRA = [
     ("wheel", "zoom around the mouse"),
     ("click timeline", "go to that frame"),
     ("click tree", "select that joint"),
+    BANDWIDTH_HELP,
 ]
