@@ -41,6 +41,9 @@ import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from pty_capture import read_like_a_terminal  # noqa: E402
 CORPUS = REPO.parent / "shared" / "corpus" / "video"
 VIDEOS = [CORPUS / "muybridge_race_horse_gallop.mp4", CORPUS / "handheld_person_walking_plaza.mkv"]
 SIZES = [(80, 24), (120, 40), (200, 60)]
@@ -160,21 +163,7 @@ def finish(process: subprocess.Popen, master: int, report: Path) -> dict:
 
 def live(repo: Path, video: Path, size: tuple[int, int], truecolor: bool, seconds: float, environment: dict[str, str]) -> dict:
     process, master, report = spawn(repo, video, size, truecolor, seconds, environment)
-    chunks: list[tuple[float, int]] = []
-    while True:
-        ready, _, _ = select.select([master], [], [], 0.05)
-        if ready:
-            try:
-                data = os.read(master, 1 << 16)
-            except OSError:
-                break
-            if not data:
-                break
-            chunks.append((time.monotonic(), len(data)))
-            if b"\x1b[c" in data or b"\x1b[>c" in data:
-                os.write(master, b"\x1b[?62;22c")
-        elif process.poll() is not None:
-            break
+    chunks = read_like_a_terminal(master, process)
     result = finish(process, master, report)
     if "start" in result:
         span = result["end"] - result["start"]

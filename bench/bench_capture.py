@@ -28,7 +28,6 @@ import os
 import pty
 import random
 import resource
-import select
 import struct
 import subprocess
 import sys
@@ -40,6 +39,10 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 # bench_bandwidth.py runs this child against another tree's code (today's, to compare).
 sys.path.insert(0, os.environ.get("TUI_MOCAP_CODE", str(REPO)))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from pty_capture import read_like_a_terminal  # noqa: E402
+
 HORSE = REPO.parent / "shared" / "corpus" / "video" / "muybridge_race_horse_gallop.mp4"
 
 
@@ -124,21 +127,7 @@ def run_in_pty(video: Path, cols: int, rows: int, mode: str, seconds: float, spe
     command = [sys.executable, __file__, "--child", mode, str(video), "--seconds", str(seconds), "--speed", str(speed), "--report", str(report)]
     process = subprocess.Popen(command, stdin=slave, stdout=slave, stderr=slave, env=env, close_fds=True, start_new_session=True)
     os.close(slave)
-    chunks: list[tuple[float, int]] = []
-    while True:
-        ready, _, _ = select.select([master], [], [], 0.05)
-        if ready:
-            try:
-                data = os.read(master, 1 << 16)
-            except OSError:
-                break
-            if not data:
-                break
-            chunks.append((time.monotonic(), len(data)))
-            if b"\x1b[c" in data or b"\x1b[>c" in data:  # answer device-attribute queries like a terminal
-                os.write(master, b"\x1b[?62;22c")
-        elif process.poll() is not None:
-            break
+    chunks = read_like_a_terminal(master, process)
     process.wait()
     os.close(master)
     result = json.loads(report.read_text()) if report.stat().st_size else {}

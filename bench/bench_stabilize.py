@@ -403,25 +403,14 @@ def report(label: str, frames: list[np.ndarray], yardstick: Yardstick, estimator
 
 
 def bare_stretch_pan(count: int = 80, size: tuple[int, int] = (320, 180)):
-    """A dim, noisy pan (5 px a frame, grey contrast ~7 levels, noise 1.5) over a wall whose
-    fine texture stops for 500 px: in the middle frames only soft shading is left, no corner
-    above the noise. The same clip as ``tests/test_stabilize.py``'s. Returns an object with
-    ``frames``, ``size`` and ``truth`` like a hand-held clip's."""
+    """:func:`tui_mocap.synthetic.bare_wall_pan.bare_wall_pan` (the clip the tests use) in
+    colour, as an object with ``frames``, ``size`` and ``truth`` like a hand-held clip's."""
     from types import SimpleNamespace
 
-    rng = np.random.default_rng(4)
-    coarse = cv2.GaussianBlur(rng.standard_normal((400, 900)).astype(np.float32), (0, 0), 8)
-    fine = cv2.GaussianBlur(rng.standard_normal((400, 900)).astype(np.float32), (0, 0), 1.5)
-    fine[:, 200:700] = 0
-    wall = 60 + 5 * coarse / coarse.std() + 5 * fine / fine.std()
-    frames, truth = [], []
-    for f in range(count):
-        x, y = 20 + 5.0 * f + 1.5 * np.sin(f / 3), 100 + 2 * np.cos(f / 4)
-        picture = cv2.warpAffine(wall, np.float32([[1, 0, -x], [0, 1, -y]]), size, flags=cv2.INTER_LINEAR)
-        grey = np.clip(np.round(picture + rng.normal(0, 1.5, picture.shape)), 0, 255).astype(np.uint8)
-        frames.append(cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR))
-        truth.append(np.array([[1.0, 0, x - 20], [0, 1.0, y - 102], [0, 0, 1.0]]))
-    return SimpleNamespace(frames=frames, size=size, truth=np.array(truth))
+    from tui_mocap.synthetic.bare_wall_pan import bare_wall_pan
+
+    grey, truth = bare_wall_pan(count, size)
+    return SimpleNamespace(frames=[cv2.cvtColor(g, cv2.COLOR_GRAY2BGR) for g in grey], size=size, truth=truth)
 
 
 def bench_real(estimators: dict[str, Estimator], frames_wanted: int) -> None:

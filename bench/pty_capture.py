@@ -103,3 +103,25 @@ def _answer_queries(fd: int, chunk: bytes) -> None:
 def frames_shown(data: bytes) -> list[int]:
     """Every ``Frame N/M`` counter written, in order."""
     return [int(m.group(1)) for m in FRAME_COUNTER.finditer(data)]
+
+
+def read_like_a_terminal(master: int, process) -> list[tuple[float, int]]:
+    """Read everything the app writes to the pty ``master`` until it ends, as a terminal
+    would (device-attribute queries answered, so Textual does not wait for them); returns
+    ``(monotonic time, bytes)`` per read."""
+    chunks: list[tuple[float, int]] = []
+    while True:
+        ready, _, _ = select.select([master], [], [], 0.05)
+        if ready:
+            try:
+                data = os.read(master, 1 << 16)
+            except OSError:
+                break
+            if not data:
+                break
+            chunks.append((time.monotonic(), len(data)))
+            if b"\x1b[c" in data or b"\x1b[>c" in data:
+                os.write(master, b"\x1b[?62;22c")
+        elif process.poll() is not None:
+            break
+    return chunks

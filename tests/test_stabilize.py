@@ -12,6 +12,7 @@ from tui_mocap.stabilize import (CUT, WEAK, FeaturelessBackgroundError, MovingBa
 from tui_mocap.stabilize.camera_motion import CameraMotionError
 from tui_mocap.stabilize.tracker import corner_strength_floor
 from tui_mocap.synthetic import trotting_horse
+from tui_mocap.synthetic.bare_wall_pan import bare_wall_pan
 from tui_mocap.synthetic.handheld import handheld_clip
 
 SIZE = (320, 180)
@@ -153,26 +154,8 @@ def test_a_dim_low_contrast_pan_is_followed_on_every_frame():
     assert motion.cuts == [] and max(error) < 0.5
 
 
-def _pan_over_a_bare_stretch(count: int = 80):
-    """A dim, noisy pan of 5 px a frame over a wall whose fine texture stops for 500 px: in
-    the middle frames only soft shading is left (no corner above the noise), then texture
-    comes back. Returns the frames and the true transforms."""
-    rng = np.random.default_rng(4)
-    coarse = cv2.GaussianBlur(rng.standard_normal((400, 900)).astype(np.float32), (0, 0), 8)
-    fine = cv2.GaussianBlur(rng.standard_normal((400, 900)).astype(np.float32), (0, 0), 1.5)
-    fine[:, 200:700] = 0
-    wall = 60 + 5 * coarse / coarse.std() + 5 * fine / fine.std()
-    frames, truth = [], []
-    for f in range(count):
-        x, y = 20 + 5.0 * f + 1.5 * np.sin(f / 3), 100 + 2 * np.cos(f / 4)
-        picture = cv2.warpAffine(wall, np.float32([[1, 0, -x], [0, 1, -y]]), SIZE, flags=cv2.INTER_LINEAR)
-        frames.append(np.clip(np.round(picture + rng.normal(0, 1.5, picture.shape)), 0, 255).astype(np.uint8))
-        truth.append(np.array([[1.0, 0, x - 20], [0, 1.0, y - 102], [0, 0, 1.0]]))
-    return frames, np.array(truth)
-
-
 def test_frames_without_corners_are_followed_by_the_whole_picture_not_held_nor_cut():
-    frames, truth = _pan_over_a_bare_stretch()
+    frames, truth = bare_wall_pan(size=SIZE)
     motion = estimate_camera_motion(frames, len(frames), SIZE)
     assert motion.cuts == []
     followed_by_picture = motion.inliers == 0
