@@ -27,7 +27,7 @@ from tui_mocap.formats.bva import parse_bva
 from tui_mocap.formats.bvh import format_bvh, parse_bvh
 from tui_mocap.formats.dlc_csv import parse_dlc_csv, read_dlc_csv
 from tui_mocap.formats.htr import parse_htr
-from tui_mocap.render.export import GIF_MAX_DELAY_MS, gif_delays
+from tui_mocap.render.picture_files import GIF_MAX_DELAY_MS, gif_delays
 from tui_mocap.synthetic import trotting_horse
 from tui_mocap.video.source import SourceError, open_source
 

@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 from tui_mocap.cli import main
-from tui_mocap.render.export import render_motion
+from tui_mocap.render.picture_files import render_motion
 from tui_mocap.synthetic import trotting_horse
 
 

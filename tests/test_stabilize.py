@@ -10,7 +10,7 @@ from tui_mocap.stabilize import (CUT, WEAK, FeaturelessBackgroundError, MovingBa
                                  apply_homography, estimate_camera_motion, intrinsics, stabilize_points,
                                  subject_mask_from_points, transforms_for_frames)
 from tui_mocap.stabilize.camera_motion import CameraMotionError
-from tui_mocap.stabilize.tracker import corner_strength_floor
+from tui_mocap.stabilize.background_tracker import corner_strength_floor
 from tui_mocap.synthetic import trotting_horse
 from tui_mocap.synthetic.bare_wall_pan import bare_wall_pan
 from tui_mocap.synthetic.handheld import handheld_clip

@@ -137,7 +137,7 @@ def test_the_project_cache_is_reused_and_recomputed_when_frames_change(clip, vid
         calls.append(args[1:3])
         return real(*args, **kwargs)
 
-    monkeypatch.setattr("tui_mocap.stabilize.source.source_camera_motion", counting)
+    monkeypatch.setattr("tui_mocap.stabilize.source_motion.source_camera_motion", counting)
     first = project_camera_motion(project)
     assert (project.folder / CACHE_FILE).exists() and calls == [(0, 37)]
     again = project_camera_motion(load_project(project.folder))
@@ -149,9 +149,9 @@ def test_the_project_cache_is_reused_and_recomputed_when_frames_change(clip, vid
 
 
 def project_link_source():
-    from tui_mocap.stabilize import source
+    from tui_mocap.stabilize import source_motion
 
-    return source.source_camera_motion
+    return source_motion.source_camera_motion
 
 
 def test_the_setting_is_kept_in_the_project(clip, video, tmp_path):

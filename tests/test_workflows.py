@@ -19,7 +19,7 @@ from tui_mocap.annotation.markup import PointSource, Visibility, empty_markup
 from tui_mocap.cli import main
 from tui_mocap.markup_editor.session import MarkupActionError, MarkupSession
 from tui_mocap.project import load_project
-from tui_mocap.project.settings import decode_settings, encode_settings
+from tui_mocap.project.settings_codec import decode_settings, encode_settings
 from tui_mocap.reconstruction.settings import SETTINGS, ReconstructionSettings, SettingsError, settings_from_text
 from tui_mocap.stabilize.project_link import CACHE_FILE
 from tui_mocap.stabilize.settings import StabilizeSettings

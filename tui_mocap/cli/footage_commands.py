@@ -11,7 +11,7 @@ from ..formats.dlc_csv import read_dlc_csv, row_frame_numbers
 from ..progress import ProgressBar
 from ..project import open_or_create, source_changes
 from ..stabilize.camera_motion import CameraMotionError, TrackingSettings
-from ..stabilize.source import source_camera_motion
+from ..stabilize.source_motion import source_camera_motion
 from ..stabilize.subject_mask import SubjectMask, subject_mask_from_points
 from ..stabilize.table import camera_motion_csv
 from ..video.extract import RangeRequest, choose_frames, clamp_range, grab_into

@@ -101,7 +101,7 @@ def _reconstruct_labels(args: argparse.Namespace):
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    from ..annotation.export import markup_to_dlc_csv
+    from ..annotation.markup_export import markup_to_dlc_csv
     from ..project import read_project_markup
 
     refuse_folder(args.output)

@@ -76,7 +76,7 @@ def cmd_play(args: argparse.Namespace) -> int:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    from ..render.export import parse_size, render_motion  # matplotlib's pictures, for this command only
+    from ..render.picture_files import parse_size, render_motion  # matplotlib's pictures, for this command only
 
     try:
         size = parse_size(args.size)

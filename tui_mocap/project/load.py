@@ -28,7 +28,7 @@ from .lock import LOCK_FILE
 from .markup_store import MARKUP_FILE, StoredMarkup, read_markup_file
 from .model import (FORMAT_NAME, FORMAT_VERSION, FRAME_KEYS, FRAMES_FOLDER, PROJECT_FILE, EditorState, GrabbedFrame,
                     Project, new_project)
-from .settings import decode_settings, upgrade_saved
+from .settings_codec import decode_settings, upgrade_saved
 
 V1_KEYS = {"format", "version", "source", "marks", "frames", "removed", "markup"}
 V2_KEYS = V1_KEYS | {"image_size", "reconstruction", "editor", "cache"}

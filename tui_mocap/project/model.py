@@ -40,7 +40,7 @@ from .lock import ProjectLock
 from .markup_store import MARKUP_FILE, StoredMarkup, encode_markup
 from ..reconstruction.settings import ReconstructionSettings
 from ..stabilize.settings import StabilizeSettings
-from .settings import encode_settings
+from .settings_codec import encode_settings
 from .writer import BackgroundWriter, Snapshot
 from ..video.source import SourceInfo
 

@@ -1,7 +1,7 @@
 """The user's reconstruction settings: one table of names, kinds, ranges and messages.
 
 Every surface that takes a setting checks it here: the project's ``"reconstruction"``
-block (through its codec, :mod:`tui_mocap.project.settings`), the command line's
+block (through its codec, :mod:`tui_mocap.project.settings_codec`), the command line's
 ``convert`` options and the mark-up's settings dialog (``R``). A value is accepted or
 refused alike everywhere, with the same message.
 

@@ -32,10 +32,10 @@ import cv2
 import numpy as np
 
 from ..tracking.cuts import likeness_picture, shift_likeness
-from .geometry import apply_homography, blend, fit_step, intrinsics, rotation_homography
+from .camera_geometry import apply_homography, blend, fit_step, intrinsics, rotation_homography
 from .tracking_settings import MODELS, WORKING_WIDTH, TrackingSettings
 from .subject_mask import SubjectMask
-from .tracker import (KEYFRAMES_KEPT, STILL_DIFFERENCE, BackgroundTracker, Keyframe, fit_model, holding_still_explains,
+from .background_tracker import (KEYFRAMES_KEPT, STILL_DIFFERENCE, BackgroundTracker, Keyframe, fit_model, holding_still_explains,
                       picture_step, working_grey)
 
 __all__ = ["CUT", "MODELS", "REFERENCE", "STATUS_NAMES", "TRACKED", "WEAK", "WORKING_WIDTH", "CameraMotion",

@@ -113,7 +113,7 @@ def project_camera_motion(project: Project, subject: SubjectMask | None = None, 
     """The camera motion over the project's grabbed range, from the cache when it is current.
     Raises :class:`CameraMotionError` (or the source's own error) when it cannot be computed."""
     from ..video.source import SourceError, open_source
-    from .source import source_camera_motion
+    from .source_motion import source_camera_motion
 
     settings = settings or project_tracking_settings(project)
     if not project.frames:

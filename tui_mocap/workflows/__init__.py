@@ -4,7 +4,7 @@ and add only their own wording."""
 
 from ..reconstruction.resample import Resampled
 from ..stabilize.project_link import Stabilized
-from .labels import reconstruct_labels
+from .labels_bvh import reconstruct_labels
 from .marked_clip import reconstruct_markup
 from .project_bvh import (CAMERA_STAGE, RECONSTRUCTION_STAGE, SETTINGS_STAGE, ProjectReconstruction, ProjectSnapshot,
                           ProjectWorkflowError, bvh_bytes, camera_motion_needed, effective_settings, open_project,

@@ -30,7 +30,7 @@ def label_stabilizer(labels_path: str | Path, video: str | Path, settings: Track
     """A ``prepare`` step for :func:`..reconstruction.from_labels.read_dlc_motion` mapping each row's
     points into the first row's frame."""
     from ..video.source import open_source
-    from .source import source_camera_motion
+    from .source_motion import source_camera_motion
 
     labels_path, video = Path(labels_path), Path(video)
 

@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 
 from ..tracking.lucas_kanade import to_gray
-from .geometry import apply_homography, rotation_homography
+from .camera_geometry import apply_homography, rotation_homography
 from .tracking_settings import TrackingSettings
 from .subject_mask import SubjectMask
 

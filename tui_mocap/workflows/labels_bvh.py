@@ -10,7 +10,7 @@ from ..reconstruction.from_labels import reconstruct_dlc
 from ..reconstruction.from_points import Reconstruction, settings_options
 from ..reconstruction.settings import ReconstructionSettings
 from ..stabilize.camera_motion import Progress
-from ..stabilize.labels import label_stabilizer
+from ..stabilize.steady_labels import label_stabilizer
 from ..stabilize.project_link import camera_tracking_settings
 
 
