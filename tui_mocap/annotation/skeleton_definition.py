@@ -19,9 +19,11 @@ class JointSpec:
     length: float | None = None  # relative length of the bone from the parent
     rotation_order: str | None = None  # None: the skeleton's order
     bend: str | None = None  # hinge: which way the joint's vertex points relative to the body's facing
+    side: str | None = None  # "left" or "right": the body's side this joint and everything below it is on
 
 
 BENDS = ("forward", "backward")
+SIDES = ("left", "right")
 
 
 @dataclass(frozen=True)
@@ -66,6 +68,12 @@ class SkeletonDefinition:
         """Per joint +1 (vertex points forward), -1 (backward), 0 (not a known hinge)."""
         return np.array([{"forward": 1, "backward": -1}.get(j.bend or "", 0) for j in self.joints], dtype=np.int8)
 
+    @property
+    def given_sides(self) -> tuple[str | None, ...]:
+        """Per joint the side written on it ("left", "right"), None where not written; a
+        joint's side also holds for its descendants (:mod:`.sides` works out the rest)."""
+        return tuple(joint.side for joint in self.joints)
+
     def joint_rotation_order(self, index: int) -> str:
         return self.joints[index].rotation_order or self.rotation_order
 
@@ -98,7 +106,29 @@ def definition_problem(definition: SkeletonDefinition) -> tuple[int, str] | None
             return index, f"joint {joint.name!r}: rotation_order must name X, Y and Z once each"
         if joint.bend is not None and joint.bend not in BENDS:
             return index, f"joint {joint.name!r}: bend must be \"forward\" or \"backward\", got {joint.bend!r}"
+        if joint.side is not None and joint.side not in SIDES:
+            return index, f"joint {joint.name!r}: side must be \"left\" or \"right\", got {joint.side!r}"
         seen.add(joint.name)
+    return _side_contradiction(definition.joints)
+
+
+def _side_contradiction(joints: tuple[JointSpec, ...]) -> tuple[int, str] | None:
+    """The first joint whose side contradicts the side of an ancestor (a side holds for
+    everything below the joint it is written on).
+
+    >>> print(*_side_contradiction((JointSpec("hips"), JointSpec("hip_a", "hips", side="left"), JointSpec("knee_a", "hip_a", side="right"))))
+    2 joint 'knee_a': side "right" contradicts "left" of hip_a above it (a side holds for every joint below)
+    """
+    set_above: dict[str, tuple[str, str]] = {}  # joint -> (side, the joint it was written on)
+    for index, joint in enumerate(joints):
+        inherited = set_above.get(joint.parent) if joint.parent is not None else None
+        if joint.side is not None and inherited is not None and inherited[0] != joint.side:
+            return index, (f"joint {joint.name!r}: side \"{joint.side}\" contradicts \"{inherited[0]}\" of {inherited[1]} "
+                           "above it (a side holds for every joint below)")
+        if joint.side is not None and inherited is None:
+            set_above[joint.name] = (joint.side, joint.name)
+        elif inherited is not None:
+            set_above[joint.name] = inherited
     return None
 
 

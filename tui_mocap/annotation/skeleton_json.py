@@ -15,7 +15,7 @@ from pathlib import Path
 
 from ..bounded_input import JsonInputError, loads_bounded_json, read_regular_file
 from ..errors import SkeletonFileError
-from .skeleton_definition import BENDS, DEFAULT_ROTATION_ORDER, JointSpec, SkeletonDefinition, definition_problem
+from .skeleton_definition import BENDS, DEFAULT_ROTATION_ORDER, SIDES, JointSpec, SkeletonDefinition, definition_problem
 
 
 # Bone lengths beyond this are not measurements; refusing them keeps the reconstruction's
@@ -33,6 +33,8 @@ def definition_to_dict(definition: SkeletonDefinition) -> dict:
             entry["rotation_order"] = joint.rotation_order
         if joint.bend is not None:
             entry["bend"] = joint.bend
+        if joint.side is not None:
+            entry["side"] = joint.side
         joints.append(entry)
     data: dict = {"joints": joints, "rotation_order": definition.rotation_order}
     if definition.name:
@@ -69,9 +71,10 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
     for index, entry in enumerate(raw_joints):
         if not isinstance(entry, dict):
             raise fail(index, f"joint {index + 1}: expected an object with name and parent")
-        extra = sorted(set(entry) - {"name", "parent", "length", "rotation_order", "bend"})
+        extra = sorted(set(entry) - {"name", "parent", "length", "rotation_order", "bend", "side"})
         if extra:
-            raise fail(index, f"joint {index + 1}: unknown key {extra[0]!r}, expected name, parent, length, rotation_order or bend")
+            raise fail(index, f"joint {index + 1}: unknown key {extra[0]!r}, expected name, parent, length, rotation_order, "
+                              "bend or side")
         name, parent, length = entry.get("name"), entry.get("parent"), entry.get("length")
         if not isinstance(name, str):
             raise fail(index, f"joint {index + 1}: expected \"name\": a string")
@@ -84,7 +87,11 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
         bend = entry.get("bend")
         if bend is not None and bend not in BENDS:
             raise fail(index, f"joint {name!r}: expected \"bend\": \"forward\" or \"backward\"", expected="forward or backward")
-        joints.append(JointSpec(name, parent, None if length is None else float(length), order, bend))
+        side = entry.get("side")
+        if side is not None and side not in SIDES:
+            raise fail(index, f"joint {name!r}: expected \"side\": \"left\" or \"right\", got {json.dumps(side)[:40]}",
+                       expected="left or right")
+        joints.append(JointSpec(name, parent, None if length is None else float(length), order, bend, side))
     order = data.get("rotation_order", DEFAULT_ROTATION_ORDER)
     name = data.get("name")
     candidate = SkeletonDefinition.__new__(SkeletonDefinition)

@@ -13,12 +13,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..annotation.markup import Markup
+from ..annotation.sides import sides_note
 from ..annotation.skeleton_definition import SkeletonDefinition
 from ..motion import Motion
 from .auto_depth import UNSURE_MARGIN, solve_signs
 from .camera_model import CameraModel
 from .depth import depth_magnitudes, near_plane_passes, resolve_signs
-from .priors import body_model
+from .priors import BodyModel, body_model
 from .points2d import fill_absent, smooth_points
 from .pose import local_rotations, world_rotations
 from .refine import refine_clip
@@ -69,6 +70,7 @@ class Reconstruction:
     camera: CameraModel = CameraModel()
     distance: float | None = None  # pinhole: the subject's mean distance in relative length units
     refined: bool = False
+    body_model: BodyModel | None = None  # "auto": what the depth priors knew of the body (its pairs, hinges)
 
     @property
     def review(self) -> np.ndarray:
@@ -169,9 +171,9 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
 
     magnitudes, clamped = depth_magnitudes(bone_xy, pixel_lengths)
     user_signs = np.zeros((frames, joints), np.int8) if options.signs is None else np.asarray(options.signs, np.int8)
-    margin, elevation, elevation_method = None, options.elevation_degrees, "not used"
+    margin, elevation, elevation_method, model = None, options.elevation_degrees, "not used", None
     if options.depth == "auto":
-        model = body_model(definition.names, parents, definition.bends, pixel_lengths)
+        model = body_model(definition.names, parents, definition.bends, pixel_lengths, definition.given_sides)
         solution = solve_signs(bone_xy, magnitudes, model, user_signs, _in_pixels(options.typed_depth, estimate.scale),
                                options.elevation_degrees)
         signs, rigid = solution.signs, np.zeros(joints, bool)
@@ -225,10 +227,12 @@ def reconstruct(points: np.ndarray, definition: SkeletonDefinition, present: np.
     rig = build_rig(definition, rest)
     motion = rig_motion(rig, definition, local, positions[:, root][:, 0], options.frame_time)
     warnings = _warnings(definition, clamped, filled, near)
+    unsided = None if model is None else sides_note(model.sides, definition.names)
+    warnings += [unsided] if unsided else []
     motion.warnings.extend(warnings)
     return Reconstruction(motion, positions, used, scale, scale_method, lengths, rest_frame,
                           signs.astype(np.int8), clamped, filled, near, origin, rig.point_names, warnings,
-                          margin, elevation, elevation_method, camera, distance, refined)
+                          margin, elevation, elevation_method, camera, distance, refined, model)
 
 
 def _refined(positions: np.ndarray, used: np.ndarray, xy: np.ndarray, origin: np.ndarray, definition: SkeletonDefinition,

@@ -5,7 +5,9 @@ Every function here scores bone vectors ``(frames, joints, 3)`` in camera coordi
 frame; lower is more plausible. The sign solver (:mod:`.auto_depth`) adds them up.
 
 - hinge: a joint with ``bend`` points its vertex forward or backward relative to the
-  body's facing, which comes from its left and right joints;
+  body's facing, which comes from its left and right joints (:mod:`..annotation.sides`:
+  written on the skeleton or read from the names; a pair of limbs whose left is not known
+  gives the midplane and the lateral agreement, not the facing);
 - rigidity: the children of a branching joint keep their distances to each other;
 - sagittal: the spine, neck, tail and the legs swinging fore and aft lie in planes square
   to the body's left-right axis (each bone's usual lean off it is learnt from the clip);
@@ -17,11 +19,11 @@ frame; lower is more plausible. The sign solver (:mod:`.auto_depth`) adds them u
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 import numpy as np
 
+from ..annotation.sides import BodySides, body_sides
 from .geometry import normalise
 
 
@@ -38,46 +40,6 @@ def world_up(elevation_degrees: float) -> np.ndarray:
     """
     e = np.radians(elevation_degrees)
     return np.array([0.0, np.cos(e), np.sin(e)])
-
-
-_SIDES = ((r"left", r"right"), (r"Left", r"Right"), (r"LEFT", r"RIGHT"), (r"(?<![A-Za-z])L(?=[A-Z_]|$)", "R"),
-          (r"(?<=_)L(?=_|$)", "R"), (r"(?<=_)l(?=_|$)", "r"))
-
-
-def mirrored_name(name: str) -> str | None:
-    """The name of the joint on the other side, by the usual spellings of left and right.
-
-    >>> mirrored_name("left_hock"), mirrored_name("LHipJoint"), mirrored_name("Bip01_L_Thigh"), mirrored_name("spine")
-    ('right_hock', 'RHipJoint', 'Bip01_R_Thigh', None)
-    """
-    for left, right in _SIDES:
-        if re.search(left, name):
-            return re.sub(left, right, name, count=1)
-    return None
-
-
-def lateral_pairs(names: list[str], parents: np.ndarray) -> list[tuple[int, int]]:
-    """(left, right) joints at the top of the body's paired limbs: hips and shoulders, the
-    first joints on each side whose parent is on neither side.
-
-    >>> lateral_pairs(["pelvis", "left_hip", "left_knee", "right_hip", "right_knee"], np.array([-1, 0, 1, 0, 3]))
-    [(1, 3)]
-    """
-    index = {name: i for i, name in enumerate(names)}
-    sided = [mirrored_name(name) is not None for name in names]
-    pairs = []
-    for joint, name in enumerate(names):
-        other = mirrored_name(name)
-        parent = parents[joint]
-        if other is None or other not in index or other == name or (parent >= 0 and sided[parent]):
-            continue
-        if _is_left(name):
-            pairs.append((joint, index[other]))
-    return pairs
-
-
-def _is_left(name: str) -> bool:
-    return any(re.search(left, name) for left, _ in _SIDES)
 
 
 def path_coefficients(parents: np.ndarray, a: int, b: int) -> np.ndarray:
@@ -109,14 +71,28 @@ class BodyModel:
     legs: np.ndarray  # (legs, joints) path coefficients from each lateral joint two bones down its limb
     sagittal: np.ndarray  # (s,) bones that run along the body's midplane: every bone but those into a lateral joint
     sagittal_offset: np.ndarray | None = None  # (s,) each bone's usual lean to the left (cosine); None: 0
+    lateral_known: np.ndarray | None = None  # (pairs,) bool: which joint of the pair is the left is known; None: all
+    sides: BodySides | None = None  # where the pairs came from, for the report
 
 
-def body_model(names: list[str], parents: np.ndarray, bends: np.ndarray, lengths: np.ndarray) -> BodyModel:
+def facing_known(model: BodyModel) -> bool:
+    """Whether the body's forward can be told: a pair of limbs with a known left."""
+    return model.lateral.shape[0] > 0 and (model.lateral_known is None or bool(model.lateral_known.any()))
+
+
+def body_model(names: list[str], parents: np.ndarray, bends: np.ndarray, lengths: np.ndarray,
+               given_sides: list[str | None] | tuple[str | None, ...] | None = None) -> BodyModel:
+    """The priors' view of a skeleton; ``given_sides``: the sides written on its joints
+    (names and the tree's shape fill in the rest, :func:`~..annotation.sides.body_sides`).
+    Without a pair whose left is known the body has no facing (:func:`facing`), so the
+    hinges, whose bend is relative to it, cost nothing."""
     parents = np.asarray(parents)
     joints = parents.shape[0]
     children = [np.flatnonzero(parents == j) for j in range(joints)]
+    found = body_sides(names, parents, given_sides, np.where(parents >= 0, np.asarray(lengths, np.float64), np.nan))
+    pairs = [(pair.left, pair.right) for pair in found.pairs]
+    known = np.array([pair.known for pair in found.pairs], bool)
     hinge = [j for j in range(joints) if bends[j] != 0 and children[j].size == 1 and parents[j] >= 0]
-    pairs = lateral_pairs(names, parents)
     lateral = np.array([path_coefficients(parents, left, right) for left, right in pairs]).reshape(-1, joints)
     rigid = [(int(a), int(b)) for j in range(joints) for i, a in enumerate(children[j]) for b in children[j][i + 1:]]
     legs = []
@@ -133,7 +109,7 @@ def body_model(names: list[str], parents: np.ndarray, bends: np.ndarray, lengths
     return BodyModel(parents, np.nan_to_num(np.asarray(lengths, np.float64)), np.array(hinge, np.int64),
                      np.array([int(children[j][0]) for j in hinge], np.int64), np.asarray(bends, np.float64)[hinge],
                      lateral, np.array(rigid, np.int64).reshape(-1, 2), np.array(legs).reshape(-1, joints),
-                     np.array(sagittal, np.int64))
+                     np.array(sagittal, np.int64), lateral_known=known, sides=found)
 
 
 def _depth_below(children: list[np.ndarray], joint: int) -> int:
@@ -150,14 +126,34 @@ def facing(bones: np.ndarray, model: BodyModel, up: np.ndarray, left: np.ndarray
     >>> facing(np.array([[[0, 0, 0], [1.0, 0, 0], [-1.0, 0, 0]]]), model, np.array([0.0, 1, 0])).tolist()
     [[0.0, 0.0, 1.0]]
     """
-    if model.lateral.shape[0] == 0:
+    if not facing_known(model):
         return np.zeros(bones.shape[:1] + (3,))
     return normalise(np.cross(left_axis(bones, model) if left is None else left, up))
 
 
+def pair_directions(bones: np.ndarray, model: BodyModel) -> np.ndarray:
+    """Each pair's unit right-to-left direction ``(frames, pairs, 3)``; a pair whose left is
+    not known is turned, frame by frame, to agree with the first pair that is known (or
+    with the first pair): only the line through it is known, not which end is the left.
+
+    >>> names = ["c", "left_hip", "right_hip", "arm_a", "hand_a", "arm_b", "hand_b"]
+    >>> model = body_model(names, np.array([-1, 0, 0, 0, 3, 0, 5]), np.zeros(7), np.ones(7))
+    >>> bones = [[0, 0, 0], [1.0, 0, 0], [-1.0, 0, 0], [-1.0, 0, 0], [0, -1.0, 0], [1.0, 0, 0], [0, -1.0, 0]]
+    >>> (pair_directions(np.array([bones]), model)[0] + 0.0).tolist()
+    [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    """
+    each = normalise(model.lateral @ bones)
+    if model.lateral_known is None or model.lateral_known.all():
+        return each
+    reference = each[:, int(np.argmax(model.lateral_known)) if model.lateral_known.any() else 0]
+    against = (np.einsum("fpk,fk->fp", each, reference) < 0) & ~model.lateral_known
+    return np.where(against[..., None], -each, each)
+
+
 def left_axis(bones: np.ndarray, model: BodyModel) -> np.ndarray:
-    """The body's left ``(frames, 3)``: the mean direction of its right-to-left pairs."""
-    return normalise(normalise(model.lateral @ bones).sum(axis=1))
+    """The body's left ``(frames, 3)``: the mean direction of its right-to-left pairs (with
+    no known left, one end of the body's left-right line)."""
+    return normalise(pair_directions(bones, model).sum(axis=1))
 
 
 def sagittal_cost(bones: np.ndarray, model: BodyModel, cap: float = SAGITTAL_CAP, left: np.ndarray | None = None,
@@ -210,7 +206,7 @@ def lateral_cost(bones: np.ndarray, model: BodyModel) -> np.ndarray:
     """
     if model.lateral.shape[0] < 2:
         return np.zeros(bones.shape[0])
-    each = normalise(model.lateral @ bones)
+    each = pair_directions(bones, model)
     mean = normalise(each.sum(axis=1))
     return (1.0 - np.sum(each * mean[:, None], axis=-1)).sum(axis=1)
 

@@ -7,6 +7,7 @@ import numpy as np
 from ..annotation.skeleton_definition import SkeletonDefinition
 from .auto_depth import UNSURE_MARGIN
 from .from_points import Reconstruction
+from .priors import BodyModel, facing_known
 
 
 def reconstruction_report(result: Reconstruction, definition: SkeletonDefinition) -> dict:
@@ -26,8 +27,53 @@ def reconstruction_report(result: Reconstruction, definition: SkeletonDefinition
     return {"frames": frames, "scale": result.scale, "scale_method": result.scale_method,
             "camera": result.camera.describe(), "distance_lengths": result.distance,
             "elevation_degrees": None if result.elevation_degrees is None else round(float(result.elevation_degrees), 2),
-            "elevation_method": result.elevation_method, "refined": result.refined, "bones": bones,
-            "warnings": list(result.warnings)}
+            "elevation_method": result.elevation_method, "refined": result.refined,
+            "priors": None if result.body_model is None else priors_record(result.body_model, definition.names),
+            "bones": bones, "warnings": list(result.warnings)}
+
+
+def priors_record(model: BodyModel, names: list[str]) -> dict:
+    """Which depth priors ran and on what: the pairs of limbs (and where their left came
+    from), the hinges faced, the bones held to the midplane, the sibling pairs kept rigid.
+
+    >>> from .priors import body_model
+    >>> model = body_model(["pelvis", "hip_a", "knee_a", "hip_b", "knee_b"], np.array([-1, 0, 1, 0, 3]),
+    ...                    np.array([0, 0, 1, 0, 1]), np.ones(5))
+    >>> record = priors_record(model, ["pelvis", "hip_a", "knee_a", "hip_b", "knee_b"])
+    >>> record["pairs"], record["hinge"]["joints"], record["hinge"]["off_because"]
+    ([{'left': None, 'right': None, 'pair': ['hip_a', 'hip_b'], 'side_from': 'unknown'}], [], 'no pair of limbs has a known left')
+    """
+    pairs = []
+    for pair in (model.sides.pairs if model.sides is not None else ()):
+        a, b = names[pair.left], names[pair.right]
+        pairs.append({"left": a if pair.known else None, "right": b if pair.known else None, "pair": [a, b],
+                      "side_from": pair.source if pair.known else "unknown"})
+    hinge_off = None
+    if not facing_known(model):
+        hinge_off = "no pair of limbs" if not pairs else "no pair of limbs has a known left"
+    return {"pairs": pairs,
+            "hinge": {"joints": [] if hinge_off else [names[j] for j in model.hinge_joints.tolist()], "off_because": hinge_off},
+            "midplane_bones": [names[j] for j in model.sagittal.tolist()],
+            "lateral": len(pairs) >= 2,
+            "rigid_sibling_pairs": int(model.rigid_pairs.shape[0])}
+
+
+def priors_line(priors: dict) -> str:
+    """The priors in one line.
+
+    >>> priors_line({"pairs": [{"left": "l_hip", "right": "r_hip", "pair": ["l_hip", "r_hip"], "side_from": "names"}],
+    ...              "hinge": {"joints": ["l_knee", "r_knee"], "off_because": None}, "midplane_bones": ["spine"],
+    ...              "lateral": False, "rigid_sibling_pairs": 1})
+    'depth priors: pairs l_hip / r_hip (left from names); hinges 2; midplane 1 bone; 1 rigid sibling pair'
+    """
+    pairs = "; ".join(f"{p['pair'][0]} / {p['pair'][1]}" + (f" (left from {p['side_from']})" if p["left"] else " (no side)")
+                      for p in priors["pairs"]) or "none"
+    hinge = priors["hinge"]
+    hinges = f"hinges {len(hinge['joints'])}" if hinge["off_because"] is None else f"hinges off ({hinge['off_because']})"
+    bones, rigid = len(priors["midplane_bones"]), priors["rigid_sibling_pairs"]
+    return (f"depth priors: pairs {pairs}; {hinges}; midplane {bones} bone{'' if bones == 1 else 's'}"
+            + ("; hips and shoulders agree" if priors["lateral"] else "")
+            + f"; {rigid} rigid sibling pair{'' if rigid == 1 else 's'}")
 
 
 def report_lines(report: dict) -> list[str]:
@@ -45,7 +91,7 @@ def report_lines(report: dict) -> list[str]:
         head += f"; elevation {report['elevation_degrees']:.3g} deg ({report['elevation_method']})"
     if report.get("refined"):
         head += "; refined by least squares"
-    lines = [head]
+    lines = [head] + ([priors_line(report["priors"])] if report.get("priors") else [])
     for bone in report["bones"]:
         sure = f", {100 * bone['sure_share']:.0f}% sure" if "sure_share" in bone else ""
         flagged = bone["flagged_frames"]

@@ -1,0 +1,311 @@
+"""Left and right of a skeleton: written on its joints, read from their names, or found as
+pairs of limbs by the tree's shape.
+
+A joint's ``side`` in SKELETON.json holds for everything below it. Where no side is
+written, the name fills it in for the spellings people use -- ``left_hip``, ``LeftUpLeg``,
+``Bip01_L_Thigh``, ``l_hip``, ``hip_l``, ``hip.L``, ``lhip``, ``Lleg``, ``near_fore``
+(a horse's near side is its left), ``FL_paw`` / ``HR_paw`` / ``LF`` / ``RH``
+(quadrupeds) -- but only when the name's mirror image (``r_hip`` for ``l_hip``) is a joint
+of the same skeleton, so ``leg``, ``Lower``, ``RootJoint`` or ``head`` are not read as
+sided. Sibling limbs of the same shape and similar lengths under one joint are a pair even
+without sides (``hip_a`` / ``hip_b``): the depth priors that need only the pair (the
+body's midplane) use it; those that need which one is the left (a knee's facing) do not,
+and :func:`sides_note` says how to tell them.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .skeleton_definition import SIDES, SkeletonDefinition
+
+LEFT, RIGHT = SIDES
+SIDE_KEY = "L"  # the mark-up key that cycles the selected joint's side (ui/markup/screen.py)
+LENGTH_RATIO = 0.5  # each bone of one limb at least half its mirror bone's length ...
+TOTAL_RATIO = 0.8  # ... and the limb at least 80% of its mirror's total length
+
+# Whole words (a token of the name) that say a side, and what the mirror side says.
+_WORD_SIDE = {"left": LEFT, "right": RIGHT, "l": LEFT, "r": RIGHT, "near": LEFT, "off": RIGHT,
+              "fl": LEFT, "hl": LEFT, "lf": LEFT, "lh": LEFT, "fr": RIGHT, "hr": RIGHT, "rf": RIGHT, "rh": RIGHT}
+_MIRROR_WORD = {"left": "right", "l": "r", "near": "off", "fl": "fr", "hl": "hr", "lf": "rf", "lh": "rh"}
+_MIRROR_WORD.update({b: a for a, b in list(_MIRROR_WORD.items())})
+_GLUED = ("left", "right", "near", "off", "l", "r")  # written straight before a part name: lhip, Lleg, leftfoot
+# Tokens: a capital run before a capitalised word (the L of LHip), capitalised or lower
+# words, capital runs, digits; anything else separates (_ . - : space).
+_TOKEN = re.compile(r"[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|[0-9]+")
+
+
+def _same_case(word: str, like: str) -> str:
+    """``word`` written in the case of ``like``: ``Right`` for ``Left``, ``R`` for ``L``."""
+    if like.isupper():
+        return word.upper()
+    return word[:1].upper() + word[1:] if like[:1].isupper() else word
+
+
+def _spellings(name: str) -> list[tuple[str, str]]:
+    """(side, mirror name) for every place in ``name`` that could say a side, the whole
+    words first, then side words glued to a part name.
+
+    >>> _spellings("Bip01_L_Thigh")
+    [('left', 'Bip01_R_Thigh')]
+    >>> _spellings("Lleg")
+    [('left', 'Rleg')]
+    """
+    found, glued = [], []
+    for token in _TOKEN.finditer(name):
+        word, start, end = token.group(), token.start(), token.end()
+        lower = word.lower()
+        if lower in _WORD_SIDE:
+            found.append((_WORD_SIDE[lower], name[:start] + _same_case(_MIRROR_WORD[lower], word) + name[end:]))
+            continue
+        for side_word in _GLUED:
+            rest = word[len(side_word):]
+            if lower.startswith(side_word) and len(rest) >= 2 and rest.isalpha():
+                mirror = _same_case(_MIRROR_WORD[side_word], word[:len(side_word)])
+                glued.append((_WORD_SIDE[side_word], name[:start] + mirror + rest + name[end:]))
+                break
+    return found + glued
+
+
+def name_side(name: str, names: Collection[str]) -> tuple[str, str] | None:
+    """The side ``name`` spells and its mirror partner's name, when that partner is one of
+    ``names`` (the skeleton's joints); None otherwise.
+
+    >>> skeleton = ["hips", "l_hip", "r_hip", "hip_l", "hip_r", "lhip", "rhip", "Lleg", "Rleg", "near_fore", "off_fore",
+    ...             "FL_paw", "FR_paw", "LeftUpLeg", "RightUpLeg", "leg", "Lower", "RootJoint", "head", "hip_a", "hip_b"]
+    >>> [name_side(n, skeleton) for n in ("l_hip", "hip_r", "lhip", "Lleg", "near_fore", "FR_paw", "LeftUpLeg")]
+    [('left', 'r_hip'), ('right', 'hip_l'), ('left', 'rhip'), ('left', 'Rleg'), ('left', 'off_fore'), ('right', 'FL_paw'), ('left', 'RightUpLeg')]
+    >>> [name_side(n, skeleton) for n in ("leg", "Lower", "RootJoint", "head", "hip_a", "hips")]
+    [None, None, None, None, None, None]
+    """
+    for side, mirror in _spellings(name):
+        if mirror != name and mirror in names:
+            return side, mirror
+    return None
+
+
+@dataclass(frozen=True)
+class LimbPair:
+    """The top joints of two mirror-image limbs (hips, shoulders)."""
+
+    left: int  # the first of the two when the side is unknown
+    right: int
+    known: bool  # which one is the left is known
+    source: str  # "written" (the side key), "names", "mirror" (the other of the pair has a side) or "shape"
+
+
+@dataclass(frozen=True)
+class BodySides:
+    sides: tuple[str | None, ...]  # per joint "left", "right" or None (the middle, or unknown)
+    sources: tuple[str | None, ...]  # per joint "written", "names", "mirror", "inherited" or None
+    pairs: tuple[LimbPair, ...]  # the known pairs by their left joint's order, then the unknown ones
+
+    @property
+    def known_pairs(self) -> tuple[LimbPair, ...]:
+        return tuple(pair for pair in self.pairs if pair.known)
+
+    @property
+    def unknown_pairs(self) -> tuple[LimbPair, ...]:
+        return tuple(pair for pair in self.pairs if not pair.known)
+
+
+def _children(parents: np.ndarray) -> list[list[int]]:
+    children: list[list[int]] = [[] for _ in range(len(parents))]
+    for joint, parent in enumerate(parents.tolist()):
+        if parent >= 0:
+            children[parent].append(joint)
+    return children
+
+
+def _shapes(children: list[list[int]]) -> list[tuple]:
+    """Each joint's subtree as a nested tuple of its children's shapes (sorted): equal
+    tuples are trees of the same shape."""
+    shapes: list[tuple] = [()] * len(children)
+    for joint in range(len(children) - 1, -1, -1):  # children come after their parents
+        shapes[joint] = tuple(sorted(shapes[c] for c in children[joint]))
+    return shapes
+
+
+def _limb_lengths(joint: int, children: list[list[int]], shapes: list[tuple], lengths: np.ndarray) -> list[float]:
+    """The limb's bone lengths from ``joint`` down, children in shape order (ties: longer first)."""
+    order = sorted(children[joint], key=lambda c: (shapes[c], -_total(c, children, lengths)))
+    return [float(lengths[joint])] + [x for c in order for x in _limb_lengths(c, children, shapes, lengths)]
+
+
+def _total(joint: int, children: list[list[int]], lengths: np.ndarray) -> float:
+    return float(np.nansum(lengths[joint])) + sum(_total(c, children, lengths) for c in children[joint])
+
+
+def similar_limbs(a: Sequence[float], b: Sequence[float]) -> bool:
+    """Two limbs' bone lengths (in matching order) are those of mirror images: each bone at
+    least :data:`LENGTH_RATIO` of its partner, the whole at least :data:`TOTAL_RATIO`;
+    unknown (NaN) lengths agree with anything.
+
+    >>> similar_limbs([0.1, 0.43, 0.42], [0.11, 0.41, 0.44]), similar_limbs([0.1, 0.43, 0.42], [0.1, 0.2, 0.2])
+    (True, False)
+    """
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    known = np.isfinite(a) & np.isfinite(b) & (a > 0) & (b > 0)
+    if not known.any():
+        return True
+    small, large = np.minimum(a[known], b[known]), np.maximum(a[known], b[known])
+    return bool(np.all(small >= LENGTH_RATIO * large) and small.sum() >= TOTAL_RATIO * large.sum())
+
+
+def _joint_sides(names: Sequence[str], parents: np.ndarray, written: Sequence[str | None],
+                 index: Collection[str]) -> tuple[list, list, list]:
+    """Per joint the side, where it came from, and whether it traces back to a written side."""
+    sides: list[str | None] = [None] * len(names)
+    sources: list[str | None] = [None] * len(names)
+    strong = [False] * len(names)
+    for joint, parent in enumerate(parents.tolist()):
+        named = name_side(names[joint], index)
+        if written[joint] is not None:
+            sides[joint], sources[joint], strong[joint] = written[joint], "written", True
+        elif parent >= 0 and strong[parent]:
+            sides[joint], sources[joint], strong[joint] = sides[parent], "inherited", True
+        elif named is not None:
+            sides[joint], sources[joint] = named[0], "names"
+        elif parent >= 0 and sides[parent] is not None:
+            sides[joint], sources[joint] = sides[parent], "inherited"
+    return sides, sources, strong
+
+
+def body_sides(names: Sequence[str], parents: np.ndarray, written: Sequence[str | None] | None = None,
+               lengths: np.ndarray | None = None) -> BodySides:
+    """Every joint's side and the body's pairs of limbs. ``written``: the sides written on
+    the joints (:attr:`~.skeleton_definition.SkeletonDefinition.given_sides`); ``lengths``
+    (bone lengths, NaN where unknown) keep a pair found by shape alone to limbs of similar
+    lengths.
+
+    >>> parents = np.array([-1, 0, 1, 0, 3, 0])
+    >>> found = body_sides(["pelvis", "hip_a", "knee_a", "hip_b", "knee_b", "tail"], parents)
+    >>> found.sides, found.pairs
+    ((None, None, None, None, None, None), (LimbPair(left=1, right=3, known=False, source='shape'),))
+
+    A side written on one of the pair gives the other the opposite:
+
+    >>> body_sides(["pelvis", "hip_a", "knee_a", "hip_b", "knee_b", "tail"], parents, [None, None, None, "right", None, None]).sides
+    (None, 'left', 'left', 'right', 'right', None)
+    """
+    parents = np.asarray(parents, np.int64)
+    joints = len(names)
+    index = {name: joint for joint, name in enumerate(names)}
+    written = [None] * joints if written is None else list(written)
+    lengths = np.full(joints, np.nan) if lengths is None else np.asarray(lengths, np.float64)
+    sides, sources, _ = _joint_sides(names, parents, written, index)
+    children = _children(parents)
+    shapes = _shapes(children)
+    tops = [j for j in range(joints) if sides[j] is not None and (parents[j] < 0 or sides[parents[j]] is None)]
+    paired: set[int] = set()
+    known: list[LimbPair] = []
+    for left in (j for j in tops if sides[j] == LEFT):
+        named = name_side(names[left], index)
+        partner = index[named[1]] if named is not None else -1
+        if partner < 0 or partner not in tops or sides[partner] != RIGHT or partner in paired:
+            same = [j for j in tops if sides[j] == RIGHT and j not in paired and parents[j] == parents[left]
+                    and shapes[j] == shapes[left]]
+            partner = same[0] if same else -1
+        if partner >= 0:
+            paired |= {left, partner}
+            source = "written" if "written" in (sources[left], sources[partner]) else "names"
+            known.append(LimbPair(left, partner, True, source))
+    unknown: list[LimbPair] = []
+    covered = np.zeros(joints, bool)
+    for joint in range(joints):
+        if parents[joint] >= 0 and (covered[parents[joint]] or parents[joint] in paired):
+            covered[joint] = True
+        if covered[joint] or sides[joint] is not None:
+            continue
+        free = [c for c in children[joint] if shapes[c] and c not in paired and (sides[c] is None or c in tops)]
+        for shape in dict.fromkeys(shapes[c] for c in free):
+            alike = [c for c in free if shapes[c] == shape]
+            if len(alike) != 2 or not similar_limbs(*(_limb_lengths(c, children, shapes, lengths) for c in alike)):
+                continue
+            a, b = alike
+            if sides[a] is None and sides[b] is None:
+                unknown.append(LimbPair(a, b, False, "shape"))
+            elif sides[a] is None or sides[b] is None:
+                sided, other = (a, b) if sides[b] is None else (b, a)
+                _mirror_below(other, RIGHT if sides[sided] == LEFT else LEFT, children, sides, sources)
+                left, right = (sided, other) if sides[sided] == LEFT else (other, sided)
+                known.append(LimbPair(left, right, True, "mirror"))
+            else:
+                continue
+            paired |= {a, b}
+    known.sort(key=lambda pair: pair.left)
+    return BodySides(tuple(sides), tuple(sources), tuple(known) + tuple(unknown))
+
+
+def _mirror_below(top: int, side: str, children: list[list[int]], sides: list, sources: list) -> None:
+    stack = [top]
+    while stack:
+        joint = stack.pop()
+        if sides[joint] is None:
+            sides[joint], sources[joint] = side, "mirror" if joint == top else "inherited"
+            stack.extend(children[joint])
+
+
+def definition_sides(definition: SkeletonDefinition, lengths: np.ndarray | None = None) -> BodySides:
+    """:func:`body_sides` of a skeleton definition (its own lengths unless given)."""
+    return body_sides(definition.names, definition.parents, definition.given_sides,
+                      definition.lengths if lengths is None else lengths)
+
+
+def sides_note(found: BodySides, names: Sequence[str]) -> str | None:
+    """What to tell the user when pairs of limbs have no known left and right, or None.
+
+    >>> found = BodySides((None,) * 3, (None,) * 3, (LimbPair(1, 2, False, "shape"),))
+    >>> print(sides_note(found, ["pelvis", "hip_a", "hip_b"]))
+    left and right unknown for hip_a / hip_b: the depth takes the body's midplane from the pair but cannot tell which way the hinges (bend) face; set "side": "left" on one joint of each pair in SKELETON.json, or select it in the mark-up and press L
+    """
+    unknown = found.unknown_pairs
+    if not unknown:
+        return None
+    listed = ", ".join(f"{names[pair.left]} / {names[pair.right]}" for pair in unknown)
+    return (f"left and right unknown for {listed}: the depth takes the body's midplane from "
+            f"{'these pairs' if len(unknown) > 1 else 'the pair'} but cannot tell which way the hinges (bend) face; "
+            f"set \"side\": \"left\" on one joint of each pair in SKELETON.json, or select it in the mark-up and press {SIDE_KEY}")
+
+
+def next_side(side: str | None) -> str | None:
+    """The side key's cycle: none, left, right, none.
+
+    >>> next_side(None), next_side("left"), next_side("right")
+    ('left', 'right', None)
+    """
+    return {None: LEFT, LEFT: RIGHT, RIGHT: None}[side]
+
+
+def with_joint_side(definition: SkeletonDefinition, name: str, side: str | None) -> SkeletonDefinition:
+    """The definition with ``side`` written on joint ``name`` (None: not written); a side
+    that contradicts one written above or below it is refused (ValueError naming both).
+
+    >>> from .skeleton_definition import JointSpec
+    >>> d = SkeletonDefinition((JointSpec("hips"), JointSpec("hip_a", "hips"), JointSpec("knee_a", "hip_a", side="right")))
+    >>> with_joint_side(d, "hip_a", "right").given_sides
+    (None, 'right', 'right')
+    >>> with_joint_side(d, "hip_a", "left")
+    Traceback (most recent call last):
+    ...
+    ValueError: joint 'knee_a': side "right" contradicts "left" of hip_a above it (a side holds for every joint below)
+    """
+    joints = tuple(replace(joint, side=side) if joint.name == name else joint for joint in definition.joints)
+    return replace(definition, joints=joints)
+
+
+def side_markers(found: BodySides) -> list[str]:
+    """A short marker per joint for the skeleton tree: ``L`` / ``R``, empty in the middle
+    or where the side is unknown, ``?`` on the top of a pair without a known side.
+
+    >>> side_markers(BodySides(("left", None, None), ("written", None, None), (LimbPair(1, 2, False, "shape"),)))
+    ['L', '?', '?']
+    """
+    markers = ["" if side is None else side[0].upper() for side in found.sides]
+    for pair in found.unknown_pairs:
+        markers[pair.left] = markers[pair.right] = "?"
+    return markers
