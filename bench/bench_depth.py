@@ -1,6 +1,6 @@
 """Depth accuracy on real captures the project has never seen, projected like footage.
 
-    python bench/bench_depth.py [--quick] [--final]
+    python bench/bench_depth.py [--quick] [--final] [--spellings]
 
 Ground truth: the joints a person would mark on real captures in ../shared/corpus, in
 four sets: development (two dogs, CMU 01_01: the depth priors were built on these), held
@@ -25,6 +25,13 @@ signs, the least-squares refinement, the signs again on its bones and a second f
 "auto+fov" (pinhole views: the camera model given); "1 frame" (auto+refine with the first
 frame's true signs, as a user would set them). Figures are printed per clip, then as the
 median over each set of clips (development, held out, unseen) and over all of them.
+
+``--spellings``: instead, each clip's joints renamed the ways people name them -- the
+capture's own ``LeftUpLeg``, ``l_UpLeg``, ``UpLeg_l``, ``Lupleg``, ``UpLeg_HL`` (animals) or
+``near_UpLeg`` (people), neutral names ``UpLeg_a`` / ``UpLeg_b`` with ``"side"`` written on
+the top of each limb, and the same neutral names with no side -- reconstructed from the
+same points as ``convert`` does (auto+refine; auto+fov for the pinhole): every spelling
+with a known side must give the same figures as the capture's own names.
 """
 
 from __future__ import annotations
@@ -38,6 +45,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import tui_mocap  # noqa: E402
+from tui_mocap.annotation.sides import definition_sides, side_spellings  # noqa: E402
+from tui_mocap.annotation.skeleton_definition import JointSpec, SkeletonDefinition  # noqa: E402
 from tui_mocap.reconstruction.camera_model import CameraModel  # noqa: E402
 from tui_mocap.reconstruction.from_points import ReconstructionOptions, reconstruct  # noqa: E402
 from tui_mocap.synthetic.camera_view import camera_view, marked_definition  # noqa: E402
@@ -188,5 +197,104 @@ def run(quick: bool, final: bool = False) -> None:
             print(f"  {view_label:22s} {method:12s} {np.nanmedian(rows[:, 0]):7.2f} {np.nanmedian(rows[:, 1]):6.1f} {np.nanmedian(rows[:, 2]):7.1f}")
 
 
+SPELLINGS = ("own names", "l_ prefix", "_l suffix", "L glued", "FL/HL or near", "neutral+side", "neutral, no side")
+SPELLING_VIEWS = ("ortho level 1px", "ortho above 1px", "pinhole 3m level 1px")
+QUADRUPEDS = ("dog", "dog 2", "dog 3", "elephant")
+
+
+def part_name(name: str, names: set[str]) -> tuple[str, str | None]:
+    """The name without the word that says its side (and the separator beside it), and the side.
+
+    >>> part_name("Bip01_L_Thigh", {"Bip01_L_Thigh", "Bip01_R_Thigh"}), part_name("Hips", {"Hips"})
+    (('Bip01_Thigh', 'left'), ('Hips', None))
+    """
+    for side, start, end, mirror in side_spellings(name):
+        if name[:start] + mirror + name[end:] in names:
+            if end < len(name) and name[end] in "_.-:" and (start == 0 or name[start - 1] in "_.-:"):
+                end += 1  # Bip01_L_Thigh: one separator goes with the word
+            elif start > 0 and name[start - 1] in "_.-":
+                start -= 1
+            return name[:start] + name[end:], side
+    return name, None
+
+
+def spelled(definition: SkeletonDefinition, spelling: str, quadruped: bool) -> SkeletonDefinition:
+    """``definition`` with its sided joints renamed in ``spelling`` (one of :data:`SPELLINGS`)."""
+    if spelling == SPELLINGS[0]:
+        return definition
+    names = set(definition.names)
+    found = definition_sides(definition)
+    parents = definition.parents
+    renamed = {}
+    for index, joint in enumerate(definition.joints):
+        part, side = part_name(joint.name, names)
+        side = side or found.sides[index]
+        if side is None:
+            renamed[joint.name] = joint.name
+            continue
+        l_or_r = side[0]
+        top = index
+        while parents[top] >= 0 and found.sides[parents[top]] is not None:
+            top = int(parents[top])
+        limb = "H" if parents[top] == 0 else "F"
+        renamed[joint.name] = {
+            SPELLINGS[1]: f"{l_or_r}_{part}", SPELLINGS[2]: f"{part}_{l_or_r}", SPELLINGS[3]: f"{l_or_r.upper()}{part.lower()}",
+            SPELLINGS[4]: f"{part}_{limb}{l_or_r.upper()}" if quadruped else f"{'near' if side == 'left' else 'off'}_{part}",
+        }.get(spelling, f"{part}_{'a' if side == 'left' else 'b'}")
+    tops = {j for pair in found.known_pairs for j in (pair.left, pair.right)}
+    joints = tuple(JointSpec(renamed[j.name], None if j.parent is None else renamed[j.parent], j.length, j.rotation_order, j.bend,
+                             found.sides[i] if spelling == SPELLINGS[5] and i in tops else None)
+                   for i, j in enumerate(definition.joints))
+    return SkeletonDefinition(joints, definition.rotation_order)
+
+
+def run_spellings(quick: bool, final: bool = False) -> None:
+    """Every clip in every spelling of :data:`SPELLINGS`, from the same points."""
+    rng = np.random.default_rng(7)
+    clips = CLIPS[:3] if quick else [clip for clip in CLIPS if final or clip[4] != FINAL]
+    views = [view for view in VIEWS if view[0] in SPELLING_VIEWS]
+    table: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
+    for label, name, keep, bends, group in clips:
+        path = CORPUS / name
+        if not path.exists():
+            print(f"{label}: {path} absent, skipped")
+            continue
+        definition, world = load_clip(path, keep, bends)
+        print(f"\n{label} ({group}): {world.shape[0]} frames, {len(definition.joints)} points")
+        print(f"  {'spelling':17s} " + " ".join(f"{v[0]:>24s}" for v in views) + "   (median / p95 / wrong%)")
+        rows: dict[str, list[str]] = {}
+        for view_label, elevation, kind, metres, noise in views:
+            if kind == "pinhole":
+                camera = CameraModel.pinhole(60.0, IMAGE)
+                view = camera_view(definition, world, 45.0, elevation, camera, distance_sizes=metres / PERSON_METRES)
+                options = ReconstructionOptions(smoothing=3, depth="auto", camera=view.camera)
+            else:
+                view = camera_view(definition, world, 45.0, elevation, CameraModel(), subject_pixels=400.0, image_size=IMAGE)
+                options = ReconstructionOptions(smoothing=3, depth="auto", refine=True)
+            points = view.points + rng.normal(0, noise, view.points.shape)
+            for spelling in SPELLINGS:
+                renamed = spelled(definition, spelling, label in QUADRUPEDS)
+                result = reconstruct(points, renamed, options=options)
+                errors = bone_errors(result.positions, view.camera_positions, definition.parents)
+                wrong = wrong_signs(result.positions, view.camera_positions, definition.parents, view.out_of_plane)
+                figures = (float(np.nanmedian(errors)), float(np.nanpercentile(errors, 95)), 100 * wrong)
+                table.setdefault((view_label, spelling), []).append(figures)
+                rows.setdefault(spelling, []).append(f"{figures[0]:6.2f} /{figures[1]:6.1f} /{figures[2]:5.1f}")
+        for spelling in SPELLINGS:
+            example = spelled(definition, spelling, label in QUADRUPEDS).names[-3]
+            print(f"  {spelling:17s} " + " ".join(f"{cell:>24s}" for cell in rows[spelling]) + f"   e.g. {example}")
+    print("\nmedian over the clips of each figure:")
+    for spelling in SPELLINGS:
+        cells = []
+        for view in views:
+            rows_ = np.array(table.get((view[0], spelling), [(np.nan,) * 3]))
+            cells.append(f"{np.nanmedian(rows_[:, 0]):6.2f} /{np.nanmedian(rows_[:, 1]):6.1f} /{np.nanmedian(rows_[:, 2]):5.1f}")
+        same = all(table.get((v[0], spelling)) == table.get((v[0], SPELLINGS[0])) for v in views)
+        print(f"  {spelling:17s} " + " ".join(f"{cell:>24s}" for cell in cells) + ("   = own names" if same else ""))
+
+
 if __name__ == "__main__":
-    run("--quick" in sys.argv, "--final" in sys.argv)
+    if "--spellings" in sys.argv:
+        run_spellings("--quick" in sys.argv, "--final" in sys.argv)
+    else:
+        run("--quick" in sys.argv, "--final" in sys.argv)

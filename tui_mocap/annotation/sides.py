@@ -27,6 +27,8 @@ LEFT, RIGHT = SIDES
 SIDE_KEY = "L"  # the mark-up key that cycles the selected joint's side (ui/markup/screen.py)
 LENGTH_RATIO = 0.5  # each bone of one limb at least half its mirror bone's length ...
 TOTAL_RATIO = 0.8  # ... and the limb at least 80% of its mirror's total length
+MAX_ALIKE = 6  # more sibling limbs of one shape than this are not looked at for pairs
+CLEARLY_WORSE = 2.0  # of three limbs of one shape, a pair is the one twice as alike as any other pairing
 
 # Whole words (a token of the name) that say a side, and what the mirror side says.
 _WORD_SIDE = {"left": LEFT, "right": RIGHT, "l": LEFT, "r": RIGHT, "near": LEFT, "off": RIGHT,
@@ -46,27 +48,27 @@ def _same_case(word: str, like: str) -> str:
     return word[:1].upper() + word[1:] if like[:1].isupper() else word
 
 
-def _spellings(name: str) -> list[tuple[str, str]]:
-    """(side, mirror name) for every place in ``name`` that could say a side, the whole
-    words first, then side words glued to a part name.
+def side_spellings(name: str) -> list[tuple[str, int, int, str]]:
+    """(side, start, end, mirror text) for every place in ``name`` that could say a side,
+    the whole words first, then side words glued to a part name: ``name[start:end]``
+    spells the side, the mirror text spells the other. ``Leg`` could be ``L`` + ``eg``:
+    only a joint named ``Reg`` would make it one (:func:`name_side`).
 
-    >>> _spellings("Bip01_L_Thigh")
-    [('left', 'Bip01_R_Thigh')]
-    >>> _spellings("Lleg")
-    [('left', 'Rleg')]
+    >>> side_spellings("Bip01_L_Thigh"), side_spellings("Lleg"), side_spellings("LeftUpLeg")
+    ([('left', 6, 7, 'R')], [('left', 0, 1, 'R')], [('left', 0, 4, 'Right'), ('left', 6, 7, 'R')])
     """
     found, glued = [], []
     for token in _TOKEN.finditer(name):
         word, start, end = token.group(), token.start(), token.end()
         lower = word.lower()
         if lower in _WORD_SIDE:
-            found.append((_WORD_SIDE[lower], name[:start] + _same_case(_MIRROR_WORD[lower], word) + name[end:]))
+            found.append((_WORD_SIDE[lower], start, end, _same_case(_MIRROR_WORD[lower], word)))
             continue
         for side_word in _GLUED:
             rest = word[len(side_word):]
             if lower.startswith(side_word) and len(rest) >= 2 and rest.isalpha():
-                mirror = _same_case(_MIRROR_WORD[side_word], word[:len(side_word)])
-                glued.append((_WORD_SIDE[side_word], name[:start] + mirror + rest + name[end:]))
+                glued.append((_WORD_SIDE[side_word], start, start + len(side_word),
+                              _same_case(_MIRROR_WORD[side_word], word[:len(side_word)])))
                 break
     return found + glued
 
@@ -82,7 +84,8 @@ def name_side(name: str, names: Collection[str]) -> tuple[str, str] | None:
     >>> [name_side(n, skeleton) for n in ("leg", "Lower", "RootJoint", "head", "hip_a", "hips")]
     [None, None, None, None, None, None]
     """
-    for side, mirror in _spellings(name):
+    for side, start, end, mirror_text in side_spellings(name):
+        mirror = name[:start] + mirror_text + name[end:]
         if mirror != name and mirror in names:
             return side, mirror
     return None
@@ -121,29 +124,54 @@ def _children(parents: np.ndarray) -> list[list[int]]:
     return children
 
 
-def _shapes(children: list[list[int]]) -> list[tuple]:
-    """Each joint's subtree as a nested tuple of its children's shapes (sorted): equal
-    tuples are trees of the same shape."""
-    shapes: list[tuple] = [()] * len(children)
+def _shapes(children: list[list[int]]) -> list[int]:
+    """Each joint's subtree shape as a number: equal numbers are trees of the same shape
+    (0: a joint with no children). Worked out from the leaves up, without recursion."""
+    numbers: dict[tuple[int, ...], int] = {(): 0}
+    shapes = [0] * len(children)
     for joint in range(len(children) - 1, -1, -1):  # children come after their parents
-        shapes[joint] = tuple(sorted(shapes[c] for c in children[joint]))
+        key = tuple(sorted(shapes[c] for c in children[joint]))
+        shapes[joint] = numbers.setdefault(key, len(numbers))
     return shapes
 
 
-def _limb_lengths(joint: int, children: list[list[int]], shapes: list[tuple], lengths: np.ndarray) -> list[float]:
-    """The limb's bone lengths from ``joint`` down, children in shape order (ties: longer first)."""
-    order = sorted(children[joint], key=lambda c: (shapes[c], -_total(c, children, lengths)))
-    return [float(lengths[joint])] + [x for c in order for x in _limb_lengths(c, children, shapes, lengths)]
+def _subtree_totals(children: list[list[int]], lengths: np.ndarray) -> np.ndarray:
+    totals = np.nan_to_num(np.asarray(lengths, np.float64)).copy()
+    for joint in range(len(children) - 1, -1, -1):
+        totals[joint] += sum(totals[c] for c in children[joint])
+    return totals
 
 
-def _total(joint: int, children: list[list[int]], lengths: np.ndarray) -> float:
-    return float(np.nansum(lengths[joint])) + sum(_total(c, children, lengths) for c in children[joint])
+def _limb_lengths(top: int, children: list[list[int]], shapes: list[int], totals: np.ndarray,
+                  lengths: np.ndarray) -> list[float]:
+    """The limb's bone lengths from ``top`` down, children in shape order (ties: longer first)."""
+    found, stack = [], [top]
+    while stack:
+        joint = stack.pop()
+        found.append(float(lengths[joint]))
+        stack.extend(sorted(children[joint], key=lambda c: (shapes[c], -totals[c]), reverse=True))
+    return found
+
+
+def limb_mismatch(a: Sequence[float], b: Sequence[float]) -> float:
+    """How far two limbs' bone lengths (in matching order) are from mirror images: the
+    largest relative difference of a bone or of the whole; unknown (NaN) lengths agree with
+    anything.
+
+    >>> round(limb_mismatch([0.1, 0.43, 0.42], [0.11, 0.41, 0.44]), 3), round(limb_mismatch([0.1, 0.4], [0.1, 0.2]), 3)
+    (0.091, 0.5)
+    """
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    known = np.isfinite(a) & np.isfinite(b) & (a > 0) & (b > 0)
+    if not known.any():
+        return 0.0
+    small, large = np.minimum(a[known], b[known]), np.maximum(a[known], b[known])
+    return float(max(np.max(1 - small / large), 1 - small.sum() / large.sum()))
 
 
 def similar_limbs(a: Sequence[float], b: Sequence[float]) -> bool:
-    """Two limbs' bone lengths (in matching order) are those of mirror images: each bone at
-    least :data:`LENGTH_RATIO` of its partner, the whole at least :data:`TOTAL_RATIO`;
-    unknown (NaN) lengths agree with anything.
+    """Mirror images by their lengths: each bone at least :data:`LENGTH_RATIO` of its
+    partner, the whole at least :data:`TOTAL_RATIO`.
 
     >>> similar_limbs([0.1, 0.43, 0.42], [0.11, 0.41, 0.44]), similar_limbs([0.1, 0.43, 0.42], [0.1, 0.2, 0.2])
     (True, False)
@@ -154,6 +182,25 @@ def similar_limbs(a: Sequence[float], b: Sequence[float]) -> bool:
         return True
     small, large = np.minimum(a[known], b[known]), np.maximum(a[known], b[known])
     return bool(np.all(small >= LENGTH_RATIO * large) and small.sum() >= TOTAL_RATIO * large.sum())
+
+
+def clear_pairs(limbs: Sequence[Sequence[float]]) -> list[tuple[int, int]]:
+    """Which of several sibling limbs of one shape are mirror pairs, by their lengths: a
+    pair is taken when its limbs are similar (:func:`similar_limbs`) and every other
+    similar pairing of either limb is at least :data:`CLEARLY_WORSE` times as far off (a
+    person's neck and head beside two arms of the same shape). Indices into ``limbs``.
+
+    >>> clear_pairs([[0.1, 0.1], [0.3, 0.26], [0.31, 0.25]]), clear_pairs([[0.3, 0.3], [0.3, 0.3], [0.3, 0.3]])
+    ([(1, 2)], [])
+    """
+    similar = [(limb_mismatch(limbs[i], limbs[j]), i, j) for i in range(len(limbs)) for j in range(i + 1, len(limbs))
+               if similar_limbs(limbs[i], limbs[j])]
+    taken = []
+    for mismatch, i, j in similar:
+        rivals = [other for other, a, b in similar if (a, b) != (i, j) and {a, b} & {i, j}]
+        if all(other >= CLEARLY_WORSE * max(mismatch, 1e-3) for other in rivals):
+            taken.append((i, j))
+    return taken
 
 
 def _joint_sides(names: Sequence[str], parents: np.ndarray, written: Sequence[str | None],
@@ -200,6 +247,7 @@ def body_sides(names: Sequence[str], parents: np.ndarray, written: Sequence[str 
     sides, sources, _ = _joint_sides(names, parents, written, index)
     children = _children(parents)
     shapes = _shapes(children)
+    totals = _subtree_totals(children, lengths)
     tops = [j for j in range(joints) if sides[j] is not None and (parents[j] < 0 or sides[parents[j]] is None)]
     paired: set[int] = set()
     known: list[LimbPair] = []
@@ -224,21 +272,28 @@ def body_sides(names: Sequence[str], parents: np.ndarray, written: Sequence[str 
         free = [c for c in children[joint] if shapes[c] and c not in paired and (sides[c] is None or c in tops)]
         for shape in dict.fromkeys(shapes[c] for c in free):
             alike = [c for c in free if shapes[c] == shape]
-            if len(alike) != 2 or not similar_limbs(*(_limb_lengths(c, children, shapes, lengths) for c in alike)):
+            if not 2 <= len(alike) <= MAX_ALIKE:  # more: fingers, a centipede's legs, no one pair stands out
                 continue
-            a, b = alike
-            if sides[a] is None and sides[b] is None:
-                unknown.append(LimbPair(a, b, False, "shape"))
-            elif sides[a] is None or sides[b] is None:
-                sided, other = (a, b) if sides[b] is None else (b, a)
-                _mirror_below(other, RIGHT if sides[sided] == LEFT else LEFT, children, sides, sources)
-                left, right = (sided, other) if sides[sided] == LEFT else (other, sided)
-                known.append(LimbPair(left, right, True, "mirror"))
-            else:
-                continue
-            paired |= {a, b}
+            for first, second in clear_pairs([_limb_lengths(c, children, shapes, totals, lengths) for c in alike]):
+                _pair_by_shape(alike[first], alike[second], children, sides, sources, known, unknown, paired)
     known.sort(key=lambda pair: pair.left)
     return BodySides(tuple(sides), tuple(sources), tuple(known) + tuple(unknown))
+
+
+def _pair_by_shape(a: int, b: int, children: list[list[int]], sides: list, sources: list, known: list[LimbPair],
+                   unknown: list[LimbPair], paired: set[int]) -> None:
+    """Two sibling limbs of one shape: a pair without a side, or, when one of them has a
+    side, the other gets the opposite one."""
+    if sides[a] is None and sides[b] is None:
+        unknown.append(LimbPair(a, b, False, "shape"))
+    elif sides[a] is None or sides[b] is None:
+        sided, other = (a, b) if sides[b] is None else (b, a)
+        _mirror_below(other, RIGHT if sides[sided] == LEFT else LEFT, children, sides, sources)
+        left, right = (sided, other) if sides[sided] == LEFT else (other, sided)
+        known.append(LimbPair(left, right, True, "mirror"))
+    else:
+        return
+    paired |= {a, b}
 
 
 def _mirror_below(top: int, side: str, children: list[list[int]], sides: list, sources: list) -> None:
@@ -309,3 +364,78 @@ def side_markers(found: BodySides) -> list[str]:
     for pair in found.unknown_pairs:
         markers[pair.left] = markers[pair.right] = "?"
     return markers
+
+
+def _written_above(definition: SkeletonDefinition, name: str) -> str | None:
+    """The nearest joint above ``name`` with a side written on it."""
+    parent = definition.joints[definition.index(name)].parent
+    while parent is not None:
+        joint = definition.joints[definition.index(parent)]
+        if joint.side is not None:
+            return joint.name
+        parent = joint.parent
+    return None
+
+
+def cycled_side(definition: SkeletonDefinition, name: str) -> SkeletonDefinition:
+    """The side key on joint ``name``: its written side goes none, left, right, none,
+    skipping a side that a joint below contradicts. A joint whose side is written above it
+    is refused (ValueError saying where to change it).
+
+    >>> from .skeleton_definition import JointSpec
+    >>> d = SkeletonDefinition((JointSpec("hips"), JointSpec("hip_a", "hips"), JointSpec("knee_a", "hip_a", side="right")))
+    >>> cycled_side(d, "hip_a").given_sides, cycled_side(d, "hips").given_sides
+    ((None, 'right', 'right'), ('right', None, 'right'))
+    >>> cycled_side(cycled_side(d, "hip_a"), "knee_a")
+    Traceback (most recent call last):
+    ...
+    ValueError: knee_a is right because hip_a is: select hip_a to change it
+    """
+    above = _written_above(definition, name)
+    if above is not None:
+        side = definition.joints[definition.index(above)].side
+        raise ValueError(f"{name} is {side} because {above} is: select {above} to change it")
+    side = definition.joints[definition.index(name)].side
+    first_problem = None
+    for _ in range(len(SIDES) + 1):
+        side = next_side(side)
+        try:
+            return with_joint_side(definition, name, side)
+        except ValueError as error:
+            first_problem = first_problem or error
+    raise first_problem  # unreachable: no written side never contradicts
+
+
+def side_message(definition: SkeletonDefinition, name: str) -> str:
+    """What the side key says it did to joint ``name``.
+
+    >>> from .skeleton_definition import JointSpec
+    >>> d = SkeletonDefinition((JointSpec("hips"), JointSpec("hip_a", "hips", side="left"), JointSpec("knee_a", "hip_a")))
+    >>> side_message(d, "hip_a"), side_message(d, "hips")
+    ('hip_a: side left, for it and the 1 joint below', 'hips: no side written (its name or its mirror limb decides)')
+    """
+    side = definition.joints[definition.index(name)].side
+    if side is None:
+        return f"{name}: no side written (its name or its mirror limb decides)"
+    below = sum(1 for other in definition.joints if other.name != name and _descends(definition, other.name, name))
+    return f"{name}: side {side}, for it and the {below} joint{'' if below == 1 else 's'} below" if below else f"{name}: side {side}"
+
+
+def _descends(definition: SkeletonDefinition, joint: str, ancestor: str) -> bool:
+    parent = definition.joints[definition.index(joint)].parent
+    while parent is not None:
+        if parent == ancestor:
+            return True
+        parent = definition.joints[definition.index(parent)].parent
+    return False
+
+
+def tree_markers(definition: SkeletonDefinition) -> list[tuple[str, bool]]:
+    """Per joint the skeleton tree's side marker (:func:`side_markers`) and whether the
+    side is written on that joint itself.
+
+    >>> from .skeleton_definition import JointSpec
+    >>> tree_markers(SkeletonDefinition((JointSpec("hips"), JointSpec("l_hip", "hips", side="left"), JointSpec("r_hip", "hips"))))
+    [('', False), ('L', True), ('R', False)]
+    """
+    return list(zip(side_markers(definition_sides(definition)), (joint.side is not None for joint in definition.joints)))

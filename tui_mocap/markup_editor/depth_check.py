@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..annotation.markup import Markup
+from ..annotation.sides import sides_note
 from ..reconstruction import ReconstructionError, reconstruct_markup
 from ..reconstruction.auto_depth import UNSURE_MARGIN
 
@@ -31,6 +32,7 @@ class ClipDepth:
     joints: int
     root_path: np.ndarray  # (frames, 3) the root's positions, axes as FramePose's
     steadied: bool = False  # root_path has the camera's motion taken out
+    sides_note: str | None = None  # pairs of limbs with no known left and right, and how to set them
 
 
 @dataclass(frozen=True)
@@ -50,8 +52,9 @@ def solve_clip(markup: Markup, frame_time: float = 1 / 30, steady_points: np.nda
     margin = result.sign_margin if result.sign_margin is not None else np.full(result.signs.shape, np.inf)
     lengths = np.nan_to_num(result.lengths) * (result.scale if result.distance is None else result.scale)
     root = int(np.flatnonzero(markup.skeleton.parents < 0)[0])
+    note = None if result.body_model is None else sides_note(result.body_model.sides, markup.skeleton.names)
     return ClipDepth(result.signs.copy(), margin < UNSURE_MARGIN, lengths, len(markup.skeleton.joints),
-                     result.positions[:, root].copy(), steady_points is not None)
+                     result.positions[:, root].copy(), steady_points is not None, note)
 
 
 def root_trail(clip: ClipDepth | None, frame: int, joints: int) -> np.ndarray | None:

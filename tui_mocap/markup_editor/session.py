@@ -24,6 +24,7 @@ from ..annotation.history import (
 )
 from ..annotation.markup import Markup, PointSource, Visibility, empty_markup, suggestion_share, with_skeleton
 from ..annotation.assist import track_previous
+from ..annotation.sides import cycled_side, side_message
 from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition, placement_prompt
 from ..annotation.skeleton_edits import append_joint, insert_joint, remove_joint, rename_joint, reparent_joint
 from ..annotation.templates import load_template, save_user_template, template_names
@@ -613,6 +614,13 @@ class MarkupSession:
         if self.next_parent == name:
             self.next_parent = None
         return f"deleted {name}; its children now hang from its parent"
+
+    def cycle_side(self) -> str:
+        """The side key: the selected joint's written side goes none, left, right (an
+        undoable skeleton edit; :func:`~..annotation.sides.cycled_side`)."""
+        name = self.joint_name
+        self._skeleton_change(f"side of {name}", lambda d: cycled_side(d, name))
+        return side_message(self.skeleton, name)
 
     def insert_joint(self, name: str | None = None) -> str:
         """A new joint between the selected joint and its parent; it is selected, to be placed."""

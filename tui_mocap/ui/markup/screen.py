@@ -14,6 +14,7 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import Static, Tree
 
+from ...annotation.sides import SIDE_KEY, tree_markers
 from ...errors import MotionFileError
 from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip
 from ...markup_editor.session import MarkupActionError, MarkupSession
@@ -83,6 +84,8 @@ MARKUP_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
             tooltip="Type the selected bone's depth on this frame (length units, + towards the camera)"),
     Binding("p", "reparent", "Reparent", show=False, tooltip="Give the selected joint another parent"),
     Binding("i", "insert", "Insert", show=False, tooltip="Insert a joint between the selected joint and its parent"),
+    Binding(SIDE_KEY, "cycle_side", "Side", key_display=SIDE_KEY, show=False,
+            tooltip="Side of the selected joint (and the joints below it): left, right, none -- left and right for the depth"),
     Binding("x,delete", "delete", "Delete", key_display="x", show=False, tooltip="Delete the selected joint"),
     Binding("T", "template", "Template", key_display="T", show=False, tooltip="Use a skeleton template (horse, dog, biped, yours)"),
     Binding("C", "camera_setting", "Camera motion", key_display="C", show=False,
@@ -121,6 +124,7 @@ HELP_EXTRA = [
 
 class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
     BINDINGS = MARKUP_BINDINGS
+    _sides_told: str | None = None  # the last note about pairs without sides the 3D check gave
     HELP_EXTRA = HELP_EXTRA
     DEFAULT_CSS = """
     MarkupScreen #info, MarkupScreen #prompt { height: 1; background: $panel; color: $text; padding: 0 1; }
@@ -180,7 +184,7 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         markup = session.markup
         f = session.frame
         self.query_one(SkeletonTree).show(session.skeleton.names, session.skeleton.parents.tolist(), session.joint_states(),
-                                          markup.review[f].tolist(), session.joint)
+                                          markup.review[f].tolist(), session.joint, tree_markers(session.skeleton))
         self.query_one(JointInspector).show(session.joint_details())
         self._show_depth_check()
         self.query_one(Timeline).show(frame_states(markup.present, markup.keyframes, markup.review), f)
@@ -337,6 +341,9 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         suggestion = suggest_name(self.session.skeleton, self.session.joint_name)
         self.app.push_screen(NamePrompt(f"Name of the joint to insert above {self.session.joint_name}:", suggestion),
                              lambda name: name is not None and self._say(self._attempt(lambda: self.session.insert_joint(name))))
+
+    def action_cycle_side(self) -> None:
+        self._say(self._attempt(self.session.cycle_side))
 
     def action_delete(self) -> None:
         self._say(self._attempt(self.session.delete_joint))
@@ -522,7 +529,8 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
         # source: accepting a suggestion changes only it, and brings the point into the solve.
         return b"".join([m.points.tobytes(), m.visibility.tobytes(), m.source.tobytes(), m.depth_signs.tobytes(),
                          m.typed_depth.tobytes(),
-                         "/".join(m.skeleton.names).encode(), repr(self.session.reconstruction_settings()).encode(),
+                         "/".join(m.skeleton.names).encode(), repr(m.skeleton.given_sides).encode(),
+                         repr(self.session.reconstruction_settings()).encode(),
                          repr((project.settings, project.indices)).encode()])
 
     def _start_solve(self) -> None:
@@ -555,6 +563,9 @@ class MarkupScreen(VcrActions, KeysAction, SidePanelActions, Screen):
 
     def _clip_solved(self, clip: ClipDepth | None, subtitle: str = "", note: str = "") -> None:
         self._clip = clip
+        if clip is not None and clip.sides_note and clip.sides_note != self._sides_told:
+            self._sides_told = clip.sides_note  # once per skeleton, not after every edit
+            self.notify("3D check: " + clip.sides_note, severity="warning", timeout=8)
         if self.is_attached:
             self.query_one(DepthCheckView).show_path_note(subtitle if clip is not None else "", note)
             self._draw_depth_check()

@@ -7,6 +7,8 @@ from textual.widgets.tree import TreeNode
 
 from ..names import NameTree
 
+SIDE_STYLES = {"L": "bold dodger_blue2", "R": "bold red3", "?": "bold yellow3"}  # a side written on the joint
+SIDE_STYLES_DIM = {"L": "dodger_blue2", "R": "red3", "?": "yellow3"}  # from the names, above, or unknown
 STATE_GLYPHS = {"visible": ("●", "green3"), "occluded": ("○", "dark_orange"), "absent": ("·", "grey50"),
                 "suggested": ("◌", "grey62")}  # tracked, not accepted: not used until it is
 
@@ -34,7 +36,10 @@ class SkeletonTree(NameTree):
     def full_name(self, node: TreeNode[int]) -> str:
         return self._names[node.data] if node.data is not None and node.data < len(self._names) else node.label.plain
 
-    def show(self, names: list[str], parents: list[int], states: list[str], review: list[bool], selected: int) -> None:
+    def show(self, names: list[str], parents: list[int], states: list[str], review: list[bool], selected: int,
+             sides: list[tuple[str, bool]] | None = None) -> None:
+        """``sides``: per joint a short marker (``L``, ``R``, ``?`` for a pair with no known
+        side, empty) and whether the side is written on that joint."""
         self._names = list(names)
         shape = (tuple(names), tuple(parents))
         if shape != self._joint_shape:
@@ -48,6 +53,9 @@ class SkeletonTree(NameTree):
         for index, node in enumerate(self._joint_nodes):
             glyph, colour = STATE_GLYPHS[states[index]]
             label = Text(glyph + " ", style=colour)
+            marker, written = sides[index] if sides is not None and index < len(sides) else ("", False)
+            if marker:
+                label.append(marker + " ", style=(SIDE_STYLES if written else SIDE_STYLES_DIM)[marker])
             label.append(names[index], style="bold reverse" if index == selected else "")
             if review[index]:
                 label.append(" !", style="bold red1")
