@@ -254,6 +254,7 @@ def run_spellings(quick: bool, final: bool = False) -> None:
     clips = CLIPS[:3] if quick else [clip for clip in CLIPS if final or clip[4] != FINAL]
     views = [view for view in VIEWS if view[0] in SPELLING_VIEWS]
     table: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
+    mirror: dict[tuple[str, str], list[float]] = {}
     for label, name, keep, bends, group in clips:
         path = CORPUS / name
         if not path.exists():
@@ -280,9 +281,15 @@ def run_spellings(quick: bool, final: bool = False) -> None:
                 figures = (float(np.nanmedian(errors)), float(np.nanpercentile(errors, 95)), 100 * wrong)
                 table.setdefault((view_label, spelling), []).append(figures)
                 rows.setdefault(spelling, []).append(f"{figures[0]:6.2f} /{figures[1]:6.1f} /{figures[2]:5.1f}")
+                # Without a known left, the whole body's mirror image through the image plane
+                # looks the same to an orthographic camera: how far it is from that instead.
+                mirrored = bone_errors(result.positions, view.camera_positions * [1, 1, -1], definition.parents)
+                mirror.setdefault((view_label, spelling), []).append(float(np.nanmedian(mirrored)))
         for spelling in SPELLINGS:
             example = spelled(definition, spelling, label in QUADRUPEDS).names[-3]
             print(f"  {spelling:17s} " + " ".join(f"{cell:>24s}" for cell in rows[spelling]) + f"   e.g. {example}")
+        print(f"  {'(mirror image)':17s} " + " ".join(f"{mirror[(v[0], SPELLINGS[-1])][-1]:>24.2f}" for v in views)
+              + "   median of the no-side row against the mirrored body")
     print("\nmedian over the clips of each figure:")
     for spelling in SPELLINGS:
         cells = []
@@ -291,6 +298,10 @@ def run_spellings(quick: bool, final: bool = False) -> None:
             cells.append(f"{np.nanmedian(rows_[:, 0]):6.2f} /{np.nanmedian(rows_[:, 1]):6.1f} /{np.nanmedian(rows_[:, 2]):5.1f}")
         same = all(table.get((v[0], spelling)) == table.get((v[0], SPELLINGS[0])) for v in views)
         print(f"  {spelling:17s} " + " ".join(f"{cell:>24s}" for cell in cells) + ("   = own names" if same else ""))
+    closer = [np.nanmedian(np.minimum(np.array(table[(v[0], SPELLINGS[-1])])[:, 0], mirror[(v[0], SPELLINGS[-1])]))
+              for v in views if (v[0], SPELLINGS[-1]) in table]
+    print(f"  {'no side, or mirror':17s} " + " ".join(f"{m:>24.2f}" for m in closer)
+          + "   median over the clips of the nearer of the body and its mirror image")
 
 
 if __name__ == "__main__":

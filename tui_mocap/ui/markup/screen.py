@@ -57,6 +57,8 @@ MARKUP_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
     Binding("t", "track", "Track", tooltip="Track: fill every frame from the points you placed"),
     Binding("d", "depth_sign", "Depth", tooltip="Flip the depth sign of the selected bone (towards / away from the camera)"),
     Binding("w", "write_bvh", "BVH", tooltip="Write the BVH file (3D reconstruction of every frame)"),
+    Binding(SIDE_KEY, "cycle_side", "Side", key_display=SIDE_KEY,
+            tooltip="Side of the selected joint (and the joints below it): left, right, none -- left and right for the depth"),
     # Not in the Footer; all are in ? and the command palette.
     *_VCR_QUIET,
     *SIDE_PANEL_BINDINGS,
@@ -84,8 +86,6 @@ MARKUP_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
             tooltip="Type the selected bone's depth on this frame (length units, + towards the camera)"),
     Binding("p", "reparent", "Reparent", show=False, tooltip="Give the selected joint another parent"),
     Binding("i", "insert", "Insert", show=False, tooltip="Insert a joint between the selected joint and its parent"),
-    Binding(SIDE_KEY, "cycle_side", "Side", key_display=SIDE_KEY, show=False,
-            tooltip="Side of the selected joint (and the joints below it): left, right, none -- left and right for the depth"),
     Binding("x,delete", "delete", "Delete", key_display="x", show=False, tooltip="Delete the selected joint"),
     Binding("T", "template", "Template", key_display="T", show=False, tooltip="Use a skeleton template (horse, dog, biped, yours)"),
     Binding("C", "camera_setting", "Camera motion", key_display="C", show=False,
