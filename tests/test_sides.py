@@ -266,12 +266,14 @@ async def _the_side_key_cycles_the_selected_joint(tmp_path):
         label = lambda name: tree._joint_nodes[session.skeleton.index(name)].label.plain
         assert label("left_hip") == "● L left_hip" and label("left_stifle") == "● L left_stifle" and label("tail") == "● tail"
         session.select_joint_named("tail")
+        points = session.markup.points.copy()
         written = []
         for _ in range(3):
             await pilot.press("L")
             await pilot.pause()
             written.append((session.skeleton.joints[session.skeleton.index("tail")].side, label("tail_end")))
         assert written == [("left", "● L tail_end"), ("right", "● R tail_end"), (None, "● tail_end")]
+        assert np.array_equal(session.markup.points, points, equal_nan=True)  # a side edit moves no mark
         await pilot.press("u")
         await pilot.pause()
         assert session.skeleton.given_sides[session.skeleton.index("tail")] == "right"

@@ -34,8 +34,16 @@ def set_length(definition: SkeletonDefinition, name: str, length: float | None) 
 
 def remove_joint(definition: SkeletonDefinition, name: str) -> SkeletonDefinition:
     """Remove a joint; its children move up to its parent (the root cannot be removed
-    while it has more than one child)."""
+    while it has more than one child) and keep the side written on it.
+
+    >>> d = SkeletonDefinition((JointSpec("hips"), JointSpec("hip_a", "hips", side="left"), JointSpec("knee_a", "hip_a")))
+    >>> remove_joint(d, "hip_a").joints[1]
+    JointSpec(name='knee_a', parent='hips', length=None, rotation_order=None, bend=None, side='left')
+    """
     removed = definition.joints[definition.index(name)]
+    if removed.side is not None:
+        definition = replace(definition, joints=tuple(replace(j, side=j.side or removed.side) if j.parent == name else j
+                                                      for j in definition.joints))
     if removed.parent is None:
         children = [j for j in definition.joints if j.parent == name]
         if len(children) != 1:
