@@ -202,8 +202,9 @@ def test_pairs_without_a_side_keep_the_midplane_and_say_how_to_set_it():
     result = reconstruct(view.points, unsided, options=ReconstructionOptions(smoothing=3, depth="auto"))
     note = [w for w in result.warnings if "left and right unknown" in w]
     assert note == ['left and right unknown for hip_a / hip_b, shoulder_a / shoulder_b: the depth takes the body\'s midplane '
-                    'from these pairs but cannot tell which way the hinges (bend) face; set "side": "left" on one joint of '
-                    'each pair in SKELETON.json, or select it in the mark-up and press L']
+                    'from these pairs but cannot tell which way the hinges (bend) face, so the body may come out as its '
+                    'mirror image; set "side": "left" on one joint of each pair in SKELETON.json, or select it in the '
+                    'mark-up and press L']
     report = reconstruction_report(result, unsided)
     assert report["priors"]["hinge"] == {"joints": [], "off_because": "no pair of limbs has a known left"}
     assert report["priors"]["pairs"][0] == {"left": None, "right": None, "pair": ["hip_a", "hip_b"], "side_from": "unknown"}

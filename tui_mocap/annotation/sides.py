@@ -204,13 +204,13 @@ def clear_pairs(limbs: Sequence[Sequence[float]]) -> list[tuple[int, int]]:
 
 
 def _joint_sides(names: Sequence[str], parents: np.ndarray, written: Sequence[str | None],
-                 index: Collection[str]) -> tuple[list, list, list]:
+                 joint_of: Collection[str]) -> tuple[list, list, list]:
     """Per joint the side, where it came from, and whether it traces back to a written side."""
     sides: list[str | None] = [None] * len(names)
     sources: list[str | None] = [None] * len(names)
     strong = [False] * len(names)
     for joint, parent in enumerate(parents.tolist()):
-        named = name_side(names[joint], index)
+        named = name_side(names[joint], joint_of)
         if written[joint] is not None:
             sides[joint], sources[joint], strong[joint] = written[joint], "written", True
         elif parent >= 0 and strong[parent]:
@@ -241,28 +241,17 @@ def body_sides(names: Sequence[str], parents: np.ndarray, written: Sequence[str 
     """
     parents = np.asarray(parents, np.int64)
     joints = len(names)
-    index = {name: joint for joint, name in enumerate(names)}
+    joint_of = {name: joint for joint, name in enumerate(names)}
     written = [None] * joints if written is None else list(written)
     lengths = np.full(joints, np.nan) if lengths is None else np.asarray(lengths, np.float64)
-    sides, sources, _ = _joint_sides(names, parents, written, index)
+    sides, sources, _ = _joint_sides(names, parents, written, joint_of)
     children = _children(parents)
     shapes = _shapes(children)
-    totals = _subtree_totals(children, lengths)
     tops = [j for j in range(joints) if sides[j] is not None and (parents[j] < 0 or sides[parents[j]] is None)]
-    paired: set[int] = set()
-    known: list[LimbPair] = []
-    for left in (j for j in tops if sides[j] == LEFT):
-        named = name_side(names[left], index)
-        partner = index[named[1]] if named is not None else -1
-        if partner < 0 or partner not in tops or sides[partner] != RIGHT or partner in paired:
-            same = [j for j in tops if sides[j] == RIGHT and j not in paired and parents[j] == parents[left]
-                    and shapes[j] == shapes[left]]
-            partner = same[0] if same else -1
-        if partner >= 0:
-            paired |= {left, partner}
-            source = "written" if "written" in (sources[left], sources[partner]) else "names"
-            known.append(LimbPair(left, partner, True, source))
+    known = _named_pairs(names, parents, sides, sources, shapes, tops, joint_of)
+    paired = {joint for pair in known for joint in (pair.left, pair.right)}
     unknown: list[LimbPair] = []
+    totals = _subtree_totals(children, lengths)
     covered = np.zeros(joints, bool)
     for joint in range(joints):
         if parents[joint] >= 0 and (covered[parents[joint]] or parents[joint] in paired):
@@ -278,6 +267,27 @@ def body_sides(names: Sequence[str], parents: np.ndarray, written: Sequence[str 
                 _pair_by_shape(alike[first], alike[second], children, sides, sources, known, unknown, paired)
     known.sort(key=lambda pair: pair.left)
     return BodySides(tuple(sides), tuple(sources), tuple(known) + tuple(unknown))
+
+
+def _named_pairs(names: Sequence[str], parents: np.ndarray, sides: list, sources: list, shapes: list[int], tops: list[int],
+                 joint_of: dict[str, int]) -> list[LimbPair]:
+    """Pairs of sided limbs: each left top with the right top its name mirrors, or else
+    the right top of the same shape under the same parent."""
+    right_tops = {j for j in tops if sides[j] == RIGHT}
+    paired: set[int] = set()
+    pairs = []
+    for left in (j for j in tops if sides[j] == LEFT):
+        named = name_side(names[left], joint_of)
+        partner = joint_of[named[1]] if named is not None else -1
+        if partner not in right_tops or partner in paired:
+            same = [j for j in tops if j in right_tops and j not in paired and parents[j] == parents[left]
+                    and shapes[j] == shapes[left]]
+            partner = same[0] if same else -1
+        if partner >= 0:
+            paired |= {left, partner}
+            source = "written" if "written" in (sources[left], sources[partner]) else "names"
+            pairs.append(LimbPair(left, partner, True, source))
+    return pairs
 
 
 def _pair_by_shape(a: int, b: int, children: list[list[int]], sides: list, sources: list, known: list[LimbPair],
@@ -316,14 +326,15 @@ def sides_note(found: BodySides, names: Sequence[str]) -> str | None:
 
     >>> found = BodySides((None,) * 3, (None,) * 3, (LimbPair(1, 2, False, "shape"),))
     >>> print(sides_note(found, ["pelvis", "hip_a", "hip_b"]))
-    left and right unknown for hip_a / hip_b: the depth takes the body's midplane from the pair but cannot tell which way the hinges (bend) face; set "side": "left" on one joint of each pair in SKELETON.json, or select it in the mark-up and press L
+    left and right unknown for hip_a / hip_b: the depth takes the body's midplane from the pair but cannot tell which way the hinges (bend) face, so the body may come out as its mirror image; set "side": "left" on one joint of each pair in SKELETON.json, or select it in the mark-up and press L
     """
     unknown = found.unknown_pairs
     if not unknown:
         return None
     listed = ", ".join(f"{names[pair.left]} / {names[pair.right]}" for pair in unknown)
     return (f"left and right unknown for {listed}: the depth takes the body's midplane from "
-            f"{'these pairs' if len(unknown) > 1 else 'the pair'} but cannot tell which way the hinges (bend) face; "
+            f"{'these pairs' if len(unknown) > 1 else 'the pair'} but cannot tell which way the hinges (bend) face, "
+            "so the body may come out as its mirror image; "
             f"set \"side\": \"left\" on one joint of each pair in SKELETON.json, or select it in the mark-up and press {SIDE_KEY}")
 
 
