@@ -309,3 +309,19 @@ async def _the_3d_check_says_which_pairs_have_no_side(tmp_path):
         assert any(m.startswith("3D check: left and right unknown for hip_a / hip_b, shoulder_a / shoulder_b") for m in messages)
         path, warnings = session.write_bvh(tmp_path / "out.bvh")
         assert any(w.startswith("left and right unknown for hip_a / hip_b") for w in warnings)
+
+
+def test_without_a_known_left_the_body_seen_from_above_is_not_taken_for_its_mirror_image():
+    # An orthographic camera sees a body and its mirror image through the picture alike;
+    # with no side to face the hinges by, the legs leaning away (a camera above) decide.
+    from tui_mocap.reconstruction.camera_model import CameraModel
+    from tui_mocap.synthetic.camera_view import camera_view
+
+    view, named = horse()
+    _, unsided = horse({n: neutral(n) for n in named.names})
+    seen = camera_view(unsided, view.positions / 100.0, 45.0, 20.0, CameraModel(), subject_pixels=400.0, image_size=(1280, 720))
+    result = reconstruct(seen.points, unsided, options=ReconstructionOptions(smoothing=3, depth="auto"))
+    bones = unsided.parents >= 0
+    found = (result.positions - result.positions[:, unsided.parents.clip(0)])[:, bones, 2]
+    wrong = (np.sign(found) != seen.signs[:, bones])[seen.out_of_plane[:, bones]].mean()
+    assert wrong < 0.3

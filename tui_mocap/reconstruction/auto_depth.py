@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, hinge_cost, lateral_cost, left_axis, reference_distances,
-                     rigidity_cost, sagittal_cost, sagittal_lean, smoothness_pair_cost, world_up)
+from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, facing_known, hinge_cost, lateral_cost, left_axis,
+                     reference_distances, rigidity_cost, sagittal_cost, sagittal_lean, smoothness_pair_cost, world_up)
 
 HARD = 1e6  # the cost of contradicting a sign the user set
 MAX_SWEEPS = 6
@@ -33,6 +33,10 @@ UNSURE_MARGIN = 0.05  # a sign whose alternative costs less extra than this is "
 STARTS = (1, -1)  # every bone towards the camera, every bone away
 LEAN_ROUNDS = 2  # mean wrong signs, development clips at 1 px, 3 noise draws: 0 rounds 14.2%, 1: 12.2%, 2: 11.8%, 3: 11.6%
 LEAN_LIMIT = 0.5  # cosine: a bone that usually leans further off the midplane is not held to it
+# A body with no known left is taken for its mirror image only when its legs lean towards the
+# camera by more than this: seen level, the legs' lean ran -6 to +4 degrees on the ten depth
+# benchmark clips (bench/README.md), 15 degrees above -21 to +7 (chosen looking at them).
+LEVEL_DEGREES = 5.0
 
 
 @dataclass(frozen=True)
@@ -315,6 +319,21 @@ def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, u
         clip = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
         _, more = _descend(clip, signs, moves, user_signs, lengths, elevation)
         sweeps += more
+    if not facing_known(model) and not user_signs.any() and not clip.fixed.any():
+        signs = _camera_above(clip, signs, method)
     margin = _margins(clip, signs, free, user_signs, lengths)
     margin[:, ~free] = np.inf
     return SignSolution(signs, margin, clip.elevation, method, sweeps)
+
+
+def _camera_above(clip: _Clip, signs: np.ndarray, method: str) -> np.ndarray:
+    """With no known left the priors cannot tell the body from its mirror image through the
+    picture (every sign the other way, the same cost): of the two, the one seen from level
+    or above (:data:`ELEVATION_LIMITS`), its legs leaning away from the camera, not towards
+    (more than :data:`LEVEL_DEGREES`: seen level, the lean is noise)."""
+    elevation = estimate_elevation(bone_vectors(clip.bone_xy, clip.depths(signs)), clip.model)
+    if elevation is None or elevation >= -LEVEL_DEGREES:
+        return signs
+    if method != "user":
+        clip.elevation = float(np.clip(-elevation, *ELEVATION_LIMITS))
+    return -signs
