@@ -119,7 +119,8 @@ async def _test_the_mark_up_screen_says_where_tracking_stopped(tmp_path: Path, s
     app = MarkupApp(session)
     async with app.run_test(size=(100, 30)) as pilot:
         await pilot.press("t")
-        await app.workers.wait_for_complete()
+        # The 3D check's solve restarts after the tracking's edit; its cancelled run is not waited for.
+        await app.workers.wait_for_complete([w for w in app.workers if w.group != "depth-check"])
         await pilot.pause()
         messages = [n for n in app._notifications if "tracking stopped" in n.message]
         assert messages and messages[0].severity == "warning"

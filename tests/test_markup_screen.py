@@ -245,7 +245,8 @@ async def _test_t_tracks(tmp_path: Path) -> None:
     app = MarkupApp(session)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("t")
-        await app.workers.wait_for_complete()
+        # The 3D check's solve restarts after the tracking's edit; its cancelled run is not waited for.
+        await app.workers.wait_for_complete([w for w in app.workers if w.group != "depth-check"])
         await pilot.pause()
         markup = session.markup
         tracked = np.isin(markup.source[1:10], (2, 3))  # tracked, or suggested when unsure
