@@ -11,12 +11,12 @@ from tui_mocap.annotation.skeleton_json import format_skeleton_json, parse_skele
 from tui_mocap.annotation.templates import load_template
 from tui_mocap.cli import main
 from tui_mocap.errors import SkeletonFileError
-from tui_mocap.reconstruction.auto_depth import PriorWeights, solve_signs
+from tui_mocap.reconstruction.solved_signs import PriorWeights, solve_signs
 from tui_mocap.reconstruction.camera_model import CameraModel, CameraModelError, project, unproject
 from tui_mocap.reconstruction.from_points import ReconstructionOptions, reconstruct
 from tui_mocap.reconstruction.priors import body_model, facing, hinge_cost, sagittal_cost, sagittal_lean, world_up
 from tui_mocap.reconstruction.refine import refine_clip
-from tui_mocap.reconstruction.settings import ReconstructionSettings, SettingsError, markup_settings, store_markup_settings
+from tui_mocap.reconstruction.settings import ReconstructionSettings, SettingsError
 from tui_mocap.synthetic import HORSE_END_NAMES, orthographic_view, trotting_horse
 from tui_mocap.synthetic.camera_view import camera_view, marked_definition
 
@@ -216,12 +216,9 @@ def test_on_a_real_dog_seen_level_fewer_than_a_tenth_of_the_signs_are_wrong():
 
 # settings and the command line
 
-def test_settings_validate_and_round_trip_through_the_markup():
-    from tui_mocap.annotation.markup import empty_markup
-
-    markup = empty_markup(load_template("dog"), 3)
-    store_markup_settings(markup, ReconstructionSettings(smoothing=3, camera="pinhole", fov_degrees=55.0))
-    assert markup_settings(markup) == ReconstructionSettings(smoothing=3, camera="pinhole", fov_degrees=55.0)
+def test_settings_validate_and_round_trip_through_their_dict():
+    settings = ReconstructionSettings(smoothing=3, camera="pinhole", fov_degrees=55.0)
+    assert ReconstructionSettings.from_dict(settings.to_dict()) == settings
     with pytest.raises(SettingsError, match="smoothing"):
         ReconstructionSettings(smoothing=-1)
 
@@ -307,7 +304,7 @@ def test_convert_refine_fits_the_scale(tmp_path):
 def test_the_two_state_viterbi_finds_the_cheapest_sequence_and_its_min_marginals():
     from itertools import product
 
-    from tui_mocap.reconstruction.auto_depth import viterbi_two_states
+    from tui_mocap.reconstruction.solved_signs import viterbi_two_states
 
     rng = np.random.default_rng(3)
     for frames in (1, 2, 5, 7):

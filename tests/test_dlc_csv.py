@@ -9,6 +9,7 @@ from conftest import corpus_file
 
 import tui_mocap
 from tui_mocap.annotation.markup import PointSource, Visibility, empty_markup
+from tui_mocap.reconstruction.settings import ReconstructionSettings
 from tui_mocap.project import GrabbedFrame, new_project, read_project_markup
 from tui_mocap.video.source import SourceInfo
 from tui_mocap.annotation.skeleton_json import write_skeleton
@@ -40,13 +41,13 @@ def horse_project(tmp_path, frames=12):
     markup.visibility[:] = Visibility.VISIBLE
     markup.source[:] = PointSource.USER
     markup.depth_signs[:] = view.signs
-    markup.scale = view.pixels_per_unit
     markup.points[5, 3] = np.nan
     markup.visibility[5, 3] = Visibility.ABSENT
     project = new_project(tmp_path / "trot.mocap", SourceInfo(tmp_path / "clip", "images", 640, 480, frames, 30.0))
     for n in range(frames):  # frames listed without their images: export and convert read only the mark-up
         project.record(GrabbedFrame(n, n / 30))
     project.store_markup(markup)
+    project.settings = ReconstructionSettings(scale=view.pixels_per_unit)
     project.save()
     return project.folder, view
 
@@ -132,11 +133,9 @@ def test_convert_project_folder_to_bvh(tmp_path, refine):
     assert main(["convert", str(folder), "-o", str(bvh), refine]) == 0
     project = read_project_markup(folder)
     assert project.markup.frame_count == 12
-    from tui_mocap.reconstruction.from_points import reconstruct_markup
-    from tui_mocap.reconstruction.settings import markup_settings, store_markup_settings
+    from tui_mocap.workflows import reconstruct_markup
 
-    store_markup_settings(project.markup, markup_settings(project.markup).with_overrides(refine=refine == "--refine"))
-    result = reconstruct_markup(project.markup)
+    result = reconstruct_markup(project.markup, project.project.settings.with_overrides(refine=refine == "--refine"))
     motion = tui_mocap.load(bvh)
     all_names = motion.skeleton.point_names
     points = positions(motion)[:, [all_names.index(n) for n in result.point_names]]
@@ -144,10 +143,11 @@ def test_convert_project_folder_to_bvh(tmp_path, refine):
     error = np.abs(reprojected - view.points).max(axis=(1, 2))
     # The project stores points to 1/1000 px; frame 5 lacks the neck, whose interpolated
     # guess bends the withers' rigid fit a little. Unrefined, every bone is drawn at its
-    # length, so the BVH lands on the marks; the refinement trades up to about a pixel of
-    # that for one length per bone over the clip.
+    # length, so the BVH lands on the marks; the refinement trades up to about two pixels
+    # at the hooves for one length per bone over the clip, taken from the marks (within 1%
+    # of the truth on these twelve frames).
     exact = refine == "--no-refine"
-    assert np.delete(error, 5).max() < (0.01 if exact else 1.5) and error[5] < 3.0
+    assert np.delete(error, 5).max() < (0.01 if exact else 2.5) and error[5] < 3.0
 
 
 def test_convert_real_hand_labels(tmp_path, capsys):
@@ -200,7 +200,7 @@ def test_likelihood_threshold_option(tmp_path, capsys):
     skeleton.write_text(json.dumps({"joints": [{"name": "tail", "parent": None}, {"name": "nose", "parent": "tail"}]}))
     out = tmp_path / "o.bvh"
     assert main(["convert", str(labels), "--skeleton", str(skeleton), "-o", str(out)]) == 0
-    assert "1 absent points filled by interpolation: nose (1)" in capsys.readouterr().err
+    assert "1 points absent and filled by interpolation, on 1 point-frames: nose (1 frame)" in capsys.readouterr().err
     assert main(["convert", str(labels), "--skeleton", str(skeleton), "--likelihood-threshold", "0.4", "-o", str(out)]) == 0
     assert "filled" not in capsys.readouterr().err
     assert main(["convert", str(labels), "--skeleton", str(skeleton), "--fps", "0", "-o", str(out)]) == 2

@@ -8,16 +8,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from markup_projects import horse_project, plain_project, tracking_project
+from markup_projects import horse_project, plain_project, tracking_project, until_tracked
 
 from tui_mocap import load, positions
 from tui_mocap.annotation.markup import markup_to_dict
 from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.project import load_project
-from tui_mocap.reconstruction import reconstruct_markup
+from tui_mocap.workflows import reconstruct_markup
 from tui_mocap.ui.markup import MarkupApp
-from tui_mocap.ui.markup.dialogs import ChoicePrompt
-from tui_mocap.ui.markup.picture import MarkupPicture
+from tui_mocap.ui.markup.prompts import ChoicePrompt
+from tui_mocap.ui.markup.markup_picture import MarkupPicture
 from tui_mocap.ui.markup.timeline import Timeline
 from tui_mocap.ui.markup.tree import SkeletonTree
 
@@ -203,7 +203,7 @@ async def _test_w_writes_a_bvh_of_every_frame(tmp_path: Path) -> None:
     seen = world[:, withers, :2] - world[:, pelvis, :2]
     marked = truth[:, 2] - truth[:, 0]
     # Where the reconstruction doubts a depth, the frame asks for review on the timeline.
-    doubtful = reconstruct_markup(session.markup).near_plane
+    doubtful = reconstruct_markup(session.markup, session.reconstruction_settings()).near_plane
     assert doubtful.any() and flagged[doubtful].all()
     assert np.allclose(seen[:, 0], marked[:, 0], atol=0.25) and np.allclose(seen[:, 1], -marked[:, 1], atol=0.25)
 
@@ -245,9 +245,7 @@ async def _test_t_tracks(tmp_path: Path) -> None:
     app = MarkupApp(session)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("t")
-        # The 3D check's solve restarts after the tracking's edit; its cancelled run is not waited for.
-        await app.workers.wait_for_complete([w for w in app.workers if w.group != "depth-check"])
-        await pilot.pause()
+        await until_tracked(pilot)
         markup = session.markup
         tracked = np.isin(markup.source[1:10], (2, 3))  # tracked, or suggested when unsure
         assert tracked.mean() > 0.95 and not markup.present[1:10][~tracked].any()  # the rest were lost: absent
@@ -468,7 +466,7 @@ async def _test_typed_depth(tmp_path: Path) -> None:
         assert stored_markup(folder)["frames"][0]["typed_depth"] == {"joint_2": 0.5}
         reopened = MarkupSession.open(folder)
         assert reopened.markup.typed_depth[0, joint] == 0.5
-        result = reconstruct_markup(session.markup, session.frame_time)
+        result = reconstruct_markup(session.markup, session.reconstruction_settings(), session.frame_time)
         depth = result.positions[0, joint, 2] - result.positions[0, 0, 2]
         assert depth == pytest.approx(0.5 * result.scale)  # typed in length units, written in pixels
         await pilot.press("D", "backspace", "enter")  # empty: from the reconstruction again
@@ -528,3 +526,17 @@ async def _test_the_palette_finds(tmp_path: Path, typed: str, action: str) -> No
         titles = [command.title for command in app.get_system_commands(app.screen)]
         wanted = title_of(next(b for b in app.screen.BINDINGS if b.action == action))
         assert max(titles, key=matcher.match) == wanted
+
+
+def test_tracking_that_cannot_start_says_why_from_its_worker(tmp_path: Path) -> None:
+    asyncio.run(_test_tracking_that_cannot_start_says_why(tmp_path))
+
+
+async def _test_tracking_that_cannot_start_says_why(tmp_path: Path) -> None:
+    session = MarkupSession.open(plain_project(tmp_path))
+    app = MarkupApp(session)
+    async with app.run_test(size=SIZE) as pilot:
+        await pilot.press("t")  # nothing placed: the worker posts why, the screen tells it
+        await until_tracked(pilot)
+        assert not app.screen.tracking
+        assert [n.severity for n in app._notifications if n.message.startswith("nothing to track from")] == ["warning"]

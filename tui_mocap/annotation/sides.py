@@ -24,7 +24,7 @@ import numpy as np
 from .skeleton_definition import SIDES, SkeletonDefinition
 
 LEFT, RIGHT = SIDES
-SIDE_KEY = "L"  # the mark-up key that cycles the selected joint's side (ui/markup/screen.py)
+SIDE_KEY = "L"  # the mark-up key that cycles the selected joint's side (ui/markup/markup_keys.py)
 LENGTH_RATIO = 0.5  # each bone of one limb at least half its mirror bone's length ...
 TOTAL_RATIO = 0.8  # ... and the limb at least 80% of its mirror's total length
 MAX_ALIKE = 6  # more sibling limbs of one shape than this are not looked at for pairs
@@ -313,6 +313,36 @@ def _mirror_below(top: int, side: str, children: list[list[int]], sides: list, s
         if sides[joint] is None:
             sides[joint], sources[joint] = side, "mirror" if joint == top else "inherited"
             stack.extend(children[joint])
+
+
+def mirror_joints(names: Sequence[str], parents: np.ndarray, found: BodySides) -> np.ndarray:
+    """Per joint the joint mirroring it on the body's other side, -1 for none: names that
+    mirror each other (:func:`name_side`), and down each pair of limbs (a known side or
+    not) the joints at the same place in both, children matched in shape order (the
+    skeleton's order among equals). Paired bones have equal lengths, left or right.
+
+    >>> names, parents = ["pelvis", "hip_a", "knee_a", "hip_b", "knee_b", "tail"], np.array([-1, 0, 1, 0, 3, 0])
+    >>> mirror_joints(names, parents, body_sides(names, parents)).tolist()
+    [-1, 3, 4, 1, 2, -1]
+    """
+    parents = np.asarray(parents, np.int64)
+    joint_of = {name: joint for joint, name in enumerate(names)}
+    partner = np.full(len(names), -1, np.int64)
+    for joint, name in enumerate(names):
+        named = name_side(name, joint_of)
+        if named is not None:
+            partner[joint] = joint_of[named[1]]
+    children = _children(parents)
+    shapes = _shapes(children)
+    stack = [(pair.left, pair.right) for pair in found.pairs]
+    while stack:
+        a, b = stack.pop()
+        if partner[a] < 0 and partner[b] < 0:
+            partner[a], partner[b] = b, a
+        below_a, below_b = (sorted(children[j], key=shapes.__getitem__) for j in (a, b))
+        if [shapes[c] for c in below_a] == [shapes[c] for c in below_b]:
+            stack.extend(zip(below_a, below_b))
+    return partner
 
 
 def definition_sides(definition: SkeletonDefinition, lengths: np.ndarray | None = None) -> BodySides:

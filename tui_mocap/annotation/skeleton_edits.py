@@ -37,8 +37,8 @@ def remove_joint(definition: SkeletonDefinition, name: str) -> SkeletonDefinitio
     while it has more than one child) and keep the side written on it.
 
     >>> d = SkeletonDefinition((JointSpec("hips"), JointSpec("hip_a", "hips", side="left"), JointSpec("knee_a", "hip_a")))
-    >>> remove_joint(d, "hip_a").joints[1]
-    JointSpec(name='knee_a', parent='hips', length=None, rotation_order=None, bend=None, side='left')
+    >>> remove_joint(d, "hip_a").joints[1].side
+    'left'
     """
     removed = definition.joints[definition.index(name)]
     if removed.side is not None:

@@ -33,6 +33,8 @@ def definition_to_dict(definition: SkeletonDefinition) -> dict:
             entry["rotation_order"] = joint.rotation_order
         if joint.bend is not None:
             entry["bend"] = joint.bend
+        if joint.length_measured:
+            entry["length_measured"] = True
         if joint.side is not None:
             entry["side"] = joint.side
         joints.append(entry)
@@ -71,10 +73,10 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
     for index, entry in enumerate(raw_joints):
         if not isinstance(entry, dict):
             raise fail(index, f"joint {index + 1}: expected an object with name and parent")
-        extra = sorted(set(entry) - {"name", "parent", "length", "rotation_order", "bend", "side"})
+        extra = sorted(set(entry) - {"name", "parent", "length", "length_measured", "rotation_order", "bend", "side"})
         if extra:
-            raise fail(index, f"joint {index + 1}: unknown key {extra[0]!r}, expected name, parent, length, rotation_order, "
-                              "bend or side")
+            raise fail(index, f"joint {index + 1}: unknown key {extra[0]!r}, expected name, parent, length, "
+                              "length_measured, rotation_order, bend or side")
         name, parent, length = entry.get("name"), entry.get("parent"), entry.get("length")
         if not isinstance(name, str):
             raise fail(index, f"joint {index + 1}: expected \"name\": a string")
@@ -83,6 +85,11 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
         if length is not None and (isinstance(length, bool) or not isinstance(length, (int, float))
                                    or not 0 < length <= MAX_LENGTH or not math.isfinite(length)):
             raise fail(index, f"joint {name!r}: expected \"length\": a positive number up to {MAX_LENGTH:g}")
+        measured = entry.get("length_measured", False)
+        if not isinstance(measured, bool):
+            raise fail(index, f"joint {name!r}: expected \"length_measured\": true or false", expected="true or false")
+        if measured and length is None:
+            raise fail(index, f"joint {name!r}: \"length_measured\" needs a \"length\"")
         order = entry.get("rotation_order")
         bend = entry.get("bend")
         if bend is not None and bend not in BENDS:
@@ -91,7 +98,7 @@ def definition_from_dict(data: object, path: str | Path = "<skeleton>", locate=N
         if side is not None and side not in SIDES:
             raise fail(index, f"joint {name!r}: expected \"side\": \"left\" or \"right\", got {json.dumps(side)[:40]}",
                        expected="left or right")
-        joints.append(JointSpec(name, parent, None if length is None else float(length), order, bend, side))
+        joints.append(JointSpec(name, parent, None if length is None else float(length), order, bend, measured, side))
     order = data.get("rotation_order", DEFAULT_ROTATION_ORDER)
     name = data.get("name")
     candidate = SkeletonDefinition.__new__(SkeletonDefinition)
