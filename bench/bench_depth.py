@@ -1,6 +1,6 @@
 """Depth accuracy on real captures the project has never seen, projected like footage.
 
-    python bench/bench_depth.py [--quick] [--final] [--template-lengths SEEDS]
+    python bench/bench_depth.py [--quick] [--final] [--template-lengths SEEDS | --spellings]
 
 Ground truth: the joints a person would mark on real captures in ../shared/corpus, in
 four sets: development (two dogs, CMU 01_01: the depth priors were built on these), held
@@ -34,6 +34,13 @@ template") in the same run, on the same noise draws. Extra figures for these: th
 the bones that pass within 5 degrees of the image plane whose length (proportion) comes
 out within 5% of the truth, and the flags (the bones the reconstruction calls doubtful):
 the share of the wrong signs they catch and the share of all bone-frames they flag.
+
+``--spellings``: instead, each clip's joints renamed the ways people name them -- the
+capture's own ``LeftUpLeg``, ``l_UpLeg``, ``UpLeg_l``, ``Lupleg``, ``UpLeg_HL`` (animals) or
+``near_UpLeg`` (people), neutral names ``UpLeg_a`` / ``UpLeg_b`` with ``"side"`` written on
+the top of each limb, and the same neutral names with no side -- reconstructed from the
+same points as ``convert`` does (auto+refine; auto+fov for the pinhole): every spelling
+with a known side must give the same figures as the capture's own names.
 """
 
 from __future__ import annotations
@@ -47,6 +54,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 import tui_mocap  # noqa: E402
+from tui_mocap.annotation.sides import definition_sides, side_spellings  # noqa: E402
 from tui_mocap.annotation.skeleton_definition import JointSpec, SkeletonDefinition  # noqa: E402
 from tui_mocap.reconstruction.camera_model import CameraModel  # noqa: E402
 from tui_mocap.reconstruction.lengths import length_groups  # noqa: E402
@@ -157,7 +165,7 @@ def with_lengths(definition: SkeletonDefinition, lengths: np.ndarray, measured: 
 def template_lengths(definition: SkeletonDefinition, seed: int) -> np.ndarray:
     """The true lengths, each bone off by 10-20% either way; paired limbs alike."""
     rng = np.random.default_rng(1000 + seed)
-    groups = length_groups(definition.names, definition.parents)
+    groups = length_groups(definition.names, definition.parents, definition.given_sides, definition.lengths)
     factor = 1 + rng.choice([-1.0, 1.0], groups.size) * rng.uniform(0.1, 0.2, groups.size)
     return definition.lengths * factor[np.maximum(groups, 0)]
 
@@ -257,5 +265,115 @@ def template_seeds_argument(argv: list[str]) -> int:
     return int(argv[argv.index("--template-lengths") + 1])
 
 
+SPELLINGS = ("own names", "l_ prefix", "_l suffix", "L glued", "FL/HL or near", "neutral+side", "neutral, no side")
+SPELLING_VIEWS = ("ortho level 1px", "ortho above 1px", "pinhole 3m level 1px")
+QUADRUPEDS = ("dog", "dog 2", "dog 3", "elephant")
+
+
+def part_name(name: str, names: set[str]) -> tuple[str, str | None]:
+    """The name without the word that says its side (and the separator beside it), and the side.
+
+    >>> part_name("Bip01_L_Thigh", {"Bip01_L_Thigh", "Bip01_R_Thigh"}), part_name("Hips", {"Hips"})
+    (('Bip01_Thigh', 'left'), ('Hips', None))
+    """
+    for side, start, end, mirror in side_spellings(name):
+        if name[:start] + mirror + name[end:] in names:
+            if end < len(name) and name[end] in "_.-:" and (start == 0 or name[start - 1] in "_.-:"):
+                end += 1  # Bip01_L_Thigh: one separator goes with the word
+            elif start > 0 and name[start - 1] in "_.-":
+                start -= 1
+            return name[:start] + name[end:], side
+    return name, None
+
+
+def spelled(definition: SkeletonDefinition, spelling: str, quadruped: bool) -> SkeletonDefinition:
+    """``definition`` with its sided joints renamed in ``spelling`` (one of :data:`SPELLINGS`)."""
+    if spelling == SPELLINGS[0]:
+        return definition
+    names = set(definition.names)
+    found = definition_sides(definition)
+    parents = definition.parents
+    renamed = {}
+    for index, joint in enumerate(definition.joints):
+        part, side = part_name(joint.name, names)
+        side = side or found.sides[index]
+        if side is None:
+            renamed[joint.name] = joint.name
+            continue
+        l_or_r = side[0]
+        top = index
+        while parents[top] >= 0 and found.sides[parents[top]] is not None:
+            top = int(parents[top])
+        limb = "H" if parents[top] == 0 else "F"
+        renamed[joint.name] = {
+            SPELLINGS[1]: f"{l_or_r}_{part}", SPELLINGS[2]: f"{part}_{l_or_r}", SPELLINGS[3]: f"{l_or_r.upper()}{part.lower()}",
+            SPELLINGS[4]: f"{part}_{limb}{l_or_r.upper()}" if quadruped else f"{'near' if side == 'left' else 'off'}_{part}",
+        }.get(spelling, f"{part}_{'a' if side == 'left' else 'b'}")
+    tops = {j for pair in found.known_pairs for j in (pair.left, pair.right)}
+    joints = tuple(JointSpec(renamed[j.name], None if j.parent is None else renamed[j.parent], j.length, j.rotation_order, j.bend,
+                             j.length_measured, found.sides[i] if spelling == SPELLINGS[5] and i in tops else None)
+                   for i, j in enumerate(definition.joints))
+    return SkeletonDefinition(joints, definition.rotation_order)
+
+
+def run_spellings(quick: bool, final: bool = False) -> None:
+    """Every clip in every spelling of :data:`SPELLINGS`, from the same points."""
+    rng = np.random.default_rng(7)
+    clips = CLIPS[:3] if quick else [clip for clip in CLIPS if final or clip[4] != FINAL]
+    views = [view for view in VIEWS if view[0] in SPELLING_VIEWS]
+    table: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
+    mirror: dict[tuple[str, str], list[float]] = {}
+    for label, name, keep, bends, group in clips:
+        path = CORPUS / name
+        if not path.exists():
+            print(f"{label}: {path} absent, skipped")
+            continue
+        definition, world = load_clip(path, keep, bends)
+        print(f"\n{label} ({group}): {world.shape[0]} frames, {len(definition.joints)} points")
+        print(f"  {'spelling':17s} " + " ".join(f"{v[0]:>24s}" for v in views) + "   (median / p95 / wrong%)")
+        rows: dict[str, list[str]] = {}
+        for view_label, elevation, kind, metres, noise in views:
+            if kind == "pinhole":
+                camera = CameraModel.pinhole(60.0, IMAGE)
+                view = camera_view(definition, world, 45.0, elevation, camera, distance_sizes=metres / PERSON_METRES)
+                options = ReconstructionOptions(smoothing=3, depth="auto", camera=view.camera)
+            else:
+                view = camera_view(definition, world, 45.0, elevation, CameraModel(), subject_pixels=400.0, image_size=IMAGE)
+                options = ReconstructionOptions(smoothing=3, depth="auto", refine=True)
+            points = view.points + rng.normal(0, noise, view.points.shape)
+            for spelling in SPELLINGS:
+                renamed = spelled(definition, spelling, label in QUADRUPEDS)
+                result = reconstruct(points, renamed, options=options)
+                errors = bone_errors(result.positions, view.camera_positions, definition.parents)
+                wrong = wrong_signs(result.positions, view.camera_positions, definition.parents, view.out_of_plane)
+                figures = (float(np.nanmedian(errors)), float(np.nanpercentile(errors, 95)), 100 * wrong)
+                table.setdefault((view_label, spelling), []).append(figures)
+                rows.setdefault(spelling, []).append(f"{figures[0]:6.2f} /{figures[1]:6.1f} /{figures[2]:5.1f}")
+                # Without a known left, the whole body's mirror image through the image plane
+                # looks the same to an orthographic camera: how far it is from that instead.
+                mirrored = bone_errors(result.positions, view.camera_positions * [1, 1, -1], definition.parents)
+                mirror.setdefault((view_label, spelling), []).append(float(np.nanmedian(mirrored)))
+        for spelling in SPELLINGS:
+            example = spelled(definition, spelling, label in QUADRUPEDS).names[-3]
+            print(f"  {spelling:17s} " + " ".join(f"{cell:>24s}" for cell in rows[spelling]) + f"   e.g. {example}")
+        print(f"  {'(mirror image)':17s} " + " ".join(f"{mirror[(v[0], SPELLINGS[-1])][-1]:>24.2f}" for v in views)
+              + "   median of the no-side row against the mirrored body")
+    print("\nmedian over the clips of each figure:")
+    for spelling in SPELLINGS:
+        cells = []
+        for view in views:
+            rows_ = np.array(table.get((view[0], spelling), [(np.nan,) * 3]))
+            cells.append(f"{np.nanmedian(rows_[:, 0]):6.2f} /{np.nanmedian(rows_[:, 1]):6.1f} /{np.nanmedian(rows_[:, 2]):5.1f}")
+        same = all(table.get((v[0], spelling)) == table.get((v[0], SPELLINGS[0])) for v in views)
+        print(f"  {spelling:17s} " + " ".join(f"{cell:>24s}" for cell in cells) + ("   = own names" if same else ""))
+    closer = [np.nanmedian(np.minimum(np.array(table[(v[0], SPELLINGS[-1])])[:, 0], mirror[(v[0], SPELLINGS[-1])]))
+              for v in views if (v[0], SPELLINGS[-1]) in table]
+    print(f"  {'no side, or mirror':17s} " + " ".join(f"{m:>24.2f}" for m in closer)
+          + "   median over the clips of the nearer of the body and its mirror image")
+
+
 if __name__ == "__main__":
-    run("--quick" in sys.argv, "--final" in sys.argv, template_seeds_argument(sys.argv))
+    if "--spellings" in sys.argv:
+        run_spellings("--quick" in sys.argv, "--final" in sys.argv)
+    else:
+        run("--quick" in sys.argv, "--final" in sys.argv, template_seeds_argument(sys.argv))

@@ -158,3 +158,20 @@ def test_the_flags_point_at_the_wrong_signs_without_flagging_most_bones():
     assert flags.mean() <= 0.15
     # A flagged bone is far more likely to have its sign wrong than one left alone.
     assert wrong[flags].mean() > 3 * wrong[~flags].mean()
+
+
+@pytest.mark.parametrize("legs, sides", [(("l_leg", "r_leg"), (None, None)), (("leg_L", "leg_R"), (None, None)),
+                                         (("leg_a", "leg_b"), ("left", "right"))])
+def test_paired_limbs_share_a_length_in_any_spelling_of_their_sides(legs, sides):
+    _, points, signs = standing_clip(seed=1)
+    template = np.array([np.nan, 1.2, 1.0, 1.15, 1.15, 0.8])
+    options = ReconstructionOptions(signs=signs, smoothing=3, refine=True)
+    own = reconstruct(points, skeleton(template), options=options)
+    names = NAMES[:3] + list(legs) + NAMES[5:]
+    renamed = SkeletonDefinition(tuple(JointSpec(name, None if p < 0 else names[p], None if not np.isfinite(length) else float(length),
+                                                 side=side)
+                                       for name, p, length, side in zip(names, PARENTS, template, (None,) * 3 + sides + (None,))))
+    spelled = reconstruct(points, renamed, options=options)
+    assert length_groups(renamed.names, renamed.parents, renamed.given_sides).tolist() == [-1, 1, 2, 3, 3, 5]
+    np.testing.assert_array_equal(fitted_pixels(spelled), fitted_pixels(own))
+    assert spelled.length_source == own.length_source

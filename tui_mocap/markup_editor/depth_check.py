@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..annotation.markup import Markup
+from ..annotation.sides import sides_note
 from ..reconstruction.from_points import Reconstruction
 from ..workflows import ProjectSnapshot, ProjectWorkflowError, Stabilized, reconstruct_project
 
@@ -31,6 +32,7 @@ class ClipDepth:
     joints: int
     root_path: np.ndarray  # (frames, 3) the root's positions, axes as FramePose's
     steadied: bool = False  # root_path has the camera's motion taken out
+    sides_note: str | None = None  # pairs of limbs with no known left and right, and how to set them
 
 
 @dataclass(frozen=True)
@@ -48,12 +50,14 @@ class ClipCheck:
     note: str  # the whole story, for its tooltip
 
 
-def clip_depth(result: Reconstruction, parents: np.ndarray, steadied: bool) -> ClipDepth:
-    """What the 3D check keeps of a whole-clip reconstruction."""
+def clip_depth(result: Reconstruction, parents: np.ndarray, steadied: bool, names: list[str] | None = None) -> ClipDepth:
+    """What the 3D check keeps of a whole-clip reconstruction; ``names`` (the skeleton's
+    joints) for the sentence about pairs of limbs without a side."""
     lengths = np.nan_to_num(result.lengths) * result.scale
     root = int(np.flatnonzero(parents < 0)[0])
+    note = None if result.body_model is None or names is None else sides_note(result.body_model.sides, names)
     return ClipDepth(result.signs.copy(), result.doubtful.copy(), lengths, len(parents), result.positions[:, root].copy(),
-                     steadied)
+                     steadied, note)
 
 
 def solve_clip(snapshot: ProjectSnapshot) -> ClipCheck:
@@ -65,8 +69,8 @@ def solve_clip(snapshot: ProjectSnapshot) -> ClipCheck:
     except ProjectWorkflowError:
         return ClipCheck(None, "", "")
     steady = outcome.steady
-    return ClipCheck(clip_depth(outcome.result, snapshot.markup.skeleton.parents, steady.applied),
-                     *path_note(steady))
+    skeleton = snapshot.markup.skeleton
+    return ClipCheck(clip_depth(outcome.result, skeleton.parents, steady.applied, skeleton.names), *path_note(steady))
 
 
 def path_note(steady: Stabilized) -> tuple[str, str]:

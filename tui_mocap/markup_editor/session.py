@@ -200,6 +200,7 @@ class MarkupSession:
     reparent = skeleton_building.reparent
     delete_joint = skeleton_building.delete_joint
     insert_joint = skeleton_building.insert_joint
+    cycle_side = skeleton_building.cycle_side
     template_choices = skeleton_building.template_choices
     load_template = skeleton_building.load_template
     apply_template = skeleton_building.apply_template

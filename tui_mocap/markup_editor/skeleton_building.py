@@ -1,6 +1,6 @@
 """Building the skeleton on the frames: placing joints (or, building, adding new ones),
 End Sites and the parent picked after one, renaming, reparenting, deleting and inserting
-joints, and templates. Every change is an edit of the session (one undo step)."""
+joints, the side written on a joint, and templates. Every change is an edit of the session (one undo step)."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import numpy as np
 
 from ..annotation.history import Edit, move_point, skeleton_edit
 from ..annotation.markup import PointSource, with_skeleton
+from ..annotation.sides import cycled_side, side_message
 from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition
 from ..annotation.skeleton_edits import append_joint, insert_joint as insert_joint_into, remove_joint, rename_joint, \
     reparent_joint
@@ -233,6 +234,14 @@ def insert_joint(session: MarkupSession, name: str | None = None) -> str:
     _skeleton_change(session, f"insert {name} above {child}", lambda d: insert_joint_into(d, name, child))
     session.select_joint_named(name)
     return f"inserted {name} above {child}: place it"
+
+
+def cycle_side(session: MarkupSession) -> str:
+    """The side key: the selected joint's written side goes none, left, right (an undoable
+    skeleton edit; :func:`~..annotation.sides.cycled_side`)."""
+    name = session.joint_name
+    _skeleton_change(session, f"side of {name}", lambda d: cycled_side(d, name))
+    return side_message(session.skeleton, name)
 
 
 # ---- templates ------------------------------------------------------------------------------------

@@ -6,7 +6,7 @@ clip (``ENVELOPE_PERCENTILE``) is its length when it crossed the plane at all. A
 length (SKELETON.json) is a prior: where the marks reach within ``TEMPLATE_BAND`` of it, or
 pass it, the marks' length wins; where they stay far shorter the bone may never have left
 depth, and the template's length is kept, with a low confidence. Paired limbs (left and
-right, found by name) get one length: each side is drawn no longer than it, so it is the
+right, :mod:`..annotation.sides`) get one length: each side is drawn no longer than it, so it is the
 longer side's. A length the user measured (``length_measured`` in SKELETON.json) is kept.
 
 The whole-clip refinement (:mod:`.refine`) then fits the lengths taken from the marks
@@ -16,11 +16,12 @@ measured ones stay fixed in proportion.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from .priors import mirrored_name
+from ..annotation.sides import body_sides, mirror_joints
 
 ENVELOPE_PERCENTILE = 95.0  # of a bone's drawn length over the clip
 # Templates differ from a subject by 10-20% a bone; a bone whose marks stay more than this
@@ -46,19 +47,24 @@ class SubjectLengths:
         return np.array([s == FROM_MARKS for s in self.source])
 
 
-def length_groups(names: list[str], parents: np.ndarray) -> np.ndarray:
-    """Per joint a group number, shared by the bones into a left and a right joint of the
-    same name (paired limbs have equal lengths); -1 for the root.
+def length_groups(names: list[str], parents: np.ndarray, written: Sequence[str | None] | None = None,
+                  lengths: np.ndarray | None = None) -> np.ndarray:
+    """Per joint a group number, shared by the bones into the two joints that mirror each
+    other on paired limbs (paired limbs have equal lengths); -1 for the root. The pairs
+    are :mod:`..annotation.sides`' (``written``: the sides written on the joints;
+    ``lengths``: the template's, for pairs found by the tree's shape).
 
     >>> length_groups(["hips", "left_knee", "right_knee", "spine"], np.array([-1, 0, 0, 0])).tolist()
     [-1, 1, 1, 3]
+    >>> length_groups(["hips", "hip_a", "knee_a", "hip_b", "knee_b"], np.array([-1, 0, 1, 0, 3]), [None, "left", None, None, None]).tolist()
+    [-1, 1, 2, 1, 2]
     """
-    index = {name: i for i, name in enumerate(names)}
-    group = np.where(np.asarray(parents) >= 0, np.arange(len(names)), -1)
-    for joint, name in enumerate(names):
-        other = mirrored_name(name)
-        if other is not None and other in index and other != name and group[joint] >= 0 and group[index[other]] >= 0:
-            group[index[other]] = group[joint] = min(group[joint], group[index[other]])
+    parents = np.asarray(parents)
+    partner = mirror_joints(names, parents, body_sides(names, parents, written, lengths))
+    group = np.where(parents >= 0, np.arange(len(names)), -1)
+    for joint, other in enumerate(partner.tolist()):
+        if other >= 0 and other != joint and group[joint] >= 0 and group[other] >= 0:
+            group[other] = group[joint] = min(group[joint], group[other])
     return group
 
 

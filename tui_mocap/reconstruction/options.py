@@ -10,6 +10,7 @@ import numpy as np
 
 from ..motion import Motion
 from .camera_model import CameraModel
+from .priors import BodyModel
 
 NEAR_PLANE_FRACTION = 0.2  # |dZ| below 20% of the bone (within ~12 degrees of the image plane)
 
@@ -57,6 +58,7 @@ class Reconstruction:
     refined: bool = False
     length_source: tuple[str, ...] = ()  # per joint: "measured", "marks" or "template" (lengths.py); "" for the root
     length_confidence: np.ndarray | None = None  # (joints,) 0-1: how sure each length is; NaN for the root
+    body_model: BodyModel | None = None  # "auto": what the depth priors knew of the body (its pairs, hinges)
 
     @property
     def doubtful(self) -> np.ndarray:

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..annotation.sides import sides_note
 from ..annotation.skeleton_definition import SkeletonDefinition
 from ..motion import Motion
 from .camera_model import CameraModel
@@ -127,8 +128,8 @@ def fit_scale(marks: Marks, definition: SkeletonDefinition, options: Reconstruct
     if not from_subject:
         source = tuple("" if p < 0 else MEASURED if m else FROM_TEMPLATE for p, m in zip(marks.parents, measured))
         return estimate, SubjectLengths(estimate.lengths, source, np.full(marks.parents.shape, -1))
-    subject = subject_lengths(marks.bone_pixels, definition.lengths, measured, length_groups(definition.names, marks.parents),
-                              estimate.scale)
+    groups = length_groups(definition.names, marks.parents, definition.given_sides, definition.lengths)
+    subject = subject_lengths(marks.bone_pixels, definition.lengths, measured, groups, estimate.scale)
     return ScaleEstimate(estimate.scale, subject.lengths, estimate.method), subject
 
 
@@ -147,7 +148,7 @@ def choose_signs(marks: Marks, magnitudes: np.ndarray, lengths_px: np.ndarray, d
         signs, rigid = resolve_signs(marks.bone_xy, magnitudes, marks.parents, user_signs, marks.rest_frame)
         return Signs(signs, None, rigid, options.elevation_degrees, "not used", None)
     if previous is None:
-        model = body_model(definition.names, marks.parents, definition.bends, lengths_px)
+        model = body_model(definition.names, marks.parents, definition.bends, lengths_px, definition.given_sides)
         start = None
     else:
         model = dataclasses.replace(previous.model, lengths=lengths_px)
@@ -307,11 +308,14 @@ def run(points: np.ndarray, definition: SkeletonDefinition, present: np.ndarray 
     bvh_lengths = fit.scale * fit.lengths if refined and not camera.is_pinhole else None
     motion, point_names = pose_and_rig(fit.positions, definition, marks.rest_frame, options.frame_time, bvh_lengths)
     warnings = review_warnings(definition, clamped, marks.filled, near)
+    unsided = None if chosen.model is None else sides_note(chosen.model.sides, definition.names)
+    warnings += [unsided] if unsided else []
     motion.warnings.extend(warnings)
     return Reconstruction(motion, fit.positions, marks.used, fit.scale, scale_method, fit.lengths, marks.rest_frame,
                           chosen.signs.astype(np.int8), clamped, marks.filled, near, marks.origin, point_names, warnings,
                           chosen.margin, chosen.elevation_degrees, chosen.elevation_method, camera, fit.distance, refined,
-                          subject.source, length_confidence(fit.positions, parents, subject.source, subject.group))
+                          subject.source, length_confidence(fit.positions, parents, subject.source, subject.group),
+                          chosen.model)
 
 
 def second_pass(marks: Marks, definition: SkeletonDefinition, options: ReconstructionOptions, fit: Fit, first: Signs,

@@ -6,6 +6,7 @@ from dataclasses import replace
 
 from textual.binding import Binding
 
+from ...annotation.sides import SIDE_KEY
 from ..names import SIDE_PANEL_BINDINGS
 from ..picture_budget import BANDWIDTH_HELP
 from ..vcr import VCR_BINDINGS_BESIDE_A_CURSOR
@@ -33,6 +34,8 @@ MARKUP_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
     Binding("t", "track", "Track", tooltip="Track: fill every frame from the points you placed"),
     Binding("d", "depth_sign", "Depth", tooltip="Flip the depth sign of the selected bone (towards / away from the camera)"),
     Binding("w", "write_bvh", "BVH", tooltip="Write the BVH file (3D reconstruction of every frame)"),
+    Binding(SIDE_KEY, "cycle_side", "Side", key_display=SIDE_KEY,
+            tooltip="Side of the selected joint (and the joints below it): left, right, none -- left and right for the depth"),
     # Not in the Footer; all are in ? and the command palette.
     *_VCR_QUIET,
     *SIDE_PANEL_BINDINGS,

@@ -12,6 +12,7 @@ from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import Static, Tree
 
+from ...annotation.sides import tree_markers
 from ...errors import MotionFileError
 from ...markup_editor.depth_check import ClipCheck, ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip
 from ...markup_editor.session import MarkupActionError, MarkupSession
@@ -48,6 +49,7 @@ def cut_message(cuts: tuple[Cut, ...], frame_count: int) -> str:
 
 class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, SidePanelActions, Screen):
     BINDINGS = MARKUP_BINDINGS
+    _sides_told: str | None = None  # the last note about pairs without sides the 3D check gave
     HELP_EXTRA = HELP_EXTRA
     DEFAULT_CSS = """
     MarkupScreen #info, MarkupScreen #prompt { height: 1; background: $panel; color: $text; padding: 0 1; }
@@ -106,7 +108,7 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         markup = session.markup
         f = session.frame
         self.query_one(SkeletonTree).show(session.skeleton.names, session.skeleton.parents.tolist(), session.joint_states(),
-                                          markup.review[f].tolist(), session.joint)
+                                          markup.review[f].tolist(), session.joint, tree_markers(session.skeleton))
         self.query_one(JointInspector).show(session.joint_details())
         self._show_depth_check()
         self.query_one(Timeline).show(frame_states(markup.present, markup.keyframes, markup.review), f)
@@ -180,6 +182,9 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         session = self.session
         # The sign the 3D check shows is the one flipped: no whole-clip solve on every key.
         self._say(self._attempt(lambda: session.toggle_depth_sign(self._shown_sign(session.frame, session.joint))))
+
+    def action_cycle_side(self) -> None:
+        self._say(self._attempt(self.session.cycle_side))
 
     def action_delete(self) -> None:
         self._say(self._attempt(self.session.delete_joint))
@@ -344,7 +349,7 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         # source: accepting a suggestion changes only it, and brings the point into the solve.
         return b"".join([m.points.tobytes(), m.visibility.tobytes(), m.source.tobytes(), m.depth_signs.tobytes(),
                          m.typed_depth.tobytes(),
-                         "/".join(m.skeleton.names).encode(),
+                         "/".join(m.skeleton.names).encode(), repr(m.skeleton.given_sides).encode(),
                          repr((project.settings, project.stabilization, project.indices)).encode()])
 
     def _start_solve(self) -> None:
@@ -364,7 +369,10 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         self.notify(message.text, severity="error", timeout=6)
 
     def on_clip_solved(self, message: ClipSolved) -> None:
-        self._clip = message.clip
+        self._clip = clip = message.clip
+        if clip is not None and clip.sides_note and clip.sides_note != self._sides_told:
+            self._sides_told = clip.sides_note  # once per skeleton, not after every edit
+            self.notify("3D check: " + clip.sides_note, severity="warning", timeout=8)
         if self.is_attached:
             self.query_one(DepthCheckView).show_path_note(message.subtitle if message.clip is not None else "", message.note)
             self._draw_depth_check()
