@@ -199,10 +199,11 @@ def length_figures(result, view, definition: SkeletonDefinition) -> tuple[float,
     return within, catch, 100 * float(np.mean(flags))
 
 
-def run(quick: bool, final: bool = False, template_seeds: int = 0) -> None:
-    rng = np.random.default_rng(7)
+def loaded_clips(quick: bool, final: bool):
+    """``(label, set, definition, world positions)`` of each clip the run covers (the
+    development ones with ``quick``, the final check only with ``final``), saying which it
+    skips and announcing each."""
     clips = CLIPS[:3] if quick else [clip for clip in CLIPS if final or clip[4] != FINAL]
-    summary: dict[tuple[str, str, str], list[tuple[float, float, float]]] = {}
     for label, name, keep, bends, group in clips:
         path = CORPUS / name
         if not path.exists():
@@ -210,6 +211,13 @@ def run(quick: bool, final: bool = False, template_seeds: int = 0) -> None:
             continue
         definition, world = load_clip(path, keep, bends)
         print(f"\n{label} ({group}): {world.shape[0]} frames, {len(definition.joints)} points")
+        yield label, group, definition, world
+
+
+def run(quick: bool, final: bool = False, template_seeds: int = 0) -> None:
+    rng = np.random.default_rng(7)
+    summary: dict[tuple[str, str, str], list[tuple[float, float, float]]] = {}
+    for label, group, definition, world in loaded_clips(quick, final):
         more = f" {'len5%':>6s} {'catch%':>6s} {'flag%':>6s}" if template_seeds else ""
         print(f"  {'view':22s} {'method':12s} {'median':>7s} {'p95':>6s} {'wrong%':>7s}{more} {'time':>6s}")
         for view_label, elevation, kind, metres, noise in VIEWS:
@@ -319,17 +327,10 @@ def spelled(definition: SkeletonDefinition, spelling: str, quadruped: bool) -> S
 def run_spellings(quick: bool, final: bool = False) -> None:
     """Every clip in every spelling of :data:`SPELLINGS`, from the same points."""
     rng = np.random.default_rng(7)
-    clips = CLIPS[:3] if quick else [clip for clip in CLIPS if final or clip[4] != FINAL]
     views = [view for view in VIEWS if view[0] in SPELLING_VIEWS]
     table: dict[tuple[str, str], list[tuple[float, float, float]]] = {}
     mirror: dict[tuple[str, str], list[float]] = {}
-    for label, name, keep, bends, group in clips:
-        path = CORPUS / name
-        if not path.exists():
-            print(f"{label}: {path} absent, skipped")
-            continue
-        definition, world = load_clip(path, keep, bends)
-        print(f"\n{label} ({group}): {world.shape[0]} frames, {len(definition.joints)} points")
+    for label, group, definition, world in loaded_clips(quick, final):
         print(f"  {'spelling':17s} " + " ".join(f"{v[0]:>24s}" for v in views) + "   (median / p95 / wrong%)")
         rows: dict[str, list[str]] = {}
         for view_label, elevation, kind, metres, noise in views:
