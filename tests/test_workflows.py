@@ -313,3 +313,16 @@ def test_a_failed_pair_leaves_the_files_before_it(small_project, tmp_path) -> No
     assert bvh.read_text() == "the file before"
     write_bvh_and_report(outcome.motion, bvh, outcome.report(), tmp_path / "report.json")
     assert bvh.read_bytes() == bvh_bytes(outcome.motion) and (tmp_path / "report.json").exists()
+
+
+def test_the_3d_checks_solve_inputs_change_with_the_skeletons_shape_not_with_selection(tmp_path: Path) -> None:
+    from tui_mocap.markup_editor.depth_check import solve_inputs
+
+    session = MarkupSession.open(marked_project(tmp_path))
+    before = solve_inputs(session.markup, session.project)
+    session.select_frame(1)
+    session.select_joint(3)
+    assert solve_inputs(session.markup, session.project) == before  # looking around solves nothing again
+    session.reparent(session.parent_choices()[0])
+    assert solve_inputs(session.markup, session.project) != before  # a new parent is a new skeleton to solve
+    session.project.close()

@@ -14,7 +14,7 @@ from textual.widgets import Static, Tree
 
 from ...annotation.sides import tree_markers
 from ...errors import MotionFileError
-from ...markup_editor.depth_check import ClipCheck, ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip
+from ...markup_editor.depth_check import ClipCheck, ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip, solve_inputs
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline_cells import frame_states
 from ...playback import Playback, frame_label
@@ -344,13 +344,7 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
             self._solve_timer = self.set_timer(SOLVE_DELAY, self._start_solve)
 
     def _fingerprint(self) -> bytes:
-        m = self.session.markup
-        project = self.session.project
-        # source: accepting a suggestion changes only it, and brings the point into the solve.
-        return b"".join([m.points.tobytes(), m.visibility.tobytes(), m.source.tobytes(), m.depth_signs.tobytes(),
-                         m.typed_depth.tobytes(),
-                         "/".join(m.skeleton.names).encode(), repr(m.skeleton.given_sides).encode(),
-                         repr((project.settings, project.stabilization, project.indices)).encode()])
+        return solve_inputs(self.session.markup, self.session.project)
 
     def _start_solve(self) -> None:
         self._solved_for = self._fingerprint()
