@@ -319,10 +319,11 @@ def test_the_3d_checks_solve_inputs_change_with_the_skeletons_shape_not_with_sel
     from tui_mocap.markup_editor.depth_check import solve_inputs
 
     session = MarkupSession.open(marked_project(tmp_path))
-    before = solve_inputs(session.markup, session.project)
+    state = lambda: (session.project.settings, session.project.stabilization, session.project.indices)  # noqa: E731
+    before = solve_inputs(session.markup, *state())
     session.select_frame(1)
     session.select_joint(3)
-    assert solve_inputs(session.markup, session.project) == before  # looking around solves nothing again
+    assert solve_inputs(session.markup, *state()) == before  # looking around solves nothing again
     session.reparent(session.parent_choices()[0])
-    assert solve_inputs(session.markup, session.project) != before  # a new parent is a new skeleton to solve
+    assert solve_inputs(session.markup, *state()) != before  # a new parent is a new skeleton to solve
     session.project.close()

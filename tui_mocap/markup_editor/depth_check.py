@@ -13,7 +13,6 @@ a subject the camera followed stays on the spot.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -21,9 +20,6 @@ from ..annotation.markup import Markup
 from ..annotation.sides import sides_note
 from ..reconstruction.from_points import Reconstruction
 from ..workflows import ProjectSnapshot, ProjectWorkflowError, Stabilized, reconstruct_project
-
-if TYPE_CHECKING:
-    from ..project import Project
 
 
 @dataclass(frozen=True)
@@ -64,14 +60,15 @@ def clip_depth(result: Reconstruction, parents: np.ndarray, steadied: bool, name
                      steadied, note)
 
 
-def solve_inputs(markup: Markup, project: "Project") -> bytes:
-    """Everything a whole-clip solve reads from the mark-up and the project, as bytes: when
+def solve_inputs(markup: Markup, *project_state: object) -> bytes:
+    """Everything a whole-clip solve reads from the mark-up and ``project_state`` (the
+    project's settings, stabilisation and grabbed frames), as bytes: when
     they change, the 3D check solves the clip again. The skeleton counts whole (names,
     parents, lengths, bends, sides); ``source`` does too, since accepting a suggestion
     changes only it and brings the point into the solve."""
     arrays = (markup.points, markup.visibility, markup.source, markup.depth_signs, markup.typed_depth)
     return b"".join(array.tobytes() for array in arrays) + repr(
-        (markup.skeleton, project.settings, project.stabilization, project.indices)).encode()
+        (markup.skeleton, *project_state)).encode()
 
 
 def solve_clip(snapshot: ProjectSnapshot) -> ClipCheck:

@@ -344,7 +344,8 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
             self._solve_timer = self.set_timer(SOLVE_DELAY, self._start_solve)
 
     def _fingerprint(self) -> bytes:
-        return solve_inputs(self.session.markup, self.session.project)
+        project = self.session.project
+        return solve_inputs(self.session.markup, project.settings, project.stabilization, project.indices)
 
     def _start_solve(self) -> None:
         self._solved_for = self._fingerprint()
