@@ -1,6 +1,7 @@
 """``convert``: one input (a motion file, a project folder or 2D labels, read by
 :func:`.reconstruction_commands.load_for_convert`) written as BVH, ASF or AMC; or every
-motion file of folders written under the ``-o`` folder with the same layout."""
+motion file and DeepLabCut labels file of folders written under the ``-o`` folder with the
+same layout."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from pathlib import Path
 
 from ..atomic import atomic_write_text
 from ..datasets import FileTask, find_motion_files, plan_outputs
+from ..datasets.labels import LABELS_EXTENSION, job_skeleton, keeps_found_file
 from ..errors import MotionFileError
 from ..formats import TAKES_SKELETON as FORMAT_TAKES_SKELETON
 from ..formats import WRITERS
@@ -116,9 +118,8 @@ def convert_job(args: argparse.Namespace, task: FileTask) -> Motion:
     """One file of a dataset run: convert's options, this file's input and output."""
     one = argparse.Namespace(**vars(args))
     one.input, one.output = str(task.source), str(task.target)
-    if task.source.suffix.lower() not in FORMAT_TAKES_SKELETON:
-        one.skeleton = None  # --skeleton in a folder run is for its .amc (and labels) files
     try:
+        one.skeleton = job_skeleton(task.source, args.skeleton, FORMAT_TAKES_SKELETON)  # for .amc and labels files
         return convert_file(one)[0]
     except UsageError as error:
         raise MotionFileError(task.source, 0, 0, str(error)) from None
@@ -136,7 +137,8 @@ def convert_dataset(args: argparse.Namespace) -> int:
         raise UsageError(f"-o {args.output}: converting folders or several files writes into a folder, not a file")
     if not out.exists() and out.suffix.lower() in WRITERS:
         raise UsageError(f"-o {args.output} looks like a file: give the folder to write into, and --format for the files in it")
-    found = find_motion_files(args.inputs, motion_extensions(standalone=True), args.skeleton, skip=[out])
+    found = find_motion_files(args.inputs, [*motion_extensions(standalone=True), LABELS_EXTENSION], args.skeleton,
+                              skip=[out], accept=keeps_found_file)
     tasks = plan_outputs(found, out, f".{args.format or 'bvh'}")
     out.mkdir(parents=True, exist_ok=True)
     return run_files(args, tasks, partial(convert_job, args), dataset=True)

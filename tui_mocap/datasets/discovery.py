@@ -9,11 +9,13 @@ from __future__ import annotations
 
 import os
 import stat
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..errors import MotionFileError
+
+Accept = Callable[[Path], bool]  # whether a file found in a folder is one the run reads (e.g. labels, not any .csv)
 
 
 @dataclass(frozen=True)
@@ -37,16 +39,16 @@ def _is_hidden(name: str) -> bool:
     return name.startswith(".")
 
 
-def _walk(folder: Path, extensions: frozenset[str], skip: set[Path]) -> list[Path]:
-    """Files under ``folder`` with one of ``extensions``, in sorted order; hidden entries and
-    the folders in ``skip`` (an output folder inside the input) are left out, and symbolic
-    links to folders are not followed (no loops)."""
+def _walk(folder: Path, extensions: frozenset[str], skip: set[Path], accept: Accept | None = None) -> list[Path]:
+    """Files under ``folder`` with one of ``extensions`` (and that ``accept`` keeps), in
+    sorted order; hidden entries and the folders in ``skip`` (an output folder inside the
+    input) are left out, and symbolic links to folders are not followed (no loops)."""
     found: list[Path] = []
     for top, folders, files in os.walk(folder, onerror=None):
         here = Path(top)
         folders[:] = sorted(d for d in folders if not _is_hidden(d) and (here / d).resolve() not in skip)
         found += [here / f for f in sorted(files) if not _is_hidden(f) and Path(f).suffix.lower() in extensions]
-    return found
+    return found if accept is None else [path for path in found if accept(path)]
 
 
 def _special_file(path: Path) -> str | None:
@@ -86,8 +88,9 @@ def _companion_skeletons(tasks: Sequence[FileTask], skeleton: Path | None) -> se
 
 
 def find_motion_files(paths: Sequence[str | Path], extensions: Iterable[str], skeleton: str | Path | None = None,
-                      skip: Iterable[str | Path] = ()) -> list[FileTask]:
-    """The files a run over ``paths`` reads, in the order given (each folder sorted).
+                      skip: Iterable[str | Path] = (), accept: Accept | None = None) -> list[FileTask]:
+    """The files a run over ``paths`` reads, in the order given (each folder sorted);
+    ``accept`` looks at each file found in a folder (a file named is always read).
 
     A file found twice is read once; a folder with none of ``extensions`` becomes a task with
     a problem, so it is reported like a bad file.
@@ -97,7 +100,7 @@ def find_motion_files(paths: Sequence[str | Path], extensions: Iterable[str], sk
     tasks: list[FileTask] = []
     for given in map(Path, paths):
         if given.is_dir():
-            found = _walk(given, wanted, skipped)
+            found = _walk(given, wanted, skipped, accept)
             tasks += [_found(f, given) for f in found] or [_no_files(given, wanted)]
         else:
             tasks.append(FileTask(given, Path(given.name)))
