@@ -1,6 +1,7 @@
 """Dataset runs: ``validate``/``convert`` over N copies of the corpus, 1 vs 2 processes, against a plain loop.
 
     python bench/bench_datasets.py [--copies 4] [--repeat 5] [--jobs 2]
+    python bench/bench_datasets.py --labels [--frames 300] [--repeat 3] [--jobs 2]
 
 The corpus's motion folders (asfamc, bvh, peers) are copied N times into a temporary folder
 (removed at the end; nothing is written into the repository). Each round times, taking turns:
@@ -13,6 +14,11 @@ The corpus's motion folders (asfamc, bvh, peers) are copied N times into a tempo
 - the control: a pure-Python loop of about 1 CPU second in one process, and split over J
   processes. Its ratio is what the machine gives J processes at the time (1/J on free cores;
   near 1 while other sessions keep the cores busy).
+
+``--labels`` times a folder of eight DeepLabCut CSVs instead: LAFAN1 and CMU takes (17
+points) projected to 2D from two sides (1280x720, 1 px noise), written by code with their
+skeleton.json beside them, converted with ``tui-mocap convert LABELS -o OUT --smoothing 3
+--jobs 1`` and ``--jobs J``, taking turns with the same control.
 
 It prints the median seconds, files per second, the time against the plain loop, and the CPU
 seconds spent (this process and its children: the work, whatever else shares the cores), then
@@ -32,6 +38,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
@@ -94,13 +101,117 @@ def calibrate_spin(seconds: float = 1.0) -> int:
     return int(steps * seconds / max(cpu_seconds() - start, 1e-3))
 
 
+def timed_rounds(actions: dict[str, Callable[[], None]], repeat: int) -> tuple[dict[str, float], dict[str, float]]:
+    """Median wall and CPU seconds of each action over ``repeat`` rounds, after one warm-up
+    run each; a different action goes first each round."""
+    names = list(actions)
+    for action in actions.values():
+        action()  # warm the file cache
+    times: dict[str, list[float]] = {name: [] for name in names}
+    cpu: dict[str, list[float]] = {name: [] for name in names}
+    for round_ in range(repeat):
+        for slot in range(len(names)):
+            name = names[(slot + round_) % len(names)]
+            cpu_start = cpu_seconds()
+            start = time.perf_counter()
+            actions[name]()
+            times[name].append(time.perf_counter() - start)
+            cpu[name].append(cpu_seconds() - cpu_start)
+    return ({name: statistics.median(t) for name, t in times.items()},
+            {name: statistics.median(t) for name, t in cpu.items()})
+
+
+# (file in the corpus, the 17 points marked): the LAFAN1 and CMU takes of bench_depth.py
+LABEL_CLIPS = (("bvh/human/lafan1/Lafan1_example.bvh", "LAFAN"), ("bvh/human/lafan1/ground2_subject2.bvh", "LAFAN"),
+               ("bvh/human/cmu/01_01.bvh", "CMU"), ("bvh/human/cmu/01_03.bvh", "CMU"))
+LABEL_AZIMUTHS = (30.0, 120.0)
+
+
+def write_label_files(into: Path, frames: int) -> list[Path]:
+    """Eight DeepLabCut CSVs, one folder per take with its skeleton.json: each take's first
+    ``frames`` frames at 30 fps seen from two sides."""
+    sys.path.insert(0, str(REPO / "bench"))
+    import numpy as np
+
+    import bench_depth
+    from tui_mocap.annotation.skeleton_json import write_skeleton
+    from tui_mocap.formats.dlc_csv import format_dlc_csv
+    from tui_mocap.reconstruction.camera_model import CameraModel
+    from tui_mocap.synthetic.camera_view import camera_view, marked_definition
+
+    written = []
+    noise = np.random.default_rng(0)
+    for name, points in LABEL_CLIPS:
+        motion = load(CORPUS / name)
+        step = max(int(round(1 / (30 * motion.frame_time))), 1)
+        definition, world = marked_definition(motion, getattr(bench_depth, points), bench_depth.HUMAN_BENDS)
+        world = world[: frames * step : step]
+        folder = into / Path(name).stem
+        folder.mkdir(parents=True)
+        write_skeleton(definition, folder / "skeleton.json")
+        for azimuth in LABEL_AZIMUTHS:
+            view = camera_view(definition, world, azimuth, 0.0, CameraModel())
+            seen = view.points + noise.normal(0, 1.0, view.points.shape)
+            path = folder / f"{Path(name).stem}_{azimuth:g}.csv"
+            path.write_text(format_dlc_csv(list(definition.names), seen, np.ones(seen.shape[:2]),
+                                           [str(i) for i in range(len(seen))]))
+            written.append(path)
+    return written
+
+
+def labels_main(args: argparse.Namespace) -> int:
+    missing = [name for name, _ in LABEL_CLIPS if not (CORPUS / name).is_file()]
+    if missing:
+        print(f"corpus takes {', '.join(missing)} not found under {CORPUS}", file=sys.stderr)
+        return 1
+    with tempfile.TemporaryDirectory(prefix="bench-labels-") as temp:
+        files = write_label_files(Path(temp) / "labels", args.frames)
+        out = Path(temp) / "out"
+        frames = sum(len(f.read_text().splitlines()) - 3 for f in files)
+        print(f"{len(files)} label files, {frames} frames in all, 17 points; {os.cpu_count()} cores; "
+              f"{args.repeat} rounds, medians; load average {os.getloadavg()[0]:.1f} at the start")
+
+        def convert(jobs: int) -> Callable[[], None]:
+            def run() -> None:
+                shutil.rmtree(out, ignore_errors=True)
+                tui_mocap("convert", str(Path(temp) / "labels"), "-o", str(out), "--smoothing", "3", "--jobs", str(jobs))
+                if len(list(out.rglob("*.bvh"))) != len(files):
+                    raise SystemExit(f"convert --jobs {jobs} did not write every file")
+            return run
+
+        J = str(args.jobs)
+        steps = calibrate_spin()
+        names = ["control: CPU loop, 1 process", f"control: CPU loop, {J} processes", "convert labels --jobs 1",
+                 f"convert labels --jobs {J}"]
+        actions = dict(zip(names, (lambda: spin(1, steps), lambda: spin(args.jobs, steps), convert(1), convert(args.jobs))))
+        median, median_cpu = timed_rounds(actions, args.repeat)
+    print(f"load average {os.getloadavg()[0]:.1f} at the end{autogroup_note()}")
+    width = max(map(len, names))
+    print(f"{'run':<{width}}  {'seconds':>8}  {'files/s':>8}  {'CPU s':>6}")
+    for name in names:
+        pace = "-" if name.startswith("control") else f"{len(files) / median[name]:.2f}"
+        print(f"{name:<{width}}  {median[name]:8.2f}  {pace:>8}  {median_cpu[name]:6.2f}")
+    control = median[names[1]] / median[names[0]]
+    fraction = median[names[3]] / median[names[2]]
+    print(f"control: a CPU loop split over {J} processes takes {control:.2f}x the time of 1 process "
+          f"({1 / args.jobs:.2f} on free cores)")
+    print(f"convert labels: --jobs {J} takes {fraction:.2f}x the time of --jobs 1; {fraction / control:.2f}x the control's ratio")
+    return 0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--copies", type=int, default=4)
-    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--repeat", type=int, default=None, help="rounds (default 5; 3 with --labels)")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--target", type=float, default=0.6, help="largest acceptable J-process / 1-process time")
+    parser.add_argument("--labels", action="store_true", help="time a folder of 8 DeepLabCut CSVs instead of the corpus")
+    parser.add_argument("--frames", type=int, default=300, help="--labels: frames per label file (at 30 fps)")
     args = parser.parse_args()
+    if args.labels:
+        args.repeat = args.repeat or 3
+        return labels_main(args)
+    args.repeat = args.repeat or 5
     if not all((CORPUS / f).is_dir() for f in MOTION_FOLDERS):
         print(f"corpus folders {', '.join(MOTION_FOLDERS)} not found under {CORPUS}", file=sys.stderr)
         return 1
@@ -134,20 +245,7 @@ def main() -> int:
             f"convert --format bvh --jobs {J}": convert(args.jobs),
         }
         names = list(actions)
-        for action in actions.values():
-            action()  # warm the file cache
-        times: dict[str, list[float]] = {name: [] for name in names}
-        cpu: dict[str, list[float]] = {name: [] for name in names}
-        for round_ in range(args.repeat):
-            for slot in range(len(names)):
-                name = names[(slot + round_) % len(names)]  # a different one goes first each round
-                cpu_start = cpu_seconds()
-                start = time.perf_counter()
-                actions[name]()
-                times[name].append(time.perf_counter() - start)
-                cpu[name].append(cpu_seconds() - cpu_start)
-        median = {name: statistics.median(t) for name, t in times.items()}
-        median_cpu = {name: statistics.median(t) for name, t in cpu.items()}
+        median, median_cpu = timed_rounds(actions, args.repeat)
     print(f"load average {os.getloadavg()[0]:.1f} at the end{autogroup_note()}")
     width = max(map(len, names))
     print(f"{'run':<{width}}  {'seconds':>8}  {'files/s':>8}  {'/ loop':>6}  {'CPU s':>6}")
