@@ -1,9 +1,12 @@
 """The live 3D check of the mark-up: this frame's reconstruction, fast enough for every edit.
 
-The whole clip is solved now and then (:func:`solve_clip`, the same reconstruction writing
-the BVH runs, seconds on a long clip: run it in the background on a snapshot); between solves, :func:`frame_pose` rebuilds one frame from its marks
-with the clip's scale, lengths and signs, the user's signs and typed depths on top, in
-well under a millisecond, so a flipped bone moves at once.
+Three answers of growing reach. :func:`frame_pose` rebuilds one frame from its marks with
+the last solve's lengths and signs, the user's signs and typed depths on top, in well under
+a millisecond, so a flipped bone moves at once. After an edit, :func:`solve_window` solves
+the frames around the edited one (``WINDOW_HALF`` each side) with the same reconstruction
+and the last whole-clip scale, and splices them into the last solve; then
+:func:`solve_clip` solves the whole clip as writing the BVH does (seconds on a long clip).
+Both run in the background on a snapshot; ``ClipCheck.span`` says which the view shows.
 
 The solve also keeps the root's path over the clip, from the points it was given: with the
 camera's motion taken out, the root travels over the ground as the animal did; as filmed,
@@ -22,6 +25,10 @@ from ..reconstruction.from_points import Reconstruction
 from ..workflows import ProjectSnapshot, ProjectWorkflowError, Stabilized, reconstruct_project
 
 
+WHOLE_CLIP = "whole clip"
+WINDOW_HALF = 30  # frames solved each side of an edited frame before the whole clip
+
+
 @dataclass(frozen=True)
 class ClipDepth:
     """What the last whole-clip solve decided."""
@@ -33,6 +40,7 @@ class ClipDepth:
     root_path: np.ndarray  # (frames, 3) the root's positions, axes as FramePose's
     steadied: bool = False  # root_path has the camera's motion taken out
     sides_note: str | None = None  # pairs of limbs with no known left and right, and how to set them
+    scale: float | None = None  # pixels per unit of length the solve used (a window keeps the clip's)
 
 
 @dataclass(frozen=True)
@@ -48,6 +56,7 @@ class ClipCheck:
     clip: ClipDepth | None  # None while the clip cannot be solved (no frame has every joint yet)
     subtitle: str  # a few words under the view
     note: str  # the whole story, for its tooltip
+    span: str = WHOLE_CLIP  # which frames were solved: "whole clip" or "window 31-91" (the app's 1-based frames)
 
 
 def clip_depth(result: Reconstruction, parents: np.ndarray, steadied: bool, names: list[str] | None = None) -> ClipDepth:
@@ -57,7 +66,7 @@ def clip_depth(result: Reconstruction, parents: np.ndarray, steadied: bool, name
     root = int(np.flatnonzero(parents < 0)[0])
     note = None if result.body_model is None or names is None else sides_note(result.body_model.sides, names)
     return ClipDepth(result.signs.copy(), result.doubtful.copy(), lengths, len(parents), result.positions[:, root].copy(),
-                     steadied, note)
+                     steadied, note, float(result.scale))
 
 
 def solve_inputs(markup: Markup, *project_state: object) -> bytes:
@@ -82,6 +91,83 @@ def solve_clip(snapshot: ProjectSnapshot) -> ClipCheck:
     steady = outcome.steady
     skeleton = snapshot.markup.skeleton
     return ClipCheck(clip_depth(outcome.result, skeleton.parents, steady.applied, skeleton.names), *path_note(steady))
+
+
+def window_rows(frame: int, frames: int, half: int = WINDOW_HALF) -> slice:
+    """The rows solved around ``frame``: ``half`` each side, shifted inwards at the clip's
+    ends so the window keeps its width.
+
+    >>> window_rows(60, 1000), window_rows(3, 1000), window_rows(990, 1000), window_rows(5, 20)
+    (slice(30, 91, None), slice(0, 61, None), slice(939, 1000, None), slice(0, 20, None))
+    """
+    width = min(2 * half + 1, frames)
+    start = min(max(frame - half, 0), frames - width)
+    return slice(start, start + width)
+
+
+def window_span(rows: slice) -> str:
+    """What the view says it shows, in the app's 1-based frame numbers.
+
+    >>> window_span(slice(30, 91))
+    'window 31-91'
+    """
+    return f"window {rows.start + 1}-{rows.stop}"
+
+
+def base_for(clip: ClipDepth | None, frames: int, joints: int) -> ClipDepth | None:
+    """The last solve, when it is of this clip's frames and skeleton (else a window starts afresh)."""
+    if clip is None or clip.joints != joints or clip.signs.shape[0] != frames:
+        return None
+    return clip
+
+
+def spliced(base: ClipDepth | None, window: ClipDepth, rows: slice, frames: int) -> ClipDepth:
+    """``window`` (a solve of ``rows`` only) written into the last solve of the clip: its
+    signs and doubts on those rows, its lengths throughout; the root's path keeps the last
+    solve's, the window's moved onto it (each solve puts its own origin under the root).
+    Without a last solve the other rows have no signs (drawn towards the camera) and no path.
+
+    >>> one = lambda n, s: ClipDepth(np.full((n, 1), s, np.int8), np.zeros((n, 1), bool), np.ones(1), 1,
+    ...                              np.arange(n * 3.0).reshape(n, 3))
+    >>> whole = spliced(one(4, -1), one(2, 1), slice(1, 3), 4)
+    >>> whole.signs[:, 0].tolist(), whole.root_path[1].tolist()
+    ([-1, 1, 1, -1], [3.0, 4.0, 5.0])
+    >>> spliced(None, one(2, 1), slice(1, 3), 4).signs[:, 0].tolist()
+    [0, 1, 1, 0]
+    """
+    base = base_for(base, frames, window.joints)
+    if base is None:
+        signs, unsure = np.zeros((frames, window.joints), np.int8), np.zeros((frames, window.joints), bool)
+        path = np.full((frames, 3), np.nan)
+        path[rows] = window.root_path
+    else:
+        signs, unsure, path = base.signs.copy(), base.unsure.copy(), base.root_path.copy()
+        shift = np.nanmedian(path[rows] - window.root_path, axis=0) if np.isfinite(path[rows] - window.root_path).any() else 0.0
+        path[rows] = window.root_path + np.nan_to_num(shift)
+    signs[rows], unsure[rows] = window.signs, window.unsure
+    return ClipDepth(signs, unsure, window.pixel_lengths, window.joints, path, window.steadied, window.sides_note,
+                     window.scale if base is None else base.scale)
+
+
+def solve_window(snapshot: ProjectSnapshot, frame: int, last: ClipDepth | None, half: int = WINDOW_HALF) -> ClipCheck:
+    """The rows around ``frame`` solved as :func:`solve_clip` solves the clip, with the
+    scale of ``last`` (the last solve, when it is of this clip: a window of a few frames
+    would fit its own), spliced into ``last``. A window that covers the clip is the
+    whole-clip solve. Safe on any thread: it reads only the snapshot and ``last``."""
+    markup = snapshot.markup
+    frames = markup.points.shape[0]
+    rows = window_rows(frame, frames, half)
+    if rows.stop - rows.start >= frames:
+        return solve_clip(snapshot)
+    base = base_for(last, frames, len(markup.skeleton.joints))
+    fixed = {"scale": base.scale} if base is not None and base.scale and snapshot.settings.scale is None else None
+    try:
+        outcome = reconstruct_project(snapshot, fixed, follow_camera=False, rows=rows)
+    except ProjectWorkflowError:
+        return ClipCheck(None, "", "", window_span(rows))
+    skeleton = markup.skeleton
+    window = clip_depth(outcome.result, skeleton.parents, outcome.steady.applied, skeleton.names)
+    return ClipCheck(spliced(base, window, rows, frames), *path_note(outcome.steady), window_span(rows))
 
 
 def path_note(steady: Stabilized) -> tuple[str, str]:

@@ -12,13 +12,15 @@ from ..reconstruction.settings import ReconstructionSettings
 
 def reconstruct_markup(markup: Markup, settings: ReconstructionSettings | None = None, frame_time: float = 1 / 30,
                        points: np.ndarray | None = None, image_size: tuple[int, int] | None = None,
-                       frame_indices: list[int] | None = None) -> Reconstruction:
+                       frame_indices: list[int] | None = None, rows: slice = slice(None)) -> Reconstruction:
     """Reconstruct ``markup`` (default settings when none are given); ``points`` replaces
     its own (e.g. with the camera's motion taken out); ``frame_indices`` are the source
-    frames of its rows, for the side-on frame (None: row n is frame n). Tracking
+    frames of its rows, for the side-on frame (None: row n is frame n). ``rows``: only
+    these rows, as if the clip were that long (the 3D check's window). Tracking
     suggestions the user has not accepted are left out, as if absent.
     Raises :class:`~tui_mocap.reconstruction.ReconstructionError` or
     :class:`~tui_mocap.reconstruction.settings.SettingsError`."""
-    options = settings_options(settings or ReconstructionSettings(), image_size, frame_time, markup.depth_signs,
-                               markup.typed_depth, frame_indices)
-    return reconstruct(markup.points if points is None else points, markup.skeleton, markup.used, options)
+    indices = None if frame_indices is None else list(frame_indices)[rows]
+    options = settings_options(settings or ReconstructionSettings(), image_size, frame_time, markup.depth_signs[rows],
+                               markup.typed_depth[rows], indices)
+    return reconstruct((markup.points if points is None else points)[rows], markup.skeleton, markup.used[rows], options)

@@ -135,14 +135,15 @@ def camera_motion_needed(snapshot: ProjectSnapshot, overrides: Mapping[str, Any]
 
 def reconstruct_project(source: Project | ProjectSnapshot, overrides: Mapping[str, Any] | None = None, *,
                         stabilize: bool | None = None, follow_camera: bool = True, image_size: tuple[int, int] | None = None,
-                        progress: Progress | None = None) -> ProjectReconstruction:
+                        progress: Progress | None = None, rows: slice = slice(None)) -> ProjectReconstruction:
     """Reconstruct a project's mark-up with its settings and ``overrides`` (setting names
     of :class:`ReconstructionSettings`; None leaves one as the project has it).
 
     ``stabilize`` overrides the project's camera-motion setting; ``follow_camera=False``
     takes the camera's motion from the cache only (never reads the source video: a
     preview's choice). ``image_size`` replaces the frames' size for a pinhole camera.
-    Raises :class:`ProjectWorkflowError`.
+    ``rows``: the grabbed frames to solve, as if the clip were only those (the 3D check's
+    window; a side-on frame outside them is not used). Raises :class:`ProjectWorkflowError`.
     """
     snapshot = source if isinstance(source, ProjectSnapshot) else take_snapshot(source)
     markup, project = snapshot.markup, snapshot.project
@@ -155,16 +156,18 @@ def reconstruct_project(source: Project | ProjectSnapshot, overrides: Mapping[st
             and (overrides or {}).get("side_on_frame") is None and stored_side not in snapshot.indices):
         notes.append(f"the side-on frame (source frame {stored_side}) is no longer grabbed: the scale is fitted instead")
         settings = dataclasses.replace(settings, side_on_frame=None)
+    if rows != slice(None) and settings.side_on_frame is not None and settings.side_on_frame not in snapshot.indices[rows]:
+        settings = dataclasses.replace(settings, side_on_frame=None)  # a window without it
     steady = _steadied(snapshot, settings, stabilize, follow_camera, progress)
     try:
         result = reconstruct_markup(markup, settings, project_frame_time(project), steady.points if steady.applied else None,
-                                    image_size or snapshot.image_size, snapshot.indices)
+                                    image_size or snapshot.image_size, snapshot.indices, rows)
     except SettingsError as error:
         raise ProjectWorkflowError(SETTINGS_STAGE, error.message, error.name) from None
     except ReconstructionError as error:
         raise ProjectWorkflowError(RECONSTRUCTION_STAGE, str(error)) from None
     # Irregular grabs are written at the source's rate, the frames between interpolated.
-    timed = at_source_rate(result.motion, snapshot.indices, project.source.fps)
+    timed = at_source_rate(result.motion, snapshot.indices[rows], project.source.fps)
     left_out = suggestions_left_out(suggestion_share(markup))
     timed.motion.warnings[:0] = ([left_out] if left_out is not None else []) + steady.notes + notes
     return ProjectReconstruction(result, timed, settings, steady, markup)

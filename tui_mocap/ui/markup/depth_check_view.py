@@ -22,8 +22,8 @@ ORBIT_STEP = 30.0
 
 class DepthCheckView(RasterWidget):
     """This frame in 3D, turned 60 degrees from the picture (depth runs across) or from
-    above, over the root's path through the clip; the subtitle says whether the path has
-    the camera's motion taken out."""
+    above, over the root's path through the clip; the subtitle says which frames the last
+    solve covered and whether the path has the camera's motion taken out."""
 
     DEFAULT_CSS = "DepthCheckView { height: 1fr; min-height: 6; border: round $panel-lighten-2; }"
 
@@ -40,10 +40,10 @@ class DepthCheckView(RasterWidget):
         self.pose, self.parents, self.selected, self.trail = pose, parents, selected, trail
         self._paint()
 
-    def show_path_note(self, subtitle: str, note: str) -> None:
-        """What the root's path is drawn from: a few words under the view, the whole story
-        in its tooltip."""
-        self.border_subtitle = subtitle
+    def show_path_note(self, subtitle: str, note: str, span: str = "") -> None:
+        """Which frames the shown solve covers (``window 31-91``, ``whole clip``) and what the
+        root's path is drawn from: a few words under the view, the whole story in its tooltip."""
+        self.border_subtitle = " · ".join(part for part in (span, subtitle) if part)
         self.tooltip = note or None
 
     def orbit(self, degrees: float) -> None:

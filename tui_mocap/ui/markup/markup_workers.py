@@ -1,6 +1,7 @@
 """What the mark-up screen runs off the event loop, and the messages the workers post back:
 tracking, writing the BVH while following the camera through the source, the 3D check's
-solve. A worker never touches the screen; the screen handles the message on its loop."""
+solves (a window around the edit, then the whole clip). A worker never touches the screen;
+the screen handles the message on its loop."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from pathlib import Path
 from textual.message import Message
 
 from ...errors import MotionFileError
-from ...markup_editor.depth_check import ClipDepth
+from ...markup_editor.depth_check import WHOLE_CLIP, ClipCheck, ClipDepth
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.tracking_plan import TrackingResult
 from ...progress import progress_line
@@ -44,14 +45,27 @@ class BvhWritten(Message):
         self.result = result
 
 
-class ClipSolved(Message):
-    """The 3D check's whole-clip solve (None: it failed) and how the root's path was drawn."""
+class CheckSolved(Message):
+    """An answer of the 3D check (None: it failed) and how the root's path was drawn;
+    ``generation`` counts the edits it was solved after (an older one is of marks gone)."""
 
-    def __init__(self, clip: ClipDepth | None, subtitle: str = "", note: str = "") -> None:
+    def __init__(self, clip: ClipDepth | None, subtitle: str = "", note: str = "", generation: int = 0,
+                 span: str = WHOLE_CLIP) -> None:
         super().__init__()
         self.clip = clip
         self.subtitle = subtitle
         self.note = note
+        self.generation = generation
+        self.span = span
+
+
+class ClipSolved(CheckSolved):
+    """The 3D check's whole-clip solve."""
+
+
+class WindowSolved(CheckSolved):
+    """The frames around an edit solved (``span`` says which) and spliced into the last
+    solve; None when they could not be (the last solve stays)."""
 
 
 class ClipUnsolved(Message):
@@ -60,6 +74,22 @@ class ClipUnsolved(Message):
     def __init__(self, text: str) -> None:
         super().__init__()
         self.text = text
+
+
+def solve_for_the_check(solve: Callable[[], ClipCheck], generation: int, post: Post, cancelled: Callable[[], bool],
+                        message: type[CheckSolved] = ClipSolved) -> None:
+    """Run one of the 3D check's solves (:func:`~tui_mocap.markup_editor.depth_check.solve_window`
+    or ``solve_clip`` on a snapshot) and post its answer as ``message``, unless it was
+    cancelled meanwhile (the next edit came): then nothing is posted. Whatever the solver
+    raises is told (a failed check must not end the session the user is marking up)."""
+    try:
+        check = solve()
+    except Exception as error:  # noqa: BLE001 - see above
+        if not cancelled():
+            post(ClipUnsolved(f"3D check: could not solve the clip ({type(error).__name__}: {error})"))
+        check = ClipCheck(None, "", "")
+    if not cancelled():
+        post(message(check.clip, check.subtitle, check.note, generation, check.span))
 
 
 def track(session: MarkupSession, post: Post) -> None:

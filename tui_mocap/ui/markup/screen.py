@@ -7,6 +7,7 @@ import time
 from collections.abc import Callable
 
 from textual import events, work
+from textual.worker import get_current_worker
 from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
@@ -14,7 +15,8 @@ from textual.widgets import Static, Tree
 
 from ...annotation.sides import tree_markers
 from ...errors import MotionFileError
-from ...markup_editor.depth_check import ClipCheck, ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip, solve_inputs
+from ...markup_editor.depth_check import ClipDepth, frame_pose, next_unsure, root_trail, shown_sign, solve_clip, solve_inputs, \
+    solve_window
 from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.timeline_cells import frame_states
 from ...playback import Playback, frame_label
@@ -26,8 +28,8 @@ from ..vcr import VcrActions
 from .depth_check_view import DepthCheckView, ReconstructionSettingsPrompt
 from .inspector import JointInspector
 from .markup_keys import HELP_EXTRA, MARKUP_BINDINGS
-from .markup_workers import BvhWritten, ClipSolved, ClipUnsolved, FollowingCamera, TrackingFinished, track, \
-    write_bvh_following_the_camera
+from .markup_workers import BvhWritten, CheckSolved, ClipSolved, ClipUnsolved, FollowingCamera, TrackingFinished, \
+    WindowSolved, solve_for_the_check, track, write_bvh_following_the_camera
 from .markup_picture import MarkupPicture
 from .picture_actions import PictureActions
 from .prompted_actions import PromptedActions
@@ -69,9 +71,13 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         self.following_camera = ""  # progress while the camera's motion is computed for the BVH
         self._timer = None  # saves the selection a moment after it changed
         self._play_timer = None
-        self._clip: ClipDepth | None = None  # the last whole-clip solve, for the 3D check
+        self._clip: ClipDepth | None = None  # the last solve (a window spliced into the whole clip's), for the 3D check
         self._solved_for: bytes | None = None
         self._solve_timer = None
+        self._edited_for: bytes | None = None  # the marks the last window was solved for
+        self._generation = 0  # edits so far: an answer for fewer is of marks gone
+        self._whole_generation = -1  # the generation of the last whole-clip answer shown
+        self._window_busy = self._window_wanted = False  # one window solve at a time; the latest marks next
 
     # ---- layout ------------------------------------------------------------------------------
 
@@ -336,9 +342,16 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
     # ---- the live 3D check ------------------------------------------------------------------------
 
     def _show_depth_check(self) -> None:
-        """Redraw this frame's 3D at once; solve the whole clip again a moment after an edit."""
+        """Redraw this frame's 3D at once; after an edit, solve the frames around it now and
+        the whole clip a moment later (an older whole-clip solve is cancelled)."""
         self._draw_depth_check()
-        if self._fingerprint() != self._solved_for:
+        fingerprint = self._fingerprint()
+        if fingerprint != self._edited_for:
+            self._edited_for = fingerprint
+            self._generation += 1
+            self.workers.cancel_group(self, "depth-check")
+            self._solve_window()
+        if fingerprint != self._solved_for:
             if self._solve_timer is not None:
                 self._solve_timer.stop()
             self._solve_timer = self.set_timer(SOLVE_DELAY, self._start_solve)
@@ -349,27 +362,50 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
 
     def _start_solve(self) -> None:
         self._solved_for = self._fingerprint()
-        self._solve_in_background(self.session.snapshot())
+        self._solve_in_background(self.session.snapshot(), self._generation)
 
     @work(thread=True, exclusive=True, group="depth-check")
-    def _solve_in_background(self, snapshot: ProjectSnapshot) -> None:
-        try:
-            check = solve_clip(snapshot)
-        except Exception as error:  # a failed check must not end the session the user is marking up
-            self.post_message(ClipUnsolved(f"3D check: could not solve the clip ({type(error).__name__}: {error})"))
-            check = ClipCheck(None, "", "")
-        self.post_message(ClipSolved(check.clip, check.subtitle, check.note))
+    def _solve_in_background(self, snapshot: ProjectSnapshot, generation: int) -> None:
+        worker = get_current_worker()
+        solve_for_the_check(lambda: solve_clip(snapshot), generation, self.post_message, lambda: worker.is_cancelled)
+
+    def _solve_window(self) -> None:
+        if self._window_busy:
+            self._window_wanted = True
+            return
+        self._window_busy, self._window_wanted = True, False
+        self._solve_window_in_background(self.session.snapshot(), self.session.frame, self._clip, self._generation)
+
+    @work(thread=True, group="depth-window")
+    def _solve_window_in_background(self, snapshot: ProjectSnapshot, frame: int, last: ClipDepth | None,
+                                    generation: int) -> None:
+        # Always answered, even when stale: the answer frees the screen to solve the latest marks.
+        solve_for_the_check(lambda: solve_window(snapshot, frame, last), generation, self.post_message, lambda: False,
+                            WindowSolved)
+
+    def on_window_solved(self, message: WindowSolved) -> None:
+        self._window_busy = False
+        if self._window_wanted:
+            self._solve_window()
+        elif message.clip is not None and message.generation == self._generation > self._whole_generation:
+            self._take_solve(message)
 
     def on_clip_unsolved(self, message: ClipUnsolved) -> None:
         self.notify(message.text, severity="error", timeout=6)
 
     def on_clip_solved(self, message: ClipSolved) -> None:
+        if message.generation == self._generation:
+            self._whole_generation = message.generation
+            self._take_solve(message)
+
+    def _take_solve(self, message: CheckSolved) -> None:
         self._clip = clip = message.clip
         if clip is not None and clip.sides_note and clip.sides_note != self._sides_told:
             self._sides_told = clip.sides_note  # once per skeleton, not after every edit
             self.notify("3D check: " + clip.sides_note, severity="warning", timeout=8)
         if self.is_attached:
-            self.query_one(DepthCheckView).show_path_note(message.subtitle if message.clip is not None else "", message.note)
+            self.query_one(DepthCheckView).show_path_note(message.subtitle if clip is not None else "", message.note,
+                                                          message.span if clip is not None else "")
             self._draw_depth_check()
 
     def _draw_depth_check(self) -> None:
