@@ -143,7 +143,7 @@ async def _the_3d_check_draws_the_root_path_as_filmed_for_a_folder_of_images(tmp
     async with app.run_test(size=(120, 36)) as pilot:
         await settle_depth_check(pilot)
         view = app.screen.query_one(DepthCheckView)
-        assert view.border_subtitle == "whole clip · root path as filmed"
+        assert view.border_subtitle == "root path as filmed"
         assert "folder of images" in str(view.tooltip)
         assert view.trail is not None and len(view.trail) == app.session.frame_count
         np.testing.assert_allclose(view.trail[app.session.frame], 0.0, atol=1e-9)  # through this frame's root

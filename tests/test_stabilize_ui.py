@@ -144,7 +144,7 @@ async def test_the_3d_check_draws_the_root_path_steadied_once_the_camera_is_foll
         view = screen.query_one(DepthCheckView)
         # Not cached: drawn as filmed at once, without reading the video on the way.
         assert not (project.folder / CACHE_FILE).exists()
-        assert view.border_subtitle == "whole clip · path as filmed: camera not followed yet"
+        assert view.border_subtitle == "path as filmed: camera not followed yet"
         assert view.trail is not None and len(view.trail) == len(ROWS)
         assert any(role == "trail" for row in view.raster.spans for _, _, role in row)
         filmed = view.trail.copy()
@@ -156,7 +156,7 @@ async def test_the_3d_check_draws_the_root_path_steadied_once_the_camera_is_foll
                 break
             await asyncio.sleep(0.02)
         await settle_depth_check(pilot)
-        assert view.border_subtitle == "whole clip · root path steadied"
+        assert view.border_subtitle == "root path steadied"
         steadied = view.trail
     # The camera panned after the horse: as filmed it hardly travels; steadied, it goes where it went.
     static = clip.static_points[ROWS, 0] - clip.static_points[ROWS[0], 0]

@@ -18,12 +18,13 @@ from ..raster_widget import RasterWidget
 from .prompts import _DIALOG_CSS
 
 ORBIT_STEP = 30.0
+TITLE = "3D check"
 
 
 class DepthCheckView(RasterWidget):
     """This frame in 3D, turned 60 degrees from the picture (depth runs across) or from
-    above, over the root's path through the clip; the subtitle says which frames the last
-    solve covered and whether the path has the camera's motion taken out."""
+    above, over the root's path through the clip; the title says which frames the last
+    solve covered, the subtitle whether the path has the camera's motion taken out."""
 
     DEFAULT_CSS = "DepthCheckView { height: 1fr; min-height: 6; border: round $panel-lighten-2; }"
 
@@ -34,16 +35,18 @@ class DepthCheckView(RasterWidget):
         self.parents = np.zeros(0, np.int64)
         self.selected = -1
         self.trail: np.ndarray | None = None
-        self.border_title = "3D check"
+        self.border_title = TITLE
 
     def show(self, pose: FramePose, parents: np.ndarray, selected: int, trail: np.ndarray | None = None) -> None:
         self.pose, self.parents, self.selected, self.trail = pose, parents, selected, trail
         self._paint()
 
     def show_path_note(self, subtitle: str, note: str, span: str = "") -> None:
-        """Which frames the shown solve covers (``window 31-91``, ``whole clip``) and what the
-        root's path is drawn from: a few words under the view, the whole story in its tooltip."""
-        self.border_subtitle = " · ".join(part for part in (span, subtitle) if part)
+        """Which frames the shown solve covers (``window 31-91``, ``whole clip``: in the
+        title) and what the root's path is drawn from: a few words under the view, the
+        whole story in its tooltip."""
+        self.border_title = f"{TITLE} · {span}" if span else TITLE
+        self.border_subtitle = subtitle
         self.tooltip = note or None
 
     def orbit(self, degrees: float) -> None:
