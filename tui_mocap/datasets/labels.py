@@ -19,26 +19,27 @@ FOLDER_SKELETON = "skeleton.json"  # beside a folder's labels files, used when -
 _SNIFF_BYTES = 4096
 
 
-def is_dlc_labels(path: Path) -> bool:
-    """Whether ``path`` opens with DeepLabCut's header (its first cell is ``scorer``); a file
-    that cannot be read is not taken for labels here (named directly, its reader says why).
+def opens_as_dlc(head: bytes) -> bool:
+    """Whether a file's first bytes are DeepLabCut's header: a first cell ``scorer`` (a
+    byte-order mark and quotes, as spreadsheets write them, allowed).
 
-    >>> import tempfile
-    >>> folder = Path(tempfile.mkdtemp())
-    >>> (folder / "a.csv").write_text("scorer,dlc,dlc,dlc\\nbodyparts,nose,nose,nose\\n")
-    37
-    >>> (folder / "b.csv").write_text("subject,weight\\nrex,31\\n")
-    22
-    >>> is_dlc_labels(folder / "a.csv"), is_dlc_labels(folder / "b.csv"), is_dlc_labels(folder / "c.csv")
-    (True, False, False)
+    >>> opens_as_dlc(b"scorer,dlc,dlc,dlc\\nbodyparts,nose"), opens_as_dlc(b'\\xef\\xbb\\xbf"scorer","dlc"\\r\\n')
+    (True, True)
+    >>> opens_as_dlc(b"subject,weight\\nrex,31\\n"), opens_as_dlc(b"")
+    (False, False)
     """
+    first = head.removeprefix(b"\xef\xbb\xbf").split(b"\n", 1)[0].split(b",", 1)[0]
+    return first.strip().strip(b'"').strip().lower() == b"scorer"
+
+
+def is_dlc_labels(path: Path) -> bool:
+    """Whether ``path`` opens with DeepLabCut's header (:func:`opens_as_dlc`); a file that
+    cannot be read is not taken for labels here (named directly, its reader says why)."""
     try:
         with open(path, "rb") as file:
-            head = file.read(_SNIFF_BYTES)
+            return opens_as_dlc(file.read(_SNIFF_BYTES))
     except OSError:
         return False
-    first = head.lstrip(b"\xef\xbb\xbf").split(b"\n", 1)[0].split(b",", 1)[0]
-    return first.strip().strip(b'"').strip().lower() == b"scorer"
 
 
 def keeps_found_file(path: Path) -> bool:

@@ -142,8 +142,9 @@ def spliced(base: ClipDepth | None, window: ClipDepth, rows: slice, frames: int)
         path[rows] = window.root_path
     else:
         signs, unsure, path = base.signs.copy(), base.unsure.copy(), base.root_path.copy()
-        shift = np.nanmedian(path[rows] - window.root_path, axis=0) if np.isfinite(path[rows] - window.root_path).any() else 0.0
-        path[rows] = window.root_path + np.nan_to_num(shift)
+        offset = path[rows] - window.root_path
+        finite = np.isfinite(offset).all(axis=1)
+        path[rows] = window.root_path + (np.median(offset[finite], axis=0) if finite.any() else 0.0)
     signs[rows], unsure[rows] = window.signs, window.unsure
     return ClipDepth(signs, unsure, window.pixel_lengths, window.joints, path, window.steadied, window.sides_note,
                      window.scale if base is None else base.scale)
