@@ -56,7 +56,8 @@ def build_parser() -> argparse.ArgumentParser:
     convert = commands.add_parser("convert", help="re-write a motion file (e.g. to BVH), or every file of folders")
     convert.add_argument("inputs", nargs="+", metavar="PATH",
                          help="a motion file, project folder or 2D labels; or several files and folders "
-                              "(searched recursively), whose outputs go into the -o folder")
+                              "(searched recursively for motion files and DeepLabCut CSVs), whose outputs go into "
+                              "the -o folder")
     convert.add_argument("-o", "--output", required=True, metavar="OUT",
                          help="OUT.bvh, OUT.asf or OUT.amc (with OUT.asf beside it); - writes BVH to standard output; "
                               "a folder when PATH is a folder, several files, or --format is given")
