@@ -7,11 +7,11 @@ import time
 from collections.abc import Callable
 
 from textual import events, work
-from textual.worker import get_current_worker
 from textual.app import ComposeResult
 from textual.containers import Horizontal, Vertical
 from textual.screen import Screen
 from textual.widgets import Static, Tree
+from textual.worker import get_current_worker
 
 from ...annotation.sides import tree_markers
 from ...errors import MotionFileError
