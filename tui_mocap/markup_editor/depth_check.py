@@ -15,6 +15,7 @@ a subject the camera followed stays on the spot.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -162,13 +163,34 @@ def solve_window(snapshot: ProjectSnapshot, frame: int, last: ClipDepth | None, 
         return solve_clip(snapshot)
     base = base_for(last, frames, len(markup.skeleton.joints))
     fixed = {"scale": base.scale} if base is not None and base.scale and snapshot.settings.scale is None else None
+    seeded = snapshot if base is None else dataclasses.replace(
+        snapshot, markup=dataclasses.replace(markup, depth_signs=edge_signs(markup.depth_signs, base.signs, rows)))
     try:
-        outcome = reconstruct_project(snapshot, fixed, follow_camera=False, rows=rows)
+        outcome = reconstruct_project(seeded, fixed, follow_camera=False, rows=rows)
     except ProjectWorkflowError:
         return ClipCheck(None, "", "", window_span(rows))
     skeleton = markup.skeleton
     window = clip_depth(outcome.result, skeleton.parents, outcome.steady.applied, skeleton.names)
+    if base is not None:  # the seeded edges are the last solve's, doubts and all
+        edges = [row - rows.start for row in (rows.start, rows.stop - 1) if 0 < row < frames - 1]
+        window.unsure[edges] = base.unsure[np.array(edges, int) + rows.start]
     return ClipCheck(spliced(base, window, rows, frames), *path_note(outcome.steady), window_span(rows))
+
+
+def edge_signs(user: np.ndarray, last: np.ndarray, rows: slice) -> np.ndarray:
+    """The user's signs with the last solve's on the window's first and last rows where the
+    user set none (not at the clip's own ends): a bone that crosses the image plane just
+    outside the window is then told from the frames beyond it, as the whole clip tells it.
+
+    >>> edge_signs(np.zeros((5, 2), np.int8), np.array([[0, 1], [0, -1], [0, 1], [0, 1], [0, -1]], np.int8),
+    ...            slice(1, 4))[:, 1].tolist()
+    [0, -1, 0, 1, 0]
+    """
+    seeded = user.copy()
+    for row in (rows.start, rows.stop - 1):
+        if 0 < row < len(user) - 1:
+            seeded[row] = np.where(user[row] != 0, user[row], last[row])
+    return seeded
 
 
 def path_note(steady: Stabilized) -> tuple[str, str]:
