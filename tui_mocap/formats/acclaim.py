@@ -48,6 +48,23 @@ def acclaim_rotation(angles_deg: np.ndarray, order: str) -> np.ndarray:
     return euler_to_matrix(angles[..., ::-1], order[::-1])
 
 
+def _axis_frames(bones: list[AsfBone]) -> np.ndarray:
+    """Each bone's axis frame, ``(len(bones), 3, 3)``: one batched rotation per axis order
+    rather than one small numpy call per bone (a thousand-bone skeleton reads in milliseconds).
+
+    >>> bone = AsfBone("b", np.array([0.0, 1.0, 0.0]), 1.0, np.array([0.0, 0.0, 90.0]), "XYZ")
+    >>> np.allclose(_axis_frames([bone])[0], acclaim_rotation(bone.axis, "XYZ"))
+    True
+    """
+    frames = np.empty((len(bones), 3, 3))
+    groups: dict[tuple[str, int], list[int]] = {}
+    for slot, bone in enumerate(bones):
+        groups.setdefault((bone.axis_order, len(bone.axis)), []).append(slot)
+    for (order, _), slots in groups.items():
+        frames[slots] = acclaim_rotation(np.array([bones[slot].axis for slot in slots], dtype=np.float64), order)
+    return frames
+
+
 def _is_identity(matrix: np.ndarray) -> bool:
     return bool(np.abs(matrix - np.eye(3)).max() < 1e-12)
 
@@ -127,13 +144,13 @@ def acclaim_to_motion(skeleton: AsfSkeleton, amc: AmcMotion | None = None, frame
 
     end_sites: list[EndSite] = []
     stretching_leaves = []
-    for name in order:
+    axis_frames = _axis_frames([bones[name] for name in order])
+    for name, axis_frame in zip(order, axis_frames):
         bone = bones[name]
         parent = bones.get(parent_of[name])
         rest_offset = parent.direction * parent.length if parent is not None else np.zeros(3)
         plan = _PlannedJoint(Joint(name, index_of[parent_of[name]], rest_offset, ()))
         values = bone_values(bone)
-        axis_frame = acclaim_rotation(bone.axis, bone.axis_order)
         _plan_rotation(plan, axis_frame, *_rotation_columns(bone.dof, values), pending)
         plan.positions = _translation(bone, values, axis_frame, parent, bone_values(parent) if parent else None, rest_offset)
         if plan.positions is not None:
@@ -261,7 +278,10 @@ def motion_to_acclaim(motion: Motion, name: str = "skeleton") -> tuple[AsfSkelet
     used = set(names)
     frames = motion.frame_count
     starts = skeleton.channel_starts
-    kids = {i: skeleton.children(i) for i in range(len(skeleton.joints))}
+    kids: dict[int, list[int]] = {i: [] for i in range(len(skeleton.joints))}
+    for index, joint in enumerate(skeleton.joints):  # one pass: asking each joint for its children is quadratic
+        if joint.parent >= 0:
+            kids[joint.parent].append(index)
     sites: dict[int, list[np.ndarray]] = {}
     for site in skeleton.end_sites:
         sites.setdefault(site.parent, []).append(site.offset)

@@ -113,7 +113,8 @@ def _parse_regular_body(body: str, skeleton: AsfSkeleton) -> AmcMotion | None:
     names = [body[line_starts[slot]:ends[slot]].split(" ", 1)[0] for slot in range(1, per_frame)]
     if len(set(names)) != len(names) or any(name not in counts for name in names):
         return None
-    if any(dofs and name not in names for name, dofs in counts.items()):
+    listed = set(names)
+    if any(dofs and name not in listed for name, dofs in counts.items()):
         return None  # missing bones: an error or a warning, which the line parser gives
     expected_tokens = np.tile(np.array([1] + [1 + counts[name] for name in names]), frames)
     if not _tokens_per_line_are(raw, line_starts, expected_tokens):
