@@ -118,7 +118,7 @@ def test_zero_frames() -> None:
     ("", 1, 1, "empty file"),
     ("   \n\n", 1, 1, "empty file"),
     ("ROOT Hips\n{\n}\nMOTION\n", 1, 1, "expected HIERARCHY"),
-    (SIMPLE.split("MOTION")[0], 16, 1, "no MOTION"),
+    (SIMPLE.split("MOTION")[0], 15, 1, "expected MOTION"),  # the last character of the file
     (SIMPLE.replace("\t}\n}\nMOTION", "\t}\nMOTION"), 2, 6, "unbalanced braces"),
     (SIMPLE.replace("\t\t}\n\t}\n}", "\t\t}\n\t}\n}\n}"), 16, 1, "unbalanced braces"),
     (SIMPLE.replace("Zrotation Xrotation Yrotation\n\t\tEnd", "Zrotation Xrotation Wrotation\n\t\tEnd"), 9, 34, "unknown channel name"),

@@ -22,8 +22,8 @@ from .acclaim_model import ROOT_NAME, ROTATION_DOFS, AmcMotion, AsfSkeleton
 from .asf import format_asf, read_asf_skeleton
 from ..atomic import NotAFileError, atomic_write_files, refuse_special
 from .text import (
-    MAX_WHOLE_NUMBER, describe_bad_number, floats_or_none, is_frame_time, is_number, read_text, tokens_with_columns,
-    whole_number, whole_number_expected,
+    MAX_ROW_CHARS, MAX_WHOLE_NUMBER, describe_bad_number, floats_or_none, is_frame_time, is_number, overlong_line_message,
+    read_text, tokens_with_columns, whole_number, whole_number_expected,
 )
 
 
@@ -179,6 +179,9 @@ class _LineParser:
         frame_numbers: list[int] = []
         known = ", ".join(list(self.counts)[:8]) + (", ..." if len(self.counts) > 8 else "")
         for index in range(start, len(self.lines)):
+            if len(self.lines[index]) > MAX_ROW_CHARS:  # before splitting: a megabyte row would be a million tokens
+                raise self.error(index + 1, MAX_ROW_CHARS + 1, overlong_line_message(len(self.lines[index]), MAX_ROW_CHARS),
+                                 expected=f"a line of at most {MAX_ROW_CHARS:,} characters")
             code = self.lines[index].split("#", 1)[0]
             tokens = tokens_with_columns(code)
             if not tokens:

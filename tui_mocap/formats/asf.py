@@ -17,7 +17,7 @@ from ..motion import Motion
 from .acclaim import AcclaimConversionError, acclaim_to_motion, motion_to_acclaim
 from ..atomic import atomic_write_text
 from .acclaim_model import BONE_DOFS, ROOT_NAME, ROOT_TOKENS, AsfBone, AsfSkeleton
-from .text import describe_bad_number, is_number, read_text, tokens_with_columns, whole_number
+from .text import MAX_LINE_CHARS, describe_bad_number, is_number, overlong_line_message, read_text, tokens_with_columns, whole_number
 
 _SEPARATORS = str.maketrans({",": " ", "(": " ", ")": " "})
 _AXIS_ORDERS = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"}
@@ -42,6 +42,9 @@ class _Reader:
         self.lines: list[_Line] = []
         self.raw = text.split("\n")
         for number, line in enumerate(self.raw, start=1):
+            if len(line) > MAX_LINE_CHARS:  # before splitting (a hierarchy line of many children stays far below)
+                raise self.error(number, MAX_LINE_CHARS + 1, overlong_line_message(len(line)),
+                                 expected=f"a line of at most {MAX_LINE_CHARS:,} characters")
             code = line.split("#", 1)[0].translate(_SEPARATORS)
             tokens = tokens_with_columns(code)
             if tokens:

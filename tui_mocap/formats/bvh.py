@@ -52,20 +52,43 @@ def _tokens(lines: list[str], start: int, stop: int):
             yield _Token(match.group(), number + 1, match.start() + 1)
 
 
+def _end_of(lines: list[str]) -> tuple[int, int]:
+    """Line and column of the last non-blank character of ``lines`` ((1, 1) if there is none):
+    where a file cut short is told what was expected next.
+
+    >>> _end_of(["ROOT a", "{", "  OFFSET 0 0 0  ", ""])
+    (3, 14)
+    """
+    for number in range(len(lines) - 1, -1, -1):
+        kept = lines[number].rstrip()
+        if kept:
+            return number + 1, len(kept)
+    return 1, 1
+
+
 def _number(src: _Lines, token: _Token | None, what: str) -> float:
     if token is None:
-        raise src.error(len(src.lines), 1, f"unexpected end of file, expected {what}", expected=what)
+        line, column = _end_of(src.lines)
+        raise src.error(line, column, f"unexpected end of file, expected {what}", expected=what)
     if not is_number(token.text):
         raise src.error(token.line, token.column, f"{describe_bad_number(token.text)}, expected {what}", found=token.text, expected=what)
     return float(token.text)
 
 
-def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
+def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str], ends_file: bool = False) -> Skeleton:
+    """The joints of ``src.lines[:stop]``; ``ends_file`` when no MOTION follows, so that running
+    out of tokens is a file cut short, told at its last character with what was expected."""
     tokens = _tokens(src.lines, 0, stop)
+
+    def cut_short(what: str, expected: str, found: str | None = None) -> BvhError:
+        line, column = _end_of(src.lines[:stop])
+        return src.error(line, column, f"unexpected end of file, expected {what}", found=found, expected=expected)
 
     def next_token(what: str) -> _Token:
         token = next(tokens, None)
         if token is None:
+            if ends_file:
+                raise cut_short(what, what)
             raise src.error(stop + 1, 1, f"unexpected end of hierarchy, expected {what}", expected=what)
         return token
 
@@ -163,6 +186,8 @@ def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
                     raise src.error(token.line, token.column, "unknown channel name", found=token.text, expected=" | ".join(CHANNEL_NAMES))
                 channels.append(token.text)
                 token = next(tokens, None)
+            if len(channels) < count and token is None and ends_file:
+                raise cut_short(f"{count - len(channels)} more channel names (CHANNELS says {count})", f"{count} channel names")
             if len(channels) != count:
                 at = token if len(channels) < count and token is not None else count_token
                 raise src.error(
@@ -179,9 +204,13 @@ def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
         raise src.error(token.line, token.column, f"unexpected {word!r}", found=word, expected=expected)
     if pending is not None:
         _, _, at = pending
+        if ends_file:
+            raise cut_short(f"'{{' after {at.text!r} (line {at.line})", "{")
         raise src.error(at.line, at.column, "joint header without '{'", found=at.text, expected="{")
     if stack:
         _, _, at = stack[-1]
+        if ends_file:
+            raise cut_short(f"'}}' to close {at.text!r} (line {at.line}), {len(stack)} open in all, then MOTION", "} and MOTION")
         raise src.error(at.line, at.column, f"unbalanced braces: {len(stack)} '{{' not closed before MOTION", found=at.text, expected="}")
     if not joints:
         raise src.error(first.line, first.column, "the hierarchy has no joints", expected="ROOT")
@@ -359,8 +388,9 @@ def parse_bvh(text: str, path: str | Path = "<string>") -> Motion:
     head = text if motion is None else text[:motion.start()]
     src = _Lines(path, text, head)
     if motion is None:
-        _parse_hierarchy(src, len(src.lines), warnings)
-        raise src.error(len(src.lines), 1, "no MOTION section after the hierarchy", expected="MOTION")
+        _parse_hierarchy(src, len(src.lines), warnings, ends_file=True)
+        line, column = _end_of(src.lines)
+        raise src.error(line, column, "unexpected end of file, expected MOTION after the hierarchy", expected="MOTION")
     skeleton = _parse_hierarchy(src, len(src.lines), warnings)
     cursor = _LineCursor(text, motion.end() + 1, head.count("\n") + 1)
     values, frame_time = _parse_motion(src, cursor, skeleton.channel_count, warnings)

@@ -27,8 +27,8 @@ from ..motion import Motion
 from ..rotations import euler_to_matrix, matrix_to_euler_continuous
 from ..skeleton import EndSite, Joint, Skeleton
 from .text import (
-    MAX_FRAME_TIME, MIN_FRAME_TIME, describe_bad_number, floats_or_none, is_frame_time, is_number, read_text, tokens_with_columns,
-    whole_number, whole_number_expected,
+    MAX_FRAME_TIME, MAX_ROW_CHARS, MIN_FRAME_TIME, describe_bad_number, floats_or_none, is_frame_time, is_number,
+    overlong_line_message, read_text, tokens_with_columns, whole_number, whole_number_expected,
 )
 
 _ORDERS = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"}
@@ -55,6 +55,9 @@ class _Source:
         self.line_count = max(len(text.rstrip("\n").split("\n")), 1)
         self.lines = []
         for number, line in enumerate(text.split("\n"), start=1):
+            if len(line) > MAX_ROW_CHARS:  # before splitting: a megabyte row would be a million tokens
+                raise self.error(number, MAX_ROW_CHARS + 1, overlong_line_message(len(line), MAX_ROW_CHARS),
+                                 expected=f"a line of at most {MAX_ROW_CHARS:,} characters")
             tokens = tokens_with_columns(line.split("#", 1)[0])
             if tokens:
                 self.lines.append(_Line(number, tokens))

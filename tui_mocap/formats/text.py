@@ -26,6 +26,11 @@ MAX_ABS_VALUE = 1e12
 # Counts and frame numbers: far above any real file, exact in float64 and int64 (2**64 is not).
 MAX_WHOLE_NUMBER = 10**15
 _WHOLE_NUMBER = re.compile(r"[0-9]+", re.ASCII)
+# Longest line a token-per-value reader splits (an HTR row holds 8 numbers, an ASF hierarchy line
+# a bone's children): a longer one is refused before it becomes millions of tokens.
+MAX_LINE_CHARS = 1 << 20
+# Formats whose every line is a name and a few values (HTR and AMC rows): 64 KiB is far beyond any.
+MAX_ROW_CHARS = 1 << 16
 # From a megahertz camera to one frame an hour; outside this, rates and durations are nonsense.
 MIN_FRAME_TIME, MAX_FRAME_TIME = 1e-6, 3600.0
 FRAME_TIME_RANGE = f"seconds from {MIN_FRAME_TIME:g} to {MAX_FRAME_TIME:g}"
@@ -147,3 +152,13 @@ def tokens_with_columns(line: str) -> list[tuple[str, int]]:
     [('root', 3), ('1', 8), ('2', 10)]
     """
     return [(match.group(), match.start() + 1) for match in re.finditer(r"\S+", line)]
+
+
+def overlong_line_message(length: int, limit: int = MAX_LINE_CHARS) -> str:
+    """What a line too long to split into tokens is told.
+
+    >>> overlong_line_message(8 << 20, 1 << 20)
+    'a line of 8,388,608 characters, longer than any this format has (at most 1,048,576)'
+    """
+    return f"a line of {length:,} characters, longer than any this format has (at most {limit:,})"
+
