@@ -41,7 +41,7 @@ def test_annotate_resumes_a_project_folder(tmp_path: Path, opened) -> None:
 @pytest.mark.parametrize(
     ("arguments", "code", "message"),
     [
-        (lambda d: [str(d / "gone.mp4")], 1, "gone.mp4:0:0: error: no such file"),
+        (lambda d: [str(d / "gone.mp4")], 1, "gone.mp4: error: no such file"),
         (lambda d: [str(d / "p.mocap"), "-o", str(d / "q.mocap")], 2, "already a project folder"),
         (lambda d: [str(d / "trot.avi"), "-o", str(d / "busy")], 1, "holds no project.json"),
     ],
@@ -73,4 +73,4 @@ def test_annotate_an_empty_project_whose_source_moved_says_so(tmp_path: Path, ca
     video.unlink()
     assert main(["annotate", str(tmp_path / "p.mocap")]) == 1
     error = capsys.readouterr().err
-    assert "project.json:0:0: error: cannot open the project's source" in error and "trot.avi" in error
+    assert "project.json: error: cannot open the project's source" in error and "trot.avi" in error

@@ -177,7 +177,7 @@ def test_extract_usage_errors(tmp_path: Path, capsys, arguments, code, message) 
 def test_extract_bad_input_exit_1(tmp_path: Path, capsys) -> None:
     (tmp_path / "fake.mp4").write_text("hello")
     assert main(["extract", str(tmp_path / "fake.mp4"), "-o", str(tmp_path / "x.mocap")]) == 1
-    assert capsys.readouterr().err.startswith(f"{tmp_path / 'fake.mp4'}:0:0: error: not a video")
+    assert capsys.readouterr().err.startswith(f"{tmp_path / 'fake.mp4'}: error: not a video")
     assert not (tmp_path / "x.mocap").exists()
 
 

@@ -155,12 +155,12 @@ def test_folders_are_called_folders(capsys, horse_file, tmp_path) -> None:
     code, out, _ = run(capsys, "validate", str(folder), str(horse_file))
     assert code == 1
     # validate reads folders now: an empty one is an error that says what was looked for
-    assert out.splitlines()[0].startswith(f"error    {folder}:0:0: error: is a folder with no motion files in it (looked for .amc, ")
+    assert out.splitlines()[0].startswith(f"error    {folder}: error: is a folder with no motion files in it (looked for .amc, ")
     assert out.splitlines()[1].startswith("ok ")
     target = tmp_path / "out.bvh"
     target.mkdir()
     code, _, err = run(capsys, "convert", str(horse_file), "-o", str(target))
-    assert code == 1 and err.strip() == f"{target}:0:0: error: is a folder, not a file to write"
+    assert code == 1 and err.strip() == f"{target}: error: is a folder, not a file to write"
 
 
 @pytest.mark.parametrize("command, name", [("positions", "out.json"), ("render", "out.png"), ("render", "out.gif")])
@@ -168,7 +168,7 @@ def test_an_output_that_is_a_folder_is_refused_before_any_work(capsys, horse_fil
     target = tmp_path / name
     target.mkdir()
     code, _, err = run(capsys, command, str(horse_file), "-o", str(target))
-    assert code == 1 and err.strip() == f"{target}:0:0: error: is a folder, not a file to write"
+    assert code == 1 and err.strip() == f"{target}: error: is a folder, not a file to write"
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([horse_file.name, name])
 
 

@@ -79,8 +79,8 @@ def test_a_fifo_or_dangling_link_in_a_folder_is_reported_not_opened(capsys, data
     code, out, _ = run(capsys, "validate", dataset / "horse", "--json")
     found = {Path(r["path"]).name: r for r in records(out)}
     assert code == 1 and found["short.bvh"]["status"] == "ok"
-    assert found["pipe.bvh"]["message"].endswith("pipe.bvh:0:0: error: is not a regular file (a fifo, device or socket), not read")
-    assert found["gone.bvh"]["message"].endswith("gone.bvh:0:0: error: is a symbolic link to nothing")
+    assert found["pipe.bvh"]["message"].endswith("pipe.bvh: error: is not a regular file (a fifo, device or socket), not read")
+    assert found["gone.bvh"]["message"].endswith("gone.bvh: error: is a symbolic link to nothing")
 
 
 def test_outputs_keep_the_layout_and_refuse_two_inputs_for_one_file(tmp_path) -> None:
@@ -194,7 +194,7 @@ def test_convert_goes_on_past_bad_files_and_reports_them(capsys, dataset, tmp_pa
     assert code == 1
     found = {str(Path(r["path"]).relative_to(dataset)): r for r in records(stdout)}
     assert found["horse/zero.bvh"]["status"] == "error"
-    assert found["horse/zero.bvh"]["message"] == f"{dataset / 'horse' / 'zero.bvh'}:0:0: error: {out / 'horse' / 'zero.bvh'} is also the output of {dataset / 'horse' / 'zero.htr'}"
+    assert found["horse/zero.bvh"]["message"] == f"{dataset / 'horse' / 'zero.bvh'}: error: {out / 'horse' / 'zero.bvh'} is also the output of {dataset / 'horse' / 'zero.htr'}"
     assert found["horse/trot/long.BVH"] == found["horse/trot/long.BVH"] | {"status": "ok", "output": str(out / "horse" / "trot" / "long.bvh")}
     assert (out / "horse" / "trot" / "long.bvh").is_file() and not (out / "horse" / "zero.bvh").exists()
 
@@ -252,7 +252,7 @@ def refuse_named_bad(task: FileTask):
 def test_a_bug_in_a_job_is_an_error_record_naming_the_file(dataset) -> None:
     record = run_task(refuse_named_bad, FileTask(dataset / "bug.bvh", Path("bug.bvh")))
     assert record.status == "error"
-    assert record.message == f"{dataset / 'bug.bvh'}:0:0: error: internal error: KeyError: 'a bug of ours'"
+    assert record.message == f"{dataset / 'bug.bvh'}: error: internal error: KeyError: 'a bug of ours'"
 
 
 def test_a_worker_that_dies_costs_only_its_own_file(dataset) -> None:

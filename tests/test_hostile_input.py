@@ -291,7 +291,7 @@ def test_extract_and_annotate_refuse_a_fifo(tmp_path, capsys):
     assert finishes(main, ["extract", str(fifo), "-o", str(tmp_path / "p.mocap")]) is None
     assert finishes(main, ["annotate", str(fifo), "-o", str(tmp_path / "q.mocap")]) is None
     err = capsys.readouterr().err
-    assert err.count(f"{fifo}:0:0: error: is a named pipe (fifo)") == 2
+    assert err.count(f"{fifo}: error: is a named pipe (fifo)") == 2
 
 
 @pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="no /dev/zero here")

@@ -307,7 +307,7 @@ def test_a_broken_markup_file_is_located_and_kept(tmp_path: Path, capsys, proble
                     ["convert", str(folder), "-o", str(tmp_path / "o.bvh")]):
         assert main(command) == 1
         err = capsys.readouterr().err
-        assert err.startswith(f"{path}:0:0: error: {message}"), err
+        assert err.startswith(f"{path}: error: {message}"), err
     assert (path.read_bytes() if path.exists() else None) == before
 
 

@@ -111,7 +111,7 @@ def test_stabilize_refuses_a_featureless_background(tmp_path, capsys):
     video = write_clip(tmp_path / "plain.avi", plain.frames)
     labels = write_labels(tmp_path / "labels.csv", plain, rows=np.arange(6))
     assert main(["stabilize", str(video), "-o", str(tmp_path / "c.csv"), "--labels", str(labels)]) == 1
-    assert f"{video}:0:0: error: the background has too few features" in capsys.readouterr().err
+    assert f"{video}: error: the background has too few features" in capsys.readouterr().err
 
 
 def make_project(folder: Path, video: Path, clip, rows=ROWS):

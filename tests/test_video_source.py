@@ -85,7 +85,7 @@ def test_bad_input_is_a_located_error(tmp_path: Path, make, message: str) -> Non
     with pytest.raises(SourceError) as caught:
         open_source(path)
     assert message in str(caught.value)
-    assert str(caught.value).startswith(f"{path}:0:0: error: ")
+    assert str(caught.value).startswith(f"{path}: error: ")
 
 
 def _write(path: Path, data: bytes) -> Path:

@@ -48,7 +48,7 @@ def test_amc_beside_a_differing_asf_is_refused(capsys, horse_file, subject) -> N
     before = subject.read_bytes()
     code, _, err = run(capsys, "convert", str(horse_file), "-o", str(subject.with_suffix(".amc")))
     assert code == 1
-    assert err.startswith(f"{subject}:0:0: error: exists and differs from the skeleton of 01.amc; not replaced")
+    assert err.startswith(f"{subject}: error: exists and differs from the skeleton of 01.amc; not replaced")
     assert "--force" in err and "--skeleton-out" in err
     assert subject.read_bytes() == before and stat.S_IMODE(subject.stat().st_mode) == 0o444
     assert sorted(p.name for p in subject.parent.iterdir()) == ["01.asf", "horse.bvh"]
@@ -143,7 +143,7 @@ def test_a_failed_second_rename_puts_the_first_file_back(tmp_path, monkeypatch) 
 def test_dev_null_is_refused_and_stays_a_device(capsys, horse_file) -> None:
     code, _, err = run(capsys, "convert", str(horse_file), "-o", "/dev/null")
     assert code == 1
-    assert err.strip() == "/dev/null:0:0: error: is a device, not a file to write; -o - writes to standard output"
+    assert err.strip() == "/dev/null: error: is a device, not a file to write; -o - writes to standard output"
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
     # The core refuses it too, for every writer: as root a rename would replace the node.
     with pytest.raises(NotAFileError):
@@ -157,7 +157,7 @@ def test_a_fifo_is_refused_without_blocking(capsys, horse_file, tmp_path) -> Non
     fifo = tmp_path / "out.bvh"
     os.mkfifo(fifo)
     code, _, err = run(capsys, "convert", str(horse_file), "-o", str(fifo))
-    assert code == 1 and err.strip() == f"{fifo}:0:0: error: is a fifo, not a file to write"
+    assert code == 1 and err.strip() == f"{fifo}: error: is a fifo, not a file to write"
     assert stat.S_ISFIFO(os.stat(fifo).st_mode)
 
 
@@ -168,7 +168,7 @@ def test_the_input_itself_is_refused(capsys, horse_file, tmp_path, command) -> N
     link.symlink_to(horse_file)
     for output in (horse_file, link):
         code, _, err = run(capsys, *command, str(horse_file), "-o", str(output))
-        assert code == 1 and err.strip() == f"{output}:0:0: error: is an input of this command; write to another name"
+        assert code == 1 and err.strip() == f"{output}: error: is an input of this command; write to another name"
     assert horse_file.read_bytes() == before
 
 

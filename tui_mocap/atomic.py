@@ -8,6 +8,8 @@ from __future__ import annotations
 import errno
 import os
 import stat
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from .bounded_input import special_file_kind
@@ -90,29 +92,63 @@ def _keep_old(path: Path) -> str | None:
     return backup
 
 
+def _not_written(error: OSError, asked: Path) -> OSError:
+    """``error`` told of the file the user asked for, not of the temporary file beside it
+    (``.x.bvh.XXXX.tmp``) nor of nothing at all (a full disk raises without a file name).
+
+    >>> error = _not_written(OSError(28, "No space left on device"), Path("out/walk.bvh"))
+    >>> error.filename, error.strerror, type(error).__name__
+    ('out/walk.bvh', 'could not be written: No space left on device', 'OSError')
+    """
+    if isinstance(error, NotAFileError):
+        return NotAFileError(error.errno, error.strerror, str(asked))
+    reason = error.strerror or str(error)
+    said = reason if reason.startswith("could not be written") else f"could not be written: {reason}"
+    try:
+        told = type(error)(error.errno, said)
+    except TypeError:  # a subclass with a constructor of its own
+        told = OSError(error.errno, said)
+    told.filename = str(asked)
+    return told
+
+
+@contextmanager
+def _told_as(asked: Path) -> Iterator[None]:
+    """An ``OSError`` inside names ``asked`` (see :func:`_not_written`)."""
+    try:
+        yield
+    except OSError as error:
+        raise _not_written(error, asked) from None
+
+
 def atomic_write_files(files: list[tuple[Path, bytes]]) -> None:
     """Write several files all or nothing: every temporary file is complete and synced
     before the first rename, so a full disk or a failed write replaces none of them; a
     rename that fails puts back the ones already made.
 
     Symbolic links are written through (the file they name is replaced, the link stays).
+    An ``OSError`` names the file as given in ``files``, never a temporary one.
     """
-    targets = [Path(os.path.realpath(path)) for path, _ in files]
-    for target in targets:
-        refuse_special(target)
+    asked = [Path(path) for path, _ in files]
+    targets = [Path(os.path.realpath(path)) for path in asked]
+    for name, target in zip(asked, targets):
+        with _told_as(name):
+            refuse_special(target)
     staged: list[str] = []
     try:
-        for target, (_, data) in zip(targets, files):
-            staged.append(_staged(target, data))
+        for name, target, (_, data) in zip(asked, targets, files):
+            with _told_as(name):
+                staged.append(_staged(target, data))
     except BaseException:
         for temp in staged:
             os.unlink(temp)
         raise
     done: list[tuple[Path, str | None]] = []
     try:
-        for target, temp in zip(targets, staged):
-            backup = _keep_old(target) if len(files) > 1 else None
-            replace_with_usual_mode(temp, target)
+        for name, target, temp in zip(asked, targets, staged):
+            with _told_as(name):
+                backup = _keep_old(target) if len(files) > 1 else None
+                replace_with_usual_mode(temp, target)
             done.append((target, backup))
     except BaseException:
         for temp in staged[len(done):]:

@@ -1,7 +1,8 @@
 """What every command shares: exit codes, the usage error, writing to a file or standard
 output, warnings and located errors on standard error, and the progress bar.
 
-Exit codes: 0 ok, 1 invalid input (``path:line:col: error: ...`` on stderr), 2 usage.
+Exit codes: 0 ok, 1 invalid input (``path:line:col: error: ...`` on stderr, ``path: error: ...``
+for a whole file), 2 usage.
 The writers and the progress bar are imported on use: ``--version``, ``--help`` and a
 mistyped option load neither (they cost more than the rest of the start-up).
 """
@@ -42,12 +43,23 @@ def run_reporting_errors(handler: Callable[[argparse.Namespace], int], args: arg
     except KeyboardInterrupt:
         return EXIT_INTERRUPTED
     except OSError as error:
-        name = getattr(error, "filename", None) or "tui-mocap"
-        print(f"{name}:0:0: error: {error.strerror or error}", file=sys.stderr)
+        print(os_error_line(error, f"tui-mocap {args.command}"), file=sys.stderr)
         return EXIT_INVALID
     except Exception as error:  # a bug of ours: still no traceback for the user
         print(f"tui-mocap {args.command}: internal error: {type(error).__name__}: {error}", file=sys.stderr)
         return EXIT_INVALID
+
+
+def os_error_line(error: OSError, fallback: str) -> str:
+    """``path: error: reason`` for an error of the operating system about a whole file (no
+    made-up ``:0:0:`` position); ``fallback`` stands for the path when the error names none.
+
+    >>> os_error_line(PermissionError(13, "Permission denied", "out/walk.bvh"), "tui-mocap convert")
+    'out/walk.bvh: error: Permission denied'
+    >>> os_error_line(OSError(28, "No space left on device"), "tui-mocap convert")
+    'tui-mocap convert: error: No space left on device'
+    """
+    return f"{error.filename or fallback}: error: {error.strerror or error}"
 
 
 def refuse_folder(output: str | None, *inputs: str | None) -> None:
@@ -68,9 +80,9 @@ def write_output(text: str, output: str | None) -> None:
 
 
 def warn(path: object, messages: Sequence[str]) -> None:
-    """Each message as ``path:0:0: warning: ...`` on standard error."""
+    """Each message as ``path: warning: ...`` on standard error."""
     for message in messages:
-        print(f"{path}:0:0: warning: {message}", file=sys.stderr)
+        print(f"{path}: warning: {message}", file=sys.stderr)
 
 
 def print_warnings(messages: Sequence[str]) -> None:

@@ -61,7 +61,7 @@ def record_line(record: FileRecord) -> str:
 def summary_table(records: Sequence[FileRecord], wall_seconds: float, workers: str) -> str:
     """Files, frames and reading time per status, then the run's pace.
 
-    >>> print(summary_table([FileRecord("a", "ok", "", 10, 2, 0.5), FileRecord("b", "error", "b:0:0: error: x", seconds=0.25)],
+    >>> print(summary_table([FileRecord("a", "ok", "", 10, 2, 0.5), FileRecord("b", "error", "b: error: x", seconds=0.25)],
     ...                     0.5, "1 process"))
     status   files  frames  seconds
     ok           1      10     0.50

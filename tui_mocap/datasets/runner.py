@@ -39,8 +39,8 @@ def _error_message(task: FileTask, error: BaseException) -> str:
     if isinstance(error, MotionFileError):
         return str(error)
     if isinstance(error, OSError):
-        return f"{error.filename or task.source}:0:0: error: {error.strerror or error}"
-    return f"{task.source}:0:0: error: internal error: {type(error).__name__}: {error}"
+        return f"{error.filename or task.source}: error: {error.strerror or error}"
+    return f"{task.source}: error: internal error: {type(error).__name__}: {error}"
 
 
 def run_task(job: FileJob, task: FileTask) -> FileRecord:
@@ -48,7 +48,7 @@ def run_task(job: FileJob, task: FileTask) -> FileRecord:
     internal error naming the file, so one bad file cannot stop a run."""
     output = str(task.target) if task.target is not None else None
     if task.problem is not None:
-        return FileRecord(str(task.source), "error", f"{task.source}:0:0: error: {task.problem}", output=output)
+        return FileRecord(str(task.source), "error", f"{task.source}: error: {task.problem}", output=output)
     start = time.perf_counter()
     try:
         if task.target is not None:
@@ -80,7 +80,7 @@ def _largest_first(tasks: Sequence[FileTask], indices: Sequence[int]) -> list[in
 
 def _crashed(task: FileTask) -> FileRecord:
     return FileRecord(str(task.source), "error",
-                      f"{task.source}:0:0: error: the process reading it stopped (it crashed or was killed, e.g. out of memory)",
+                      f"{task.source}: error: the process reading it stopped (it crashed or was killed, e.g. out of memory)",
                       output=str(task.target) if task.target is not None else None)
 
 
@@ -152,7 +152,7 @@ def _dask(tasks: Sequence[FileTask], job: FileJob, address: str) -> Iterator[tup
                 record = future.result()
             except Exception as error:  # noqa: BLE001 - a worker lost or a job that did not unpickle
                 record = FileRecord(str(tasks[index].source), "error",
-                                    f"{tasks[index].source}:0:0: error: the Dask worker failed: {type(error).__name__}: {error}")
+                                    f"{tasks[index].source}: error: the Dask worker failed: {type(error).__name__}: {error}")
             # Report the paths as the user gave them, not as the workers saw them.
             yield index, replace(record, path=str(tasks[index].source),
                                  output=str(tasks[index].target) if tasks[index].target is not None else None)

@@ -25,12 +25,12 @@ def load_error_message(path: Path, error: Exception) -> str:
     """What the notification says: a located error when the reader gave one.
 
     >>> load_error_message(Path("a.bvh"), PermissionError(13, "Permission denied"))
-    'a.bvh:0:0: error: Permission denied'
+    'a.bvh: error: Permission denied'
     """
     if isinstance(error, MotionFileError):
         return str(error)
     reason = getattr(error, "strerror", None) or str(error) or type(error).__name__
-    return f"{path}:0:0: error: {reason}"
+    return f"{path}: error: {reason}"
 
 
 class MotionDirectoryTree(DirectoryTree):
