@@ -7,6 +7,7 @@ until memory runs out; the file's size is checked before a byte is read.
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
@@ -78,8 +79,10 @@ def regular_file_problem(path: str | Path, what: str = "file") -> str | None:
     try:
         status = os.stat(path)
     except FileNotFoundError:
-        return "no such file"
+        return "is a symbolic link to nothing" if os.path.islink(path) else "no such file"
     except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            return "is a loop of symbolic links"
         return f"cannot read {what}: {exc.strerror or exc}"
     return _status_problem(status, what)
 

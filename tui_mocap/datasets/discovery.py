@@ -7,6 +7,7 @@ of the same run reads is part of that take, not a file of its own.
 
 from __future__ import annotations
 
+import errno
 import os
 import stat
 from collections.abc import Iterable, Sequence
@@ -37,6 +38,17 @@ def _is_hidden(name: str) -> bool:
     return name.startswith(".")
 
 
+def resolved(path: str | Path) -> Path:
+    """``path`` with its symbolic links followed as far as they go: a loop (``a -> b -> a``)
+    gives a path rather than the RuntimeError of ``Path.resolve``, and its reader then says
+    what is wrong with the file.
+
+    >>> resolved("/") == Path("/")
+    True
+    """
+    return Path(os.path.realpath(path))
+
+
 def _walk(folder: Path, extensions: frozenset[str], skip: set[Path]) -> list[Path]:
     """Files under ``folder`` with one of ``extensions``, in sorted order; hidden entries and
     the folders in ``skip`` (an output folder inside the input) are left out, and symbolic
@@ -44,7 +56,7 @@ def _walk(folder: Path, extensions: frozenset[str], skip: set[Path]) -> list[Pat
     found: list[Path] = []
     for top, folders, files in os.walk(folder, onerror=None):
         here = Path(top)
-        folders[:] = sorted(d for d in folders if not _is_hidden(d) and (here / d).resolve() not in skip)
+        folders[:] = sorted(d for d in folders if not _is_hidden(d) and resolved(here / d) not in skip)
         found += [here / f for f in sorted(files) if not _is_hidden(f) and Path(f).suffix.lower() in extensions]
     return found
 
@@ -56,6 +68,8 @@ def _special_file(path: Path) -> str | None:
     except FileNotFoundError:
         return "is a symbolic link to nothing"
     except OSError as error:
+        if error.errno == errno.ELOOP:
+            return "is a loop of symbolic links, not read"
         return f"cannot be examined: {error.strerror or error}"
     return None if stat.S_ISREG(mode) else "is not a regular file (a fifo, device or socket), not read"
 
@@ -79,7 +93,7 @@ def _companion_skeletons(tasks: Sequence[FileTask], skeleton: Path | None) -> se
     used: set[Path] = set()
     for task in takes:
         try:
-            used.add(find_skeleton(task.source, skeleton).resolve())
+            used.add(resolved(find_skeleton(task.source, skeleton)))
         except (MotionFileError, OSError):
             pass  # the take's own job reports it
     return used
@@ -93,7 +107,7 @@ def find_motion_files(paths: Sequence[str | Path], extensions: Iterable[str], sk
     a problem, so it is reported like a bad file.
     """
     wanted = frozenset(e.lower() for e in extensions)
-    skipped = {Path(s).resolve() for s in skip}
+    skipped = {resolved(s) for s in skip}
     tasks: list[FileTask] = []
     for given in map(Path, paths):
         if given.is_dir():
@@ -104,7 +118,7 @@ def find_motion_files(paths: Sequence[str | Path], extensions: Iterable[str], sk
     seen: set[Path] = set()
     unique: list[tuple[FileTask, Path]] = []  # each with its resolved path, resolved once
     for task in tasks:
-        key = task.source.resolve()
+        key = resolved(task.source)
         if task.problem is None and key in seen:
             continue
         seen.add(key)

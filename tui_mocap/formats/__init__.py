@@ -60,8 +60,10 @@ def load(path: str | Path, readers: dict[str, Reader] | None = None, takes_skele
     if reader is None:
         known = ", ".join(sorted(readers))
         raise UnsupportedFormatError(path, 0, 0, f"unknown motion file type {path.suffix or '(none)'!r}", expected=known)
-    if not path.exists():
-        raise UnsupportedFormatError(path, 0, 0, "no such file")
+    if not path.exists():  # missing, or a symbolic link to nothing or to itself: stat says which
+        from ..bounded_input import regular_file_problem
+
+        raise UnsupportedFormatError(path, 0, 0, regular_file_problem(path) or "no such file")
     if options.get("skeleton") is not None and path.suffix.lower() not in takes_skeleton:
         raise UnsupportedFormatError(path, 0, 0, f"a separate skeleton file applies only to {', '.join(sorted(takes_skeleton))} files",
                                      found=str(options["skeleton"]), expected="no --skeleton")
