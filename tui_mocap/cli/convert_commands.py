@@ -22,7 +22,7 @@ from ..motion import Motion
 from ..motion_files import motion_extensions, save
 from ..reorder import with_rotation_order
 from .dataset_commands import run_files
-from .output import EXIT_OK, UsageError, print_warnings, refuse_folder
+from .output import EXIT_OK, UsageError, print_warnings, refuse_folder, refuse_shared_outputs
 from .reconstruction_commands import is_project, load_for_convert
 
 
@@ -39,13 +39,27 @@ def convert_inputs(args: argparse.Namespace) -> list[str]:
     return inputs
 
 
+def convert_outputs(args: argparse.Namespace) -> list[tuple[str, str | None]]:
+    """Every file ``convert`` writes, with the option that names it: an .amc output's
+    skeleton goes beside it unless ``--skeleton-out`` says where."""
+    report = getattr(args, "report", None)
+    outputs = [(f"-o {args.output}", args.output), (f"--report {report}", report)]
+    if args.skeleton_out:
+        outputs.append((f"--skeleton-out {args.skeleton_out}", args.skeleton_out))
+    elif args.output != "-" and Path(args.output).suffix.lower() == ".amc":
+        beside = str(Path(args.output).with_suffix(".asf"))
+        outputs.append((f"the skeleton {beside} written beside {args.output}", beside))
+    return outputs
+
+
 def convert_file(args: argparse.Namespace) -> tuple[Motion, dict | None]:
     """Read ``args.input``, write ``args.output``: all of single-file convert but its printing;
     the motion written and, for a reconstruction, its report. A dataset run calls it once per
     file, so every option of convert applies to both."""
-    refuse_folder(args.output, *convert_inputs(args))
-    if args.skeleton_out:
-        refuse_folder(args.skeleton_out, *convert_inputs(args))
+    refuse_shared_outputs(convert_outputs(args))
+    for output in (args.output, args.skeleton_out, getattr(args, "report", None)):
+        if output:
+            refuse_folder(output, *convert_inputs(args))
     motion, report = load_for_convert(args)
     if args.rotation_order:
         motion = with_rotation_order(motion, args.rotation_order)

@@ -10,6 +10,7 @@ mistyped option load neither (they cost more than the rest of the start-up).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -67,6 +68,36 @@ def refuse_folder(output: str | None, *inputs: str | None) -> None:
     from ..write_targets import refuse_unsafe_output
 
     refuse_unsafe_output(output, inputs)
+
+
+def refuse_shared_outputs(outputs: Sequence[tuple[str, str | None]]) -> None:
+    """A usage error, before anything is read or written, when two outputs of one command
+    name one file (after following links and ``..``): the second would replace the first.
+    ``outputs`` are ``(how the user named it, path)`` pairs; None and ``-`` (standard output)
+    are skipped.
+
+    >>> refuse_shared_outputs([("-o y.amc", "y.amc"), ("--skeleton-out y.asf", "y.asf"), ("--report", None)])
+    >>> refuse_shared_outputs([("-o y.amc", "y.amc"), ("--skeleton-out sub/../y.amc", "sub/../y.amc")])
+    Traceback (most recent call last):
+    ...
+    tui_mocap.cli.output.UsageError: -o y.amc and --skeleton-out sub/../y.amc are the same file: give each output a name of its own
+    """
+    seen: list[tuple[str, str, str]] = []  # (how it was named, path, resolved)
+    for named, path in outputs:
+        if path is None or path == "-":
+            continue
+        here = os.path.realpath(path)
+        for other_named, other_path, other in seen:
+            if here == other or _same_existing_file(path, other_path):
+                raise UsageError(f"{other_named} and {named} are the same file: give each output a name of its own")
+        seen.append((named, path, here))
+
+
+def _same_existing_file(a: str, b: str) -> bool:
+    try:
+        return os.path.samefile(a, b)  # hard links too
+    except OSError:
+        return False
 
 
 def write_output(text: str, output: str | None) -> None:
