@@ -105,6 +105,8 @@ def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str], ends_file: boo
     pending: tuple[str, int, _Token] | None = None  # a header waiting for its "{"
     token = next(tokens, None)
     if token is None:
+        if ends_file:
+            raise cut_short("ROOT after HIERARCHY", "ROOT")
         raise src.error(first.line + 1, 1, "no ROOT in the hierarchy", expected="ROOT")
     while token is not None:
         word = token.text
@@ -126,6 +128,8 @@ def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str], ends_file: boo
             while token is not None and token.line == keyword_line and token.text != "{":
                 name_parts.append(token)
                 token = next(tokens, None)
+            if not name_parts and token is None and ends_file:
+                raise cut_short(f"a joint name after {keyword.text}", "a name")
             if not name_parts:
                 at = token or _Token("", stop, 1)
                 raise src.error(at.line, at.column, "expected a joint name", found=at.text or None, expected="a name")
