@@ -375,3 +375,17 @@ def test_a_truncated_bvh_is_told_at_its_end_on_the_command_line(capsys, tmp_path
     line, column = _last_character(cut)
     code, out, _ = run(capsys, "validate", path)
     assert code == 1 and out.startswith(f"error    {path}:{line}:{column}: error: unexpected end of file, expected ")
+
+
+# ---------------------------------------------------------------- seeded hostile folders
+
+
+def test_seeded_hostile_folders_hold(tmp_path) -> None:
+    from dataset_fuzzing import describe_dataset, run_dataset_cases
+    from fuzzing import generated_seeds
+
+    seeds = [seed for seed in generated_seeds() if seed.reader == "load"]
+    outcomes = run_dataset_cases(seeds, 12, base_seed=3, scratch=tmp_path, timeout=60.0)
+    assert [describe_dataset(o) for o in outcomes if o.result == "failed"] == []
+    kinds = {entry.split(" ")[0] for o in outcomes for entry in o.entries}
+    assert {"mutated", "loop", "fifo"} <= kinds and any("2" in o.command for o in outcomes)
