@@ -160,7 +160,7 @@ def test_choose_frames_kmeans_returns_requested_count(tmp_path: Path) -> None:
         (["--step", "2", "--count", "3"], 2, "not allowed with"),
         (["--method", "kmeans"], 2, "give --count N too"),
         (["--start", "5", "--end", "2"], 2, "empty range: --end 2 must be greater than --start 5"),
-        (["--start", "10"], 2, "--start 10 is past the end: the source has 10 frames (0-9)"),
+        (["--start", "10"], 2, "--start 10 is past the end: the source has 10 frames (--start counts from 0: 0-9)"),
         (["--start", "3", "--end", "3"], 2, "empty range"),
     ],
 )

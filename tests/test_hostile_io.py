@@ -389,3 +389,31 @@ def test_seeded_hostile_folders_hold(tmp_path) -> None:
     assert [describe_dataset(o) for o in outcomes if o.result == "failed"] == []
     kinds = {entry.split(" ")[0] for o in outcomes for entry in o.entries}
     assert {"mutated", "loop", "fifo"} <= kinds and any("2" in o.command for o in outcomes)
+
+
+# ---------------------------------------------------------------- one frame numbering
+
+
+@pytest.mark.parametrize("start, end", [(0, 3), (4, 9), (7, 8)])
+def test_extract_tells_frames_as_the_ui_numbers_them_and_names_the_files(capsys, tmp_path, start, end) -> None:
+    from videos import write_video
+
+    video = write_video(tmp_path / "clip.avi", count=10)
+    code, out, _ = run(capsys, "extract", video, "-o", tmp_path / "p.mocap", "--start", start, "--end", end)
+    files = sorted(p.name for p in (tmp_path / "p.mocap" / "frames").iterdir())
+    assert code == 0 and files[0] == f"frame_{start:06d}.png" and files[-1] == f"frame_{end - 1:06d}.png"
+    frames = f"Frame {start + 1}" if end - start == 1 else f"Frame {start + 1}-{end}"
+    named = files[0] if len(files) == 1 else f"{files[0]} to {files[-1]}"
+    assert f"frames {start + 1}-{end}" in out and out.rstrip().endswith(
+        f"{frames} in {named} (files named by the 0-based source index)")
+
+
+@pytest.mark.parametrize("start, stop, cuts", [(0, 3, [2]), (10, 40, [12, 30]), (5, 6, [])])
+def test_stabilize_numbers_frames_and_cuts_as_the_ui_and_names_the_csv_rows(start, stop, cuts) -> None:
+    from tui_mocap.cli.footage_commands import stabilized_summary
+
+    told = stabilized_summary(stop - start, start, stop, "similarity", cuts)
+    span = f"Frame {start + 1}" if stop - start == 1 else f"Frame {start + 1}-{stop}"
+    assert told.startswith(f"{stop - start} frame") and f"({span}; CSV frame {start}-{stop - 1})" in told
+    if cuts:
+        assert told.endswith(f"(before Frame {', '.join(str(c + 1) for c in cuts)}; CSV frame {', '.join(map(str, cuts))})")

@@ -103,7 +103,7 @@ def test_stabilize_writes_one_row_per_frame(video, tmp_path, capsys):
     lines = out.read_text().splitlines()
     assert lines[0] == "frame,a,b,tx,ty,inliers,residual,status,shot"
     assert len(lines) == 13 and lines[1].endswith(",reference,0") and lines[12].startswith("11,")
-    assert "12 frames (1-12), similarity" in capsys.readouterr().out
+    assert "12 frames (Frame 1-12; CSV frame 0-11), similarity" in capsys.readouterr().out
 
 
 def test_stabilize_refuses_a_featureless_background(tmp_path, capsys):

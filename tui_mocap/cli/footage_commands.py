@@ -9,7 +9,7 @@ from pathlib import Path
 from ..errors import MotionFileError
 from ..formats.dlc_csv import read_dlc_csv, row_frame_numbers
 from ..progress import ProgressBar
-from ..project import open_or_create, source_changes
+from ..project import frame_filename, open_or_create, source_changes
 from ..stabilize.camera_motion import CameraMotionError, TrackingSettings
 from ..stabilize.source_motion import source_camera_motion
 from ..stabilize.subject_mask import SubjectMask, subject_mask_from_points
@@ -23,6 +23,46 @@ from .output import EXIT_OK, UsageError, refuse_folder, terminal_progress, warn,
 SAVE_EVERY_SECONDS = 1.0  # a long grab lists its frames as it goes
 
 
+def frame_span(first: int, last: int) -> str:
+    """0-based source indices ``first..last`` in the numbering of the UI's ``Frame N/M`` (from 1).
+
+    >>> frame_span(100, 129), frame_span(4, 4)
+    ('Frame 101-130', 'Frame 5')
+    """
+    return f"Frame {first + 1}" if first == last else f"Frame {first + 1}-{last + 1}"
+
+
+def added_files(added: list[int]) -> str:
+    """Where the frames grabbed went: the files are named by the 0-based source index, one
+    less than the frame number of every message.
+
+    >>> added_files([100, 101, 129])
+    'Frame 101-130 in frame_000100.png to frame_000129.png (files named by the 0-based source index)'
+    >>> added_files([])
+    ''
+    """
+    if not added:
+        return ""
+    first, last = min(added), max(added)
+    files = frame_filename(first) if first == last else f"{frame_filename(first)} to {frame_filename(last)}"
+    return f"{frame_span(first, last)} in {files} (files named by the 0-based source index)"
+
+
+def stabilized_summary(frame_count: int, start: int, stop: int, model: str, cuts: list[int]) -> str:
+    """What ``stabilize`` wrote: frames and cuts numbered as the UI's ``Frame N/M``, with the
+    CSV's own 0-based ``frame`` column named where it differs.
+
+    >>> stabilized_summary(3, 0, 3, "similarity", [2])
+    '3 frames (Frame 1-3; CSV frame 0-2), similarity, 1 cut (before Frame 3; CSV frame 2)'
+    """
+    shots = ""
+    if cuts:
+        frames = ", ".join(str(c + 1) for c in cuts)
+        rows = ", ".join(str(c) for c in cuts)
+        shots = f", {counted(len(cuts), 'cut')} (before Frame {frames}; CSV frame {rows})"
+    return f"{counted(frame_count, 'frame')} ({frame_span(start, stop - 1)}; CSV frame {start}-{stop - 1}), {model}{shots}"
+
+
 def cmd_extract(args: argparse.Namespace) -> int:
     if args.method and args.count is None:
         raise UsageError("--method chooses how --count frames are picked; give --count N too")
@@ -32,7 +72,7 @@ def cmd_extract(args: argparse.Namespace) -> int:
         if start >= stop:
             count = source.info.frame_count
             if start >= count:
-                raise UsageError(f"--start {args.start} is past the end: the source has {count} frames (0-{count - 1})")
+                raise UsageError(f"--start {args.start} is past the end: the source has {count} frames (--start counts from 0: 0-{count - 1})")
             raise UsageError(f"empty range: --end {args.end} must be greater than --start {start} (--end is exclusive)")
         if args.count is not None:
             request = RangeRequest(start, stop, args.method or "uniform", args.count)
@@ -55,7 +95,8 @@ def cmd_extract(args: argparse.Namespace) -> int:
             project.close()
     already = len(indices) - len(added)
     note = f" ({already} {'was' if already == 1 else 'were'} already there)" if already else ""
-    print(f"{args.output}: {request.describe()}: added {counted(len(added), 'frame')}{note}, {len(project.frames)} in the project")
+    where = f": {added_files(added)}" if added else ""
+    print(f"{args.output}: {request.describe()}: added {counted(len(added), 'frame')}{note}, {len(project.frames)} in the project{where}")
     return EXIT_OK
 
 
@@ -73,7 +114,7 @@ def cmd_stabilize(args: argparse.Namespace) -> int:
         start = args.start or 0
         stop = count if args.end is None else min(args.end, count)
         if start >= count:
-            raise UsageError(f"--start {start} is past the end: the video has {count} frames (0-{count - 1})")
+            raise UsageError(f"--start {start} is past the end: the video has {count} frames (--start counts from 0: 0-{count - 1})")
         if stop <= start:
             raise UsageError(f"empty range: --end {args.end} must be greater than --start {start} (--end is exclusive)")
         rectangles = tuple(args.exclude or ())
@@ -92,8 +133,6 @@ def cmd_stabilize(args: argparse.Namespace) -> int:
                 bar.finish()
     write_output(camera_motion_csv(motion), args.output)
     warn(args.video, motion.notes)
-    cuts = motion.cuts
-    shots = f", {counted(len(cuts), 'cut')} (before frame {', '.join(str(c + 1) for c in cuts)})" if cuts else ""
     if args.output not in (None, "-"):
-        print(f"{args.output}: {counted(motion.frame_count, 'frame')} ({start + 1}-{stop}), {motion.model}{shots}")
+        print(f"{args.output}: {stabilized_summary(motion.frame_count, start, stop, motion.model, list(motion.cuts))}")
     return EXIT_OK
