@@ -20,6 +20,7 @@ import tracemalloc
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from test_many_bones import chain_asf
@@ -417,3 +418,45 @@ def test_stabilize_numbers_frames_and_cuts_as_the_ui_and_names_the_csv_rows(star
     assert told.startswith(f"{stop - start} frame") and f"({span}; CSV frame {start}-{stop - 1})" in told
     if cuts:
         assert told.endswith(f"(before Frame {', '.join(str(c + 1) for c in cuts)}; CSV frame {', '.join(map(str, cuts))})")
+
+
+# ---------------------------------------------------------------- labels of an exported project
+
+
+@pytest.mark.parametrize("step", [1, 3])
+def test_labels_exported_from_a_project_convert_to_the_projects_clip(capsys, tmp_path, step) -> None:
+    from test_workflows import marked_project
+    from tui_mocap.annotation.skeleton_json import format_skeleton_json
+    from tui_mocap.project import load_project
+
+    folder = marked_project(tmp_path, count=6, step=step)
+    project = load_project(folder, read_only=True)
+    fps = project.source.fps
+    (tmp_path / "SKELETON.json").write_text(format_skeleton_json(project.markup_view().skeleton))
+    project.close()
+    labels = tmp_path / "labels.csv"
+    assert main(["export", str(folder), "--format", "dlc-csv", "-o", str(labels)]) == 0
+    assert main(["convert", str(folder), "-o", str(tmp_path / "project.bvh")]) == 0
+    common = ["convert", labels, "--skeleton", tmp_path / "SKELETON.json"]
+    assert main([str(a) for a in [*common, "-o", tmp_path / "rate.bvh", "--fps", f"{fps:.17g}"]]) == 0
+    capsys.readouterr()
+    assert main([str(a) for a in [*common, "-o", tmp_path / "guess.bvh"]]) == 0
+    told = capsys.readouterr().err
+    clips = {name: load(tmp_path / f"{name}.bvh") for name in ("project", "rate", "guess")}
+    assert clips["rate"].frame_count == clips["project"].frame_count == 6
+    assert clips["rate"].frame_time == pytest.approx(clips["project"].frame_time, rel=1e-6)
+    assert clips["rate"].frame_time == pytest.approx(step / fps, rel=1e-6)
+    assert "do not say their video's frame rate" in told and "give --fps RATE" in told
+    assert clips["guess"].frame_time == pytest.approx(step / 30.0, rel=1e-6)
+
+
+def test_labels_not_named_by_project_frames_stay_one_frame_a_row(tmp_path) -> None:
+    from tui_mocap.cli.reconstruction_commands import on_the_source_timeline
+    from tui_mocap.formats.dlc_csv import format_dlc_csv
+
+    motion = trotting_horse(frames=3)
+    points = np.zeros((3, 2, 2))
+    labels = tmp_path / "labels.csv"
+    labels.write_text(format_dlc_csv(["a", "b"], points, np.ones((3, 2)), ["img0000.png", "img0010.png", "img0020.png"]))
+    kept = on_the_source_timeline(motion, str(labels), 30.0, fps_given=False)
+    assert kept is motion

@@ -74,7 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_skeleton_option(convert)
     convert.add_argument("--likelihood-threshold", type=float, default=0.9, metavar="P",
                          help="2D labels below this likelihood count as absent (default 0.9)")
-    convert.add_argument("--fps", type=float, default=30.0, help="frame rate of 2D labels (default 30)")
+    convert.add_argument("--fps", type=float, help="frame rate of the video 2D labels came from (default 30)")
     convert.add_argument("--scale", type=float, metavar="PX",
                          help="2D labels or project: pixels per unit of bone length (default: the project's, else fitted)")
     convert.add_argument("--side-on-frame", type=int, metavar="N",

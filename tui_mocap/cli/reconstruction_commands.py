@@ -8,6 +8,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import MotionFileError
+from ..motion import Motion
 from .motion_commands import load_motion
 from .output import EXIT_OK, UsageError, refuse_folder, terminal_progress, write_output
 
@@ -81,8 +82,9 @@ def _reconstruct_labels(args: argparse.Namespace):
 
     if not args.skeleton:
         raise UsageError("2D labels (.csv) need --skeleton SKELETON.json")
-    if not 1 / MAX_FRAME_TIME <= args.fps <= 1 / MIN_FRAME_TIME:
-        raise UsageError(f"--fps must be positive, from {1 / MAX_FRAME_TIME:.3g} to {1 / MIN_FRAME_TIME:g}, got {args.fps:g}")
+    fps = LABELS_FPS if args.fps is None else args.fps
+    if not 1 / MAX_FRAME_TIME <= fps <= 1 / MIN_FRAME_TIME:
+        raise UsageError(f"--fps must be positive, from {1 / MAX_FRAME_TIME:.3g} to {1 / MIN_FRAME_TIME:g}, got {fps:g}")
     try:
         settings = ReconstructionSettings().with_overrides(**setting_overrides(args))
     except SettingsError as error:
@@ -92,12 +94,42 @@ def _reconstruct_labels(args: argparse.Namespace):
     if args.video and not args.stabilize:
         raise UsageError("--video is used with --stabilize (to take the camera's motion out of the labels)")
     try:
-        result, definition = reconstruct_labels(args.input, args.skeleton, settings, args.fps, args.likelihood_threshold,
+        result, definition = reconstruct_labels(args.input, args.skeleton, settings, fps, args.likelihood_threshold,
                                                 args.image_size, args.video if args.stabilize else None,
                                                 terminal_progress())
     except SettingsError as error:
         raise UsageError(f"--fov needs --image-size WxH ({error.message})") from None
-    return result.motion, reconstruction_report(result, definition)
+    return on_the_source_timeline(result.motion, args.input, fps, args.fps is not None), reconstruction_report(result, definition)
+
+
+LABELS_FPS = 30.0  # 2D labels carry no frame rate
+
+
+def on_the_source_timeline(motion: Motion, labels: str, fps: float, fps_given: bool) -> Motion:
+    """Labels exported from a project (rows named by the project's frame files,
+    ``frames/frame_000120.png``) laid on the video's timeline as ``convert PROJECT`` lays the
+    project: every k-th frame a frame ``k / fps`` apart, irregular grabs at the source rate
+    with the frames between interpolated. Other labels stay one frame a row. Without
+    ``--fps`` the rate is a guess, and the warnings say so."""
+    from ..formats.dlc_csv import read_dlc_csv, row_frame_numbers
+    from ..project import frame_filename
+    from ..reconstruction.resample import at_source_rate
+
+    try:
+        rows = read_dlc_csv(labels)
+        frames = row_frame_numbers(rows, labels)
+    except MotionFileError:
+        return motion  # rows not named by frame: one frame per row, as before
+    exported = all(Path(name).name == frame_filename(int(number)) for name, number in zip(rows.index, frames))
+    if not exported or frames.size != motion.frame_count:
+        return motion
+    timed = at_source_rate(motion, frames.tolist(), fps)
+    if not fps_given and frames.size > 1:
+        timed.motion.warnings.append(
+            f"the labels do not say their video's frame rate: read at {LABELS_FPS:g} fps (--fps's default), their rows "
+            f"{rows.index[0]} to {rows.index[-1]} span {(frames[-1] - frames[0]) / LABELS_FPS:.3g} s; give --fps RATE of "
+            "that video, as convert of its project reads it")
+    return timed.motion
 
 
 def cmd_export(args: argparse.Namespace) -> int:
