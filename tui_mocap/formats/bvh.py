@@ -19,7 +19,7 @@ from ..motion import Motion
 from ..skeleton import CHANNEL_NAMES, EndSite, Joint, Skeleton
 from ..bounded_input import read_regular_file
 from .text import (
-    FRAME_TIME_RANGE, MAX_ABS_VALUE, decode, describe_bad_number, is_number, parse_frame_time, whole_number,
+    FRAME_TIME_RANGE, MAX_ABS_VALUE, decode, describe_bad_number, end_of_lines, is_number, parse_frame_time, whole_number,
     whole_number_expected,
 )
 from .fixed_point import format_rows_ascii
@@ -52,23 +52,9 @@ def _tokens(lines: list[str], start: int, stop: int):
             yield _Token(match.group(), number + 1, match.start() + 1)
 
 
-def _end_of(lines: list[str]) -> tuple[int, int]:
-    """Line and column of the last non-blank character of ``lines`` ((1, 1) if there is none):
-    where a file cut short is told what was expected next.
-
-    >>> _end_of(["ROOT a", "{", "  OFFSET 0 0 0  ", ""])
-    (3, 14)
-    """
-    for number in range(len(lines) - 1, -1, -1):
-        kept = lines[number].rstrip()
-        if kept:
-            return number + 1, len(kept)
-    return 1, 1
-
-
 def _number(src: _Lines, token: _Token | None, what: str) -> float:
     if token is None:
-        line, column = _end_of(src.lines)
+        line, column = end_of_lines(src.lines)
         raise src.error(line, column, f"unexpected end of file, expected {what}", expected=what)
     if not is_number(token.text):
         raise src.error(token.line, token.column, f"{describe_bad_number(token.text)}, expected {what}", found=token.text, expected=what)
@@ -81,7 +67,7 @@ def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str], ends_file: boo
     tokens = _tokens(src.lines, 0, stop)
 
     def cut_short(what: str, expected: str, found: str | None = None) -> BvhError:
-        line, column = _end_of(src.lines[:stop])
+        line, column = end_of_lines(src.lines[:stop])
         return src.error(line, column, f"unexpected end of file, expected {what}", found=found, expected=expected)
 
     def next_token(what: str) -> _Token:
@@ -393,7 +379,7 @@ def parse_bvh(text: str, path: str | Path = "<string>") -> Motion:
     src = _Lines(path, text, head)
     if motion is None:
         _parse_hierarchy(src, len(src.lines), warnings, ends_file=True)
-        line, column = _end_of(src.lines)
+        line, column = end_of_lines(src.lines)
         raise src.error(line, column, "unexpected end of file, expected MOTION after the hierarchy", expected="MOTION")
     skeleton = _parse_hierarchy(src, len(src.lines), warnings)
     cursor = _LineCursor(text, motion.end() + 1, head.count("\n") + 1)

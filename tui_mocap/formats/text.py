@@ -162,3 +162,17 @@ def overlong_line_message(length: int, limit: int = MAX_LINE_CHARS) -> str:
     """
     return f"a line of {length:,} characters, longer than any this format has (at most {limit:,})"
 
+
+def end_of_lines(lines: list[str]) -> tuple[int, int]:
+    """Line and column of the last non-blank character of ``lines`` ((1, 1) if there is none):
+    where a file cut short is told what was expected next.
+
+    >>> end_of_lines(["ROOT a", "{", "  OFFSET 0 0 0  ", ""])
+    (3, 14)
+    """
+    for number in range(len(lines) - 1, -1, -1):
+        kept = lines[number].rstrip()
+        if kept:
+            return number + 1, len(kept)
+    return 1, 1
+
