@@ -30,6 +30,7 @@ from tui_mocap.cli import main
 from tui_mocap.errors import BvhError, MotionFileError
 from tui_mocap.formats.amc import parse_amc
 from tui_mocap.formats.asf import parse_asf, read_asf_skeleton
+from tui_mocap.formats.bva import parse_bva
 from tui_mocap.formats.bvh import format_bvh, parse_bvh
 from tui_mocap.formats.htr import parse_htr
 from tui_mocap.formats.text import MAX_LINE_CHARS, MAX_ROW_CHARS
@@ -293,13 +294,14 @@ LONG_LINES = [  # reader, text, after which line, the reader's cap
     ("htr", (DATA / "leg.htr").read_text(), "[Hips]", MAX_ROW_CHARS),
     ("htr", (DATA / "leg.htr").read_text(), "#SegmentName", MAX_ROW_CHARS),
     ("asf", chain_asf(3), ":bonedata", MAX_LINE_CHARS),
+    ("bva", (DATA / "two_segments.bva").read_text(), "INCHES", MAX_ROW_CHARS),
 ]
 
 
 @pytest.mark.parametrize("reader, text, after, cap", LONG_LINES, ids=[f"{r}-after-{a}" for r, _, a, _ in LONG_LINES])
 def test_an_8_mib_line_is_refused_fast_and_in_little_memory(reader, text, after, cap) -> None:
     hostile = _with_long_line(text, after, 8 << 20)
-    parse = {"htr": parse_htr, "asf": parse_asf}[reader]
+    parse = {"htr": parse_htr, "asf": parse_asf, "bva": parse_bva}[reader]
     tracemalloc.start()
     start = time.process_time()
     with pytest.raises(MotionFileError) as caught:

@@ -19,8 +19,8 @@ from ..errors import BvaError
 from ..motion import Motion
 from ..skeleton import EndSite, Joint, Skeleton
 from .text import (
-    FRAME_TIME_RANGE, describe_bad_number, floats_or_none, parse_frame_time, is_number, read_text, tokens_with_columns,
-    whole_number, whole_number_expected,
+    FRAME_TIME_RANGE, MAX_ROW_CHARS, describe_bad_number, floats_or_none, parse_frame_time, is_number, overlong_line_message,
+    read_text, tokens_with_columns, whole_number, whole_number_expected,
 )
 
 LABELS = ("XTRAN", "YTRAN", "ZTRAN", "XROT", "YROT", "ZROT", "XSCALE", "YSCALE", "ZSCALE")
@@ -44,7 +44,11 @@ class _Source:
         if self.cursor >= len(self.lines):
             raise self.error(len(self.lines), 1, f"unexpected end of file, expected {what}", expected=what)
         self.cursor += 1
-        return self.cursor, self.lines[self.cursor - 1]
+        line = self.lines[self.cursor - 1]
+        if len(line) > MAX_ROW_CHARS:  # before splitting: every BVA line is a name, labels or a row of nine values
+            raise self.error(self.cursor, MAX_ROW_CHARS + 1, overlong_line_message(len(line), MAX_ROW_CHARS),
+                             expected=f"a line of at most {MAX_ROW_CHARS:,} characters")
+        return self.cursor, line
 
     def at_end(self) -> bool:
         return all(not line.strip() for line in self.lines[self.cursor:])
