@@ -32,6 +32,7 @@ from tui_mocap.formats.amc import parse_amc
 from tui_mocap.formats.asf import parse_asf, read_asf_skeleton
 from tui_mocap.formats.bva import parse_bva
 from tui_mocap.formats.bvh import format_bvh, parse_bvh
+from tui_mocap.formats.dlc_csv import format_dlc_csv, parse_dlc_csv
 from tui_mocap.formats.htr import parse_htr
 from tui_mocap.formats.text import MAX_LINE_CHARS, MAX_ROW_CHARS
 from tui_mocap.motion_files import load
@@ -295,13 +296,15 @@ LONG_LINES = [  # reader, text, after which line, the reader's cap
     ("htr", (DATA / "leg.htr").read_text(), "#SegmentName", MAX_ROW_CHARS),
     ("asf", chain_asf(3), ":bonedata", MAX_LINE_CHARS),
     ("bva", (DATA / "two_segments.bva").read_text(), "INCHES", MAX_ROW_CHARS),
+    ("csv", format_dlc_csv(["nose", "tail"], np.ones((2, 2, 2)), np.ones((2, 2)), ["img0.png", "img1.png"]), "coords",
+     MAX_LINE_CHARS),
 ]
 
 
 @pytest.mark.parametrize("reader, text, after, cap", LONG_LINES, ids=[f"{r}-after-{a}" for r, _, a, _ in LONG_LINES])
 def test_an_8_mib_line_is_refused_fast_and_in_little_memory(reader, text, after, cap) -> None:
     hostile = _with_long_line(text, after, 8 << 20)
-    parse = {"htr": parse_htr, "asf": parse_asf, "bva": parse_bva}[reader]
+    parse = {"htr": parse_htr, "asf": parse_asf, "bva": parse_bva, "csv": parse_dlc_csv}[reader]
     tracemalloc.start()
     start = time.process_time()
     with pytest.raises(MotionFileError) as caught:
@@ -454,7 +457,6 @@ def test_labels_exported_from_a_project_convert_to_the_projects_clip(capsys, tmp
 
 def test_labels_not_named_by_project_frames_stay_one_frame_a_row(tmp_path) -> None:
     from tui_mocap.cli.reconstruction_commands import on_the_source_timeline
-    from tui_mocap.formats.dlc_csv import format_dlc_csv
 
     motion = trotting_horse(frames=3)
     points = np.zeros((3, 2, 2))

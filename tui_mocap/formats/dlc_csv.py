@@ -17,7 +17,7 @@ import numpy as np
 
 from ..bounded_input import read_regular_file
 from ..errors import LabelsFileError
-from .text import describe_bad_number, is_number
+from .text import MAX_LINE_CHARS, describe_bad_number, is_number, overlong_line_message
 
 DEFAULT_LIKELIHOOD_THRESHOLD = 0.9
 _TABLE_SLACK = 1_000_000  # cells allowed beyond the file's length (rows may stop after the last label)
@@ -66,6 +66,9 @@ def _cells(line: str, path: str | Path = "<labels>", number: int = 0) -> list[st
     """The cells of one CSV line; a cell over the csv module's field limit is a located error."""
     if not line:
         return []
+    if len(line) > MAX_LINE_CHARS:  # before splitting: an 8 MiB row would be millions of cells
+        raise LabelsFileError(path, number, MAX_LINE_CHARS + 1, overlong_line_message(len(line)),
+                              expected=f"a line of at most {MAX_LINE_CHARS:,} characters")
     try:
         return next(csv.reader([line]))
     except csv.Error as error:
