@@ -48,14 +48,17 @@ def _amc_of(bones: int) -> str:
 
 
 def write_cases(folder: Path, bones: int) -> list[tuple[str, list[str]]]:
-    """The hostile files in ``folder`` and, for each case, its name and command-line arguments."""
+    """The hostile files in ``folder`` and, for each case, its name and command-line arguments.
+    The 8 MiB lines are numbers (``1.0 1.0 ...``; commas in the CSV) after a line of each file."""
     from tui_mocap.formats.acclaim import motion_to_acclaim
     from tui_mocap.formats.amc import format_amc
     from tui_mocap.formats.asf import format_asf
     from tui_mocap.formats.bvh import format_bvh
     from tui_mocap.synthetic import trotting_horse
+    from fuzzing import generated_seeds
 
     horse = trotting_horse(frames=4)
+    labels = next(seed for seed in generated_seeds() if seed.name == "labels.csv")  # with its SKELETON.json
     skeleton, values = motion_to_acclaim(horse)
     files = {
         "digits.bvh": format_bvh(horse).replace("CHANNELS 3", "CHANNELS " + "9" * 5000, 1),
@@ -63,6 +66,9 @@ def write_cases(folder: Path, bones: int) -> list[tuple[str, list[str]]]:
         "long.asf": _long_line(generated_asf(30, "tree"), ":bonedata"),
         "long.amc": _long_line(format_amc(values, skeleton), "root"),
         "long_amc.asf": format_asf(skeleton),  # the skeleton the long AMC reads
+        "long.bva": _long_line((DATA / "two_segments.bva").read_text(), "INCHES"),
+        "long.csv": _long_line(labels.data.decode(), "coords").replace("1.0 ", "1.0,"),
+        "SKELETON.json": labels.beside["SKELETON.json"].decode(),
         "many.asf": generated_asf(bones, "tree"),
         "many.amc": _amc_of(bones),
     }
@@ -73,6 +79,8 @@ def write_cases(folder: Path, bones: int) -> list[tuple[str, list[str]]]:
         ("HTR, an 8 MiB row", ["validate", "long.htr"]),
         ("ASF, an 8 MiB line", ["validate", "long.asf"]),
         ("AMC, an 8 MiB row", ["validate", "long.amc", "--skeleton", "long_amc.asf"]),
+        ("BVA, an 8 MiB row", ["validate", "long.bva"]),
+        ("CSV labels, an 8 MiB row", ["convert", "long.csv", "--skeleton", "SKELETON.json", "-o", "out/labels.bvh"]),
         (f"ASF of {bones} bones -> AMC", ["convert", "many.asf", "-o", "out/many.amc", "--force"]),
         (f"ASF of {bones} bones -> BVH", ["convert", "many.asf", "-o", "out/many.bvh"]),
         (f"ASF+AMC of {bones} bones -> AMC", ["convert", "many.amc", "--skeleton", "many.asf", "-o", "out/again.amc", "--force"]),
