@@ -1,7 +1,7 @@
 """Datasets, writers, messages and slow readers against hostile input: each case generated here.
 
-- an entry of a folder that cannot be read (a loop of links, a fifo, a dangling link, an
-  unreadable file, a folder named like a motion file) is that entry's error record, and the
+- an entry of a folder that cannot be read (a loop of links, a fifo, a socket, a dangling
+  link, an unreadable file, a folder named like a motion file) is that entry's error record, and the
   run goes on, in ``validate`` and ``convert`` of folders with two processes, and in ``info``;
 - two outputs of one command naming one file are a usage error, and nothing is written;
 - a failed atomic write names the file asked for, with no temporary name and no made-up
@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from dataset_fuzzing import HOSTILE, snapshot
 from test_many_bones import chain_asf
 from tui_mocap import save
 from tui_mocap.atomic import atomic_write_bytes, atomic_write_files
@@ -47,53 +48,16 @@ def run(capsys, *args: object) -> tuple[int, str, str]:
     return code, out, err
 
 
-def snapshot(folder: Path) -> dict[str, bytes | str]:
-    """Every entry under ``folder`` and its content (or what it is): what a refused command must leave alone."""
-    seen: dict[str, bytes | str] = {}
-    for path in sorted(folder.rglob("*")):
-        name = str(path.relative_to(folder))
-        if path.is_symlink():
-            seen[name] = "-> " + os.readlink(path)
-        elif path.is_file() and os.access(path, os.R_OK) and not name.endswith("mem.bvh"):
-            seen[name] = path.read_bytes()
-        else:
-            seen[name] = "special"
-    return seen
-
-
 # ---------------------------------------------------------------- entries of a dataset
 
 
-def _loop(folder: Path) -> str:
-    (folder / "loop_a.bvh").symlink_to("loop_b.bvh")
-    (folder / "loop_b.bvh").symlink_to("loop_a.bvh")
-    return "loop_a.bvh"
-
-
-def _self_loop(folder: Path) -> str:
-    (folder / "self.bvh").symlink_to("self.bvh")
-    return "self.bvh"
-
-
-def _fifo(folder: Path) -> str:
-    os.mkfifo(folder / "pipe.htr")
-    return "pipe.htr"
-
-
-def _dangling(folder: Path) -> str:
-    (folder / "gone.amc").symlink_to("nowhere.amc")
-    return "gone.amc"
-
-
-def _unreadable(folder: Path) -> str:
-    """A file whose reading fails: without permission, or (as root, who reads anything)
-    this process's own memory, which fails with EIO at offset 0."""
-    if os.geteuid() != 0:
-        (folder / "secret.bvh").write_text("HIERARCHY\n")
-        (folder / "secret.bvh").chmod(0)
-        return "secret.bvh"
-    (folder / "mem.bvh").symlink_to("/proc/self/mem")
-    return "mem.bvh"
+def _named(kind: str, name: str) -> Callable[[Path], str]:
+    """A maker of one of the fuzzer's hostile entries, named ``name``."""
+    def make(folder: Path) -> str:
+        HOSTILE[kind](folder, name)
+        return name
+    make.__name__ = kind.replace(" ", "_").replace("-", "_")
+    return make
 
 
 def _folder_named_like_a_file(folder: Path) -> str:
@@ -102,7 +66,10 @@ def _folder_named_like_a_file(folder: Path) -> str:
     return "take.bvh/inside.bva"
 
 
-HOSTILE_ENTRIES: list[Callable[[Path], str]] = [_loop, _self_loop, _fifo, _dangling, _unreadable, _folder_named_like_a_file]
+HOSTILE_ENTRIES: list[Callable[[Path], str]] = [
+    _named("loop", "loop.bvh"), _named("self-loop", "self.bvh"), _named("fifo", "pipe.htr"), _named("socket", "socket.bva"),
+    _named("dangling", "gone.amc"), _named("unreadable", "secret.bvh"), _folder_named_like_a_file,
+]
 ENTRY_IDS = [maker.__name__.strip("_") for maker in HOSTILE_ENTRIES]
 
 
