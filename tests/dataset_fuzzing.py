@@ -114,6 +114,8 @@ def build_case(rng: random.Random, seeds: list[Seed], folder: Path) -> tuple[lis
         entries.append(f"{'mutated' if done else 'seed'} {where.relative_to(folder) / seed.name} {'; '.join(done)}".rstrip())
     for number in range(rng.randint(1, 3)):
         kind = rng.choice(list(HOSTILE))
+        if kind == "unreadable" and os.geteuid() == 0 and any(e.startswith("unreadable") for e in entries):
+            kind = "fifo"  # as root every unreadable entry links to one file, which a run reads once
         place = folder / rng.choice(places)
         place.mkdir(parents=True, exist_ok=True)
         name = f"h{number}{rng.choice(MOTION_SUFFIXES)}"
