@@ -69,6 +69,15 @@ def main() -> int:
         seeds = [seed for seed in seeds if seed.name == args.only]
         if not seeds:
             parser.error(f"no seed file named {args.only!r}")
+    outcomes = readers_hold(seeds, args) if args.cases > 0 else []
+    failures = [o for o in outcomes if o.result == "failed"]
+    for failure in failures:
+        print(f"FAILED (--seed {args.seed} --only {failure.seed}, case {failure.case}): {describe(failure)[:600]}")
+    return 1 if failures or not datasets_hold(seeds, args) else 0
+
+
+def readers_hold(seeds: list[Seed], args: argparse.Namespace) -> list:
+    """Run ``--cases`` mutations of every seed through its reader; print the table; the outcomes."""
     base = baseline_seconds(seeds)
     start = time.perf_counter()
     outcomes = run_cases(seeds, args.cases, args.seed, args.timeout, args.isolate)
@@ -85,10 +94,7 @@ def main() -> int:
               f"{times[len(times) // 2] * 1000:>10.2f}")
     slowest = max(outcomes, key=lambda o: o.seconds)
     print(f"slowest: {describe(slowest)[:300]}")
-    failures = [o for o in outcomes if o.result == "failed"]
-    for failure in failures:
-        print(f"FAILED (--seed {args.seed} --only {failure.seed}, case {failure.case}): {describe(failure)[:600]}")
-    return 1 if failures or not datasets_hold(seeds, args) else 0
+    return outcomes
 
 
 def datasets_hold(seeds: list[Seed], args: argparse.Namespace) -> bool:
