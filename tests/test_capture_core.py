@@ -160,7 +160,7 @@ def test_choose_frames_kmeans_returns_requested_count(tmp_path: Path) -> None:
         (["--step", "2", "--count", "3"], 2, "not allowed with"),
         (["--method", "kmeans"], 2, "give --count N too"),
         (["--start", "5", "--end", "2"], 2, "empty range: --end 2 must be greater than --start 5"),
-        (["--start", "10"], 2, "--start 10 is past the end: the source has 10 frames (0-9)"),
+        (["--start", "10"], 2, "--start 10 is past the end: the source has 10 frames (--start counts from 0: 0-9)"),
         (["--start", "3", "--end", "3"], 2, "empty range"),
     ],
 )
@@ -177,7 +177,7 @@ def test_extract_usage_errors(tmp_path: Path, capsys, arguments, code, message) 
 def test_extract_bad_input_exit_1(tmp_path: Path, capsys) -> None:
     (tmp_path / "fake.mp4").write_text("hello")
     assert main(["extract", str(tmp_path / "fake.mp4"), "-o", str(tmp_path / "x.mocap")]) == 1
-    assert capsys.readouterr().err.startswith(f"{tmp_path / 'fake.mp4'}:0:0: error: not a video")
+    assert capsys.readouterr().err.startswith(f"{tmp_path / 'fake.mp4'}: error: not a video")
     assert not (tmp_path / "x.mocap").exists()
 
 

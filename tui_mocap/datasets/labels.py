@@ -10,6 +10,8 @@ can cover several animals, one folder each.
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
 from ..errors import MotionFileError
@@ -44,8 +46,16 @@ def is_dlc_labels(path: Path) -> bool:
 
 def keeps_found_file(path: Path) -> bool:
     """Whether a file found in a folder belongs to a run that converts motion files and
-    labels: every motion file, and a ``.csv`` only when it is DeepLabCut labels."""
-    return path.suffix.lower() != LABELS_EXTENSION or is_dlc_labels(path)
+    labels: every motion file, and a ``.csv`` only when it is DeepLabCut labels. A ``.csv``
+    that is not a regular file (a fifo would block the sniffing, a loop of links has no
+    contents) is kept, so that the run records why it cannot be read."""
+    if path.suffix.lower() != LABELS_EXTENSION:
+        return True
+    try:
+        regular = stat.S_ISREG(os.stat(path).st_mode)
+    except OSError:
+        return True
+    return not regular or is_dlc_labels(path)
 
 
 def labels_skeleton(source: Path, given: str | None) -> str:

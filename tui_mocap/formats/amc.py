@@ -22,8 +22,8 @@ from .acclaim_model import ROOT_NAME, ROTATION_DOFS, AmcMotion, AsfSkeleton
 from .asf import format_asf, read_asf_skeleton
 from ..atomic import NotAFileError, atomic_write_files, refuse_special
 from .text import (
-    MAX_WHOLE_NUMBER, describe_bad_number, floats_or_none, is_frame_time, is_number, read_text, tokens_with_columns,
-    whole_number, whole_number_expected,
+    MAX_ROW_CHARS, MAX_WHOLE_NUMBER, describe_bad_number, floats_or_none, is_frame_time, is_number, overlong_line_message,
+    read_text, tokens_with_columns, whole_number, whole_number_expected,
 )
 
 
@@ -113,7 +113,8 @@ def _parse_regular_body(body: str, skeleton: AsfSkeleton) -> AmcMotion | None:
     names = [body[line_starts[slot]:ends[slot]].split(" ", 1)[0] for slot in range(1, per_frame)]
     if len(set(names)) != len(names) or any(name not in counts for name in names):
         return None
-    if any(dofs and name not in names for name, dofs in counts.items()):
+    listed = set(names)
+    if any(dofs and name not in listed for name, dofs in counts.items()):
         return None  # missing bones: an error or a warning, which the line parser gives
     expected_tokens = np.tile(np.array([1] + [1 + counts[name] for name in names]), frames)
     if not _tokens_per_line_are(raw, line_starts, expected_tokens):
@@ -178,6 +179,9 @@ class _LineParser:
         frame_numbers: list[int] = []
         known = ", ".join(list(self.counts)[:8]) + (", ..." if len(self.counts) > 8 else "")
         for index in range(start, len(self.lines)):
+            if len(self.lines[index]) > MAX_ROW_CHARS:  # before splitting: a megabyte row would be a million tokens
+                raise self.error(index + 1, MAX_ROW_CHARS + 1, overlong_line_message(len(self.lines[index]), MAX_ROW_CHARS),
+                                 expected=f"a line of at most {MAX_ROW_CHARS:,} characters")
             code = self.lines[index].split("#", 1)[0]
             tokens = tokens_with_columns(code)
             if not tokens:

@@ -19,7 +19,7 @@ from ..motion import Motion
 from ..skeleton import CHANNEL_NAMES, EndSite, Joint, Skeleton
 from ..bounded_input import read_regular_file
 from .text import (
-    FRAME_TIME_RANGE, MAX_ABS_VALUE, decode, describe_bad_number, is_number, parse_frame_time, whole_number,
+    FRAME_TIME_RANGE, MAX_ABS_VALUE, decode, describe_bad_number, end_of_lines, is_number, parse_frame_time, whole_number,
     whole_number_expected,
 )
 from .fixed_point import format_rows_ascii
@@ -54,18 +54,27 @@ def _tokens(lines: list[str], start: int, stop: int):
 
 def _number(src: _Lines, token: _Token | None, what: str) -> float:
     if token is None:
-        raise src.error(len(src.lines), 1, f"unexpected end of file, expected {what}", expected=what)
+        line, column = end_of_lines(src.lines)
+        raise src.error(line, column, f"unexpected end of file, expected {what}", expected=what)
     if not is_number(token.text):
         raise src.error(token.line, token.column, f"{describe_bad_number(token.text)}, expected {what}", found=token.text, expected=what)
     return float(token.text)
 
 
-def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
+def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str], ends_file: bool = False) -> Skeleton:
+    """The joints of ``src.lines[:stop]``; ``ends_file`` when no MOTION follows, so that running
+    out of tokens is a file cut short, told at its last character with what was expected."""
     tokens = _tokens(src.lines, 0, stop)
+
+    def cut_short(what: str, expected: str, found: str | None = None) -> BvhError:
+        line, column = end_of_lines(src.lines[:stop])
+        return src.error(line, column, f"unexpected end of file, expected {what}", found=found, expected=expected)
 
     def next_token(what: str) -> _Token:
         token = next(tokens, None)
         if token is None:
+            if ends_file:
+                raise cut_short(what, what)
             raise src.error(stop + 1, 1, f"unexpected end of hierarchy, expected {what}", expected=what)
         return token
 
@@ -82,6 +91,8 @@ def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
     pending: tuple[str, int, _Token] | None = None  # a header waiting for its "{"
     token = next(tokens, None)
     if token is None:
+        if ends_file:
+            raise cut_short("ROOT after HIERARCHY", "ROOT")
         raise src.error(first.line + 1, 1, "no ROOT in the hierarchy", expected="ROOT")
     while token is not None:
         word = token.text
@@ -103,6 +114,8 @@ def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
             while token is not None and token.line == keyword_line and token.text != "{":
                 name_parts.append(token)
                 token = next(tokens, None)
+            if not name_parts and token is None and ends_file:
+                raise cut_short(f"a joint name after {keyword.text}", "a name")
             if not name_parts:
                 at = token or _Token("", stop, 1)
                 raise src.error(at.line, at.column, "expected a joint name", found=at.text or None, expected="a name")
@@ -163,6 +176,8 @@ def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
                     raise src.error(token.line, token.column, "unknown channel name", found=token.text, expected=" | ".join(CHANNEL_NAMES))
                 channels.append(token.text)
                 token = next(tokens, None)
+            if len(channels) < count and token is None and ends_file:
+                raise cut_short(f"{count - len(channels)} more channel names (CHANNELS says {count})", f"{count} channel names")
             if len(channels) != count:
                 at = token if len(channels) < count and token is not None else count_token
                 raise src.error(
@@ -179,9 +194,13 @@ def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
         raise src.error(token.line, token.column, f"unexpected {word!r}", found=word, expected=expected)
     if pending is not None:
         _, _, at = pending
+        if ends_file:
+            raise cut_short(f"'{{' after {at.text!r} (line {at.line})", "{")
         raise src.error(at.line, at.column, "joint header without '{'", found=at.text, expected="{")
     if stack:
         _, _, at = stack[-1]
+        if ends_file:
+            raise cut_short(f"'}}' to close {at.text!r} (line {at.line}), {len(stack)} open in all, then MOTION", "} and MOTION")
         raise src.error(at.line, at.column, f"unbalanced braces: {len(stack)} '{{' not closed before MOTION", found=at.text, expected="}")
     if not joints:
         raise src.error(first.line, first.column, "the hierarchy has no joints", expected="ROOT")
@@ -359,8 +378,9 @@ def parse_bvh(text: str, path: str | Path = "<string>") -> Motion:
     head = text if motion is None else text[:motion.start()]
     src = _Lines(path, text, head)
     if motion is None:
-        _parse_hierarchy(src, len(src.lines), warnings)
-        raise src.error(len(src.lines), 1, "no MOTION section after the hierarchy", expected="MOTION")
+        _parse_hierarchy(src, len(src.lines), warnings, ends_file=True)
+        line, column = end_of_lines(src.lines)
+        raise src.error(line, column, "unexpected end of file, expected MOTION after the hierarchy", expected="MOTION")
     skeleton = _parse_hierarchy(src, len(src.lines), warnings)
     cursor = _LineCursor(text, motion.end() + 1, head.count("\n") + 1)
     values, frame_time = _parse_motion(src, cursor, skeleton.channel_count, warnings)
