@@ -12,6 +12,8 @@ import math
 import os
 import re
 import stat
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 from .errors import MotionFileError
@@ -102,6 +104,46 @@ def read_regular_file(path: str | Path, error: type[MotionFileError] = MotionFil
     (the path may be swapped in between); opening with ``O_NONBLOCK`` means even a fifo
     slipped in at that moment cannot block.
     """
+    with open_regular_file(path, error, what) as read:
+        first = read(read.bytes_left())
+        more = read(1)
+        if not more:
+            return first
+        # The file grew while being read (or reports no size, as /proc files do): go on in
+        # chunks, never past the cap.
+        parts = [first, more]
+        while chunk := read(_READ_CHUNK):
+            parts.append(chunk)
+        return b"".join(parts)
+
+
+class CappedReader:
+    """``read(n)`` on an open regular file that refuses to go past :func:`max_input_bytes`;
+    ``bytes_left()`` is what the file's size says remains."""
+
+    def __init__(self, stream, size: int, path: str | Path, error: type[MotionFileError], what: str) -> None:
+        self._stream, self._size, self._path, self._error, self._what = stream, size, path, error, what
+        self._limit = max_input_bytes()
+        self._total = 0
+
+    def __call__(self, count: int) -> bytes:
+        try:
+            data = self._stream.read(count)
+        except OSError as exc:
+            raise self._error(self._path, 0, 0, f"cannot read {self._what}: {exc.strerror or exc}") from None
+        self._total += len(data)
+        if self._total > self._limit:
+            raise self._error(self._path, 0, 0, f"is over the {human_size(self._limit)} limit for an input file (it held more than its size said)")
+        return data
+
+    def bytes_left(self) -> int:
+        return max(self._size - self._total, 0)
+
+
+@contextmanager
+def open_regular_file(path: str | Path, error: type[MotionFileError] = MotionFileError, what: str = "file") -> Iterator[CappedReader]:
+    """A :class:`CappedReader` of a regular file no larger than :func:`max_input_bytes`, with the
+    checks of :func:`read_regular_file`: for readers that go through a file a block at a time."""
     problem = regular_file_problem(path, what)
     if problem is not None:
         raise error(path, 0, 0, problem)
@@ -111,32 +153,19 @@ def read_regular_file(path: str | Path, error: type[MotionFileError] = MotionFil
     except OSError as exc:
         raise error(path, 0, 0, f"cannot read {what}: {exc.strerror or exc}") from None
     try:
-        with os.fdopen(descriptor, "rb", closefd=True) as stream:
-            status = os.fstat(stream.fileno())
-            problem = _status_problem(status, what)
-            if problem is not None:
-                raise error(path, 0, 0, problem)
-            return _read_capped(stream, status.st_size, path, error)
+        stream = os.fdopen(descriptor, "rb", closefd=True)
     except OSError as exc:
+        os.close(descriptor)
         raise error(path, 0, 0, f"cannot read {what}: {exc.strerror or exc}") from None
-
-
-def _read_capped(stream, size: int, path: str | Path, error: type[MotionFileError]) -> bytes:
-    data = stream.read(size)
-    more = stream.read(1)
-    if not more:
-        return data
-    # The file grew while being read (or reports no size, as /proc files do): go on in
-    # chunks, never past the cap.
-    limit = max_input_bytes()
-    parts = [data, more]
-    total = len(data) + 1
-    while chunk := stream.read(_READ_CHUNK):
-        total += len(chunk)
-        if total > limit:
-            raise error(path, 0, 0, f"is over the {human_size(limit)} limit for an input file (it held more than its size said)")
-        parts.append(chunk)
-    return b"".join(parts)
+    with stream:
+        try:
+            status = os.fstat(stream.fileno())
+        except OSError as exc:
+            raise error(path, 0, 0, f"cannot read {what}: {exc.strerror or exc}") from None
+        problem = _status_problem(status, what)
+        if problem is not None:
+            raise error(path, 0, 0, problem)
+        yield CappedReader(stream, status.st_size, path, error, what)
 
 
 # ---------------------------------------------------------------- JSON

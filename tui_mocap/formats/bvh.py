@@ -2,13 +2,15 @@
 
 The reader accepts what real exporters write (tabs, CR/CRLF, ``End site``, a root
 written ``JOINT``, extra data lines) and refuses the rest with a located
-:class:`~tui_mocap.errors.BvhError`. The MOTION block is parsed by numpy in one call.
+:class:`~tui_mocap.errors.BvhError`. The MOTION block is read a block of lines at a time
+(:mod:`.bvh_motion`), so a file needs little more memory than the values it holds.
 """
 
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numpy as np
@@ -17,12 +19,14 @@ from ..atomic import atomic_write_text
 from ..errors import BvhError
 from ..motion import Motion
 from ..skeleton import CHANNEL_NAMES, EndSite, Joint, Skeleton
-from ..bounded_input import read_regular_file
+from ..bounded_input import open_regular_file
 from .text import (
     FRAME_TIME_RANGE, MAX_ABS_VALUE, decode, describe_bad_number, is_number, parse_frame_time, whole_number,
     whole_number_expected,
 )
 from .fixed_point import format_rows_ascii
+from . import bvh_motion
+from .bvh_motion import Block, byte_blocks, read_motion_rows, text_blocks
 
 _TOKEN = re.compile(r"[{}]|[^\s{}]+")
 
@@ -226,41 +230,14 @@ def _header_value(src: _Lines, cursor: _LineCursor, label: str) -> tuple[str, in
     return line[match.end():].strip(), match.end() + 1, number
 
 
-_CHUNK = 1 << 20
+# The frame lines that follow the text parsed so far (given the offset they start at in it),
+# and how many bytes the file holds beyond that text.
+FrameLines = Callable[[int], Iterator[Block]]
 
 
-def _row_token_counts(block: bytes) -> np.ndarray:
-    """Whitespace-separated tokens on each line of ``block``, vectorised.
-
-    Works through the block a megabyte at a time so that the temporary masks stay
-    small next to the file.
-    """
-    data = np.frombuffer(block, dtype=np.uint8)
-    starts: list[np.ndarray] = []
-    lines: list[np.ndarray] = []
-    previous_blank = True
-    for begin in range(0, data.size, _CHUNK):
-        chunk = data[begin:begin + _CHUNK]
-        blank = chunk <= 32  # space, tab, CR, LF and other controls all separate numbers
-        first = np.array([previous_blank and not blank[0]])
-        starts.append((np.flatnonzero(np.concatenate([first, blank[:-1] > blank[1:]])) + begin).astype(np.int32))
-        lines.append((np.flatnonzero(chunk == 10) + begin).astype(np.int32))
-        previous_blank = bool(blank[-1])
-    token_starts = np.concatenate(starts) if starts else np.zeros(0, np.int32)
-    newlines = np.concatenate(lines) if lines else np.zeros(0, np.int32)
-    # Tokens before each newline, differenced: per-line counts from a few thousand lookups.
-    before = np.searchsorted(token_starts, newlines)
-    return np.diff(np.concatenate([[0], before, [token_starts.size]]))
-
-
-def _bad_value(src: _Lines, line: str, number: int) -> BvhError | None:
-    for match in re.finditer(r"\S+", line):
-        if not is_number(match.group()):
-            return src.error(number + 1, match.start() + 1, f"{describe_bad_number(match.group())} in the motion data", found=match.group(), expected="a finite number")
-    return None
-
-
-def _parse_motion(src: _Lines, cursor: _LineCursor, channel_count: int, warnings: list[str]) -> tuple[np.ndarray, float]:
+def _parse_motion(src: _Lines, cursor: _LineCursor, channel_count: int, warnings: list[str],
+                  frame_lines: FrameLines, bytes_after: int) -> tuple[np.ndarray, float]:
+    """The frames after the ``Frames:`` and ``Frame Time:`` lines."""
     frames_text, frames_col, frames_line = _header_value(src, cursor, "Frames")
     declared = whole_number(frames_text)
     if declared is None:
@@ -270,88 +247,30 @@ def _parse_motion(src: _Lines, cursor: _LineCursor, channel_count: int, warnings
     if seconds is None:
         raise src.error(time_line + 1, time_col, f"expected a positive frame time in {FRAME_TIME_RANGE}", found=time_text or "nothing",
                         expected=f"{FRAME_TIME_RANGE}")
-    # Latin-1 with replacement keeps one byte per character, so offsets match the text.
-    body = src.text[cursor.offset:].encode("latin-1", "replace")
-    first_line = cursor.line
-    body_lines = None  # split lazily, only to explain a problem
-
-    def line_text(row_line: int) -> str:
-        nonlocal body_lines
-        if body_lines is None:
-            body_lines = src.text[cursor.offset:].split("\n")
-        return body_lines[row_line]
-
+    blocks = frame_lines(cursor.offset)
     if channel_count == 0:  # every frame is an empty line: nothing to read
         # ...but the lines must be there, or a huge count would size every later array.
-        lines_left = body.count(b"\n") + 1
+        lines_left = sum(block.count(b"\n") for block, _ in blocks) + 1
         if declared > lines_left:
             raise src.error(frames_line + 1, frames_col, f"'Frames: {declared}' declared but only {lines_left} lines follow",
                             found=f"{lines_left} lines", expected=f"{declared} (empty) frame lines")
         return np.zeros((declared, 0)), seconds
-    counts = _row_token_counts(body)
-    nonblank = np.flatnonzero(counts)
-    # Only lines that exist are parsed, so a huge declared count allocates nothing.
-    if nonblank.size < declared:
-        raise src.error(
-            frames_line + 1, frames_col,
-            f"'Frames: {declared}' declared but only {nonblank.size} frames found",
-            found=f"{nonblank.size} frames", expected=f"{declared} frames",
-        )
-    rows = nonblank[:declared]
-    wrong = np.flatnonzero(counts[rows] != channel_count)
-    if wrong.size:
-        row = int(wrong[0])
-        raise src.error(
-            first_line + int(rows[row]) + 1, 1,
-            f"motion row {row + 1} has {int(counts[rows[row]])} values but the hierarchy has {channel_count} channels",
-            found=f"{int(counts[rows[row]])} values", expected=f"{channel_count} values",
-        )
-    if declared == 0:
-        values = np.zeros((0, channel_count))
-    else:
-        # count= stops after the declared frames, so trailing lines need no slicing.
-        flat = _fromstring(body, declared * channel_count)
-        # The comparison also fails on NaN: one pass refuses non-finite and absurd values alike.
-        if flat is None or flat.size != declared * channel_count or not (np.abs(flat) <= MAX_ABS_VALUE).all():
-            for row_line in rows.tolist():
-                error = _bad_value(src, line_text(row_line), first_line + row_line)
-                if error is not None:
-                    raise error
-            raise src.error(first_line + int(rows[0]) + 1, 1, "the motion data could not be read", expected="numbers")
-        values = flat.reshape(declared, channel_count)
-    extra = nonblank[declared:]
-    if extra.size:
-        numeric_rows = 0
-        junk_line = None
-        for row_line in extra.tolist():
-            if counts[row_line] == channel_count and _bad_value(src, line_text(row_line), 0) is None:
-                numeric_rows += 1
-            else:
-                junk_line = first_line + row_line + 1
-                break
-        if numeric_rows:
-            warnings.append(f"{numeric_rows} data line(s) after the {declared} declared frames were ignored (Frames: says {declared})")
-        if junk_line is not None:
-            warnings.append(f"line {junk_line}: trailing lines after the motion data were ignored")
+    # A row of n values takes at least 2n bytes (digits, separators, its newline).
+    capacity = (len(src.text) - cursor.offset + bytes_after) // (2 * channel_count) + 1
+    values, trailing = read_motion_rows(blocks, declared, channel_count, cursor.line, capacity, src.error, (frames_line + 1, frames_col))
+    warnings.extend(trailing)
     return values, seconds
 
 
-def _fromstring(block: bytes, count: int) -> np.ndarray | None:
-    import warnings as python_warnings
-
-    with python_warnings.catch_warnings():
-        python_warnings.simplefilter("error")
-        try:
-            return np.fromstring(block, dtype=np.float64, count=count, sep=" ")
-        except (ValueError, DeprecationWarning):
-            return None
-
-
-def parse_bvh(text: str, path: str | Path = "<string>") -> Motion:
-    """Parse BVH text; raise :class:`BvhError` with the location of the first problem."""
+def _start(text: str) -> str:
     text = text.lstrip("\ufeff")
     if "\r" in text and "\n" not in text:  # classic Mac line ends; CRLF needs no rewrite
         text = text.replace("\r", "\n")
+    return text
+
+
+def _parse(text: str, path: str | Path, frame_lines: FrameLines, bytes_after: int) -> Motion:
+    """Parse the hierarchy and the MOTION header in ``text``, then the frames ``frame_lines`` gives."""
     if not text or text.isspace():
         raise BvhError(path, 1, 1, "empty file, expected HIERARCHY", expected="HIERARCHY")
     warnings: list[str] = []
@@ -363,13 +282,64 @@ def parse_bvh(text: str, path: str | Path = "<string>") -> Motion:
         raise src.error(len(src.lines), 1, "no MOTION section after the hierarchy", expected="MOTION")
     skeleton = _parse_hierarchy(src, len(src.lines), warnings)
     cursor = _LineCursor(text, motion.end() + 1, head.count("\n") + 1)
-    values, frame_time = _parse_motion(src, cursor, skeleton.channel_count, warnings)
+    values, frame_time = _parse_motion(src, cursor, skeleton.channel_count, warnings, frame_lines, bytes_after)
     return Motion(skeleton=skeleton, values=values, frame_time=frame_time, warnings=warnings, source=Path(path), format="bvh")
 
 
+def parse_bvh(text: str, path: str | Path = "<string>") -> Motion:
+    """Parse BVH text; raise :class:`BvhError` with the location of the first problem."""
+    text = _start(text)
+    return _parse(text, path, lambda offset: text_blocks(text, offset), 0)
+
+
 def read_bvh(path: str | Path) -> Motion:
+    """Read a BVH file a block at a time: the peak is the values read plus a few blocks."""
     path = Path(path)
-    return parse_bvh(decode(read_regular_file(path, BvhError)), path)
+    with open_regular_file(path, BvhError) as read:
+        buffer = b""
+        while (end := _head_end(buffer)) is None:
+            more = read(max(bvh_motion.BLOCK_BYTES, len(buffer)))  # doubling: a long header is read in linear time
+            if not more:  # no MOTION header in the file: read as a whole, with every check
+                return parse_bvh(decode(buffer), path)
+            buffer += more
+        head = _start(decode(buffer[:end]))
+        rest = buffer[end:]
+        del buffer
+
+        def frame_lines(offset: int) -> Iterator[Block]:
+            # Whatever of the head the MOTION header left (nothing, as a rule) comes first.
+            return byte_blocks(head[offset:].encode("utf-8") + rest, read)
+
+        return _parse(head, path, frame_lines, len(rest) + read.bytes_left())
+
+
+_MOTION_LINE = re.compile(rb"^[ \t]*MOTION[ \t\r]*\n", re.MULTILINE | re.IGNORECASE)
+_PLAIN_TEXT = re.compile(rb"[\t\n\r\x20-\x7e]*")
+
+
+def _head_end(data: bytes) -> int | None:
+    r"""Where the frame lines start: past the MOTION line and the two non-blank lines after it.
+
+    None while that is not yet in ``data``, and when those lines hold anything but plain ASCII
+    (where bytes and decoded text could disagree on what is blank: the whole file is read then).
+
+    >>> _head_end(b"}\nMOTION\nFrames: 2\n\nFrame Time: 1\n1 2\n"), _head_end(b"MOTION\nFrames: 2\n")
+    (34, None)
+    """
+    motion = _MOTION_LINE.search(data)
+    if motion is None:
+        return None
+    position = motion.end()
+    found = 0
+    while found < 2:
+        newline = data.find(b"\n", position)
+        if newline < 0:
+            return None
+        found += bool(data[position:newline].strip())
+        position = newline + 1
+    if _PLAIN_TEXT.fullmatch(data, motion.start(), position) is None:
+        return None
+    return position
 
 
 # ---------------------------------------------------------------- writing

@@ -1,0 +1,115 @@
+"""The BVH reader goes through the MOTION block a block of lines at a time: the same values,
+warnings and located errors as one pass over the whole text, in far less memory."""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import numpy as np
+import pytest
+
+from tui_mocap import BvhError
+from tui_mocap.formats import bvh_motion
+from tui_mocap.formats.bvh import format_bvh, parse_bvh, read_bvh
+from tui_mocap.motion import Motion
+from tui_mocap.skeleton import EndSite, Joint, Skeleton
+
+
+def chain_motion(frames: int, joints: int = 5, seed: int = 0) -> Motion:
+    rotations = ("Zrotation", "Xrotation", "Yrotation")
+    skeleton = Skeleton(
+        [Joint("root", -1, np.zeros(3), ("Xposition", "Yposition", "Zposition", *rotations))]
+        + [Joint(f"bone{n}", n - 1, np.array([0.0, 1.0, 0.0]), rotations) for n in range(1, joints)],
+        [EndSite(joints - 1, np.array([0.0, 1.0, 0.0]))],
+    )
+    values = np.random.default_rng(seed).uniform(-90, 90, (frames, skeleton.channel_count)).round(4)
+    return Motion(skeleton, values, 1 / 30)
+
+
+@pytest.fixture
+def small_blocks(monkeypatch):
+    """Blocks of ~200 bytes, so that a few hundred frames span many of them."""
+    monkeypatch.setattr(bvh_motion, "BLOCK_BYTES", 200)
+
+
+def motion_lines(text: str) -> tuple[list[str], int]:
+    """The file's lines and the 0-based index of the first frame line."""
+    lines = text.split("\n")
+    return lines, next(n for n, line in enumerate(lines) if line.startswith("Frame Time")) + 1
+
+
+def test_many_blocks_give_the_values_of_one(small_blocks, tmp_path):
+    motion = chain_motion(300)
+    text = format_bvh(motion).replace("\n", "\r\n")  # CRLF: a CR ends every value
+    path = tmp_path / "chain.bvh"
+    path.write_bytes(b"\xef\xbb\xbf" + text.encode())
+    for read in (read_bvh(path), parse_bvh(text)):
+        np.testing.assert_array_equal(read.values, motion.values)
+        assert read.skeleton.names == motion.skeleton.names and read.warnings == []
+
+
+def test_an_error_in_a_late_block_is_located_in_the_file_and_the_text(small_blocks, tmp_path):
+    lines, first = motion_lines(format_bvh(chain_motion(300)))
+    row = 250
+    values = lines[first + row].split(" ")
+    values[3] = "1.5x"
+    lines[first + row] = " ".join(values)
+    text = "\n".join(lines)
+    path = tmp_path / "bad.bvh"
+    path.write_text(text)
+    column = len(" ".join(values[:3])) + 2
+    for reading in (lambda: read_bvh(path), lambda: parse_bvh(text, path)):
+        with pytest.raises(BvhError) as caught:
+            reading()
+        assert (caught.value.line, caught.value.column) == (first + row + 1, column)
+        assert caught.value.found == "1.5x"
+
+
+def test_junk_glued_to_the_last_value_of_a_block_is_refused(small_blocks):
+    """numpy stops at the count it is given: '0.5"junk' must not be read as 0.5."""
+    lines, first = motion_lines(format_bvh(chain_motion(40)))
+    for row in range(40):  # wherever the blocks end, one of these rows is the last of its block
+        broken = list(lines)
+        broken[first + row] += '"7'
+        with pytest.raises(BvhError) as caught:
+            parse_bvh("\n".join(broken))
+        assert caught.value.line == first + row + 1 and "malformed" in caught.value.message
+
+
+def test_a_row_of_the_wrong_width_outranks_an_earlier_bad_value(small_blocks):
+    lines, first = motion_lines(format_bvh(chain_motion(300)))
+    lines[first + 20] = " ".join(["nan"] + lines[first + 20].split(" ")[1:])  # same width, one value refused
+    lines[first + 260] += " 1"  # one value too many
+    with pytest.raises(BvhError) as caught:
+        parse_bvh("\n".join(lines))
+    assert caught.value.line == first + 261 and "motion row 261 has 19 values but the hierarchy has 18" in caught.value.message
+
+
+def test_too_few_frames_outranks_every_other_problem(small_blocks):
+    lines, first = motion_lines(format_bvh(chain_motion(300)))
+    lines[first + 5] += " 1"
+    text = "\n".join(lines).replace("Frames: 300", "Frames: 400")
+    with pytest.raises(BvhError) as caught:
+        parse_bvh(text)
+    assert "'Frames: 400' declared but only 300 frames found" in caught.value.message
+
+
+def test_extra_and_trailing_lines_are_counted_across_blocks(small_blocks):
+    text = format_bvh(chain_motion(300)).replace("Frames: 300", "Frames: 200") + "written by some exporter\n"
+    motion = parse_bvh(text)
+    assert motion.frame_count == 200
+    assert motion.warnings[0].startswith("100 data line(s) after the 200 declared frames")
+    assert motion.warnings[1].endswith("trailing lines after the motion data were ignored")
+
+
+def test_reading_a_file_peaks_below_twice_its_size(tmp_path):
+    """The figure bench/bench_parse_memory.py reports: values plus a few blocks, not text plus tokens."""
+    path = tmp_path / "long.bvh"
+    path.write_text(format_bvh(chain_motion(20_000, joints=22), precision=4))
+    read_bvh(path)  # imports, before tracing
+    tracemalloc.start()
+    motion = read_bvh(path)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert motion.frame_count == 20_000
+    assert peak <= 2 * path.stat().st_size, f"peak {peak / path.stat().st_size:.2f}x the file"
