@@ -158,12 +158,14 @@ def build_parser() -> argparse.ArgumentParser:
     demo.set_defaults(handler=_command("screen_commands", "cmd_play"), file=None)
 
     render = commands.add_parser("render", help="draw a motion to PNG, GIF or MP4 with matplotlib")
-    render.add_argument("file", nargs="?", help="a motion file")
+    render.add_argument("file", nargs="?", help="a motion file (a project folder with --overlay)")
     render.add_argument("--demo", action="store_true", help="render the bundled procedural horse")
     render.add_argument("-o", "--output", required=True, metavar="OUT", help="OUT.png (first frame), OUT.gif or OUT.mp4")
     render.add_argument("--frames", metavar="START:STOP", help="0-based frame range, STOP exclusive")
     render.add_argument("--view", choices=["front", "side", "top"], default="front")
     render.add_argument("--size", default="640x480", metavar="WxH", help="pixels (default 640x480)")
+    render.add_argument("--overlay", action="store_true",
+                        help="FILE is a project: draw its reconstruction over the grabbed frames (a contact sheet for .png)")
     _add_skeleton_option(render)
     render.set_defaults(handler=_command("screen_commands", "cmd_render"))
 

@@ -76,6 +76,10 @@ def cmd_play(args: argparse.Namespace) -> int:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
+    if getattr(args, "overlay", False):
+        from .overlay_commands import cmd_render_overlay
+
+        return cmd_render_overlay(args)
     from ..render.picture_files import parse_size, render_motion  # matplotlib's pictures, for this command only
 
     try:

@@ -102,12 +102,25 @@ def report_lines(report: dict) -> list[str]:
     if report.get("refined"):
         head += "; refined by least squares"
     lines = [head] + ([priors_line(report["priors"])] if report.get("priors") else [])
+    if report.get("worst_reprojection_frames"):
+        lines.append(worst_frames_line(report["worst_reprojection_frames"]))
     for bone in report["bones"]:
         sure = f", {100 * bone['sure_share']:.0f}% sure" if "sure_share" in bone else ""
         flagged = bone["flagged_frames"]
         lines.append(f"{bone['bone']}: {_length_text(bone)}{bone['towards_frames']} towards, {bone['away_frames']} away{sure}, "
                      f"{flagged} frame{'' if flagged == 1 else 's'} flagged")
     return lines
+
+
+def worst_frames_line(entries: list[dict]) -> str:
+    """The frames the reconstruction, projected back, misses most.
+
+    >>> worst_frames_line([{"frame": 12, "row": 4, "mean_error_pixels": 3.21, "max_error_pixels": 9.5, "worst_joint": "hock"}])
+    'worst reprojection: frame 12 (mean 3.2 px, hock 9.5 px)'
+    """
+    return "worst reprojection: " + ", ".join(
+        f"frame {entry['frame']} (mean {entry['mean_error_pixels']:.1f} px, {entry['worst_joint']} {entry['max_error_pixels']:.1f} px)"
+        for entry in entries)
 
 
 _SOURCES = {"marks": "from the marks", "template": "the template's", "measured": "measured"}

@@ -167,6 +167,7 @@ class Stabilized:
     applied: bool
     notes: list[str] = field(default_factory=list)
     pending: bool = False  # not applied only because the camera motion is not computed yet
+    transforms: np.ndarray | None = None  # (frames, 3, 3) filmed to steadied image, when applied
 
 
 def stabilized_points(project: Project, points: np.ndarray, choice: bool | None = None,
@@ -191,7 +192,7 @@ def stabilized_points(project: Project, points: np.ndarray, choice: bool | None 
             raise
         return Stabilized(points, False, [f"camera motion not taken out: {error.message}"])
     notes = [f"camera motion taken out over frames {motion.start + 1}-{motion.stop} ({motion.model})"] + motion.notes
-    return Stabilized(stabilize_points(points, transforms), True, notes)
+    return Stabilized(stabilize_points(points, transforms), True, notes, transforms=transforms)
 
 
 def cached_stabilized_points(project: Project, points: np.ndarray, choice: bool | None = None,

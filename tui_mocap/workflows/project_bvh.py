@@ -98,6 +98,7 @@ class ProjectReconstruction:
     settings: ReconstructionSettings  # as used: the project's with the overrides on top
     steady: Stabilized
     markup: Markup
+    source_frames: list[int] = dataclasses.field(default_factory=list)  # each grabbed row's frame in the source
 
     @property
     def motion(self) -> Motion:
@@ -108,8 +109,13 @@ class ProjectReconstruction:
         return self.timed.motion.warnings
 
     def report(self) -> dict[str, Any]:
-        """What the reconstruction decided (the ``--report`` JSON)."""
-        return reconstruction_report(self.result, self.markup.skeleton)
+        """What the reconstruction decided (the ``--report`` JSON), with the frames whose marks
+        the reconstruction, projected back, misses most."""
+        from .overlay_check import worst_frames_report
+
+        report = reconstruction_report(self.result, self.markup.skeleton)
+        report["worst_reprojection_frames"] = worst_frames_report(self, self.source_frames)
+        return report
 
 
 def effective_settings(snapshot: ProjectSnapshot, overrides: Mapping[str, Any] | None) -> ReconstructionSettings:
@@ -167,7 +173,7 @@ def reconstruct_project(source: Project | ProjectSnapshot, overrides: Mapping[st
     timed = at_source_rate(result.motion, snapshot.indices, project.source.fps)
     left_out = suggestions_left_out(suggestion_share(markup))
     timed.motion.warnings[:0] = ([left_out] if left_out is not None else []) + steady.notes + notes
-    return ProjectReconstruction(result, timed, settings, steady, markup)
+    return ProjectReconstruction(result, timed, settings, steady, markup, list(snapshot.indices))
 
 
 def _steadied(snapshot: ProjectSnapshot, settings: ReconstructionSettings, stabilize: bool | None, follow_camera: bool,

@@ -11,6 +11,8 @@ from ..names import SIDE_PANEL_BINDINGS
 from ..picture_budget import BANDWIDTH_HELP
 from ..vcr import VCR_BINDINGS_BESIDE_A_CURSOR
 
+OVERLAY_KEY = "f"  # the reconstruction over the footage (overlay_view.py)
+
 # The arrows move the placing cursor here, so frames step with , and . (< and > by ten).
 _FOOTER_STEPS = {"vcr_step(-1)": "Prev", "vcr_step(1)": "Next"}
 _VCR_SHOWN = [replace(b, show=True, description=_FOOTER_STEPS[b.action]) for b in VCR_BINDINGS_BESIDE_A_CURSOR
@@ -78,6 +80,8 @@ MARKUP_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
     Binding("O", "top_check", "Top / 3/4", key_display="O", show=False, tooltip="3D check from the top view or three-quarter view"),
     Binding("R", "reconstruction_settings", "Settings", key_display="R", show=False,
             tooltip="Reconstruction settings: scale, side-on frame, smoothing, camera and field of view"),
+    Binding(OVERLAY_KEY, "overlay_view", "Overlay", show=False,
+            tooltip="Overlay: the 3D reconstruction projected back over the footage, each joint coloured by its error"),
 ]]
 
 HELP_EXTRA = [

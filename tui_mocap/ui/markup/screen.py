@@ -29,6 +29,7 @@ from .markup_keys import HELP_EXTRA, MARKUP_BINDINGS
 from .markup_workers import BvhWritten, ClipSolved, ClipUnsolved, FollowingCamera, TrackingFinished, track, \
     write_bvh_following_the_camera
 from .markup_picture import MarkupPicture
+from .overlay_view import OverlayActions
 from .picture_actions import PictureActions
 from .prompted_actions import PromptedActions
 from .prompts import NamePrompt
@@ -47,7 +48,7 @@ def cut_message(cuts: tuple[Cut, ...], frame_count: int) -> str:
             "Place the joints after the cut to track on from there.")
 
 
-class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, SidePanelActions, Screen):
+class MarkupScreen(PictureActions, PromptedActions, OverlayActions, VcrActions, KeysAction, SidePanelActions, Screen):
     BINDINGS = MARKUP_BINDINGS
     _sides_told: str | None = None  # the last note about pairs without sides the 3D check gave
     HELP_EXTRA = HELP_EXTRA
