@@ -9,9 +9,10 @@ checkout such as ``git worktree add /tmp/before main``):
 
 - peak: ``tracemalloc`` peak of ``tui_mocap.load(path)``, as a ratio to the file's size;
 - rss: ``ru_maxrss`` of a child that loads, less that of a control child that only warmed
-  up (what the system sees);
-- time: median seconds of ``load`` against ``numpy.fromstring`` of the motion text already in
-  memory (the floor), interleaved; for the generated skeletons per joint-frame.
+  up (what the system sees; 0 while a load stays under the high-water mark the imports left);
+- time: median CPU seconds (``time.process_time``: on a shared machine wall time measures the
+  other processes too) of ``load`` against ``numpy.fromstring`` of the motion text already in
+  memory (the floor), interleaved; ns per joint-frame beside it.
 
 The floor's own peak is ``numpy.fromstring`` of the file's motion text read as a string.
 """
@@ -83,9 +84,9 @@ else:
     runs = {name: [] for name in actions}
     for turn in range(repeat):
         for name in (list(actions) if turn % 2 == 0 else list(actions)[::-1]):
-            start = time.perf_counter()
+            start = time.process_time()
             actions[name]()
-            runs[name].append(time.perf_counter() - start)
+            runs[name].append(time.process_time() - start)
     print(json.dumps({"peak": peak, "floor_peak": floor, "load_s": statistics.median(runs["load"]),
                       "floor_s": statistics.median(runs["floor"]), "joint_frames": motion.values.shape[0] * len(motion.skeleton.joints)}))
 '''

@@ -113,3 +113,37 @@ def test_reading_a_file_peaks_below_twice_its_size(tmp_path):
     tracemalloc.stop()
     assert motion.frame_count == 20_000
     assert peak <= 2 * path.stat().st_size, f"peak {peak / path.stat().st_size:.2f}x the file"
+
+
+def skeleton_tuple(skeleton: Skeleton) -> tuple:
+    return ([(j.name, j.parent, j.offset.tolist(), j.channels) for j in skeleton.joints],
+            [(e.parent, e.offset.tolist()) for e in skeleton.end_sites])
+
+
+def test_the_line_reader_of_plain_hierarchies_agrees_with_the_token_reader():
+    """Whatever the fast reader accepts, the token reader reads to the same skeleton, without a
+    warning; mutated files (the fuzzer's mutations) are mostly refused by both or left to the latter."""
+    import random
+
+    from fuzzing import corpus_seeds, generated_seeds, mutate
+
+    from tui_mocap.formats.bvh import _MOTION, _Lines, hierarchy_from_tokens
+    from tui_mocap.formats.bvh_header import plain_hierarchy
+
+    seeds = [seed for seed in generated_seeds() + corpus_seeds(60_000) if seed.name.endswith(".bvh")]
+    accepted = 0
+    for seed in seeds:
+        for case in range(60):
+            data = seed.data if case == 0 else mutate(seed.data, random.Random(f"header:{seed.name}:{case}"))[0]
+            text = data.decode("latin-1")
+            motion = _MOTION.search(text)
+            head = text if motion is None else text[:motion.start()]
+            src = _Lines("x.bvh", text, head)
+            plain = plain_hierarchy(src.lines)
+            if plain is None:
+                continue
+            accepted += 1
+            warnings: list[str] = []
+            assert skeleton_tuple(hierarchy_from_tokens(src, len(src.lines), warnings)) == skeleton_tuple(plain), (seed.name, case)
+            assert warnings == []
+    assert accepted >= len(seeds)  # every unmutated seed at least

@@ -26,6 +26,7 @@ from .text import (
 )
 from .fixed_point import format_rows_ascii
 from . import bvh_motion
+from .bvh_header import plain_hierarchy
 from .bvh_motion import Block, byte_blocks, read_motion_rows, text_blocks
 
 _TOKEN = re.compile(r"[{}]|[^\s{}]+")
@@ -65,6 +66,12 @@ def _number(src: _Lines, token: _Token | None, what: str) -> float:
 
 
 def _parse_hierarchy(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
+    plain = plain_hierarchy(src.lines[:stop])  # the usual one statement a line, read fast
+    return plain if plain is not None else hierarchy_from_tokens(src, stop, warnings)
+
+
+def hierarchy_from_tokens(src: _Lines, stop: int, warnings: list[str]) -> Skeleton:
+    """The hierarchy read token by token: any layout, every warning, located errors."""
     tokens = _tokens(src.lines, 0, stop)
 
     def next_token(what: str) -> _Token:
