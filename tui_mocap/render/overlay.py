@@ -3,7 +3,7 @@ projected back through the camera, each joint coloured by how far it lands from 
 and beside it the same pose from a turned view.
 
 Pure numpy and OpenCV drawing on RGB ``uint8`` images; :mod:`tui_mocap.workflows.overlay_check`
-gathers a project's frames and reconstruction, the command line writes the pictures and the
+projects a project's reconstruction back into its frames, the command line writes the pictures and the
 mark-up shows one frame at a time.
 """
 
@@ -14,8 +14,6 @@ import math
 import cv2
 import numpy as np
 
-from ..reconstruction.camera_model import CameraModel, project
-
 # Reprojection errors up to GOOD_PIXELS are green (human labelling varies by ~2-3 px),
 # BAD_PIXELS and beyond red, yellow in between.
 GOOD_PIXELS, BAD_PIXELS = 2.0, 10.0
@@ -24,36 +22,6 @@ BONE_COLOUR = (90, 200, 255)
 UNMARKED_COLOUR = (150, 150, 150)
 PANEL_BACKGROUND = (24, 26, 32)
 TURN_DEGREES = 90.0  # the turned view looks at the subject from its side
-
-
-def image_points(positions: np.ndarray, camera: CameraModel, origin: np.ndarray) -> np.ndarray:
-    """Reconstructed ``positions (..., 3)`` back in the image the marks were in ``(..., 2)``.
-
-    Orthographic reconstructions are in pixels about ``origin`` (X right, Y up); pinhole
-    ones are camera coordinates projected through the lens.
-
-    >>> image_points(np.array([[2.0, 20.0, 5.0]]), CameraModel(), np.array([10.0, 50.0])).tolist()
-    [[12.0, 30.0]]
-    """
-    positions = np.asarray(positions, np.float64)
-    if camera.is_pinhole:
-        return project(camera, positions)
-    return np.stack([origin[0] + positions[..., 0], origin[1] - positions[..., 1]], axis=-1)
-
-
-def into_filmed(points: np.ndarray, transforms: np.ndarray | None) -> np.ndarray:
-    """Points ``(frames, joints, 2)`` of the steadied image back in each filmed frame, undoing
-    the stabiliser's per-frame ``transforms (frames, 3, 3)`` (None: the camera stood still).
-
-    >>> shift = np.array([[[1.0, 0, 5], [0, 1, 0], [0, 0, 1]]])
-    >>> into_filmed(np.array([[[6.0, 2.0]]]), shift).tolist()
-    [[[1.0, 2.0]]]
-    """
-    if transforms is None:
-        return np.asarray(points, np.float64)
-    from ..stabilize.apply import stabilize_points
-
-    return stabilize_points(points, np.linalg.inv(np.asarray(transforms, np.float64)))
 
 
 def joint_errors(reprojected: np.ndarray, marked: np.ndarray) -> np.ndarray:

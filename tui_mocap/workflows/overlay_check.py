@@ -13,11 +13,41 @@ from pathlib import Path
 
 import numpy as np
 
-from ..render.overlay import (caption, draw_reprojection, draw_turned, frame_summary, image_points, into_filmed,
-                              joint_errors, panel_mapping, side_by_side, worst_frames)
+from ..reconstruction.camera_model import CameraModel, project
+from ..render.overlay import (caption, draw_reprojection, draw_turned, frame_summary, joint_errors, panel_mapping,
+                              side_by_side, worst_frames)
+from ..stabilize.apply import stabilize_points
 from .project_bvh import ProjectReconstruction
 
 WORST_FRAMES_LISTED = 5
+
+
+def image_points(positions: np.ndarray, camera: CameraModel, origin: np.ndarray) -> np.ndarray:
+    """Reconstructed ``positions (..., 3)`` back in the image the marks were in ``(..., 2)``.
+
+    Orthographic reconstructions are in pixels about ``origin`` (X right, Y up); pinhole
+    ones are camera coordinates projected through the lens.
+
+    >>> image_points(np.array([[2.0, 20.0, 5.0]]), CameraModel(), np.array([10.0, 50.0])).tolist()
+    [[12.0, 30.0]]
+    """
+    positions = np.asarray(positions, np.float64)
+    if camera.is_pinhole:
+        return project(camera, positions)
+    return np.stack([origin[0] + positions[..., 0], origin[1] - positions[..., 1]], axis=-1)
+
+
+def into_filmed(points: np.ndarray, transforms: np.ndarray | None) -> np.ndarray:
+    """Points ``(frames, joints, 2)`` of the steadied image back in each filmed frame, undoing
+    the stabiliser's per-frame ``transforms (frames, 3, 3)`` (None: the camera stood still).
+
+    >>> shift = np.array([[[1.0, 0, 5], [0, 1, 0], [0, 0, 1]]])
+    >>> into_filmed(np.array([[[6.0, 2.0]]]), shift).tolist()
+    [[[1.0, 2.0]]]
+    """
+    if transforms is None:
+        return np.asarray(points, np.float64)
+    return stabilize_points(points, np.linalg.inv(np.asarray(transforms, np.float64)))
 
 
 @dataclass(frozen=True)
