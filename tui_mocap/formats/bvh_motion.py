@@ -111,8 +111,9 @@ def floats_of(block: bytes, count: int) -> np.ndarray | None:
             values = np.fromstring(block, dtype=np.float64, sep=" ")
         except (ValueError, DeprecationWarning):
             return None
-    # The comparison also fails on NaN: one pass refuses non-finite and absurd values alike.
-    if values.size != count or not (np.abs(values) <= MAX_ABS_VALUE).all():
+    # The largest magnitude is NaN if any value is, and NaN fails the comparison: one check
+    # refuses non-finite and absurd values alike.
+    if values.size != count or not np.abs(values).max(initial=0.0) <= MAX_ABS_VALUE:
         return None
     return values
 
