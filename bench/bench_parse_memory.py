@@ -8,8 +8,8 @@ file is measured in a fresh child process per checkout (this one, and ``--agains
 checkout such as ``git worktree add /tmp/before main``):
 
 - peak: ``tracemalloc`` peak of ``tui_mocap.load(path)``, as a ratio to the file's size;
-- rss: ``ru_maxrss`` of a child that loads, less that of a control child that only warmed
-  up (what the system sees; 0 while a load stays under the high-water mark the imports left);
+- rss: the peak resident size (``VmHWM``; ``ru_maxrss`` where there is no /proc) of a child that
+  loads, less that of a control child that only warmed up: what the system sees;
 - time: median CPU seconds (``time.process_time``: on a shared machine wall time measures the
   other processes too) of ``load`` against ``numpy.fromstring`` of the motion text already in
   memory (the floor), interleaved; ns per joint-frame beside it.
@@ -65,10 +65,19 @@ def warm_up():
 warm_up()
 np.fromstring("1 2", sep=" ")
 
+def high_water_kib():
+    """The process's peak resident size: VmHWM, which starts afresh at exec, where ru_maxrss
+    (its fallback) keeps the forking parent's size across it on Linux."""
+    try:
+        with open("/proc/self/status") as status:
+            return next(int(line.split()[1]) for line in status if line.startswith("VmHWM:"))
+    except (OSError, StopIteration):
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
 # Whole-process high-water marks: a load, numpy's parse, and a control that only warmed up.
 if what in ("rss", "floor_rss", "control_rss"):
     {"rss": lambda: tui_mocap.load(path), "floor_rss": floor_peak, "control_rss": lambda: None}[what]()
-    print(json.dumps({what + "_kib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss}))
+    print(json.dumps({what + "_kib": high_water_kib()}))
 else:
     tui_mocap.load(path)  # imports the reader before tracing
     tracemalloc.start()
@@ -81,7 +90,7 @@ else:
     tracemalloc.stop()
     text = motion_text(path)
     actions = {"load": lambda: tui_mocap.load(path), "floor": lambda: np.fromstring(text, sep=" ")}
-    runs = {name: [] for name in actions}
+    runs = {name: [float("nan")] if repeat == 0 else [] for name in actions}
     for turn in range(repeat):
         for name in (list(actions) if turn % 2 == 0 else list(actions)[::-1]):
             start = time.process_time()
@@ -129,7 +138,7 @@ def generated_file(joint_count: int, folder: Path) -> Path:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--repeat", type=int, default=5, help="timed runs per file (0: memory only)")
     parser.add_argument("--against", type=Path, help="another checkout measured the same way (e.g. /tmp/before)")
     parser.add_argument("--quick", action="store_true", help="1x, 4x LAFAN1 and 22, 2000 joints only")
     args = parser.parse_args()

@@ -157,9 +157,7 @@ def draw_turned(positions: np.ndarray, errors: np.ndarray, parents: np.ndarray, 
             cv2.line(panel, _pixel(points[parent]), _pixel(points[joint]), BONE_COLOUR, line, cv2.LINE_AA)
     for joint in np.flatnonzero(drawable).tolist():
         cv2.circle(panel, _pixel(points[joint]), 2 * line + 1, tuple(int(c) for c in colours[joint]), -1, cv2.LINE_AA)
-    cv2.putText(panel, f"turned {TURN_DEGREES:g} deg", (6, height - 8), cv2.FONT_HERSHEY_SIMPLEX, 0.35 * line + 0.05,
-                (170, 170, 170), 1, cv2.LINE_AA)
-    return panel
+    return caption(panel, f"turned {TURN_DEGREES:g} deg")
 
 
 def caption(image: np.ndarray, text: str) -> np.ndarray:
