@@ -10,7 +10,7 @@ import pytest
 
 from tests.conftest import corpus_file
 from tui_mocap.annotation.markup import empty_markup, markup_from_dict, markup_to_dict
-from tui_mocap.annotation.sides import body_sides, definition_sides, name_side, next_side, side_markers, with_joint_side
+from tui_mocap.annotation.sides import SIDE_KEY, body_sides, definition_sides, name_side, next_side, side_markers, with_joint_side
 from tui_mocap.annotation.skeleton_definition import JointSpec, SkeletonDefinition
 from tui_mocap.annotation.skeleton_json import format_skeleton_json, parse_skeleton_json
 from tui_mocap.annotation.templates import TEMPLATE_NAMES, load_template
@@ -204,7 +204,7 @@ def test_pairs_without_a_side_keep_the_midplane_and_say_how_to_set_it():
     assert note == ['left and right unknown for hip_a / hip_b, shoulder_a / shoulder_b: the depth takes the body\'s midplane '
                     'from these pairs but cannot tell which way the hinges (bend) face, so the body may come out as its '
                     'mirror image; set "side": "left" on one joint of each pair in SKELETON.json, or select it in the '
-                    'mark-up and press L']
+                    f'mark-up and press {SIDE_KEY}']
     report = reconstruction_report(result, unsided)
     assert report["priors"]["hinge"] == {"joints": [], "off_because": "no pair of limbs has a known left"}
     assert report["priors"]["pairs"][0] == {"left": None, "right": None, "pair": ["hip_a", "hip_b"], "side_from": "unknown"}
@@ -270,7 +270,7 @@ async def _the_side_key_cycles_the_selected_joint(tmp_path):
         points = session.markup.points.copy()
         written = []
         for _ in range(3):
-            await pilot.press("L")
+            await pilot.press(SIDE_KEY)
             await pilot.pause()
             written.append((session.skeleton.joints[session.skeleton.index("tail")].side, label("tail_end")))
         assert written == [("left", "● L tail_end"), ("right", "● R tail_end"), (None, "● tail_end")]
@@ -279,7 +279,7 @@ async def _the_side_key_cycles_the_selected_joint(tmp_path):
         await pilot.pause()
         assert session.skeleton.given_sides[session.skeleton.index("tail")] == "right"
         session.select_joint_named("left_stifle")
-        await pilot.press("L")
+        await pilot.press(SIDE_KEY)
         await pilot.pause()
         messages = [str(n.message) for n in app._notifications]
         assert "left_stifle is left because left_hip is: select left_hip to change it" in messages

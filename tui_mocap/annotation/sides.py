@@ -24,7 +24,7 @@ import numpy as np
 from .skeleton_definition import SIDES, SkeletonDefinition
 
 LEFT, RIGHT = SIDES
-SIDE_KEY = "L"  # the mark-up key that cycles the selected joint's side (ui/markup/markup_keys.py)
+SIDE_KEY = "F"  # (flank) the mark-up key that cycles the selected joint's side (ui/markup/markup_keys.py)
 LENGTH_RATIO = 0.5  # each bone of one limb at least half its mirror bone's length ...
 TOTAL_RATIO = 0.8  # ... and the limb at least 80% of its mirror's total length
 MAX_ALIKE = 6  # more sibling limbs of one shape than this are not looked at for pairs

@@ -172,6 +172,15 @@ def build_parser() -> argparse.ArgumentParser:
     markup.add_argument("--read-only", action="store_true", help="look without changing anything (another session may hold the project)")
     add_bandwidth_option(markup)
     markup.set_defaults(handler=_command("screen_commands", "cmd_markup"))
+
+    prelabel = commands.add_parser("prelabel", help="learn from the frames labelled by hand and pre-label the others")
+    prelabel.add_argument("target", metavar="PROJECT|LABELS.csv", help="a project folder, or a DeepLabCut labelled-data CSV")
+    prelabel.add_argument("-o", "--output", metavar="PREDICTED.csv", help="CSV: where the DeepLabCut CSV of predictions goes")
+    prelabel.add_argument("--images", metavar="DIR", help="CSV: also predict every image of this folder")
+    prelabel.add_argument("--frames", metavar="RANGE", help="project: pre-label only frames START-END (from 1)")
+    prelabel.add_argument("--suggest-frames", type=_positive, default=5, metavar="K",
+                          help="list the K frames to label next, least sure first (default 5)")
+    prelabel.set_defaults(handler=_command("prelabel_commands", "cmd_prelabel"))
     return parser
 
 

@@ -27,7 +27,7 @@ from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition
 from ..playback import frame_label
 from ..project import HISTORY_FILE, Project, load_project, project_frame_time, read_history
 from ..workflows import Resampled
-from . import bvh_output, point_edits, shown_frame, skeleton_building, tracking_edits
+from . import bvh_output, point_edits, prelabel_edits, shown_frame, skeleton_building, tracking_edits
 from .action_error import MarkupActionError
 from .editor_state import Drag, PendingSuggestion
 from .images import FrameImages
@@ -223,6 +223,10 @@ class MarkupSession:
     apply_tracking = tracking_edits.apply_tracking
     suggest_from_previous = tracking_edits.suggest_from_previous
     read_frame_for_tracking = tracking_edits.read_frame_for_tracking
+    plan_prelabel = prelabel_edits.plan_prelabel
+    compute_prelabel = prelabel_edits.compute_prelabel
+    apply_prelabel = prelabel_edits.apply_prelabel
+    frames_to_label = prelabel_edits.frames_to_label
 
     # ---- editing and undo -----------------------------------------------------------------------
 

@@ -30,6 +30,7 @@ from .markup_workers import BvhWritten, ClipSolved, ClipUnsolved, FollowingCamer
     write_bvh_following_the_camera
 from .markup_picture import MarkupPicture
 from .picture_actions import PictureActions
+from .prelabel_actions import PrelabelActions
 from .prompted_actions import PromptedActions
 from .prompts import NamePrompt
 from .timeline import Timeline
@@ -47,7 +48,7 @@ def cut_message(cuts: tuple[Cut, ...], frame_count: int) -> str:
             "Place the joints after the cut to track on from there.")
 
 
-class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, SidePanelActions, Screen):
+class MarkupScreen(PictureActions, PromptedActions, PrelabelActions, VcrActions, KeysAction, SidePanelActions, Screen):
     BINDINGS = MARKUP_BINDINGS
     _sides_told: str | None = None  # the last note about pairs without sides the 3D check gave
     HELP_EXTRA = HELP_EXTRA
@@ -122,6 +123,7 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         playing = f"  {self.playback.state_text()}" if self.playback.playing else ""
         tracking = "  tracking..." if self.tracking else ""
         tracking += f"  {self.following_camera}" if self.following_camera else ""
+        tracking += self.learning_note()
         missing = "" if self.picture.has_image else f"  (cannot read {session.project.frames[session.frame].file})"
         # Kept in memory only until accepted or edited: the user should know nothing is saved yet.
         suggested = "  suggested from tracking: A accepts" if session.pending is not None else ""

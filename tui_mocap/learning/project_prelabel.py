@@ -1,0 +1,109 @@
+"""Pre-labelling a project's mark-up: the points the user placed teach the learner, the
+frames where the user placed none get every joint as a suggestion (with its confidence),
+in one undoable edit; nothing the user placed is changed."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..annotation.history import Edit, array_edit
+from ..annotation.markup import Markup, PointSource, Visibility
+from .model import LearningError, PartModel, Progress, _quiet, least_sure, predict, train
+
+ReadFrame = Callable[[int], np.ndarray | None]
+
+
+@dataclass(frozen=True)
+class PrelabelPlan:
+    names: list[str]
+    parents: np.ndarray
+    learn_frames: np.ndarray  # rows the user placed points on
+    predict_frames: np.ndarray  # rows with none of the user's points
+    points: np.ndarray  # (learn frames, joints, 2) the user's visible points, NaN elsewhere
+
+
+@dataclass(frozen=True)
+class PrelabelResult:
+    frames: np.ndarray  # the rows predicted
+    points: np.ndarray  # (rows, joints, 2)
+    confidence: np.ndarray  # (rows, joints)
+    skipped: list[int]  # rows whose image could not be read
+    model: PartModel
+
+
+class PrelabelCancelled(Exception):
+    """The user stopped the learner; nothing was changed."""
+
+
+def users_points(markup: Markup) -> np.ndarray:
+    """(frames, joints) the point was placed by the user and is seen where it is."""
+    return markup.present & (markup.source == PointSource.USER) & (markup.visibility == Visibility.VISIBLE)
+
+
+def plan_prelabel(markup: Markup, frames: Sequence[int] | None = None) -> PrelabelPlan:
+    """What to learn from and what to predict (``frames`` limits the prediction)."""
+    placed = users_points(markup)
+    learn = np.flatnonzero(placed.any(axis=1))
+    without = ~(markup.present & (markup.source == PointSource.USER)).any(axis=1)
+    chosen = np.zeros(markup.frame_count, bool)
+    chosen[list(frames) if frames is not None else slice(None)] = True
+    predict_frames = np.flatnonzero(without & chosen)
+    points = np.where(placed[learn][..., None], markup.points[learn], np.nan)
+    names = markup.skeleton.names
+    if len(names) < 2:
+        raise LearningError("the skeleton has one joint: build the skeleton (b) before learning")
+    if predict_frames.size == 0:
+        raise LearningError("every frame has points you placed: nothing to pre-label")
+    return PrelabelPlan(names, markup.skeleton.parents, learn, predict_frames, points)
+
+
+def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress = _quiet) -> PrelabelResult:
+    """Learn and predict (it only reads; it may run off the UI thread). ``progress`` may
+    raise :class:`PrelabelCancelled` to stop."""
+    images = []
+    for row in plan.learn_frames:
+        image = read_frame(int(row))
+        if image is None:
+            raise LearningError(f"cannot read the image of frame {int(row) + 1}, which has your points")
+        images.append(image)
+    model = train(plan.names, plan.parents, images, plan.points, lambda f, what: progress(0.2 * f, what))
+    done, points, confidence, skipped = [], [], [], []
+    for n, row in enumerate(plan.predict_frames):
+        image = read_frame(int(row))
+        if image is None:
+            skipped.append(int(row))
+            continue
+        found = predict(model, image)
+        done.append(int(row))
+        points.append(found.points)
+        confidence.append(found.confidence)
+        progress(0.2 + 0.8 * (n + 1) / len(plan.predict_frames), "pre-labelling")
+    joints = len(plan.names)
+    return PrelabelResult(np.array(done, np.int64), np.array(points).reshape(-1, joints, 2),
+                          np.array(confidence, np.float32).reshape(-1, joints), skipped, model)
+
+
+def fill_predicted(markup: Markup, result: PrelabelResult) -> Edit:
+    """Store predictions as suggestions (one undo step): only where a joint has no point or
+    a suggestion already; the user's points and accepted ones stay as they are."""
+    rows = result.frames
+    open_ = ~markup.present[rows] | (markup.source[rows] == PointSource.SUGGESTED)
+    open_ &= ~(markup.source[rows] == PointSource.USER)
+    region = (rows, slice(None))
+    return array_edit(markup, f"pre-label {len(rows)} frames", {
+        "points": (region, np.where(open_[..., None], result.points, markup.points[rows])),
+        "source": (region, np.where(open_, int(PointSource.SUGGESTED), markup.source[rows])),
+        "confidence": (region, np.where(open_, result.confidence, markup.confidence[rows])),
+        "visibility": (region, np.where(open_, int(Visibility.VISIBLE), markup.visibility[rows])),
+        "review": (region, np.where(open_, False, markup.review[rows])),
+    })
+
+
+def frames_to_label(result: PrelabelResult, count: int) -> list[int]:
+    """The predicted rows the model is least sure of, least sure first."""
+    if result.frames.size == 0:
+        return []
+    return [int(result.frames[i]) for i in least_sure(result.confidence, count)]

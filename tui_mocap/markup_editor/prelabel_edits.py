@@ -1,0 +1,47 @@
+"""Pre-labelling as edits of the mark-up: the plan, the slow part (which only reads, so it
+may run off the UI thread), and storing the predictions as suggestions in one undo step.
+
+Each function is a method of :class:`~.session.MarkupSession` (bound there).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from ..learning.model import Progress, _quiet
+from ..learning.project_prelabel import (PrelabelPlan, PrelabelResult, fill_predicted, frames_to_label as ranked_frames,
+                                         plan_prelabel as plan_markup_prelabel, run_prelabel)
+from ..playback import frame_label
+from .action_error import MarkupActionError
+
+if TYPE_CHECKING:
+    from .session import MarkupSession
+
+
+def plan_prelabel(session: MarkupSession, frames: Sequence[int] | None = None) -> PrelabelPlan:
+    return plan_markup_prelabel(session.markup, frames)
+
+
+def compute_prelabel(session: MarkupSession, plan: PrelabelPlan, progress: Progress = _quiet) -> PrelabelResult:
+    """Learn and predict; it only reads the session (frames read afresh), so it may run in a thread."""
+    return run_prelabel(plan, session.images.read_fresh, progress)
+
+
+def apply_prelabel(session: MarkupSession, result: PrelabelResult) -> str:
+    """Store the predictions as suggestions (one undo step); the user's points stay."""
+    markup = session.markup
+    if result.points.shape[1] != len(markup.skeleton.names) or (result.frames.size and result.frames.max() >= markup.frame_count):
+        raise MarkupActionError("the skeleton or the frames changed while learning ran: press L again")
+    session._pending = None
+    session._do(fill_predicted(markup, result))
+    skipped = f"; {len(result.skipped)} frames skipped (unreadable images)" if result.skipped else ""
+    return f"learnt from {result.model.frames_learnt} frames, pre-labelled {result.frames.size}{skipped} (A accepts a frame)"
+
+
+def frames_to_label(session: MarkupSession, result: PrelabelResult, count: int) -> list[int]:
+    return ranked_frames(result, count)
+
+
+def describe_next(session: MarkupSession, rows: Sequence[int]) -> str:
+    return ", ".join(frame_label(row, session.frame_count) for row in rows)
