@@ -14,6 +14,7 @@ from ..annotation.markup import Markup, PointSource, Visibility
 from .model import LearningError, PartModel, Progress, _quiet, least_sure, predict, train
 
 ReadFrame = Callable[[int], np.ndarray | None]
+REVIEW_BELOW = 0.5  # predicted points less sure than this are flagged on the timeline
 
 
 @dataclass(frozen=True)
@@ -88,7 +89,8 @@ def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress =
 
 def fill_predicted(markup: Markup, result: PrelabelResult) -> Edit:
     """Store predictions as suggestions (one undo step): only where a joint has no point or
-    a suggestion already; the user's points and accepted ones stay as they are."""
+    a suggestion already; the user's points and accepted ones stay as they are. The least
+    sure are flagged for review, so the timeline shows which frames to look at."""
     rows = result.frames
     open_ = ~markup.present[rows] | (markup.source[rows] == PointSource.SUGGESTED)
     open_ &= ~(markup.source[rows] == PointSource.USER)
@@ -98,7 +100,7 @@ def fill_predicted(markup: Markup, result: PrelabelResult) -> Edit:
         "source": (region, np.where(open_, int(PointSource.SUGGESTED), markup.source[rows])),
         "confidence": (region, np.where(open_, result.confidence, markup.confidence[rows])),
         "visibility": (region, np.where(open_, int(Visibility.VISIBLE), markup.visibility[rows])),
-        "review": (region, np.where(open_, False, markup.review[rows])),
+        "review": (region, np.where(open_, result.confidence < REVIEW_BELOW, markup.review[rows])),
     })
 
 

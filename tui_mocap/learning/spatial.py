@@ -188,39 +188,41 @@ def best_configuration(model: SpatialModel, candidates: list[np.ndarray], unary:
     >>> best_configuration(m, [np.array([[0.0, 0.0]]), np.array([[3.0, 0.0], [0.0, 10.0]])], [np.zeros(1), np.array([0.0, 1.0])])[0].tolist()
     [0, 1]
     """
-    best: tuple[float, np.ndarray] | None = None
-    for angle in np.arange(HEADING_STEPS) * 2 * np.pi / HEADING_STEPS:
-        picked, cost = _tree_dp(model, candidates, unary, rotation(np.array(-angle)))
-        if best is None or cost < best[0]:
-            best = (cost, picked)
-    return best[1], best[0]
-
-
-def _tree_dp(model: SpatialModel, candidates: list[np.ndarray], unary: list[np.ndarray], turn: np.ndarray
-             ) -> tuple[np.ndarray, float]:
+    turns = rotation(-np.arange(HEADING_STEPS) * 2 * np.pi / HEADING_STEPS)  # (headings, 2, 2)
     order = model.order()
-    message = [np.zeros(len(c)) for c in candidates]
+    message = [np.zeros((HEADING_STEPS, len(c))) for c in candidates]
     choice: list[np.ndarray | None] = [None] * len(candidates)
     for part in reversed(order):
         parent = model.parents[part]
         if parent < 0:
             continue
-        offset = (candidates[part][None] - candidates[parent][:, None]) @ turn.T - model.offset_mean[part]
-        bone = 0.5 * np.einsum("pci,ij,pcj->pc", offset, model.offset_precision[part], offset)
-        total = bone + (unary[part] + message[part])[None]
-        choice[part] = np.argmin(total, axis=1)
-        message[parent] = message[parent] + total.min(axis=1)
+        offset = candidates[part][None] - candidates[parent][:, None]  # (parent k, child k, 2)
+        bone = _bone_costs(turns, model.offset_mean[part], model.offset_precision[part], offset)
+        total = bone + (unary[part][None] + message[part])[:, None, :]
+        choice[part] = np.argmin(total, axis=2)  # (headings, parent k)
+        message[parent] = message[parent] + total.min(axis=2)
+    root = order[0]
+    totals = unary[root][None] + message[root]  # (headings, root k)
+    heading, best_root = np.unravel_index(int(np.argmin(totals)), totals.shape)
     picked = np.zeros(len(candidates), np.int64)
-    cost = 0.0
-    for part in order:
-        parent = model.parents[part]
-        if parent < 0:
-            total = unary[part] + message[part]
-            picked[part] = int(np.argmin(total))
-            cost += float(total[picked[part]])
-        else:
-            picked[part] = int(choice[part][picked[parent]])
-    return picked, cost
+    picked[root] = best_root
+    for part in order[1:]:
+        picked[part] = int(choice[part][heading, picked[model.parents[part]]])
+    return picked, float(totals[heading, best_root])
+
+
+def _bone_costs(turns: np.ndarray, mean: np.ndarray, precision: np.ndarray, offset: np.ndarray) -> np.ndarray:
+    """(headings, parent k, child k) half the Mahalanobis distance of each offset, turned
+    into the body's frame by each heading, from the mean: the quadratic form expanded so
+    that all headings are one matrix product over the offsets' monomials."""
+    quadratic = np.einsum("hji,jk,hkl->hil", turns, precision, turns)  # R^T P R
+    linear = np.einsum("hji,jk,k->hi", turns, precision, mean)  # R^T P mu
+    constant = float(mean @ precision @ mean)
+    ox, oy = offset[..., 0], offset[..., 1]
+    monomials = np.stack([ox * ox, ox * oy, oy * oy, ox, oy]).reshape(5, -1)
+    weights = np.stack([0.5 * quadratic[:, 0, 0], quadratic[:, 0, 1], 0.5 * quadratic[:, 1, 1],
+                        -linear[:, 0], -linear[:, 1]], axis=1)
+    return (weights @ monomials).reshape((len(turns),) + offset.shape[:2]) + 0.5 * constant
 
 
 def sides_corrected(model: SpatialModel, points: np.ndarray) -> np.ndarray:
