@@ -91,16 +91,22 @@ def fill_predicted(markup: Markup, result: PrelabelResult) -> Edit:
     """Store predictions as suggestions (one undo step): only where a joint has no point or
     a suggestion already; the user's points and accepted ones stay as they are. The least
     sure are flagged for review, so the timeline shows which frames to look at."""
-    rows = result.frames
-    open_ = ~markup.present[rows] | (markup.source[rows] == PointSource.SUGGESTED)
-    open_ &= ~(markup.source[rows] == PointSource.USER)
-    region = (rows, slice(None))
-    return array_edit(markup, f"pre-label {len(rows)} frames", {
-        "points": (region, np.where(open_[..., None], result.points, markup.points[rows])),
-        "source": (region, np.where(open_, int(PointSource.SUGGESTED), markup.source[rows])),
-        "confidence": (region, np.where(open_, result.confidence, markup.confidence[rows])),
-        "visibility": (region, np.where(open_, int(Visibility.VISIBLE), markup.visibility[rows])),
-        "review": (region, np.where(open_, result.confidence < REVIEW_BELOW, markup.review[rows])),
+    predicted = np.zeros(markup.frame_count, bool)
+    predicted[result.frames] = True
+    points = np.full_like(markup.points, np.nan)
+    points[result.frames] = result.points
+    confidence = np.zeros_like(markup.confidence)
+    confidence[result.frames] = result.confidence
+    open_ = predicted[:, None] & (~markup.present | (markup.source == PointSource.SUGGESTED))
+    open_ &= markup.source != PointSource.USER
+    # The whole mark-up as the edit's region: the history stores slices, not lists of rows.
+    region = (slice(None), slice(None))
+    return array_edit(markup, f"pre-label {len(result.frames)} frames", {
+        "points": (region, np.where(open_[..., None], points, markup.points)),
+        "source": (region, np.where(open_, int(PointSource.SUGGESTED), markup.source)),
+        "confidence": (region, np.where(open_, confidence, markup.confidence)),
+        "visibility": (region, np.where(open_, int(Visibility.VISIBLE), markup.visibility)),
+        "review": (region, np.where(open_, confidence < REVIEW_BELOW, markup.review)),
     })
 
 
