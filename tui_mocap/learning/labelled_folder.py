@@ -11,7 +11,7 @@ import cv2
 import numpy as np
 
 from ..formats.dlc_csv import Labels, format_dlc_csv, read_dlc_csv
-from .model import LearningError, PartModel, Progress, _quiet, least_sure, predict, train
+from .model import LearningError, PartModel, Progress, no_progress, least_sure, predict, train
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
 
@@ -44,7 +44,7 @@ def read_image(path: Path) -> np.ndarray:
     return image
 
 
-def prelabel_folder(csv_path: str | Path, images_dir: str | Path | None = None, progress: Progress = _quiet) -> FolderResult:
+def prelabel_folder(csv_path: str | Path, images_dir: str | Path | None = None, progress: Progress = no_progress) -> FolderResult:
     """Learn from ``csv_path``'s labelled rows and predict the others (and every image in
     ``images_dir`` the CSV does not name)."""
     csv_path = Path(csv_path)

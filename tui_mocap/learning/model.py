@@ -1,4 +1,4 @@
-"""The learner: correlation-filter part detectors trained on augmented labelled frames, the
+"""The learner: each part's labelled patches (and their mirror images) as its detector, the
 skeleton tree as the spatial model, and prediction with a confidence per point."""
 
 from __future__ import annotations
@@ -41,7 +41,7 @@ class Prediction:
     confidence: np.ndarray  # (parts,) 0 (a guess) to 1 (as sure as on the labelled frames)
 
 
-def _quiet(fraction: float, what: str) -> None:
+def no_progress(fraction: float, what: str) -> None:
     return None
 
 
@@ -73,7 +73,7 @@ def check_training_set(names: Sequence[str], points: np.ndarray, shapes: Sequenc
 
 
 def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray], points: np.ndarray,
-          progress: Progress = _quiet) -> PartModel:
+          progress: Progress = no_progress) -> PartModel:
     """Learn from ``images`` and their ``(frames, parts, 2)`` labels (NaN = not placed).
     ``parents`` is the skeleton's tree (None: joined by how rigidly the labels move)."""
     started = time.perf_counter()
@@ -92,15 +92,6 @@ def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.
     exemplars = build_exemplars(list(images), points, partners, size)
     progress(1.0, "learnt")
     return PartModel(names, exemplars, spatial, size, images[0].shape[:2], len(images), time.perf_counter() - started)
-
-
-def _values_at(maps: np.ndarray, points: np.ndarray) -> np.ndarray:
-    height, width = maps.shape[1:]
-    values = np.full(len(points), np.nan)
-    for part, (x, y) in enumerate(points):
-        if np.isfinite(x) and np.isfinite(y):
-            values[part] = maps[part, int(np.clip(round(y), 0, height - 1)), int(np.clip(round(x), 0, width - 1))]
-    return values
 
 
 def peak_candidates(response: np.ndarray, count: int = CANDIDATES) -> tuple[np.ndarray, np.ndarray]:

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..annotation.history import Edit, array_edit
 from ..annotation.markup import Markup, PointSource, Visibility
-from .model import LearningError, PartModel, Progress, _quiet, least_sure, predict, train
+from .model import LearningError, PartModel, Progress, no_progress, least_sure, predict, train
 
 ReadFrame = Callable[[int], np.ndarray | None]
 REVIEW_BELOW = 0.5  # predicted points less sure than this are flagged on the timeline
@@ -61,7 +61,7 @@ def plan_prelabel(markup: Markup, frames: Sequence[int] | None = None) -> Prelab
     return PrelabelPlan(names, markup.skeleton.parents, learn, predict_frames, points)
 
 
-def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress = _quiet) -> PrelabelResult:
+def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress = no_progress) -> PrelabelResult:
     """Learn and predict (it only reads; it may run off the UI thread). ``progress`` may
     raise :class:`PrelabelCancelled` to stop."""
     images = []

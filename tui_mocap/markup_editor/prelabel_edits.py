@@ -9,10 +9,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from ..learning.model import Progress, _quiet
+from ..learning.model import Progress, no_progress
 from ..learning.project_prelabel import (PrelabelPlan, PrelabelResult, fill_predicted, frames_to_label as ranked_frames,
                                          plan_prelabel as plan_markup_prelabel, run_prelabel)
-from ..playback import frame_label
 from .action_error import MarkupActionError
 
 if TYPE_CHECKING:
@@ -23,7 +22,7 @@ def plan_prelabel(session: MarkupSession, frames: Sequence[int] | None = None) -
     return plan_markup_prelabel(session.markup, frames)
 
 
-def compute_prelabel(session: MarkupSession, plan: PrelabelPlan, progress: Progress = _quiet) -> PrelabelResult:
+def compute_prelabel(session: MarkupSession, plan: PrelabelPlan, progress: Progress = no_progress) -> PrelabelResult:
     """Learn and predict; it only reads the session (frames read afresh), so it may run in a thread."""
     return run_prelabel(plan, session.images.read_fresh, progress)
 
@@ -42,6 +41,3 @@ def apply_prelabel(session: MarkupSession, result: PrelabelResult) -> str:
 def frames_to_label(session: MarkupSession, result: PrelabelResult, count: int) -> list[int]:
     return ranked_frames(result, count)
 
-
-def describe_next(session: MarkupSession, rows: Sequence[int]) -> str:
-    return ", ".join(frame_label(row, session.frame_count) for row in rows)
