@@ -142,7 +142,12 @@ def pair_directions(bones: np.ndarray, model: BodyModel) -> np.ndarray:
     >>> (pair_directions(np.array([bones]), model)[0] + 0.0).tolist()
     [[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
     """
-    each = normalise(model.lateral @ bones)
+    return turned_to_known_left(normalise(model.lateral @ bones), model)
+
+
+def turned_to_known_left(each: np.ndarray, model: BodyModel) -> np.ndarray:
+    """Unit pair directions ``(frames, pairs, 3)``, each pair whose left is not known turned
+    to agree with the first known one (see :func:`pair_directions`)."""
     if model.lateral_known is None or model.lateral_known.all():
         return each
     reference = each[:, int(np.argmax(model.lateral_known)) if model.lateral_known.any() else 0]

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .priors import (BodyModel, elevation_cost, estimate_elevation, facing, facing_known, hinge_cost, lateral_cost, left_axis,
-                     reference_distances, rigidity_cost, sagittal_cost, sagittal_lean, smoothness_pair_cost, world_up)
+from .priors import BodyModel, estimate_elevation, facing_known, sagittal_lean
+from .sign_terms import Axes, SignTerms
 
 HARD = 1e6  # the cost of contradicting a sign the user set
 MAX_SWEEPS = 6
@@ -71,118 +71,133 @@ def bone_vectors(bone_xy: np.ndarray, depths: np.ndarray) -> np.ndarray:
 
 
 class _Clip:
-    """The clip's fixed inputs and the cost of a set of signs per frame."""
+    """The clip's fixed inputs (:class:`.sign_terms.SignTerms`), the camera's elevation and
+    which moves are known to change nothing at the signs as they are."""
 
-    def __init__(self, bone_xy, magnitudes, model: BodyModel, weights: PriorWeights, fixed_depth):
+    def __init__(self, bone_xy, magnitudes, model: BodyModel, weights: PriorWeights, fixed_depth,
+                 reference: np.ndarray | None = None):
         self.bone_xy, self.magnitudes, self.model, self.weights = bone_xy, magnitudes, model, weights
-        self.fixed = np.isfinite(fixed_depth)
-        self.fixed_depth = np.where(self.fixed, fixed_depth, 0.0)
-        self.reference = reference_distances(bone_xy, magnitudes, model)
-        self.elevation = 0.0
-        self._term_cache: dict[tuple[int, ...], tuple[np.ndarray, np.ndarray, np.ndarray] | None] = {}
+        self.terms = SignTerms(bone_xy, magnitudes, model, weights, fixed_depth, reference)
+        self.fixed = self.terms.fixed_frames
+        self.settled: np.ndarray | None = None  # (moves,) bool, see _sweep
+
+    @property
+    def elevation(self) -> float:
+        return self.terms.elevation
+
+    @elevation.setter
+    def elevation(self, degrees: float) -> None:
+        if degrees != self.terms.elevation:
+            self.settled = None  # the facing and the elevation prior move with it
+        self.terms.elevation = degrees
 
     def depths(self, signs: np.ndarray) -> np.ndarray:
-        return np.where(self.fixed, self.fixed_depth, signs * self.magnitudes)
+        return self.terms.depths(signs)
 
-    def body_axes(self, signs: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-        """The body's left and facing ``(frames, 3)`` for these signs (None: no left and right)."""
-        if self.model.lateral.shape[0] == 0:
-            return None
-        bones = bone_vectors(self.bone_xy, self.depths(signs))
-        left = left_axis(bones, self.model)
-        return left, facing(bones, self.model, world_up(self.elevation), left)
+    def cost(self, signs: np.ndarray) -> np.ndarray:
+        """The priors per frame."""
+        return self.terms.cost(self.terms.signed(signs))
 
-    def cost(self, signs: np.ndarray, group: np.ndarray | None = None,
-             axes: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
-        """The priors per frame. With ``group``, only the terms that flipping those bones
-        changes (the rest is the same for either choice, so choosing between the two needs
-        only these); ``axes`` (:meth:`body_axes`) then saves working out the body's left
-        again when the group does not move it."""
-        bones = bone_vectors(self.bone_xy, self.depths(signs))
-        w, model = self.weights, self.model
-        terms = None if group is None else self._terms(group)
-        if terms is None:
-            rigid = hinges = sagittal = None
-            axes = self.body_axes(signs)
-        else:
-            rigid, hinges, sagittal = terms
-            axes = self.body_axes(signs) if axes is None else axes
-        total = w.rigidity * rigidity_cost(bones, model, self.reference, only=rigid)
-        if w.lateral and terms is None:
-            total = total + w.lateral * lateral_cost(bones, model)
-        left, forward = (None, np.zeros(bones.shape[:1] + (3,))) if axes is None else axes
-        if w.hinge:
-            total = total + w.hinge * hinge_cost(bones, model, forward, only=hinges)
-        if w.sagittal:
-            total = total + w.sagittal * sagittal_cost(bones, model, left=left, only=sagittal)
-        if w.elevation and self.elevation:
-            total = total + w.elevation * elevation_cost(bones, model, self.elevation)
-        return total
+    def unary(self, signed: np.ndarray, group: np.ndarray, axes: Axes | None, current: list[np.ndarray]) -> np.ndarray:
+        """``(2, frames)``: the cost of the signs as they are (0) and with ``group`` flipped (1),
+        counting only the terms the flip changes when it leaves the body's left alone;
+        ``current`` caches the whole cost of the signs for the moves that do not."""
+        terms = self.terms.group(group)
+        if terms is not None:
+            return self.terms.group_unary(signed, terms, axes)
+        if not current:
+            current.append(self.terms.cost(signed))
+        flipped = signed.copy()
+        flipped[group] *= self.terms.flip[group]
+        return np.stack([current[0], self.terms.cost(flipped)])
 
-    def _terms(self, group: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """The rigid pairs, hinges and sagittal bones that involve ``group``; None when the
-        group moves the body's left (then every term changes)."""
-        key = tuple(group.tolist())
-        if key not in self._term_cache:
-            model = self.model
-            inside = np.zeros(model.parents.shape[0], bool)
-            inside[group] = True
-            if model.lateral.shape[0] and np.any(model.lateral[:, inside] != 0):
-                self._term_cache[key] = None
-            else:
-                self._term_cache[key] = (np.flatnonzero(inside[model.rigid_pairs].any(axis=1)),
-                                         np.flatnonzero(inside[model.hinge_joints] | inside[model.hinge_children]),
-                                         np.flatnonzero(inside[model.sagittal]))
-        return self._term_cache[key]
+    def support(self, moves: list[np.ndarray]) -> np.ndarray:
+        """``(moves, joints)``: the bones whose signs each move's choice reads."""
+        support = np.ones((len(moves), self.terms.joints), bool)
+        for index, group in enumerate(moves):
+            terms = self.terms.group(group)
+            if terms is not None:
+                support[index] = terms.support
+        return support
 
 
-def _prefix_min_plus(steps: np.ndarray) -> np.ndarray:
-    """Running min-plus products ``steps[0] ... steps[t]`` of 2x2 matrices ``(frames, 2, 2)``
-    for every ``t``, in log2(frames) whole-array steps (the product is associative) instead
-    of a loop over frames; the four entries are kept apart because numpy's reductions over
-    an axis of two are slow."""
-    a, b, c, d = (steps[:, i, j].copy() for i in (0, 1) for j in (0, 1))
+def _prefix_min_plus(steps: np.ndarray) -> None:
+    """Running min-plus products ``steps[..., t] ... steps[..., 0]`` of 2x2 matrices
+    ``steps (..., 2, 2, frames)`` (in place) for every ``t``, in log2(frames) whole-array
+    steps (the product is associative) instead of a loop over frames."""
     shift = 1
-    while shift < a.shape[0]:
-        # [p q; r s] (x) [a b; c d] with the earlier product on the left
-        p, q, r, t = a[:-shift], b[:-shift], c[:-shift], d[:-shift]
-        x, y, z, w = a[shift:], b[shift:], c[shift:], d[shift:]
-        a[shift:], b[shift:], c[shift:], d[shift:] = (np.minimum(p + x, q + z), np.minimum(p + y, q + w),
-                                                      np.minimum(r + x, t + z), np.minimum(r + y, t + w))
+    while shift < steps.shape[-1]:
+        # (earlier (x) later)[i, j] = min over k of earlier[i, k] + later[k, j]
+        through = steps[..., :, :, None, :-shift] + steps[..., None, :, :, shift:]
+        steps[..., shift:] = np.minimum(through[..., :, 0, :, :], through[..., :, 1, :, :])
         shift *= 2
-    return np.stack([np.stack([a, b], -1), np.stack([c, d], -1)], -2)
+
+
+def _forward(unary: np.ndarray, pair: np.ndarray) -> np.ndarray:
+    """The cheapest cost of each state on each frame from the first frame on, ``(..., 2, frames)``
+    for ``unary (..., 2, frames)`` and ``pair (..., 2, 2, frames - 1)``."""
+    forward = np.empty(unary.shape)
+    forward[..., 0] = unary[..., 0]
+    if unary.shape[-1] > 1:
+        steps = pair + unary[..., None, :, 1:]  # step[t][i, j] = pair[t-1][i, j] + unary[t][j]
+        _prefix_min_plus(steps)
+        first = unary[..., :, :1, None]
+        forward[..., 1:] = np.minimum(first[..., 0, :, :] + steps[..., 0, :, :], first[..., 1, :, :] + steps[..., 1, :, :])
+    return forward
+
+
+def _backward(unary: np.ndarray, pair: np.ndarray) -> np.ndarray:
+    """The cheapest cost after each frame given its state, ``(..., 2, frames)``: suffix
+    products, i.e. the prefix products of the transposed steps in reverse order."""
+    backward = np.zeros(unary.shape)
+    if unary.shape[-1] > 1:
+        steps = np.swapaxes(pair + unary[..., None, :, 1:], -3, -2)[..., ::-1].copy()
+        _prefix_min_plus(steps)
+        backward[..., :-1] = np.minimum(steps[..., 0, :, :], steps[..., 1, :, :])[..., ::-1]
+    return backward
+
+
+def _backtrack(forward: np.ndarray, pair: np.ndarray) -> np.ndarray:
+    """The best states ``(..., frames)`` from the forward costs, without a loop over frames:
+    on each frame the best predecessor of either state is the same state for both (the
+    chain is known there whatever follows: an anchor), or keeps or swaps it, so each
+    frame's state is the next anchor's, swapped once per swap in between. Ties go to
+    state 0, as a loop would."""
+    f0, f1 = forward[..., 0, :], forward[..., 1, :]
+    frames = f0.shape[-1]
+    from_zero = f1[..., :-1] + pair[..., 1, 0, :] < f0[..., :-1] + pair[..., 0, 0, :]  # the state before a 0
+    from_one = f1[..., :-1] + pair[..., 1, 1, :] < f0[..., :-1] + pair[..., 0, 1, :]
+    last = f0[..., -1:] > f1[..., -1:]
+    value = np.concatenate([from_zero, last], axis=-1)
+    ahead = np.concatenate([np.where(from_zero == from_one, np.arange(frames - 1), frames - 1),
+                            np.full(last.shape, frames - 1)], axis=-1)
+    next_anchor = np.minimum.accumulate(ahead[..., ::-1], axis=-1)[..., ::-1]
+    swaps = from_zero & ~from_one
+    swaps_after = np.zeros(value.shape, np.int64)  # swaps on this frame and later ones
+    swaps_after[..., :-1] = np.cumsum(swaps[..., ::-1], axis=-1)[..., ::-1]
+    parity = (swaps_after - np.take_along_axis(swaps_after, next_anchor, axis=-1)) & 1
+    return (np.take_along_axis(value, next_anchor, axis=-1) ^ parity.astype(bool)).astype(np.int8)
+
+
+def best_states(unary: np.ndarray, pair: np.ndarray) -> np.ndarray:
+    """The cheapest state sequences ``(..., frames)`` for ``unary (..., 2, frames)`` and
+    ``pair (..., 2, 2, frames - 1)`` (:func:`viterbi_two_states` without the marginals)."""
+    return _backtrack(_forward(unary, pair), pair)
 
 
 def viterbi_two_states(unary: np.ndarray, pair: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Best state sequence ``(frames,)`` for costs ``unary (frames, 2)`` and
-    ``pair (frames - 1, 2, 2)`` [from, to], and each frame's min-marginal costs ``(frames, 2)``.
+    ``pair (frames - 1, 2, 2)`` [from, to], and each frame's min-marginal costs ``(frames, 2)``;
+    leading axes are separate chains, solved at once.
 
     >>> states, marginals = viterbi_two_states(np.array([[0, 5.0], [1.0, 0], [0, 5.0]]), np.array([[[0, 2.0], [2.0, 0]]] * 2))
     >>> states.tolist(), marginals[1].tolist()
     ([0, 0, 0], [1.0, 4.0])
     """
-    unary = np.asarray(unary, np.float64)
-    pair = np.asarray(pair, np.float64)
-    frames = unary.shape[0]
-    forward = np.empty((frames, 2))
-    backward = np.zeros((frames, 2))
-    forward[0] = unary[0]
-    if frames > 1:
-        # forward[t] = forward[0] (x) step[1] (x) ... (x) step[t], step[t][i, j] = pair[t-1][i, j] + unary[t][j]
-        steps = pair + unary[1:, None, :]
-        running = _prefix_min_plus(steps)
-        forward[1:] = np.minimum(unary[0][0] + running[:, 0], unary[0][1] + running[:, 1])
-        # backward[t] = step[t+1] (x) ... (x) step[frames-1] (x) 0: suffix products, i.e. the
-        # prefix products of the transposed steps in reverse order.
-        suffix = _prefix_min_plus(np.swapaxes(steps[::-1], 1, 2))
-        backward[:-1] = np.minimum(suffix[:, 0], suffix[:, 1])[::-1]
-        # Where each state on frame t came from; ties go to state 0, as a loop would.
-        came_from = (forward[:-1, 1, None] + pair[:, 1] < forward[:-1, 0, None] + pair[:, 0]).astype(int).tolist()
-    states = [0] * frames
-    states[-1] = 0 if forward[-1, 0] <= forward[-1, 1] else 1
-    for t in range(frames - 1, 0, -1):
-        states[t - 1] = came_from[t - 1][states[t]]
-    return np.array(states, np.int8), forward + backward
+    unary = np.moveaxis(np.asarray(unary, np.float64), -1, -2)
+    pair = np.moveaxis(np.asarray(pair, np.float64), -3, -1)
+    forward = _forward(unary, pair)
+    return _backtrack(forward, pair), np.moveaxis(forward + _backward(unary, pair), -2, -1)
 
 
 def _moves(parents: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
@@ -214,37 +229,50 @@ def _moves(parents: np.ndarray, free: np.ndarray) -> list[np.ndarray]:
 
 
 def _sweep(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: np.ndarray, lengths: np.ndarray) -> bool:
+    """One pass over the moves, each choosing its best keep/flip sequence given the others.
+    A move that changed nothing stays settled until a move that changes the signs it reads
+    (its support) runs: choosing again would give the same answer, so it is skipped."""
     changed = False
-    axes = clip.body_axes(signs)
-    for group in moves:
-        flipped = signs.copy()
-        flipped[:, group] *= -1
-        unary = np.stack([clip.cost(signs, group, axes), clip.cost(flipped, group, axes)], axis=-1)
+    if clip.settled is None:
+        clip.settled = np.zeros(len(moves), bool)
+    support = clip.support(moves)
+    signed = clip.terms.signed(signs)
+    axes, current = clip.terms.axes(signed), []
+    for index, group in enumerate(moves):
+        if clip.settled[index]:
+            continue
+        unary = clip.unary(signed, group, axes, current)
+        kept = signs[:, group]
         pinned = user_signs[:, group]
-        unary[:, 0] += HARD * np.any((pinned != 0) & (pinned != signs[:, group]), axis=1)
-        unary[:, 1] += HARD * np.any((pinned != 0) & (pinned != flipped[:, group]), axis=1)
-        pair = clip.weights.smoothness * smoothness_pair_cost(clip.depths(signs)[:, group], lengths[group])
-        states, _ = viterbi_two_states(unary, pair)
-        if states.any():
-            signs[states == 1] = np.where(np.isin(np.arange(signs.shape[1]), group), -signs[states == 1], signs[states == 1])
-            axes = clip.body_axes(signs)
-            changed = True
+        unary[0] += HARD * np.any((pinned != 0) & (pinned != kept), axis=1)
+        unary[1] += HARD * np.any((pinned != 0) & (pinned != -kept), axis=1)
+        moved = best_states(unary, clip.terms.pair_cost(signed, group)) == 1
+        if not moved.any():
+            clip.settled[index] = True
+            continue
+        signs[np.ix_(moved, group)] = -kept[moved]
+        signed = clip.terms.signed(signs)
+        axes, current = clip.terms.axes(signed), []
+        clip.settled &= ~support[:, group].any(axis=1)
+        changed = True
     return changed
 
 
 def _margins(clip: _Clip, signs: np.ndarray, free: np.ndarray, user_signs: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Each free bone's extra cost of its other sign on each frame, every bone's chain solved at once."""
     margin = np.full(signs.shape, np.inf)
-    axes = clip.body_axes(signs)
-    for joint in np.flatnonzero(free):
-        flipped = signs.copy()
-        flipped[:, joint] *= -1
-        group = np.array([joint])
-        unary = np.stack([clip.cost(signs, group, axes), clip.cost(flipped, group, axes)], axis=-1)
-        pinned = user_signs[:, joint] != 0
-        unary[pinned, 1] += HARD
-        pair = clip.weights.smoothness * smoothness_pair_cost(clip.depths(signs)[:, [joint]], lengths[[joint]])
-        _, marginals = viterbi_two_states(unary, pair)
-        margin[:, joint] = np.where(pinned, np.inf, marginals[:, 1] - marginals[:, 0])
+    joints = np.flatnonzero(free)
+    if joints.size == 0:
+        return margin
+    signed = clip.terms.signed(signs)
+    axes, current = clip.terms.axes(signed), []
+    unary = np.stack([clip.unary(signed, np.array([joint]), axes, current) for joint in joints])
+    pinned = user_signs[:, joints].T != 0  # (bones, frames)
+    unary[:, 1] += HARD * pinned
+    pair = np.stack([clip.terms.pair_cost(signed, np.array([joint])) for joint in joints])
+    forward = _forward(unary, pair)
+    marginals = forward + _backward(unary, pair)
+    margin[:, joints] = np.where(pinned, np.inf, marginals[:, 1] - marginals[:, 0]).T
     return margin
 
 
@@ -315,13 +343,14 @@ def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, u
     user_signs = np.zeros((frames, joints), np.int8) if user_signs is None else np.asarray(user_signs, np.int8)
     fixed_depth = np.full((frames, joints), np.nan) if fixed_depth is None else np.asarray(fixed_depth, np.float64)
     clip = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
+    reference = clip.terms.reference  # the sibling distances need no signs: worked out once
     is_bone = parents >= 0
     free = is_bone & ~clip.fixed.all(axis=0)
     moves = _moves(parents, free)
     lengths = model.lengths
     best = None
     for first in STARTS if start is None else (np.asarray(start, np.int8),):
-        trial = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
+        trial = _Clip(bone_xy, magnitudes, model, weights, fixed_depth, reference)
         signs = np.where(user_signs != 0, user_signs, first).astype(np.int8)
         signs[:, ~is_bone] = 0
         method, sweeps = _descend(trial, signs, moves, user_signs, lengths, elevation_degrees)
@@ -335,7 +364,7 @@ def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, u
         lean = np.clip(sagittal_lean(bone_vectors(bone_xy, clip.depths(signs)), model), -LEAN_LIMIT, LEAN_LIMIT)
         model = dataclasses.replace(model, sagittal_offset=lean)
         elevation = clip.elevation
-        clip = _Clip(bone_xy, magnitudes, model, weights, fixed_depth)
+        clip = _Clip(bone_xy, magnitudes, model, weights, fixed_depth, reference)
         _, more = _descend(clip, signs, moves, user_signs, lengths, elevation)
         sweeps += more
     if not facing_known(model) and not user_signs.any() and not clip.fixed.any():
