@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
+from scipy.linalg.lapack import dtbtrs
 
 from .camera_model import CameraModel
 from .lengths import LengthGroups
@@ -146,6 +147,9 @@ class _Problem:
         self.extra = int(free_scale) + self.groups.count
         self.unit_pixels = unit_pixels  # pixels per unit of the positions
         self.sign_terms: list[_SignTerm] = []
+        self.bone_offsets = self.bones - self.bone_parents  # each bone's diagonal in the band: parents come first
+        rank = np.array([np.count_nonzero(self.bone_parents[:slot] == parent) for slot, parent in enumerate(self.bone_parents)], int)
+        self.parent_rounds = [np.flatnonzero(rank == r) for r in range(int(rank.max(initial=-1)) + 1)]
         self.typed = self.typed_given = None
         self.prior_count = 0.0  # bone-frames whose direction prior acts on the scale
         self.group_prior_count = np.zeros(self.groups.count)  # ... on each fitted length
@@ -254,91 +258,87 @@ class _Problem:
         return 0.0, -self.prior_count / max(float(np.mean(depth)), 1e-12) / depth.size
 
     def normal_equations(self, depth, extra, scale):
-        """Banded ``JᵀJ`` of the depths (lower form), the dense coupling blocks and ``Jᵀr``."""
+        """Banded ``JᵀJ`` of the depths (lower form), the dense coupling blocks and ``Jᵀr``.
+        Ordered frame by frame, a bone's terms land on fixed diagonals of the band (its two
+        joints lie ``child - parent`` apart in every frame) and an acceleration's on the
+        diagonals ``0, joints, 2 joints``, so each kind of term is added along whole diagonals."""
         frames, joints = self.frames, self.joints
         n = frames * joints
-        bandwidth = 2 * joints
-        size = (bandwidth + 1) * n
-        band_index, band_value, grad_index, grad_value = [], [], [], []
+        band = np.zeros((2 * joints + 1, frames, joints))
+        gradient = np.zeros((frames, joints))
+        coupling = np.zeros((frames, joints, self.extra))
+        dense = np.zeros((self.extra, self.extra))
+        extra_gradient = np.zeros(self.extra)
         p = self.positions(depth)
         bone, accel = self.residuals(depth, extra, scale)
         vectors = p[:, self.bones] - p[:, self.bone_parents]
         unit = vectors / np.maximum(np.linalg.norm(vectors, axis=-1, keepdims=True), 1e-12)
-        frame_start = (np.arange(frames) * joints)[:, None]
-        child = frame_start + self.bones[None, :]
-        parent = frame_start + self.bone_parents[None, :]
-        low, high = np.minimum(child, parent), np.maximum(child, parent)
-        coupling = np.zeros((n, self.extra))
-        dense = np.zeros((self.extra, self.extra))
-        extra_gradient = np.zeros(self.extra)
 
         def add_pair_terms(residual, jc, jp, columns):
             """Residuals ``(frames, bones)`` that each depend on one bone's two joints (and
-            linearly on the extra unknowns, ``columns`` their derivatives)."""
-            band_index.extend([child.ravel(), parent.ravel(), ((high - low) * n + low).ravel()])
-            band_value.extend([(jc * jc).ravel(), (jp * jp).ravel(), (jc * jp).ravel()])
-            grad_index.extend([child.ravel(), parent.ravel()])
-            grad_value.extend([(jc * residual).ravel(), (jp * residual).ravel()])
-            for k, column in enumerate(columns):
-                if column is None:
-                    continue
-                coupling[:, k] += (np.bincount(child.ravel(), (jc * column).ravel(), n)
-                                   + np.bincount(parent.ravel(), (jp * column).ravel(), n))
-                extra_gradient[k] += np.sum(column * residual)
-                for m, other in enumerate(columns):
-                    if other is not None:
-                        dense[k, m] += np.sum(column * other)
+            linearly on the extra unknowns: ``columns (frames, bones, extra)``, their derivatives, or None)."""
+            self._add_to_joints(band[0], jc * jc, jp * jp)
+            band[self.bone_offsets, :, self.bone_parents] += (jc * jp).T
+            self._add_to_joints(gradient, jc * residual, jp * residual)
+            if columns is not None:
+                self._add_to_joints(coupling, jc[..., None] * columns, jp[..., None] * columns)
+                flat = columns.reshape(-1, self.extra)
+                extra_gradient[:] += flat.T @ residual.ravel()
+                dense[:] += flat.T @ flat
 
         # Iteratively reweighted: a residual past HUBER_K counts linearly (see huber).
         root_weight = np.sqrt(np.minimum(1.0, HUBER_K / np.maximum(np.abs(bone), 1e-12)))
         jc = np.sum(unit * self.direction[:, self.bones], axis=-1) / self.length_sigma * root_weight
         jp = -np.sum(unit * self.direction[:, self.bone_parents], axis=-1) / self.length_sigma * root_weight
         # Each extra unknown enters the bone residuals linearly: d r / d extra = -length / sigma.
-        columns = []
+        columns = np.zeros(bone.shape + (self.extra,))
         if self.free_scale:
-            columns.append(np.broadcast_to(-self.known_lengths / self.length_sigma, bone.shape) * root_weight)
+            columns[..., 0] = -self.known_lengths / self.length_sigma * root_weight
+        offset = int(self.free_scale)
         for group in range(self.groups.count):
-            column = np.zeros(bone.shape)
             slots = self.groups.slot == group
-            column[:, slots] = -1.0 / self.length_sigma[slots]
-            columns.append(column * root_weight)
-        add_pair_terms(bone * root_weight, jc, jp, columns)
+            columns[:, slots, offset + group] = -1.0 / self.length_sigma[slots] * root_weight[:, slots]
+        add_pair_terms(bone * root_weight, jc, jp, columns if self.extra else None)
 
         dz_child = self.direction[:, self.bones, 2]
         dz_parent = -self.direction[:, self.bone_parents, 2]
         residuals = self.depth_residuals(depth, extra, scale)
         for sign, residual in zip(self.sign_terms, residuals):
             active = (residual < 0) * sign.target / sign.sigma
-            add_pair_terms(residual, active * dz_child, active * dz_parent, [None] * self.extra)
+            add_pair_terms(residual, active * dz_child, active * dz_parent, None)
         if self.typed is not None:
             weight = np.where(self.typed_given, self.unit_pixels / TYPED_SIGMA_PIXELS, 0.0)
-            typed_columns = [None] * self.extra
+            typed_columns = None
             if self.free_scale:
-                typed_columns[0] = -np.where(self.typed_given, self.typed, 0.0) * weight
+                typed_columns = np.zeros(weight.shape + (self.extra,))
+                typed_columns[..., 0] = -np.where(self.typed_given, self.typed, 0.0) * weight
             add_pair_terms(residuals[len(self.sign_terms)], weight * dz_child, weight * dz_parent, typed_columns)
 
         if frames >= 3:
             weight = 1.0 / self.accel_sigma  # (joints,)
             coefficients = (1.0, -2.0, 1.0)
-            index = (np.arange(frames - 2)[:, None] * joints + np.arange(joints)[None, :])
             d = [self.direction[s : s + frames - 2] * weight[None, :, None] for s in range(3)]
             for a in range(3):
                 for b in range(a, 3):
-                    value = coefficients[a] * coefficients[b] * np.sum(d[a] * d[b], axis=-1)
-                    band_index.append(((b - a) * joints * n + index + a * joints).ravel())
-                    band_value.append(value.ravel())
+                    band[(b - a) * joints, a : a + frames - 2] += coefficients[a] * coefficients[b] * np.sum(d[a] * d[b], axis=-1)
             for s in range(3):
-                grad_index.append((index + s * joints).ravel())
-                grad_value.append((coefficients[s] * np.sum(d[s] * accel, axis=-1)).ravel())
-        # bincount gives integers when it has no weights at all (a lone root, under 3 frames).
-        band = np.bincount(np.concatenate(band_index), np.concatenate(band_value), size).astype(np.float64).reshape(bandwidth + 1, n)
-        gradient = np.bincount(np.concatenate(grad_index), np.concatenate(grad_value), n).astype(np.float64)
+                gradient[s : s + frames - 2] += coefficients[s] * np.sum(d[s] * accel, axis=-1)
+        band = band.reshape(-1, n)
+        gradient = gradient.reshape(n)
         scale_part, depth_part = self.prior_gradient(depth, extra)
         if self.free_scale:
             extra_gradient[0] += scale_part
         self._add_length_priors(extra, scale, dense, extra_gradient)
         gradient += depth_part
-        return band, gradient, coupling, dense, extra_gradient
+        return band, gradient, coupling.reshape(n, self.extra), dense, extra_gradient
+
+    def _add_to_joints(self, target, at_child, at_parent) -> None:
+        """Add per-bone values ``(frames, bones, ...)`` to their child and parent joints'
+        entries of ``target (frames, joints, ...)``; siblings share a parent, so the parents
+        are added in rounds of distinct ones."""
+        target[:, self.bones] += at_child
+        for chosen in self.parent_rounds:
+            target[:, self.bone_parents[chosen]] += at_parent[:, chosen]
 
     def _add_length_priors(self, extra, scale, dense, extra_gradient) -> None:
         """The fitted lengths' pull towards the scale times their first estimate, and the
@@ -358,17 +358,22 @@ class _Problem:
 
     def step(self, depth, extra, scale, damping):
         band, gradient, coupling, dense, extra_gradient = self.normal_equations(depth, extra, scale)
-        band = band.copy()
         band[0] += damping * np.maximum(band[0], 1e-9)
-        factor = cholesky_banded(band, lower=True)
+        factor = cholesky_banded(band, overwrite_ab=True, lower=True, check_finite=False)
         if self.extra == 0:
-            return -cho_solve_banded((factor, True), gradient), np.zeros(0)
-        solved = cho_solve_banded((factor, True), np.column_stack([gradient, coupling]))
-        a_inv_g, a_inv_c = solved[:, 0], solved[:, 1:]
+            return -cho_solve_banded((factor, True), gradient, overwrite_b=True, check_finite=False), np.zeros(0)
+        # With A = L Lᵀ, the Schur complement D - Cᵀ A⁻¹ C is D - (L⁻¹ C)ᵀ (L⁻¹ C): the coupling
+        # columns need only the forward half of the solve, the depths' step one back solve.
+        half, info = dtbtrs(factor, np.column_stack([gradient, coupling]), uplo="L")
+        if info:
+            raise LinAlgError("the banded factor is singular")
+        half_g, half_c = half[:, 0], half[:, 1:]
         dense = dense + damping * np.diag(np.maximum(np.diag(dense), 1e-9))
-        schur = dense - coupling.T @ a_inv_c
-        extra_step = np.linalg.solve(schur, -(extra_gradient - coupling.T @ a_inv_g))
-        return -(a_inv_g + a_inv_c @ extra_step), extra_step
+        extra_step = np.linalg.solve(dense - half_c.T @ half_c, -(extra_gradient - half_c.T @ half_g))
+        depth_step, info = dtbtrs(factor, (half_g + half_c @ extra_step)[:, None], uplo="L", trans="T", overwrite_b=True)
+        if info:
+            raise LinAlgError("the banded factor is singular")
+        return -depth_step[:, 0], extra_step
 
 
 def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations):
