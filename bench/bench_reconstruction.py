@@ -18,11 +18,29 @@ signs again with its scale, the refinement again).
 Accuracy, for context: median bone-direction error at 1 px noise with the robust scale,
 the true scale and the literal ``max(d / l)`` scale; tracking error between keyframes 20
 frames apart against linear interpolation of the two keyframes.
+
+    python bench/bench_reconstruction.py --labels [--baseline CHECKOUT] [--long] [--long-baseline]
+
+Label files at video length, through the CLI (``convert labels.csv --skeleton S.json
+--smoothing 3``, each run a fresh process): real captures projected to 2D as
+bench_depth.py projects them (azimuth 45 degrees, level, subject ~400 px, 1 px noise) and
+written with the project's DeepLabCut writer. LAFAN1 ground2_subject2 (30 fps) at 17
+points for 1,387 and 5,550 frames (1x and 4x) and at its 22 joints, and Mixamo's walk in a
+circle (60 fps) at 60 points. Figures per case: CPU time per joint-frame of the whole
+command (imports, reading, writing included), of the sign solve and the refinement alone,
+and peak memory; with ``--baseline`` the same for another checkout (e.g. ``git worktree add
+/tmp/before main``), run alternately in the same session, and the ratios. ``--long``:
+54,000 frames x 20 points (the LAFAN1 clip played forwards and backwards) for linearity
+and memory; ``--long-baseline`` runs the baseline there too (several minutes).
 """
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -143,7 +161,116 @@ def bench_accuracy() -> None:
         print(f"  tracking, {label:32s} median {np.median(error):6.2f} px  95th {np.percentile(error, 95):6.2f} px")
 
 
+ROOT = Path(__file__).resolve().parent.parent
+CORPUS = ROOT.parent / "shared" / "corpus"
+LAFAN_CLIP = "bvh/human/lafan1/ground2_subject2.bvh"
+MIXAMO_CLIP = "bvh/human/mixamo/Walk-In-Circle.bvh"
+LONG_FRAMES = 54_000
+
+# Run in a fresh interpreter on the checkout given by PYTHONPATH: the command's own CPU time,
+# peak memory and the time inside the sign solve and the refinement, as JSON on the last line.
+CHILD = """
+import json, resource, sys, time
+from tui_mocap.reconstruction import pipeline
+spent = {"signs": 0.0, "refine": 0.0}
+def timed(name, function):
+    def call(*args, **kwargs):
+        start = time.process_time()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            spent[name] += time.process_time() - start
+    return call
+pipeline.solve_signs = timed("signs", pipeline.solve_signs)
+pipeline.refine_clip = timed("refine", pipeline.refine_clip)
+from tui_mocap.cli import main
+code = main(sys.argv[1:])
+usage = resource.getrusage(resource.RUSAGE_SELF)
+print(json.dumps({"code": code, "cpu": usage.ru_utime + usage.ru_stime, "peak_mb": usage.ru_maxrss / 1024, **spent}))
+"""
+
+
+def write_label_file(folder: Path, name: str, clip: str, keep: list[str] | None, frames: int | None,
+                     ping_pong: bool = False) -> tuple[Path, Path, int, int]:
+    """A DeepLabCut CSV of ``clip`` projected as bench_depth.py does, 1 px of noise, and its
+    skeleton; ``keep`` None: every joint (no end sites); ``frames`` past the clip's end with
+    ``ping_pong``: played forwards and backwards. Returns the paths, frames and points."""
+    import tui_mocap
+    from bench_depth import HUMAN_BENDS, IMAGE
+    from tui_mocap.annotation.skeleton_json import write_skeleton
+    from tui_mocap.formats.dlc_csv import format_dlc_csv
+    from tui_mocap.reconstruction.camera_model import CameraModel
+    from tui_mocap.synthetic.camera_view import camera_view, marked_definition
+
+    motion = tui_mocap.load(CORPUS / clip)
+    keep = [joint.name for joint in motion.skeleton.joints] if keep is None else keep
+    bends = {name: bend for name, bend in HUMAN_BENDS.items() if name in keep}
+    bends.update({f"mixamorig7:{name}": bend for name, bend in HUMAN_BENDS.items() if f"mixamorig7:{name}" in keep})
+    definition, world = marked_definition(motion, keep, bends)
+    if ping_pong and frames and frames > world.shape[0]:
+        cycle = np.concatenate([world, world[::-1]])
+        world = np.concatenate([cycle] * (frames // cycle.shape[0] + 1))
+    world = world[:frames]
+    view = camera_view(definition, world, 45.0, 0.0, CameraModel(), subject_pixels=400.0, image_size=IMAGE)
+    points = view.points + np.random.default_rng(0).normal(0, 1.0, view.points.shape)
+    labels, skeleton = folder / f"{name}.csv", folder / f"{name}.json"
+    labels.write_text(format_dlc_csv(definition.names, points, np.ones(points.shape[:2]), [str(i) for i in range(len(points))]))
+    write_skeleton(definition, skeleton)
+    return labels, skeleton, points.shape[0], points.shape[1]
+
+
+def run_convert(checkout: Path, labels: Path, skeleton: Path, output: Path) -> dict:
+    environment = dict(os.environ, PYTHONPATH=str(checkout))
+    command = [sys.executable, "-c", CHILD, "convert", str(labels), "--skeleton", str(skeleton), "--smoothing", "3",
+               "-o", str(output), "--force"]
+    done = subprocess.run(command, env=environment, capture_output=True, text=True, cwd=checkout)
+    if done.returncode != 0:
+        raise RuntimeError(f"convert on {checkout} failed: {done.stderr[-2000:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def bench_labels(baseline: Path | None, long: bool, long_baseline: bool) -> None:
+    from bench_depth import LAFAN
+
+    twenty = LAFAN + ["Spine", "LeftShoulder", "RightShoulder"]
+    with tempfile.TemporaryDirectory() as scratch:
+        folder = Path(scratch)
+        mixamo = [name for name in __import__("tui_mocap").load(CORPUS / MIXAMO_CLIP).skeleton.point_names][:60]
+        cases = [("LAFAN1 1x", LAFAN_CLIP, LAFAN, 1387, False), ("LAFAN1 4x", LAFAN_CLIP, LAFAN, 5550, False),
+                 ("LAFAN1 22 joints", LAFAN_CLIP, None, 1387, False), ("Mixamo 60 points", MIXAMO_CLIP, mixamo, None, False)]
+        if long:
+            cases.append(("LAFAN1 long", LAFAN_CLIP, twenty, LONG_FRAMES, True))
+        print("convert labels.csv --smoothing 3 (LAFAN1 / Mixamo projected, 1 px), CPU time per joint-frame:")
+        print(f"  {'case':18s} {'frames':>6s} {'pts':>4s} {'tree':8s} {'command':>9s} {'signs':>8s} {'refine':>8s} "
+              f"{'s+r':>8s} {'peak':>8s}")
+        for label, clip, keep, frames, ping_pong in cases:
+            labels, skeleton, count, points = write_label_file(folder, label.replace(" ", "_"), clip, keep, frames, ping_pong)
+            trees = [("this", ROOT)]
+            if baseline is not None and (frames != LONG_FRAMES or long_baseline):
+                trees.append(("baseline", baseline))
+            figures = {}
+            for name, tree in trees:
+                run = run_convert(tree, labels, skeleton, folder / f"{label}-{name}.bvh")
+                figures[name] = run
+                per = 1e6 / (count * points)
+                print(f"  {label:18s} {count:6d} {points:4d} {name:8s} {run['cpu'] * per:7.1f}us {run['signs'] * per:6.1f}us "
+                      f"{run['refine'] * per:6.1f}us {(run['signs'] + run['refine']) * per:6.1f}us {run['peak_mb']:6.0f}MB")
+            if len(figures) == 2:
+                this, base = figures["this"], figures["baseline"]
+                print(f"  {'':18s} {'':6s} {'':4s} {'ratio':8s} {base['cpu'] / this['cpu']:8.1f}x {base['signs'] / this['signs']:7.1f}x "
+                      f"{base['refine'] / this['refine']:7.1f}x {(base['signs'] + base['refine']) / (this['signs'] + this['refine']):7.1f}x")
+
+
+def option_value(argv: list[str], name: str) -> str | None:
+    return argv[argv.index(name) + 1] if name in argv else None
+
+
 if __name__ == "__main__":
-    bench_tracking()
-    bench_reconstruction()
-    bench_accuracy()
+    if "--labels" in sys.argv:
+        sys.path.insert(0, str(ROOT / "bench"))
+        given = option_value(sys.argv, "--baseline")
+        bench_labels(Path(given).resolve() if given else None, "--long" in sys.argv, "--long-baseline" in sys.argv)
+    else:
+        bench_tracking()
+        bench_reconstruction()
+        bench_accuracy()

@@ -148,8 +148,16 @@ class _Problem:
         self.unit_pixels = unit_pixels  # pixels per unit of the positions
         self.sign_terms: list[_SignTerm] = []
         self.bone_offsets = self.bones - self.bone_parents  # each bone's diagonal in the band: parents come first
-        rank = np.array([np.count_nonzero(self.bone_parents[:slot] == parent) for slot, parent in enumerate(self.bone_parents)], int)
-        self.parent_rounds = [np.flatnonzero(rank == r) for r in range(int(rank.max(initial=-1)) + 1)]
+        self.at_child = (self.bones[:, None] == np.arange(self.joints)).astype(np.float64)  # (bones, joints)
+        self.at_parent = (self.bone_parents[:, None] == np.arange(self.joints)).astype(np.float64)
+        # d (bone residual) / d (extra unknown) is -length / sigma: the scale's column holds
+        # the known relative lengths, each fitted length's the bones that share it.
+        self.bone_extra = np.zeros((self.bones.size, self.extra))
+        if free_scale:
+            self.bone_extra[:, 0] = -self.known_lengths / self.length_sigma
+        for group in range(self.groups.count):
+            slots = self.groups.slot == group
+            self.bone_extra[slots, int(free_scale) + group] = -1.0 / self.length_sigma[slots]
         self.typed = self.typed_given = None
         self.prior_count = 0.0  # bone-frames whose direction prior acts on the scale
         self.group_prior_count = np.zeros(self.groups.count)  # ... on each fitted length
@@ -274,45 +282,41 @@ class _Problem:
         vectors = p[:, self.bones] - p[:, self.bone_parents]
         unit = vectors / np.maximum(np.linalg.norm(vectors, axis=-1, keepdims=True), 1e-12)
 
-        def add_pair_terms(residual, jc, jp, columns):
-            """Residuals ``(frames, bones)`` that each depend on one bone's two joints (and
-            linearly on the extra unknowns: ``columns (frames, bones, extra)``, their derivatives, or None)."""
-            self._add_to_joints(band[0], jc * jc, jp * jp)
+        def add_pair_terms(residual, jc, jp, extra_terms=None):
+            """Residuals ``(frames, bones)`` that each depend on one bone's two joints, and on the
+            extra unknowns through ``extra_terms``: a weight ``(frames, bones)`` and the
+            derivatives ``(bones, extra)`` it multiplies."""
+            band[0] += (jc * jc) @ self.at_child + (jp * jp) @ self.at_parent
             band[self.bone_offsets, :, self.bone_parents] += (jc * jp).T
-            self._add_to_joints(gradient, jc * residual, jp * residual)
-            if columns is not None:
-                self._add_to_joints(coupling, jc[..., None] * columns, jp[..., None] * columns)
-                flat = columns.reshape(-1, self.extra)
-                extra_gradient[:] += flat.T @ residual.ravel()
-                dense[:] += flat.T @ flat
+            gradient[:] += (jc * residual) @ self.at_child + (jp * residual) @ self.at_parent
+            if extra_terms is not None:
+                weight, derivatives = extra_terms
+                spread = np.concatenate([self.at_child[:, :, None] * derivatives[:, None, :],
+                                         self.at_parent[:, :, None] * derivatives[:, None, :]]).reshape(2 * self.bones.size, self.joints * self.extra)
+                coupling[:] += (np.concatenate([jc * weight, jp * weight], axis=1) @ spread).reshape(coupling.shape)
+                extra_gradient[:] += derivatives.T @ (weight * residual).sum(axis=0)
+                dense[:] += derivatives.T @ ((weight * weight).sum(axis=0)[:, None] * derivatives)
 
         # Iteratively reweighted: a residual past HUBER_K counts linearly (see huber).
         root_weight = np.sqrt(np.minimum(1.0, HUBER_K / np.maximum(np.abs(bone), 1e-12)))
         jc = np.sum(unit * self.direction[:, self.bones], axis=-1) / self.length_sigma * root_weight
         jp = -np.sum(unit * self.direction[:, self.bone_parents], axis=-1) / self.length_sigma * root_weight
-        # Each extra unknown enters the bone residuals linearly: d r / d extra = -length / sigma.
-        columns = np.zeros(bone.shape + (self.extra,))
-        if self.free_scale:
-            columns[..., 0] = -self.known_lengths / self.length_sigma * root_weight
-        offset = int(self.free_scale)
-        for group in range(self.groups.count):
-            slots = self.groups.slot == group
-            columns[:, slots, offset + group] = -1.0 / self.length_sigma[slots] * root_weight[:, slots]
-        add_pair_terms(bone * root_weight, jc, jp, columns if self.extra else None)
+        add_pair_terms(bone * root_weight, jc, jp, (root_weight, self.bone_extra) if self.extra else None)
 
         dz_child = self.direction[:, self.bones, 2]
         dz_parent = -self.direction[:, self.bone_parents, 2]
         residuals = self.depth_residuals(depth, extra, scale)
         for sign, residual in zip(self.sign_terms, residuals):
             active = (residual < 0) * sign.target / sign.sigma
-            add_pair_terms(residual, active * dz_child, active * dz_parent, None)
+            add_pair_terms(residual, active * dz_child, active * dz_parent)
         if self.typed is not None:
             weight = np.where(self.typed_given, self.unit_pixels / TYPED_SIGMA_PIXELS, 0.0)
-            typed_columns = None
-            if self.free_scale:
-                typed_columns = np.zeros(weight.shape + (self.extra,))
-                typed_columns[..., 0] = -np.where(self.typed_given, self.typed, 0.0) * weight
-            add_pair_terms(residuals[len(self.sign_terms)], weight * dz_child, weight * dz_parent, typed_columns)
+            typed_terms = None
+            if self.free_scale:  # the typed depth is in units of the scale
+                on_scale = np.zeros((self.bones.size, self.extra))
+                on_scale[:, 0] = 1.0
+                typed_terms = (-np.where(self.typed_given, self.typed, 0.0) * weight, on_scale)
+            add_pair_terms(residuals[len(self.sign_terms)], weight * dz_child, weight * dz_parent, typed_terms)
 
         if frames >= 3:
             weight = 1.0 / self.accel_sigma  # (joints,)
@@ -331,14 +335,6 @@ class _Problem:
         self._add_length_priors(extra, scale, dense, extra_gradient)
         gradient += depth_part
         return band, gradient, coupling.reshape(n, self.extra), dense, extra_gradient
-
-    def _add_to_joints(self, target, at_child, at_parent) -> None:
-        """Add per-bone values ``(frames, bones, ...)`` to their child and parent joints'
-        entries of ``target (frames, joints, ...)``; siblings share a parent, so the parents
-        are added in rounds of distinct ones."""
-        target[:, self.bones] += at_child
-        for chosen in self.parent_rounds:
-            target[:, self.bone_parents[chosen]] += at_parent[:, chosen]
 
     def _add_length_priors(self, extra, scale, dense, extra_gradient) -> None:
         """The fitted lengths' pull towards the scale times their first estimate, and the

@@ -63,7 +63,8 @@ class GroupTerms:
 
     bones: np.ndarray
     rigid: np.ndarray
-    rigid_toggled: np.ndarray  # (len(rigid), 1) bool: exactly one of the pair's bones flips
+    rigid_first_flips: np.ndarray  # (len(rigid), 1) bool: the pair's first bone is in the group
+    rigid_second_flips: np.ndarray
     hinges: np.ndarray
     hinge_joint_flips: np.ndarray  # (len(hinges), 1) bool
     hinge_child_flips: np.ndarray
@@ -205,7 +206,7 @@ class SignTerms:
         support[model.hinge_children[hinges]] = True
         if hinges.size or sagittal.size:
             support |= self.on_paths  # they read the body's left
-        return GroupTerms(bones, rigid, (pairs[rigid].sum(axis=1) == 1)[:, None], hinges, hinge_joint[hinges, None],
+        return GroupTerms(bones, rigid, pairs[rigid, :1], pairs[rigid, 1:], hinges, hinge_joint[hinges, None],
                           hinge_child[hinges, None], sagittal, support)
 
     def group_unary(self, signed: np.ndarray, terms: GroupTerms, axes: Axes | None) -> np.ndarray:
@@ -214,10 +215,14 @@ class SignTerms:
         model, w, flip = self.model, self.weights, self.flip
         unary = np.empty((2, self.frames))
         a, b = model.rigid_pairs[terms.rigid, 0], model.rigid_pairs[terms.rigid, 1]
-        same = signed[a] * signed[b] > 0
+        first_e, second_e = signed[a], signed[b]
+        same = first_e * second_e > 0
+        # a typed depth does not flip, so a pair's relation is worked out from the flipped e
+        first_flipped = np.where(terms.rigid_first_flips, first_e * flip[a], first_e)
+        second_flipped = np.where(terms.rigid_second_flips, second_e * flip[b], second_e)
         same_cost, opposite_cost = self.rigid_same[terms.rigid], self.rigid_opposite[terms.rigid]
         unary[0] = w.rigidity * np.where(same, same_cost, opposite_cost).sum(axis=0)
-        unary[1] = w.rigidity * np.where(same != terms.rigid_toggled, same_cost, opposite_cost).sum(axis=0)
+        unary[1] = w.rigidity * np.where(first_flipped * second_flipped > 0, same_cost, opposite_cost).sum(axis=0)
         if w.hinge and terms.hinges.size:
             hj, hc = model.hinge_joints[terms.hinges], model.hinge_children[terms.hinges]
             joint_e, child_e = signed[hj], signed[hc]

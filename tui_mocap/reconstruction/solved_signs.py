@@ -79,6 +79,7 @@ class _Clip:
         self.bone_xy, self.magnitudes, self.model, self.weights = bone_xy, magnitudes, model, weights
         self.terms = SignTerms(bone_xy, magnitudes, model, weights, fixed_depth, reference)
         self.fixed = self.terms.fixed_frames
+        self.fixed_depth = np.where(self.fixed, fixed_depth, 0.0)
         self.settled: np.ndarray | None = None  # (moves,) bool, see _sweep
 
     @property
