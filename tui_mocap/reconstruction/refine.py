@@ -352,12 +352,15 @@ class _Problem:
             extra_gradient += jacobian * residual[group]
         extra_gradient[offset:] += self.group_prior_count / np.maximum(fitted, 1e-12)
 
-    def step(self, depth, extra, scale, damping):
-        band, gradient, coupling, dense, extra_gradient = self.normal_equations(depth, extra, scale)
+    def step(self, equations, damping):
+        """The damped Gauss-Newton step from :meth:`normal_equations` (kept for a retry with
+        more damping: a rejected step leaves the point, so its equations, as they were)."""
+        band, gradient, coupling, dense, extra_gradient = equations
+        band = band.copy()
         band[0] += damping * np.maximum(band[0], 1e-9)
         factor = cholesky_banded(band, overwrite_ab=True, lower=True, check_finite=False)
         if self.extra == 0:
-            return -cho_solve_banded((factor, True), gradient, overwrite_b=True, check_finite=False), np.zeros(0)
+            return -cho_solve_banded((factor, True), gradient, check_finite=False), np.zeros(0)
         # With A = L Lᵀ, the Schur complement D - Cᵀ A⁻¹ C is D - (L⁻¹ C)ᵀ (L⁻¹ C): the coupling
         # columns need only the forward half of the solve, the depths' step one back solve.
         half, info = dtbtrs(factor, np.column_stack([gradient, coupling]), uplo="L")
@@ -377,9 +380,12 @@ def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations)
     cost = before = problem.cost(depth, extra, scale)
     damping = 1e-4
     iterations = 0
+    equations = None
     for iterations in range(1, max_iterations + 1):
+        if equations is None:
+            equations = problem.normal_equations(depth, extra, scale)
         try:
-            step, extra_step = problem.step(depth, extra, scale, damping)
+            step, extra_step = problem.step(equations, damping)
         except LinAlgError:
             damping *= 10
             continue
@@ -389,6 +395,7 @@ def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations)
         if trial < cost:
             improvement = (cost - trial) / max(cost, 1e-12)
             depth, extra, cost = trial_depth, trial_extra, trial
+            equations = None
             damping = max(damping / 3, 1e-7)
             if improvement < TOLERANCE:
                 break

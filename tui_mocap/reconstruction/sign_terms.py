@@ -113,10 +113,10 @@ class SignTerms:
             ((np.sqrt(planar + dz * dz) - self.reference[:, None]) / scale) ** 2
             for dz in (self.size[a] - self.size[b], self.size[a] + self.size[b]))
 
-    def signed(self, signs: np.ndarray) -> np.ndarray:
+    def signed(self, signs: np.ndarray, bones: np.ndarray | None = None) -> np.ndarray:
         """Each bone's ``e`` ``(joints, frames)`` for signs ``(frames, joints)``: its sign, 1
-        where the user typed the depth."""
-        return np.where(self.fixed, 1.0, signs.T)
+        where the user typed the depth; with ``bones``, those bones' rows for their signs."""
+        return np.where(self.fixed if bones is None else self.fixed[bones], 1.0, signs.T)
 
     def depths(self, signs: np.ndarray) -> np.ndarray:
         """Bone depths ``(frames, joints)``."""

@@ -127,10 +127,13 @@ def _prefix_min_plus(steps: np.ndarray) -> None:
     ``steps (..., 2, 2, frames)`` (in place) for every ``t``, in log2(frames) whole-array
     steps (the product is associative) instead of a loop over frames."""
     shift = 1
-    while shift < steps.shape[-1]:
+    frames = steps.shape[-1]
+    through = np.empty(steps.shape[:-3] + (2, 2, 2, frames))
+    while shift < frames:
         # (earlier (x) later)[i, j] = min over k of earlier[i, k] + later[k, j]
-        through = steps[..., :, :, None, :-shift] + steps[..., None, :, :, shift:]
-        steps[..., shift:] = np.minimum(through[..., :, 0, :, :], through[..., :, 1, :, :])
+        now = through[..., : frames - shift]
+        np.add(steps[..., :, :, None, :-shift], steps[..., None, :, :, shift:], out=now)
+        np.minimum(now[..., :, 0, :, :], now[..., :, 1, :, :], out=steps[..., shift:])
         shift *= 2
 
 
@@ -237,6 +240,7 @@ def _sweep(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: 
     if clip.settled is None:
         clip.settled = np.zeros(len(moves), bool)
     support = clip.support(moves)
+    pinning = [bool(np.any(user_signs[:, group])) for group in moves]
     signed = clip.terms.signed(signs)
     axes, current = clip.terms.axes(signed), []
     for index, group in enumerate(moves):
@@ -244,16 +248,19 @@ def _sweep(clip: _Clip, signs: np.ndarray, moves: list[np.ndarray], user_signs: 
             continue
         unary = clip.unary(signed, group, axes, current)
         kept = signs[:, group]
-        pinned = user_signs[:, group]
-        unary[0] += HARD * np.any((pinned != 0) & (pinned != kept), axis=1)
-        unary[1] += HARD * np.any((pinned != 0) & (pinned != -kept), axis=1)
+        if pinning[index]:
+            pinned = user_signs[:, group]
+            unary[0] += HARD * np.any((pinned != 0) & (pinned != kept), axis=1)
+            unary[1] += HARD * np.any((pinned != 0) & (pinned != -kept), axis=1)
         moved = best_states(unary, clip.terms.pair_cost(signed, group)) == 1
         if not moved.any():
             clip.settled[index] = True
             continue
         signs[np.ix_(moved, group)] = -kept[moved]
-        signed = clip.terms.signed(signs)
-        axes, current = clip.terms.axes(signed), []
+        signed[group] = clip.terms.signed(signs[:, group], group)
+        current = []
+        if clip.terms.on_paths[group].any():  # the body's left moved
+            axes = clip.terms.axes(signed)
         clip.settled &= ~support[:, group].any(axis=1)
         changed = True
     return changed
