@@ -34,12 +34,8 @@ from scipy.linalg.lapack import dtbtrs
 
 from .camera_model import CameraModel
 from .lengths import LengthGroups
+from .refine_weights import HUBER_K, LENGTH_SIGMA, acceleration_sigma, huber, length_sigma
 
-LENGTH_SIGMA = 1.0  # px
-HUBER_K = 3.0  # bone-length residuals (in LENGTH_SIGMA) beyond which they count linearly
-MIN_ACCELERATION_SIGMA = 0.5  # px per frame squared
-ACCELERATION_PERCENTILE = 90.0
-EXCESS_PERCENTILE = 90.0  # of a bone's drawn length past its length: see length_sigma
 MAX_ITERATIONS = 10
 # An iteration that lowers the cost by less than this fraction ends the fit: on 1000 frames
 # of the horse the cost was within 0.1% of its 15-iteration value after 6 iterations.
@@ -61,6 +57,7 @@ TYPED_SIGMA_PIXELS = 0.1
 # 15 degrees above, with the true signs, 2.46, 2.44, 2.49, 2.67, 3.34 degrees (mean of the
 # clips' medians) and p95 9.8, 9.6, 9.9, 10.4, 11.3; with solved signs 0.3 was best.
 DIRECTION_PRIOR = 0.3
+ACCEL_COEFFICIENTS = (1.0, -2.0, 1.0)  # a second difference
 
 
 @dataclass(frozen=True)
@@ -72,51 +69,6 @@ class Refinement:
     iterations: int
     cost_before: float
     cost_after: float
-
-
-def huber(residuals: np.ndarray) -> np.ndarray:
-    """Squared residuals up to ``HUBER_K``, linear beyond: a "bone" that is not rigid (two
-    marks with a bending spine or tail between them) must not drag the scale.
-
-    >>> huber(np.array([1.0, 10.0])).tolist()
-    [1.0, 51.0]
-    """
-    size = np.abs(residuals)
-    return np.where(size <= HUBER_K, size**2, 2 * HUBER_K * size - HUBER_K**2)
-
-
-def length_sigma(initial: np.ndarray, parents: np.ndarray, lengths: np.ndarray, floor: float) -> np.ndarray:
-    """Per bone (joints with a parent, in order): how far its drawn length runs past its
-    length (``EXCESS_PERCENTILE`` over the clip), at least ``floor``. Two marks with a
-    bending trunk, tail or spine between them are not a rigid bone: drawn longer than
-    their median length on many frames, they would pull the scale up (the rigid bones
-    absorb a larger scale by leaning out of the image plane, at no cost), so they count
-    as much less sure. ``initial`` are the starting positions, which lie on the marks'
-    lines of sight with every bone at least its length (longer where the depth clamped).
-
-    >>> start = np.array([[[0.0, 0, 0], [10.0, 0, 0]], [[0.0, 0, 0], [12.0, 0, 0]]])
-    >>> length_sigma(start, np.array([-1, 0]), np.array([np.nan, 10.0]), 1.0).tolist()
-    [1.8]
-    """
-    bones = np.flatnonzero(parents >= 0)
-    drawn = np.linalg.norm(initial[:, bones] - initial[:, parents[bones]], axis=-1)
-    excess = np.nan_to_num(drawn - lengths[bones][None, :], nan=0.0)
-    return np.maximum(np.percentile(np.maximum(excess, 0.0), EXCESS_PERCENTILE, axis=0), floor)
-
-
-def acceleration_sigma(points: np.ndarray) -> np.ndarray:
-    """Per joint: a high percentile (``ACCELERATION_PERCENTILE``) of the size of the marks'
-    second differences in pixels, at least ``MIN_ACCELERATION_SIGMA``. A joint's depth
-    accelerates about as hard as its picture does; the typical (median) 2D acceleration
-    held depths too stiffly on fast limbs (measured on the development captures).
-
-    >>> acceleration_sigma(np.zeros((5, 2, 2))).tolist()
-    [0.5, 0.5]
-    """
-    if points.shape[0] < 3:
-        return np.full(points.shape[1], MIN_ACCELERATION_SIGMA)
-    second = np.linalg.norm(points[2:] - 2 * points[1:-1] + points[:-2], axis=-1)
-    return np.maximum(np.nanpercentile(second, ACCELERATION_PERCENTILE, axis=0), MIN_ACCELERATION_SIGMA)
 
 
 @dataclass(frozen=True)
@@ -159,6 +111,7 @@ class _Problem:
             slots = self.groups.slot == group
             self.bone_extra[slots, int(free_scale) + group] = -1.0 / self.length_sigma[slots]
         self.typed = self.typed_given = None
+        self._accel_terms: dict[tuple[int, int], np.ndarray] | None = None
         self.prior_count = 0.0  # bone-frames whose direction prior acts on the scale
         self.group_prior_count = np.zeros(self.groups.count)  # ... on each fitted length
 
@@ -299,8 +252,8 @@ class _Problem:
 
         # Iteratively reweighted: a residual past HUBER_K counts linearly (see huber).
         root_weight = np.sqrt(np.minimum(1.0, HUBER_K / np.maximum(np.abs(bone), 1e-12)))
-        jc = np.sum(unit * self.direction[:, self.bones], axis=-1) / self.length_sigma * root_weight
-        jp = -np.sum(unit * self.direction[:, self.bone_parents], axis=-1) / self.length_sigma * root_weight
+        jc = np.einsum("fbk,fbk->fb", unit, self.direction[:, self.bones]) / self.length_sigma * root_weight
+        jp = -np.einsum("fbk,fbk->fb", unit, self.direction[:, self.bone_parents]) / self.length_sigma * root_weight
         add_pair_terms(bone * root_weight, jc, jp, (root_weight, self.bone_extra) if self.extra else None)
 
         dz_child = self.direction[:, self.bones, 2]
@@ -319,14 +272,11 @@ class _Problem:
             add_pair_terms(residuals[len(self.sign_terms)], weight * dz_child, weight * dz_parent, typed_terms)
 
         if frames >= 3:
-            weight = 1.0 / self.accel_sigma  # (joints,)
-            coefficients = (1.0, -2.0, 1.0)
-            d = [self.direction[s : s + frames - 2] * weight[None, :, None] for s in range(3)]
-            for a in range(3):
-                for b in range(a, 3):
-                    band[(b - a) * joints, a : a + frames - 2] += coefficients[a] * coefficients[b] * np.sum(d[a] * d[b], axis=-1)
-            for s in range(3):
-                gradient[s : s + frames - 2] += coefficients[s] * np.sum(d[s] * accel, axis=-1)
+            d = self._accel_directions()
+            for (a, b), value in self._accel_band().items():
+                band[(b - a) * joints, a : a + frames - 2] += value
+            for s, coefficient in enumerate(ACCEL_COEFFICIENTS):
+                gradient[s : s + frames - 2] += coefficient * np.einsum("fjk,fjk->fj", d[s], accel)
         band = band.reshape(-1, n)
         gradient = gradient.reshape(n)
         scale_part, depth_part = self.prior_gradient(depth, extra)
@@ -335,6 +285,20 @@ class _Problem:
         self._add_length_priors(extra, scale, dense, extra_gradient)
         gradient += depth_part
         return band, gradient, coupling.reshape(n, self.extra), dense, extra_gradient
+
+    def _accel_directions(self) -> list[np.ndarray]:
+        """Each of an acceleration's three frames' lines of sight over its sigma."""
+        weight = 1.0 / self.accel_sigma  # (joints,)
+        return [self.direction[s : s + self.frames - 2] * weight[None, :, None] for s in range(3)]
+
+    def _accel_band(self) -> dict[tuple[int, int], np.ndarray]:
+        """The accelerations' part of ``JᵀJ`` (it does not depend on the depths: worked out
+        once), keyed by the two frames of the acceleration it couples."""
+        if self._accel_terms is None:
+            d = self._accel_directions()
+            self._accel_terms = {(a, b): ACCEL_COEFFICIENTS[a] * ACCEL_COEFFICIENTS[b] * np.einsum("fjk,fjk->fj", d[a], d[b])
+                                 for a in range(3) for b in range(a, 3)}
+        return self._accel_terms
 
     def _add_length_priors(self, extra, scale, dense, extra_gradient) -> None:
         """The fitted lengths' pull towards the scale times their first estimate, and the
