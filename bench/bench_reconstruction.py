@@ -30,8 +30,8 @@ circle (60 fps) at 60 points. Figures per case: CPU time per joint-frame of the 
 command (imports, reading, writing included), of the sign solve and the refinement alone,
 and peak memory; with ``--baseline`` the same for another checkout (e.g. ``git worktree add
 /tmp/before main``), run alternately in the same session, and the ratios. ``--long``:
-54,000 frames x 20 points (the LAFAN1 clip played forwards and backwards) for linearity
-and memory; ``--long-baseline`` runs the baseline there too (several minutes).
+54,000 frames x 22 points (the 19 marks, Spine and both shoulders; the LAFAN1 clip played
+forwards and backwards) for linearity and memory; ``--long-baseline`` runs the baseline there too (several minutes).
 """
 
 from __future__ import annotations
@@ -232,14 +232,15 @@ def run_convert(checkout: Path, labels: Path, skeleton: Path, output: Path) -> d
 def bench_labels(baseline: Path | None, long: bool, long_baseline: bool) -> None:
     from bench_depth import LAFAN
 
-    twenty = LAFAN + ["Spine", "LeftShoulder", "RightShoulder"]
+    lafan_points = __import__("tui_mocap").load(CORPUS / LAFAN_CLIP).skeleton.point_names
+    longer = [name for name in lafan_points if name in LAFAN + ["Spine", "LeftShoulder", "RightShoulder"]]  # parents first
     with tempfile.TemporaryDirectory() as scratch:
         folder = Path(scratch)
         mixamo = [name for name in __import__("tui_mocap").load(CORPUS / MIXAMO_CLIP).skeleton.point_names][:60]
         cases = [("LAFAN1 1x", LAFAN_CLIP, LAFAN, 1387, False), ("LAFAN1 4x", LAFAN_CLIP, LAFAN, 5550, False),
                  ("LAFAN1 22 joints", LAFAN_CLIP, None, 1387, False), ("Mixamo 60 points", MIXAMO_CLIP, mixamo, None, False)]
         if long:
-            cases.append(("LAFAN1 long", LAFAN_CLIP, twenty, LONG_FRAMES, True))
+            cases.append(("LAFAN1 long", LAFAN_CLIP, longer, LONG_FRAMES, True))
         print("convert labels.csv --smoothing 3 (LAFAN1 / Mixamo projected, 1 px), CPU time per joint-frame:")
         print(f"  {'case':18s} {'frames':>6s} {'pts':>4s} {'tree':8s} {'command':>9s} {'signs':>8s} {'refine':>8s} "
               f"{'s+r':>8s} {'peak':>8s}")
