@@ -30,15 +30,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import LinAlgError, cho_solve_banded, cholesky_banded
+from scipy.linalg.lapack import dtbtrs
 
 from .camera_model import CameraModel
 from .lengths import LengthGroups
+from .refine_weights import HUBER_K, LENGTH_SIGMA, acceleration_sigma, huber, length_sigma
 
-LENGTH_SIGMA = 1.0  # px
-HUBER_K = 3.0  # bone-length residuals (in LENGTH_SIGMA) beyond which they count linearly
-MIN_ACCELERATION_SIGMA = 0.5  # px per frame squared
-ACCELERATION_PERCENTILE = 90.0
-EXCESS_PERCENTILE = 90.0  # of a bone's drawn length past its length: see length_sigma
 MAX_ITERATIONS = 10
 # An iteration that lowers the cost by less than this fraction ends the fit: on 1000 frames
 # of the horse the cost was within 0.1% of its 15-iteration value after 6 iterations.
@@ -60,6 +57,7 @@ TYPED_SIGMA_PIXELS = 0.1
 # 15 degrees above, with the true signs, 2.46, 2.44, 2.49, 2.67, 3.34 degrees (mean of the
 # clips' medians) and p95 9.8, 9.6, 9.9, 10.4, 11.3; with solved signs 0.3 was best.
 DIRECTION_PRIOR = 0.3
+ACCEL_COEFFICIENTS = (1.0, -2.0, 1.0)  # a second difference
 
 
 @dataclass(frozen=True)
@@ -71,51 +69,6 @@ class Refinement:
     iterations: int
     cost_before: float
     cost_after: float
-
-
-def huber(residuals: np.ndarray) -> np.ndarray:
-    """Squared residuals up to ``HUBER_K``, linear beyond: a "bone" that is not rigid (two
-    marks with a bending spine or tail between them) must not drag the scale.
-
-    >>> huber(np.array([1.0, 10.0])).tolist()
-    [1.0, 51.0]
-    """
-    size = np.abs(residuals)
-    return np.where(size <= HUBER_K, size**2, 2 * HUBER_K * size - HUBER_K**2)
-
-
-def length_sigma(initial: np.ndarray, parents: np.ndarray, lengths: np.ndarray, floor: float) -> np.ndarray:
-    """Per bone (joints with a parent, in order): how far its drawn length runs past its
-    length (``EXCESS_PERCENTILE`` over the clip), at least ``floor``. Two marks with a
-    bending trunk, tail or spine between them are not a rigid bone: drawn longer than
-    their median length on many frames, they would pull the scale up (the rigid bones
-    absorb a larger scale by leaning out of the image plane, at no cost), so they count
-    as much less sure. ``initial`` are the starting positions, which lie on the marks'
-    lines of sight with every bone at least its length (longer where the depth clamped).
-
-    >>> start = np.array([[[0.0, 0, 0], [10.0, 0, 0]], [[0.0, 0, 0], [12.0, 0, 0]]])
-    >>> length_sigma(start, np.array([-1, 0]), np.array([np.nan, 10.0]), 1.0).tolist()
-    [1.8]
-    """
-    bones = np.flatnonzero(parents >= 0)
-    drawn = np.linalg.norm(initial[:, bones] - initial[:, parents[bones]], axis=-1)
-    excess = np.nan_to_num(drawn - lengths[bones][None, :], nan=0.0)
-    return np.maximum(np.percentile(np.maximum(excess, 0.0), EXCESS_PERCENTILE, axis=0), floor)
-
-
-def acceleration_sigma(points: np.ndarray) -> np.ndarray:
-    """Per joint: a high percentile (``ACCELERATION_PERCENTILE``) of the size of the marks'
-    second differences in pixels, at least ``MIN_ACCELERATION_SIGMA``. A joint's depth
-    accelerates about as hard as its picture does; the typical (median) 2D acceleration
-    held depths too stiffly on fast limbs (measured on the development captures).
-
-    >>> acceleration_sigma(np.zeros((5, 2, 2))).tolist()
-    [0.5, 0.5]
-    """
-    if points.shape[0] < 3:
-        return np.full(points.shape[1], MIN_ACCELERATION_SIGMA)
-    second = np.linalg.norm(points[2:] - 2 * points[1:-1] + points[:-2], axis=-1)
-    return np.maximum(np.nanpercentile(second, ACCELERATION_PERCENTILE, axis=0), MIN_ACCELERATION_SIGMA)
 
 
 @dataclass(frozen=True)
@@ -146,7 +99,19 @@ class _Problem:
         self.extra = int(free_scale) + self.groups.count
         self.unit_pixels = unit_pixels  # pixels per unit of the positions
         self.sign_terms: list[_SignTerm] = []
+        self.bone_offsets = self.bones - self.bone_parents  # each bone's diagonal in the band: parents come first
+        self.at_child = (self.bones[:, None] == np.arange(self.joints)).astype(np.float64)  # (bones, joints)
+        self.at_parent = (self.bone_parents[:, None] == np.arange(self.joints)).astype(np.float64)
+        # d (bone residual) / d (extra unknown) is -length / sigma: the scale's column holds
+        # the known relative lengths, each fitted length's the bones that share it.
+        self.bone_extra = np.zeros((self.bones.size, self.extra))
+        if free_scale:
+            self.bone_extra[:, 0] = -self.known_lengths / self.length_sigma
+        for group in range(self.groups.count):
+            slots = self.groups.slot == group
+            self.bone_extra[slots, int(free_scale) + group] = -1.0 / self.length_sigma[slots]
         self.typed = self.typed_given = None
+        self._accel_terms: dict[tuple[int, int], np.ndarray] | None = None
         self.prior_count = 0.0  # bone-frames whose direction prior acts on the scale
         self.group_prior_count = np.zeros(self.groups.count)  # ... on each fitted length
 
@@ -254,91 +219,86 @@ class _Problem:
         return 0.0, -self.prior_count / max(float(np.mean(depth)), 1e-12) / depth.size
 
     def normal_equations(self, depth, extra, scale):
-        """Banded ``JᵀJ`` of the depths (lower form), the dense coupling blocks and ``Jᵀr``."""
+        """Banded ``JᵀJ`` of the depths (lower form), the dense coupling blocks and ``Jᵀr``.
+        Ordered frame by frame, a bone's terms land on fixed diagonals of the band (its two
+        joints lie ``child - parent`` apart in every frame) and an acceleration's on the
+        diagonals ``0, joints, 2 joints``, so each kind of term is added along whole diagonals."""
         frames, joints = self.frames, self.joints
         n = frames * joints
-        bandwidth = 2 * joints
-        size = (bandwidth + 1) * n
-        band_index, band_value, grad_index, grad_value = [], [], [], []
+        band = np.zeros((2 * joints + 1, frames, joints))
+        gradient = np.zeros((frames, joints))
+        coupling = np.zeros((frames, joints, self.extra))
+        dense = np.zeros((self.extra, self.extra))
+        extra_gradient = np.zeros(self.extra)
         p = self.positions(depth)
         bone, accel = self.residuals(depth, extra, scale)
         vectors = p[:, self.bones] - p[:, self.bone_parents]
         unit = vectors / np.maximum(np.linalg.norm(vectors, axis=-1, keepdims=True), 1e-12)
-        frame_start = (np.arange(frames) * joints)[:, None]
-        child = frame_start + self.bones[None, :]
-        parent = frame_start + self.bone_parents[None, :]
-        low, high = np.minimum(child, parent), np.maximum(child, parent)
-        coupling = np.zeros((n, self.extra))
-        dense = np.zeros((self.extra, self.extra))
-        extra_gradient = np.zeros(self.extra)
 
-        def add_pair_terms(residual, jc, jp, columns):
-            """Residuals ``(frames, bones)`` that each depend on one bone's two joints (and
-            linearly on the extra unknowns, ``columns`` their derivatives)."""
-            band_index.extend([child.ravel(), parent.ravel(), ((high - low) * n + low).ravel()])
-            band_value.extend([(jc * jc).ravel(), (jp * jp).ravel(), (jc * jp).ravel()])
-            grad_index.extend([child.ravel(), parent.ravel()])
-            grad_value.extend([(jc * residual).ravel(), (jp * residual).ravel()])
-            for k, column in enumerate(columns):
-                if column is None:
-                    continue
-                coupling[:, k] += (np.bincount(child.ravel(), (jc * column).ravel(), n)
-                                   + np.bincount(parent.ravel(), (jp * column).ravel(), n))
-                extra_gradient[k] += np.sum(column * residual)
-                for m, other in enumerate(columns):
-                    if other is not None:
-                        dense[k, m] += np.sum(column * other)
+        def add_pair_terms(residual, jc, jp, extra_terms=None):
+            """Residuals ``(frames, bones)`` that each depend on one bone's two joints, and on the
+            extra unknowns through ``extra_terms``: a weight ``(frames, bones)`` and the
+            derivatives ``(bones, extra)`` it multiplies."""
+            band[0] += (jc * jc) @ self.at_child + (jp * jp) @ self.at_parent
+            band[self.bone_offsets, :, self.bone_parents] += (jc * jp).T
+            gradient[:] += (jc * residual) @ self.at_child + (jp * residual) @ self.at_parent
+            if extra_terms is not None:
+                weight, derivatives = extra_terms
+                spread = np.concatenate([self.at_child[:, :, None] * derivatives[:, None, :],
+                                         self.at_parent[:, :, None] * derivatives[:, None, :]]).reshape(2 * self.bones.size, self.joints * self.extra)
+                coupling[:] += (np.concatenate([jc * weight, jp * weight], axis=1) @ spread).reshape(coupling.shape)
+                extra_gradient[:] += derivatives.T @ (weight * residual).sum(axis=0)
+                dense[:] += derivatives.T @ ((weight * weight).sum(axis=0)[:, None] * derivatives)
 
         # Iteratively reweighted: a residual past HUBER_K counts linearly (see huber).
         root_weight = np.sqrt(np.minimum(1.0, HUBER_K / np.maximum(np.abs(bone), 1e-12)))
-        jc = np.sum(unit * self.direction[:, self.bones], axis=-1) / self.length_sigma * root_weight
-        jp = -np.sum(unit * self.direction[:, self.bone_parents], axis=-1) / self.length_sigma * root_weight
-        # Each extra unknown enters the bone residuals linearly: d r / d extra = -length / sigma.
-        columns = []
-        if self.free_scale:
-            columns.append(np.broadcast_to(-self.known_lengths / self.length_sigma, bone.shape) * root_weight)
-        for group in range(self.groups.count):
-            column = np.zeros(bone.shape)
-            slots = self.groups.slot == group
-            column[:, slots] = -1.0 / self.length_sigma[slots]
-            columns.append(column * root_weight)
-        add_pair_terms(bone * root_weight, jc, jp, columns)
+        jc = np.einsum("fbk,fbk->fb", unit, self.direction[:, self.bones]) / self.length_sigma * root_weight
+        jp = -np.einsum("fbk,fbk->fb", unit, self.direction[:, self.bone_parents]) / self.length_sigma * root_weight
+        add_pair_terms(bone * root_weight, jc, jp, (root_weight, self.bone_extra) if self.extra else None)
 
         dz_child = self.direction[:, self.bones, 2]
         dz_parent = -self.direction[:, self.bone_parents, 2]
         residuals = self.depth_residuals(depth, extra, scale)
         for sign, residual in zip(self.sign_terms, residuals):
             active = (residual < 0) * sign.target / sign.sigma
-            add_pair_terms(residual, active * dz_child, active * dz_parent, [None] * self.extra)
+            add_pair_terms(residual, active * dz_child, active * dz_parent)
         if self.typed is not None:
             weight = np.where(self.typed_given, self.unit_pixels / TYPED_SIGMA_PIXELS, 0.0)
-            typed_columns = [None] * self.extra
-            if self.free_scale:
-                typed_columns[0] = -np.where(self.typed_given, self.typed, 0.0) * weight
-            add_pair_terms(residuals[len(self.sign_terms)], weight * dz_child, weight * dz_parent, typed_columns)
+            typed_terms = None
+            if self.free_scale:  # the typed depth is in units of the scale
+                on_scale = np.zeros((self.bones.size, self.extra))
+                on_scale[:, 0] = 1.0
+                typed_terms = (-np.where(self.typed_given, self.typed, 0.0) * weight, on_scale)
+            add_pair_terms(residuals[len(self.sign_terms)], weight * dz_child, weight * dz_parent, typed_terms)
 
         if frames >= 3:
-            weight = 1.0 / self.accel_sigma  # (joints,)
-            coefficients = (1.0, -2.0, 1.0)
-            index = (np.arange(frames - 2)[:, None] * joints + np.arange(joints)[None, :])
-            d = [self.direction[s : s + frames - 2] * weight[None, :, None] for s in range(3)]
-            for a in range(3):
-                for b in range(a, 3):
-                    value = coefficients[a] * coefficients[b] * np.sum(d[a] * d[b], axis=-1)
-                    band_index.append(((b - a) * joints * n + index + a * joints).ravel())
-                    band_value.append(value.ravel())
-            for s in range(3):
-                grad_index.append((index + s * joints).ravel())
-                grad_value.append((coefficients[s] * np.sum(d[s] * accel, axis=-1)).ravel())
-        # bincount gives integers when it has no weights at all (a lone root, under 3 frames).
-        band = np.bincount(np.concatenate(band_index), np.concatenate(band_value), size).astype(np.float64).reshape(bandwidth + 1, n)
-        gradient = np.bincount(np.concatenate(grad_index), np.concatenate(grad_value), n).astype(np.float64)
+            d = self._accel_directions()
+            for (a, b), value in self._accel_band().items():
+                band[(b - a) * joints, a : a + frames - 2] += value
+            for s, coefficient in enumerate(ACCEL_COEFFICIENTS):
+                gradient[s : s + frames - 2] += coefficient * np.einsum("fjk,fjk->fj", d[s], accel)
+        band = band.reshape(-1, n)
+        gradient = gradient.reshape(n)
         scale_part, depth_part = self.prior_gradient(depth, extra)
         if self.free_scale:
             extra_gradient[0] += scale_part
         self._add_length_priors(extra, scale, dense, extra_gradient)
         gradient += depth_part
-        return band, gradient, coupling, dense, extra_gradient
+        return band, gradient, coupling.reshape(n, self.extra), dense, extra_gradient
+
+    def _accel_directions(self) -> list[np.ndarray]:
+        """Each of an acceleration's three frames' lines of sight over its sigma."""
+        weight = 1.0 / self.accel_sigma  # (joints,)
+        return [self.direction[s : s + self.frames - 2] * weight[None, :, None] for s in range(3)]
+
+    def _accel_band(self) -> dict[tuple[int, int], np.ndarray]:
+        """The accelerations' part of ``JᵀJ`` (it does not depend on the depths: worked out
+        once), keyed by the two frames of the acceleration it couples."""
+        if self._accel_terms is None:
+            d = self._accel_directions()
+            self._accel_terms = {(a, b): ACCEL_COEFFICIENTS[a] * ACCEL_COEFFICIENTS[b] * np.einsum("fjk,fjk->fj", d[a], d[b])
+                                 for a in range(3) for b in range(a, 3)}
+        return self._accel_terms
 
     def _add_length_priors(self, extra, scale, dense, extra_gradient) -> None:
         """The fitted lengths' pull towards the scale times their first estimate, and the
@@ -356,19 +316,27 @@ class _Problem:
             extra_gradient += jacobian * residual[group]
         extra_gradient[offset:] += self.group_prior_count / np.maximum(fitted, 1e-12)
 
-    def step(self, depth, extra, scale, damping):
-        band, gradient, coupling, dense, extra_gradient = self.normal_equations(depth, extra, scale)
+    def step(self, equations, damping):
+        """The damped Gauss-Newton step from :meth:`normal_equations` (kept for a retry with
+        more damping: a rejected step leaves the point, so its equations, as they were)."""
+        band, gradient, coupling, dense, extra_gradient = equations
         band = band.copy()
         band[0] += damping * np.maximum(band[0], 1e-9)
-        factor = cholesky_banded(band, lower=True)
+        factor = cholesky_banded(band, overwrite_ab=True, lower=True, check_finite=False)
         if self.extra == 0:
-            return -cho_solve_banded((factor, True), gradient), np.zeros(0)
-        solved = cho_solve_banded((factor, True), np.column_stack([gradient, coupling]))
-        a_inv_g, a_inv_c = solved[:, 0], solved[:, 1:]
+            return -cho_solve_banded((factor, True), gradient, check_finite=False), np.zeros(0)
+        # With A = L Lᵀ, the Schur complement D - Cᵀ A⁻¹ C is D - (L⁻¹ C)ᵀ (L⁻¹ C): the coupling
+        # columns need only the forward half of the solve, the depths' step one back solve.
+        half, info = dtbtrs(factor, np.column_stack([gradient, coupling]), uplo="L")
+        if info:
+            raise LinAlgError("the banded factor is singular")
+        half_g, half_c = half[:, 0], half[:, 1:]
         dense = dense + damping * np.diag(np.maximum(np.diag(dense), 1e-9))
-        schur = dense - coupling.T @ a_inv_c
-        extra_step = np.linalg.solve(schur, -(extra_gradient - coupling.T @ a_inv_g))
-        return -(a_inv_g + a_inv_c @ extra_step), extra_step
+        extra_step = np.linalg.solve(dense - half_c.T @ half_c, -(extra_gradient - half_c.T @ half_g))
+        depth_step, info = dtbtrs(factor, (half_g + half_c @ extra_step)[:, None], uplo="L", trans="T", overwrite_b=True)
+        if info:
+            raise LinAlgError("the banded factor is singular")
+        return -depth_step[:, 0], extra_step
 
 
 def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations):
@@ -376,9 +344,12 @@ def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations)
     cost = before = problem.cost(depth, extra, scale)
     damping = 1e-4
     iterations = 0
+    equations = None
     for iterations in range(1, max_iterations + 1):
+        if equations is None:
+            equations = problem.normal_equations(depth, extra, scale)
         try:
-            step, extra_step = problem.step(depth, extra, scale, damping)
+            step, extra_step = problem.step(equations, damping)
         except LinAlgError:
             damping *= 10
             continue
@@ -388,6 +359,7 @@ def _levenberg_marquardt(problem: _Problem, depth, extra, scale, max_iterations)
         if trial < cost:
             improvement = (cost - trial) / max(cost, 1e-12)
             depth, extra, cost = trial_depth, trial_extra, trial
+            equations = None
             damping = max(damping / 3, 1e-7)
             if improvement < TOLERANCE:
                 break
