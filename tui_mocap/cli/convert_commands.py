@@ -58,6 +58,7 @@ def convert_file(args: argparse.Namespace) -> tuple[Motion, dict | None]:
         motion.warnings.extend(writing_notes(motion, args.channels))
     if suffix == ".amc":
         options.update(force=args.force, skeleton_out=args.skeleton_out)
+    options.update(gltf_options(suffix, getattr(args, "units", None)))
     if args.output == "-":
         sys.stdout.write(format_bvh(with_channel_layout(motion, args.channels), args.precision))
     elif report_with_output(args, report):
@@ -67,6 +68,21 @@ def convert_file(args: argparse.Namespace) -> tuple[Motion, dict | None]:
     else:
         save(motion, args.output, **options)
     return motion, report
+
+
+def gltf_options(suffix: str, units: str | None) -> dict[str, object]:
+    """The glTF writer's ``units``; --units with another output is a mistake to point out."""
+    if suffix not in (".glb", ".gltf"):
+        if units is not None:
+            raise UsageError("--units gives the input's length unit for a .glb or .gltf output")
+        return {}
+    from ..formats.gltf import DEFAULT_UNITS, metres_per_unit  # the glTF writer loads only for glTF
+
+    try:
+        metres_per_unit(units or DEFAULT_UNITS)
+    except ValueError as error:
+        raise UsageError(f"--units: {error}") from None
+    return {"units": units or DEFAULT_UNITS}
 
 
 def report_with_output(args: argparse.Namespace, report: dict | None) -> bool:

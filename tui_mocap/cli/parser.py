@@ -58,9 +58,10 @@ def build_parser() -> argparse.ArgumentParser:
                          help="a motion file, project folder or 2D labels; or several files and folders "
                               "(searched recursively), whose outputs go into the -o folder")
     convert.add_argument("-o", "--output", required=True, metavar="OUT",
-                         help="OUT.bvh, OUT.asf or OUT.amc (with OUT.asf beside it); - writes BVH to standard output; "
+                         help="OUT.bvh, OUT.asf or OUT.amc (with OUT.asf beside it), OUT.glb or OUT.gltf (with OUT.bin "
+                              "beside it); - writes BVH to standard output; "
                               "a folder when PATH is a folder, several files, or --format is given")
-    convert.add_argument("--format", choices=["bvh", "asf", "amc"],
+    convert.add_argument("--format", choices=["bvh", "asf", "amc", "glb", "gltf"],
                          help="what to write into the -o folder, keeping the layout of the input folders (default bvh)")
     convert.add_argument("--channels", choices=["portable", "exact"], default="portable",
                          help="BVH: portable (default) gives every joint 3 rotation channels so every importer reads it; "
@@ -70,6 +71,9 @@ def build_parser() -> argparse.ArgumentParser:
     convert.add_argument("--skeleton-out", metavar="FILE.asf", help="AMC: write the skeleton here instead of beside OUT.amc")
     convert.add_argument("--rotation-order", type=_rotation_order, metavar="ORDER",
                          help="re-express every rotation in this order, e.g. ZXY")
+    convert.add_argument("--units", metavar="UNIT",
+                         help="glTF: the length unit of the input, scaled to glTF's metres: m, cm (default), mm, inch, ft, "
+                              "or metres per unit (CMU's ASF/AMC: 0.056444); axes are kept (Y up, as glTF)")
     convert.add_argument("--precision", type=_precision, default=6, help="decimals written, 0 to 17 (default 6)")
     _add_skeleton_option(convert)
     convert.add_argument("--likelihood-threshold", type=float, default=0.9, metavar="P",

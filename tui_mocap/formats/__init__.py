@@ -43,6 +43,8 @@ WRITERS: dict[str, Writer] = {
     ".bvh": _on_first_call("bvh", "write_bvh"),
     ".asf": _on_first_call("asf", "write_asf"),
     ".amc": _on_first_call("amc", "write_amc"),
+    ".glb": _on_first_call("gltf", "write_gltf"),
+    ".gltf": _on_first_call("gltf", "write_gltf"),
 }
 # Readers that take a separate skeleton file (``load(path, skeleton=...)``).
 TAKES_SKELETON = {".amc"}
