@@ -76,10 +76,12 @@ def write_gltf(motion: Motion, path: str | Path, units: str | float = DEFAULT_UN
     except ValueError as error:
         raise MotionFileError(path, 0, 0, str(error), expected="--units m|cm|mm|inch|ft|METRES") from None
     try:
-        from ... import __version__
-        from .container import Names, document
-    except ImportError:  # pygltflib is an optional extra
-        raise MotionFileError(path, 0, 0, "writing glTF needs the pygltflib package", expected=INSTALL_HINT) from None
+        import pygltflib  # noqa: F401  (an optional extra: the container is written with it)
+    except ImportError:
+        raise MotionFileError(path, 0, 0, f"writing glTF needs the pygltflib package: {INSTALL_HINT}") from None
+    from ... import __version__
+    from .container import Names, document
+
     name = motion.source.stem if motion.source else path.stem
     names = Names("Armature", "Bones", name or "Take")
     made = rig(motion.skeleton, scale, taken={names.armature, names.mesh})
