@@ -201,6 +201,28 @@ def test_a_gltf_never_writes_its_bin_over_the_motion_it_came_from(tmp_path) -> N
     source.write_bytes(b"the take, in a format of its own")
     horse = trotting_horse(frames=2)
     horse.source = source
-    with pytest.raises(MotionFileError, match="is the file being read"):
+    with pytest.raises(MotionFileError, match="is an input of this command"):
         write_gltf(horse, tmp_path / "take.gltf")
     assert source.read_bytes() == b"the take, in a format of its own" and not (tmp_path / "take.gltf").exists()
+
+
+def test_convert_of_a_project_writes_the_glb_of_the_bvh_it_reconstructs(capsys, tmp_path) -> None:
+    from markup_projects import horse_frames, make_project
+
+    from tui_mocap.annotation.markup import PointSource, Visibility, empty_markup
+
+    images, points, definition = horse_frames(6)
+    folder = tmp_path / "horse.mocap"
+    project = make_project(folder, images)
+    markup = empty_markup(definition, 6)
+    markup.points[:] = points
+    markup.visibility[:] = Visibility.VISIBLE
+    markup.source[:] = PointSource.USER
+    project.store_markup(markup)
+    project.save()
+    assert main(["convert", str(folder), "-o", str(tmp_path / "horse.glb"), "--units", "m"]) == 0
+    assert main(["convert", str(folder), "-o", str(tmp_path / "horse.bvh"), "--precision", "17"]) == 0
+    motion = load(tmp_path / "horse.bvh")
+    found = gltf_pose.world_positions(tmp_path / "horse.glb", np.arange(motion.frame_count) * motion.frame_time)
+    points = np.stack([found[name] for name in motion.skeleton.point_names], axis=1)
+    assert np.abs(points - positions(motion)).max() <= 1e-5 * motion.skeleton.size()

@@ -23,7 +23,7 @@ from pathlib import Path
 from ...atomic import atomic_write_files
 from ...errors import MotionFileError, UnsupportedFormatError
 from ...motion import Motion
-from ...write_targets import same_file
+from ...write_targets import refuse_unsafe_output
 from .animation import frame_times, tracks
 from .mesh import bone_mesh
 from .skin import rig
@@ -93,9 +93,7 @@ def write_gltf(motion: Motion, path: str | Path, units: str | float = DEFAULT_UN
         atomic_write_files([(path, b"".join(gltf.save_to_bytes()))])
         return
     binary = buffer_path(path)
-    if motion.source is not None and same_file(binary, motion.source):
-        raise MotionFileError(binary, 0, 0, "is the file being read; the .gltf's buffer would replace it",
-                              expected="another name for the .gltf")
+    refuse_unsafe_output(binary, [motion.source])  # the buffer beside the .gltf is written too
     gltf.buffers[0].uri = binary.name
     text = gltf.gltf_to_json(separators=(",", ":"), indent=None)
     atomic_write_files([(binary, blob), (path, text.encode("utf-8"))])

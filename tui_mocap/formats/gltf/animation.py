@@ -33,20 +33,30 @@ def matrices_to_quaternions(matrices: np.ndarray) -> np.ndarray:
     [[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 1.0, 0.0]]
     """
     m = np.asarray(matrices, dtype=np.float64)
-    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
-    squares = 0.25 * np.stack([1 + m00 - m11 - m22, 1 - m00 + m11 - m22, 1 - m00 - m11 + m22, 1 + m00 + m11 + m22], axis=-1)
-    sym_xy, sym_xz, sym_yz = m[..., 0, 1] + m[..., 1, 0], m[..., 0, 2] + m[..., 2, 0], m[..., 1, 2] + m[..., 2, 1]
-    skew_x, skew_y, skew_z = m[..., 2, 1] - m[..., 1, 2], m[..., 0, 2] - m[..., 2, 0], m[..., 1, 0] - m[..., 0, 1]
-    # Row k: 4 * q_k times (x, y, z, w), the quaternion read off from its k-th component.
-    candidates = np.stack([
-        np.stack([4 * squares[..., 0], sym_xy, sym_xz, skew_x], axis=-1),
-        np.stack([sym_xy, 4 * squares[..., 1], sym_yz, skew_y], axis=-1),
-        np.stack([sym_xz, sym_yz, 4 * squares[..., 2], skew_z], axis=-1),
-        np.stack([skew_x, skew_y, skew_z, 4 * squares[..., 3]], axis=-1),
-    ], axis=-2)
-    largest = np.argmax(squares, axis=-1)[..., None, None]
-    chosen = np.take_along_axis(candidates, largest, axis=-2)[..., 0, :]
-    return chosen / np.linalg.norm(chosen, axis=-1, keepdims=True)
+    entries = np.ascontiguousarray(m.reshape(-1, 9).T)  # entry-major: each of the 9 entries one contiguous row
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = entries
+    trace = m00 + m11 + m22
+    # 4 q_k^2 - 1 for k = x, y, z, w.
+    squares = np.stack([2 * m00 - trace, 2 * m11 - trace, 2 * m22 - trace, trace])
+    largest = np.argmax(squares, axis=0)
+    out = np.empty((4, entries.shape[1]))
+    for k in range(4):  # each matrix read off from its largest component
+        rows = np.flatnonzero(largest == k)
+        if rows.size:
+            out[:, rows] = _read_off(entries[:, rows], k, np.sqrt(1 + squares[k, rows]))
+    out /= np.sqrt(np.einsum("kn,kn->n", out, out))
+    return out.T.reshape(m.shape[:-2] + (4,))
+
+
+def _read_off(entries: np.ndarray, k: int, twice: np.ndarray) -> np.ndarray:
+    """``(4, n)`` quaternion components (x, y, z, w) of matrices given entry-major ``(9, n)``,
+    read off from component ``k`` (``twice``: ``2 |q_k|``): the others are sums or
+    differences of opposite entries divided by ``4 |q_k|``."""
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = entries
+    square = twice * twice
+    components = ([square, m01 + m10, m02 + m20, m21 - m12], [m01 + m10, square, m12 + m21, m02 - m20],
+                  [m02 + m20, m12 + m21, square, m10 - m01], [m21 - m12, m02 - m20, m10 - m01, square])[k]
+    return np.stack(components) / (2 * twice)
 
 
 def continuous(quaternions: np.ndarray) -> np.ndarray:
