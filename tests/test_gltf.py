@@ -187,9 +187,7 @@ def test_convert_folder_to_glb(capsys, horse_file, tmp_path) -> None:
 
 
 def test_convert_without_pygltflib_says_how_to_install_it(capsys, horse_file, tmp_path, monkeypatch) -> None:
-    for name in [n for n in sys.modules if n.startswith(("pygltflib", "tui_mocap.formats.gltf.container"))]:
-        monkeypatch.delitem(sys.modules, name)
-    monkeypatch.setitem(sys.modules, "pygltflib", None)  # import pygltflib raises ImportError
+    monkeypatch.setitem(sys.modules, "pygltflib", None)  # import pygltflib raises ImportError, as when not installed
     assert main(["convert", str(horse_file), "-o", str(tmp_path / "horse.glb")]) == 1
     err = capsys.readouterr().err
     assert "writing glTF needs the pygltflib package" in err and "pip install 'tui-mocap[gltf]'" in err
