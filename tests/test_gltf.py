@@ -145,6 +145,12 @@ def test_a_motion_without_frames_is_a_skin_without_animation(tmp_path) -> None:
     assert gltf.animations == [] and len(gltf.skins[0].joints) == len(motion.skeleton.point_names)
 
 
+def test_a_skeleton_without_joints_is_refused_with_the_reason(tmp_path) -> None:
+    with pytest.raises(MotionFileError, match="needs at least one joint"):
+        write_gltf(Motion(Skeleton([]), np.zeros((0, 0))), tmp_path / "empty.glb")
+    assert not (tmp_path / "empty.glb").exists()
+
+
 @pytest.fixture
 def horse_file(tmp_path):
     path = tmp_path / "horse.bvh"

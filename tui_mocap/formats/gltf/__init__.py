@@ -75,6 +75,8 @@ def write_gltf(motion: Motion, path: str | Path, units: str | float = DEFAULT_UN
         scale = metres_per_unit(units)
     except ValueError as error:
         raise MotionFileError(path, 0, 0, str(error), expected="--units m|cm|mm|inch|ft|METRES") from None
+    if not motion.skeleton.joints:
+        raise MotionFileError(path, 0, 0, "a glTF skin needs at least one joint, and this motion has none")
     try:
         import pygltflib  # noqa: F401  (an optional extra: the container is written with it)
     except ImportError:

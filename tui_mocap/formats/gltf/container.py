@@ -8,6 +8,8 @@ scene's root (a skinned mesh's own transform is ignored, so it has none).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -39,11 +41,14 @@ def aligned(length: int, alignment: int = 4) -> int:
 
 @dataclass
 class Packer:
-    """Arrays packed into one buffer, each its own buffer view and accessor."""
+    """Arrays packed into one buffer, each an accessor; a vertex attribute or index array
+    has a buffer view of its own, the animation's arrays share one (:meth:`shared_view`):
+    thousands of views would cost pygltflib seconds to copy and write."""
 
     document: pygltflib.GLTF2
     chunks: list[bytes] = field(default_factory=list)
     length: int = 0
+    open_view: int | None = None  # the shared view being filled, if any
 
     def add(self, array: np.ndarray, target: int | None = None, bounds: bool = False) -> int:
         """Append ``array`` (``(count,)`` or ``(count, width)``); its accessor's index.
@@ -56,16 +61,38 @@ class Packer:
         padding = aligned(self.length) - self.length
         self.chunks.append(b"\0" * padding + data)
         self.length += padding
-        self.document.bufferViews.append(pygltflib.BufferView(buffer=0, byteOffset=self.length, byteLength=len(data),
-                                                              target=target))
+        if self.open_view is None:
+            self.document.bufferViews.append(pygltflib.BufferView(buffer=0, byteOffset=self.length, byteLength=len(data),
+                                                                  target=target))
+            view, offset = len(self.document.bufferViews) - 1, None
+        else:
+            view = self.open_view
+            offset = self.length - self.document.bufferViews[view].byteOffset
         self.length += len(data)
         rows = array.reshape(len(array), width)
         low = rows.min(axis=0).tolist() if bounds else None
         high = rows.max(axis=0).tolist() if bounds else None
         self.document.accessors.append(pygltflib.Accessor(
-            bufferView=len(self.document.bufferViews) - 1, componentType=COMPONENT_TYPES[array.dtype],
+            bufferView=view, byteOffset=offset, componentType=COMPONENT_TYPES[array.dtype],
             count=len(array), type=ELEMENT_TYPES[width], min=low, max=high))
         return len(self.document.accessors) - 1
+
+    @contextmanager
+    def shared_view(self) -> Iterator[None]:
+        """Arrays added inside share one buffer view (of 4-byte components, no target)."""
+        import pygltflib
+
+        padding = aligned(self.length) - self.length
+        self.chunks.append(b"\0" * padding)
+        self.length += padding
+        self.document.bufferViews.append(pygltflib.BufferView(buffer=0, byteOffset=self.length, byteLength=0))
+        self.open_view = len(self.document.bufferViews) - 1
+        try:
+            yield
+        finally:
+            view = self.document.bufferViews[self.open_view]
+            view.byteLength = self.length - view.byteOffset
+            self.open_view = None
 
     def blob(self) -> bytes:
         return b"".join(self.chunks) + b"\0" * (aligned(self.length) - self.length)
@@ -109,7 +136,8 @@ def document(rig: Rig, mesh: BoneMesh, tracks: list[Track], times: np.ndarray, n
     gltf.meshes.append(pygltflib.Mesh(name=names.mesh, primitives=[pygltflib.Primitive(attributes=attributes, indices=indices)]))
 
     if tracks:
-        gltf.animations.append(animation(packer, tracks, times, names.animation, first_joint))
+        with packer.shared_view():
+            gltf.animations.append(animation(packer, tracks, times, names.animation, first_joint))
     gltf.buffers.append(pygltflib.Buffer(byteLength=aligned(packer.length)))
     return gltf, packer.blob()
 
