@@ -6,6 +6,7 @@ positions with tui-mocap's forward kinematics, on our files and on Blender's exp
 from __future__ import annotations
 
 from pathlib import Path
+from urllib.parse import unquote
 
 import numpy as np
 import pygltflib
@@ -25,7 +26,7 @@ def load(path: str | Path) -> tuple[pygltflib.GLTF2, list[bytes]]:
         elif buffer.uri.startswith("data:"):
             buffers.append(gltf.decode_data_uri(buffer.uri))
         else:
-            buffers.append((path.parent / buffer.uri).read_bytes())
+            buffers.append((path.parent / unquote(buffer.uri)).read_bytes())
     return gltf, buffers
 
 

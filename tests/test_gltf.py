@@ -173,6 +173,14 @@ def test_convert_writes_glb_and_gltf_with_its_bin(capsys, horse_file, tmp_path) 
     assert np.allclose(glb[hips], positions(motion)[:, 0] * 0.01, atol=1e-6)  # cm by default
 
 
+def test_a_gltf_names_its_bin_as_a_uri(tmp_path) -> None:
+    path = tmp_path / "walk cycle #2.gltf"
+    write_gltf(trotting_horse(frames=3), path)
+    gltf, buffers = read(path)
+    assert gltf.buffers[0].uri == "walk%20cycle%20%232.bin"
+    assert buffers[0] == (tmp_path / "walk cycle #2.bin").read_bytes()
+
+
 def test_convert_units_scale_to_metres_and_are_refused_elsewhere(capsys, horse_file, tmp_path) -> None:
     main(["convert", str(horse_file), "-o", str(tmp_path / "cm.glb")])
     assert main(["convert", str(horse_file), "-o", str(tmp_path / "inch.glb"), "--units", "inch"]) == 0

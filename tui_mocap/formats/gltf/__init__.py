@@ -19,6 +19,7 @@ worked out without it.
 from __future__ import annotations
 
 from pathlib import Path
+from urllib.parse import quote
 
 from ...atomic import atomic_write_files
 from ...errors import MotionFileError, UnsupportedFormatError
@@ -96,7 +97,7 @@ def write_gltf(motion: Motion, path: str | Path, units: str | float = DEFAULT_UN
         return
     binary = buffer_path(path)
     refuse_unsafe_output(binary, [motion.source])  # the buffer beside the .gltf is written too
-    gltf.buffers[0].uri = binary.name
+    gltf.buffers[0].uri = quote(binary.name)  # a URI: "walk 2.bin" is "walk%202.bin"
     text = gltf.gltf_to_json(separators=(",", ":"), indent=None)
     atomic_write_files([(binary, blob), (path, text.encode("utf-8"))])
 
