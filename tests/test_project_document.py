@@ -4,6 +4,7 @@ change, located errors for broken projects, the lock, and saving that survives k
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import json
 import os
 import signal
@@ -136,6 +137,7 @@ def test_frames_grabbed_and_removed_after_mark_up_keep_export_rows_on_their_fram
     placed = {index: session.markup.points[row].copy() for row, index in enumerate(session.project.indices)}
     session.project.close()
     project = load_project(folder)
+    project.source = dataclasses.replace(project.source, frame_count=10)  # the clip goes on past the frames grabbed
     project.remove([1])
     image = np.zeros((project.height, project.width, 3), np.uint8)
     project.add(7, image)
@@ -307,7 +309,7 @@ def test_a_broken_markup_file_is_located_and_kept(tmp_path: Path, capsys, proble
                     ["convert", str(folder), "-o", str(tmp_path / "o.bvh")]):
         assert main(command) == 1
         err = capsys.readouterr().err
-        assert err.startswith(f"{path}:0:0: error: {message}"), err
+        assert err.startswith(f"{path}: error: {message}"), err
     assert (path.read_bytes() if path.exists() else None) == before
 
 

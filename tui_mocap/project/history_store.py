@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import io
 import json
-import zipfile
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -26,6 +25,7 @@ HISTORY_FILE = "history.npz"
 HISTORY_FORMAT = "tui-mocap undo history"
 PERSISTED_EDITS = 200  # the most recent; older undo steps are not kept across a reopening
 PERSISTED_BYTES = 16 * 2**20  # ... and no more than this of arrays (a skeleton edit holds two whole mark-ups)
+HEADER_CHARS = 8 * 2**20  # the JSON header: labels, patch indices and skeletons of those edits
 
 
 def _edit_bytes(edit: Edit) -> int:
@@ -91,13 +91,20 @@ def encode_history(history: History, frame_indices: list[int], revision: int) ->
 def read_history(path: Path, frame_indices: list[int], revision: int) -> History:
     """The stored history if it fits this mark-up, else an empty one (never an error:
     the history is a convenience, the mark-up is the user's work)."""
+    from .archive import ArchiveProblem, SafeArchive
+
     try:
-        with np.load(path, allow_pickle=False) as archive:
-            header = json.loads(str(archive["header"]))
-            if (header.get("format") != HISTORY_FORMAT or header.get("revision") != revision
-                    or header.get("frame_indices") != [int(i) for i in frame_indices]):
+        with SafeArchive(path, "undo history file") as archive:
+            header = json.loads(archive.scalar_text("header", HEADER_CHARS))
+            if (not isinstance(header, dict) or header.get("format") != HISTORY_FORMAT
+                    or header.get("revision") != revision or header.get("frame_indices") != [int(i) for i in frame_indices]):
                 return History()
-            arrays = {name: archive[name] for name in archive.files}
+            budget = 2 * PERSISTED_BYTES  # what encode_history keeps, with room; more is not ours
+            arrays = {}
+            for name in archive.names:
+                array = archive.array(name, budget)
+                budget -= array.nbytes
+                arrays[name] = array
 
         def get_markup(prefix: str, data: dict) -> Markup:
             skeleton = definition_from_dict(data["skeleton"], path)
@@ -121,6 +128,6 @@ def read_history(path: Path, frame_indices: list[int], revision: int) -> History
             edits.append(Edit(str(entry["label"]), tuple(patches), before, after, renamed))
         done = int(header["done"])
         return History(done=edits[:done], undone=edits[done:])
-    except (OSError, ValueError, KeyError, TypeError, IndexError, EOFError, RecursionError,
-            zipfile.BadZipFile, SkeletonFileError):
+    except (ArchiveProblem, OSError, ValueError, KeyError, TypeError, IndexError, EOFError, RecursionError,
+            AttributeError, SkeletonFileError):
         return History()

@@ -10,6 +10,7 @@ old file as ``project.v1.json``.
 from __future__ import annotations
 
 import json
+import os
 import re
 from pathlib import Path
 from typing import Any
@@ -18,22 +19,28 @@ import numpy as np
 
 from .. import jsonpath as J
 from ..annotation.markup import markup_from_dict
-from ..bounded_input import JsonInputError, loads_bounded_json, read_regular_file
+from ..bounded_input import JsonInputError, human_size, loads_bounded_json, read_regular_file, regular_file_problem
 from ..errors import MarkupError
 from ..playback import frame_label
 from ..video.source import FrameSource, SourceInfo
-from .errors import ProjectError
+from .errors import ProjectError, whole_file_error
+from .folder import folder_problems
 from .history_store import HISTORY_FILE
 from .lock import LOCK_FILE
-from .markup_store import MARKUP_FILE, StoredMarkup, read_markup_file
-from .model import (FORMAT_NAME, FORMAT_VERSION, FRAME_KEYS, FRAMES_FOLDER, PROJECT_FILE, EditorState, GrabbedFrame,
-                    Project, new_project)
+from .markup_store import MARKUP_FILE, MarkupLimits, StoredMarkup, read_markup_file
+from .model import (CACHE_FOLDER, FORMAT_NAME, FORMAT_VERSION, FRAME_KEYS, FRAMES_FOLDER, PROJECT_FILE, REMOVED_FOLDER,
+                    EditorState, GrabbedFrame, Project, frame_filename, new_project)
 from .settings_codec import decode_settings, upgrade_saved
 
 V1_KEYS = {"format", "version", "source", "marks", "frames", "removed", "markup"}
 V2_KEYS = V1_KEYS | {"image_size", "reconstruction", "editor", "cache"}
 V1_EDITOR_KEY = "editor"  # inside a version-1 mark-up: rows' source frames and how to continue building
-_PLAIN_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+# A few MB hold 100,000 grabbed frames; more is not a project this tool wrote, and parsing it
+# would cost seconds and hundreds of MB before saying so.
+MAX_PROJECT_BYTES = 16 * 2**20
+# The source's frame count bounds every frame index; a source that recorded none (0) is
+# bounded by this (a day of video at 100 fps).
+MAX_SOURCE_FRAMES = 10_000_000
 
 
 def is_project_folder(path: Path) -> bool:
@@ -42,9 +49,17 @@ def is_project_folder(path: Path) -> bool:
 
 def read_document(path: Path) -> tuple[dict[str, Any], str]:
     """The parsed ``project.json`` and its text; errors located."""
-    if not path.exists():
-        raise ProjectError(path, 0, 0, "no project.json here: not a tui-mocap project folder")
+    if not os.path.lexists(path):
+        raise whole_file_error(path, "no project.json here: not a tui-mocap project folder")
+    problem = regular_file_problem(path, "project file")
+    if problem is None and os.stat(path).st_size > MAX_PROJECT_BYTES:
+        problem = (f"is {human_size(os.stat(path).st_size)}, over the {human_size(MAX_PROJECT_BYTES)} a project file "
+                   "may hold: not a project.json this tool wrote")
+    if problem is not None:
+        raise whole_file_error(path, problem)
     raw = read_regular_file(path, ProjectError, "project file")
+    if len(raw) > MAX_PROJECT_BYTES:  # grew since the check
+        raise whole_file_error(path, f"is over the {human_size(MAX_PROJECT_BYTES)} a project file may hold")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as error:
@@ -71,23 +86,40 @@ def load_project(folder: str | Path, read_only: bool = False) -> Project:
     """Read the project in ``folder``; a :class:`ProjectError` says what is wrong and where."""
     folder = Path(folder)
     path = folder / PROJECT_FILE
+    outside = folder_problems(folder, [PROJECT_FILE], [])
+    if outside is not None:
+        raise whole_file_error(*outside)
     data, text = read_document(path)
     try:
         project = _project_from_json(folder, data)
     except J.Invalid as invalid:
         raise _located(path, text, invalid) from None
+    problem = folder_problems(folder, _files_read(project), [FRAMES_FOLDER, REMOVED_FOLDER, CACHE_FOLDER])
+    if problem is not None:
+        raise whole_file_error(*problem)
     if project.loaded_version == FORMAT_VERSION and isinstance(data.get("markup"), dict):
-        name = data["markup"]["file"]
-        project.markup, project.markup_revision = read_markup_file(folder / name)
+        limits = MarkupLimits(project.source.frame_count or MAX_SOURCE_FRAMES, project.width, project.height)
+        project.markup, project.markup_revision = read_markup_file(folder / MARKUP_FILE, limits)
     project.read_only = read_only
     return project
 
 
-def _frame(data: Any, path: list[J.Segment]) -> GrabbedFrame:
+def _files_read(project: Project) -> list[str]:
+    """Every file of the folder the tool may read or replace, relative to it."""
+    removed = [f"{REMOVED_FOLDER}/{frame_filename(frame.index)}" for group in project.removed for frame in group]
+    return [MARKUP_FILE, HISTORY_FILE, LOCK_FILE, *(frame.file for frame in project.frames), *removed]
+
+
+def _frame(data: Any, path: list[J.Segment], last: int) -> GrabbedFrame:
+    """One entry of ``frames`` (or of a removal): a source frame up to ``last``, its file
+    the one its index names (a path is never taken from the document)."""
     data = J.obj(data, path)
-    index = J.whole(data.get("index"), path + ["index"], 0)
+    index = J.whole(data.get("index"), path + ["index"], 0, last)
     time = J.number(data.get("time", 0.0), path + ["time"], 0.0)
-    J.text(data.get("file", ""), path + ["file"])
+    file = J.text(data.get("file", f"{FRAMES_FOLDER}/{frame_filename(index)}"), path + ["file"])
+    if file != f"{FRAMES_FOLDER}/{frame_filename(index)}":
+        raise J.Invalid(path + ["file"], f'expected "{FRAMES_FOLDER}/{frame_filename(index)}" (a frame\'s file is named '
+                        f"by its source index, inside the project), found {J.shown(file)}")
     name = J.text(data.get("source_name"), path + ["source_name"], optional=True)
     return GrabbedFrame(index, time, name, {k: v for k, v in data.items() if k not in FRAME_KEYS})
 
@@ -118,12 +150,14 @@ def _project_from_json(folder: Path, data: Any) -> Project:
         raise J.Invalid(["version"], f"project version {version} is newer than this tui-mocap reads ({FORMAT_VERSION}); "
                         "update tui-mocap to open it")
     source = _source(folder, data.get("source"), ["source"])
-    last = source.frame_count - 1 if source.frame_count else None
+    last = (source.frame_count or MAX_SOURCE_FRAMES) - 1
     marks = J.obj(data.get("marks") or {}, ["marks"])
     mark_in = J.whole(marks.get("in"), ["marks", "in"], 0, last, optional=True)
     mark_out = J.whole(marks.get("out"), ["marks", "out"], 0, last, optional=True)
-    frames = [_frame(f, ["frames", n]) for n, f in enumerate(J.array(data.get("frames", []), ["frames"]))]
-    removed = [[_frame(f, ["removed", g, n]) for n, f in enumerate(J.array(group, ["removed", g]))]
+    frames = [_frame(f, ["frames", n], last) for n, f in enumerate(J.array(data.get("frames", []), ["frames"]))]
+    if version >= 2:
+        _check_order(frames)
+    removed = [[_frame(f, ["removed", g, n], last) for n, f in enumerate(J.array(group, ["removed", g]))]
                for g, group in enumerate(J.array(data.get("removed", []), ["removed"]))]
     known = V1_KEYS if version == 1 else V2_KEYS
     project = Project(folder, source, [], mark_in, mark_out, removed, {k: v for k, v in data.items() if k not in known},
@@ -141,26 +175,39 @@ def _project_from_json(folder: Path, data: Any) -> Project:
     block, notes = upgrade_saved(data.get("reconstruction"))
     project.settings, project.stabilization = decode_settings(block, ["reconstruction"], source.frame_count)
     project.warnings.extend(notes)
-    project.editor = _editor(data.get("editor"), ["editor"])
+    project.editor = _editor(data.get("editor"), ["editor"], last)
     markup = data.get("markup")
     if markup is not None:
         markup = J.obj(markup, ["markup"])
         name = J.text(markup.get("file"), ["markup", "file"])
-        if not _PLAIN_NAME.match(name):
-            raise J.Invalid(["markup", "file"], f"expected a file name inside the project folder, found {J.shown(name)}")
+        if name != MARKUP_FILE:
+            raise J.Invalid(["markup", "file"], f'expected "{MARKUP_FILE}" (the mark-up\'s file inside the project '
+                            f"folder), found {J.shown(name)}")
     cache = data.get("cache")
     if cache is not None:
-        J.text(J.obj(cache, ["cache"]).get("folder", "cache"), ["cache", "folder"])
+        name = J.text(J.obj(cache, ["cache"]).get("folder", CACHE_FOLDER), ["cache", "folder"])
+        if name != CACHE_FOLDER:
+            raise J.Invalid(["cache", "folder"], f'expected "{CACHE_FOLDER}" (derived data stays inside the project '
+                            f"folder), found {J.shown(name)}")
     return project
 
 
-def _editor(data: Any, path: list[J.Segment]) -> EditorState:
+def _check_order(frames: list[GrabbedFrame]) -> None:
+    """``frames`` sorted by source index, each once (what every version-2 writer writes)."""
+    for n in range(1, len(frames)):
+        if frames[n].index <= frames[n - 1].index:
+            what = "repeats" if frames[n].index == frames[n - 1].index else "comes after"
+            raise J.Invalid(["frames", n, "index"], f"expected frames sorted by index without duplicates: "
+                            f"frame {frames[n].index} {what} frame {frames[n - 1].index}")
+
+
+def _editor(data: Any, path: list[J.Segment], last: int) -> EditorState:
     if data is None:
         return EditorState()
     data = J.obj(data, path)
     building = data.get("building")
     return EditorState(
-        frame=J.whole(data.get("frame"), path + ["frame"], 0, optional=True),
+        frame=J.whole(data.get("frame"), path + ["frame"], 0, last, optional=True),
         joint=J.text(data.get("joint"), path + ["joint"], optional=True),
         building=None if building is None else J.boolean(building, path + ["building"]),
         choosing_parent=J.boolean(data.get("choosing_parent", False), path + ["choosing_parent"]),
@@ -263,14 +310,14 @@ def open_or_create(folder: str | Path, source: SourceInfo, read_only: bool = Fal
     folder = Path(folder)
     if not (folder / PROJECT_FILE).exists():
         if folder.exists() and any(folder.iterdir()) and not _abandoned_start(folder):
-            raise ProjectError(folder, 0, 0, "folder exists, is not empty and holds no project.json; choose another folder")
+            raise whole_file_error(folder, "folder exists, is not empty and holds no project.json; choose another folder")
         project = new_project(folder, source)
         project.read_only = read_only
         return project
     project = load_project(folder, read_only)
     if project.source.path.resolve() != source.path.resolve():
-        raise ProjectError(folder / PROJECT_FILE, 0, 0,
-                           f"this project was made from {project.source.path}, not {source.path}; choose another folder")
+        raise whole_file_error(folder / PROJECT_FILE,
+                               f"this project was made from {project.source.path}, not {source.path}; choose another folder")
     return project
 
 

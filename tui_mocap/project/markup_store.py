@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import io
 import json
-import zipfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -25,7 +24,7 @@ from ..annotation.markup import Markup, PointSource, Visibility, empty_markup, w
 from ..annotation.skeleton_definition import SkeletonDefinition
 from ..annotation.skeleton_json import definition_from_dict, definition_to_dict
 from ..errors import SkeletonFileError
-from .errors import ProjectError
+from .errors import whole_file_error
 
 MARKUP_FILE = "markup.npz"
 MARKUP_FORMAT = "tui-mocap markup"
@@ -127,64 +126,147 @@ def encode_markup(stored: StoredMarkup, revision: int) -> bytes:
     return buffer.getvalue()
 
 
-def read_markup_file(path: Path) -> tuple[StoredMarkup, int]:
-    """Read and check ``markup.npz``; returns the rows and the revision written with them.
-    Errors name the file and the array at fault (``$.points``)."""
+MAX_TEXT_CHARS = 4 * 2**20  # the skeleton and the extra keys: far above any real skeleton
+POINT_MARGIN = 10  # points may stray off the image (a tracked joint leaving it), up to this many image sizes
 
-    def fail(where: str, message: str) -> ProjectError:
-        return ProjectError(path, 0, 0, f"{where}: {message}")
 
+@dataclass(frozen=True)
+class MarkupLimits:
+    """What the project allows its mark-up: source frames below ``frame_limit`` and points
+    near its image of ``width`` x ``height`` pixels (:data:`POINT_MARGIN` image sizes around it)."""
+
+    frame_limit: int
+    width: int
+    height: int
+
+    def point_bounds(self) -> tuple[float, float, float, float]:
+        """(x low, x high, y low, y high) of an acceptable point.
+
+        >>> MarkupLimits(540, 960, 540).point_bounds()
+        (-9600.0, 10560.0, -5400.0, 5940.0)
+        """
+        return (-POINT_MARGIN * float(self.width), (POINT_MARGIN + 1) * float(self.width),
+                -POINT_MARGIN * float(self.height), (POINT_MARGIN + 1) * float(self.height))
+
+
+def read_markup_file(path: Path, limits: MarkupLimits) -> tuple[StoredMarkup, int]:
+    """Read and check ``markup.npz`` whole before use; returns the rows and the revision
+    written with them. Every array's shape is checked against the project's frames and the
+    skeleton's joints before it is read, its dtype and its values after. Errors name the file
+    and the array at fault (``$.points``), with no line: an array has none."""
+    import os
+
+    from .archive import ArchiveProblem, SafeArchive
+
+    if not os.path.lexists(path):
+        raise whole_file_error(path, "$: the project lists a mark-up but this file is missing")
     try:
-        with np.load(path, allow_pickle=False) as archive:
-            data = {name: archive[name] for name in archive.files}
-    except FileNotFoundError:
-        raise fail("$", "the project lists a mark-up but this file is missing") from None
-    except (OSError, ValueError, EOFError, zipfile.BadZipFile, KeyError) as error:
-        raise fail("$", f"not a readable mark-up file ({error})") from None
-    for name in ("format", "version", "frame_index", "skeleton") + ROW_FIELDS:
-        if name not in data:
-            raise fail(f"$.{name}", "missing")
-    if data["format"].shape != () or str(data["format"]) != MARKUP_FORMAT:
-        raise fail("$.format", f"expected {MARKUP_FORMAT!r}: this is not a tui-mocap mark-up")
-    version = data["version"]
-    if version.shape != () or version.dtype.kind not in "iu":
-        raise fail("$.version", "expected a whole number")
-    if int(version) > MARKUP_FORMAT_VERSION:
-        raise fail("$.version", f"version {int(version)} is newer than this tui-mocap reads ({MARKUP_FORMAT_VERSION})")
-    try:
-        skeleton = definition_from_dict(json.loads(str(data["skeleton"])), path)
-    except (ValueError, RecursionError) as error:
-        raise fail("$.skeleton", f"expected SKELETON.json text ({error})") from None
-    except SkeletonFileError as error:
-        raise fail("$.skeleton", error.message) from None
-    index = data["frame_index"]
-    if index.ndim != 1 or index.dtype.kind not in "iu":
-        raise fail("$.frame_index", "expected a list of whole numbers (source frame indices)")
-    if index.size and (index.min() < 0 or (np.diff(index) <= 0).any()):
-        raise fail("$.frame_index", "expected source frame indices from 0, increasing, each once")
+        with SafeArchive(path, "mark-up file") as archive:
+            return _read_markup_archive(archive, limits)
+    except ArchiveProblem as problem:
+        raise whole_file_error(path, f"{problem.where}: {problem.message}") from None
+
+
+def _read_markup_archive(archive, limits: MarkupLimits) -> tuple[StoredMarkup, int]:
+    from .archive import ArchiveProblem as Fail
+
+    if archive.scalar_text("format", 64) != MARKUP_FORMAT:
+        raise Fail("$.format", f"expected {MARKUP_FORMAT!r}: this is not a tui-mocap mark-up")
+    version = archive.scalar_whole("version")
+    if version > MARKUP_FORMAT_VERSION:
+        raise Fail("$.version", f"version {version} is newer than this tui-mocap reads ({MARKUP_FORMAT_VERSION})")
+    revision = archive.scalar_whole("revision") if "revision" in archive else 0
+    if revision < 0:
+        raise Fail("$.revision", f"expected a whole number from 0, found {revision}")
+    skeleton = _skeleton(archive.scalar_text("skeleton", MAX_TEXT_CHARS), archive.path)
+    index = _frame_index(archive, limits.frame_limit)
     rows, joints = index.size, len(skeleton.joints)
     markup = empty_markup(skeleton, rows)
     for name in ROW_FIELDS:
-        value = data[name]
         shape = {"points": (rows, joints, 2), "keyframes": (rows,)}.get(name, (rows, joints))
-        if value.shape != shape or value.dtype.kind not in ("b" if _DTYPES[name] is np.bool_ else "biuf"):
-            raise fail(f"$.{name}", f"expected {'true/false' if _DTYPES[name] is np.bool_ else 'numbers'} "
-                       f"shaped {shape}, found {value.dtype} shaped {value.shape}")
-        getattr(markup, name)[:] = value
-    for name, low, high in (("visibility", 0, 2), ("source", 0, int(PointSource.SUGGESTED)), ("depth_signs", -1, 1)):
-        value = getattr(markup, name)
-        if value.size and (value.min() < low or value.max() > high):
-            raise fail(f"$.{name}", f"expected values from {low} to {high}")
+        header = archive.header(name)
+        kinds = "b" if _DTYPES[name] is np.bool_ else ("biuf" if _DTYPES[name] in (np.float64, np.float32) else "biu")
+        if header.shape != shape or header.dtype.kind not in kinds:
+            expected = {"b": "true/false", "biu": "whole numbers"}.get(kinds, "numbers")
+            raise Fail(f"$.{name}", f"expected {expected} shaped {shape}, found {header.describe()}")
+        getattr(markup, name)[:] = _range_checked(name, archive.array(name), limits)
     markup.points[markup.visibility == Visibility.ABSENT] = np.nan
     markup.source[(markup.source != PointSource.NONE) & ~markup.present] = PointSource.NONE
-    markup.confidence[:] = np.nan_to_num(np.clip(markup.confidence, 0, 1))
     extra: dict[str, Any] = {}
-    if "extra" in data:
+    if "extra" in archive:
         try:
-            extra = json.loads(str(data["extra"]))
+            extra = json.loads(archive.scalar_text("extra", MAX_TEXT_CHARS))
         except (ValueError, RecursionError):
-            raise fail("$.extra", "expected JSON text") from None
+            raise Fail("$.extra", "expected JSON text") from None
         if not isinstance(extra, dict):
-            raise fail("$.extra", "expected a JSON object")
-    revision = int(data["revision"]) if "revision" in data and data["revision"].shape == () else 0
-    return StoredMarkup(markup, index.astype(np.int64), extra), revision
+            raise Fail("$.extra", "expected a JSON object")
+    return StoredMarkup(markup, index, extra), revision
+
+
+def _skeleton(text: str, path: Path) -> SkeletonDefinition:
+    from .archive import ArchiveProblem as Fail
+
+    try:
+        return definition_from_dict(json.loads(text), path)
+    except (ValueError, RecursionError) as error:
+        raise Fail("$.skeleton", f"expected SKELETON.json text ({str(error)[:120]})") from None
+    except SkeletonFileError as error:
+        raise Fail("$.skeleton", error.message) from None
+    except (TypeError, AttributeError, KeyError):
+        raise Fail("$.skeleton", "expected SKELETON.json text (a JSON object of joints)") from None
+
+
+def _frame_index(archive, frame_limit: int) -> np.ndarray:
+    """``frame_index``: source frames below ``frame_limit``, increasing, each once (so at
+    most ``frame_limit`` rows: the shape is checked before the array is read)."""
+    from .archive import ArchiveProblem as Fail
+
+    header = archive.header("frame_index")
+    if len(header.shape) != 1 or header.dtype.kind not in "iu":
+        raise Fail("$.frame_index", f"expected a list of whole numbers (source frame indices), found {header.describe()}")
+    if header.shape[0] > frame_limit:
+        raise Fail("$.frame_index", f"{header.shape[0]} rows for a source of {frame_limit} frames")
+    index = archive.array("frame_index")
+    if index.size and (index.min() < 0 or index.max() >= frame_limit):
+        bad = int(index.min()) if index.min() < 0 else int(index.max())
+        raise Fail("$.frame_index", f"expected source frames from 0 to {frame_limit - 1}, found {bad}")
+    if (np.diff(index) <= 0).any():
+        at = int(np.flatnonzero(np.diff(index) <= 0)[0]) + 1
+        raise Fail("$.frame_index", f"expected source frame indices increasing, each once; "
+                   f"row {at} is {int(index[at])} after {int(index[at - 1])}")
+    return index.astype(np.int64)
+
+
+_CODE_RANGES = {"visibility": (0, 2), "source": (0, int(PointSource.SUGGESTED)), "depth_signs": (-1, 1)}
+
+
+def _range_checked(name: str, value: np.ndarray, limits: MarkupLimits) -> np.ndarray:
+    """``value`` when every element is in the range ``name`` allows; else the first that is not."""
+    from .archive import ArchiveProblem as Fail
+
+    def first(bad: np.ndarray) -> str:
+        at = tuple(int(i) for i in np.argwhere(bad)[0])
+        return f"found {value[at]!r} at {list(at)}".replace("np.float64(", "").replace("np.float32(", "").replace(")", "")
+
+    if name in _CODE_RANGES:
+        low, high = _CODE_RANGES[name]
+        bad = (value < low) | (value > high)
+        if bad.any():
+            raise Fail(f"$.{name}", f"expected values from {low} to {high}, {first(bad)}")
+    elif name == "points":
+        x_low, x_high, y_low, y_high = limits.point_bounds()
+        with np.errstate(invalid="ignore"):
+            bad = np.isinf(value) | (value[..., :1] < x_low) | (value[..., :1] > x_high) \
+                | (value[..., 1:] < y_low) | (value[..., 1:] > y_high)
+        if bad.any():
+            raise Fail("$.points", f"expected pixels of the {limits.width}x{limits.height} image (or within "
+                       f"{POINT_MARGIN} image sizes of it; NaN where absent), {first(bad)}")
+    elif name == "confidence":
+        bad = ~((value >= 0) & (value <= 1))
+        if bad.any():
+            raise Fail("$.confidence", f"expected numbers from 0 to 1, {first(bad)}")
+    elif name == "typed_depth":
+        bad = np.isinf(value)
+        if bad.any():
+            raise Fail("$.typed_depth", f"expected finite depths (NaN where not set), {first(bad)}")
+    return value

@@ -350,9 +350,11 @@ class Project:
         if self._writer is not None:
             self._writer.flush()
 
-    def hold_lock(self, command: str | None = None) -> None:
-        """Take ``project.lock`` (raises ProjectLockedError naming the holder)."""
-        lock = ProjectLock(self.folder, command)
+    def hold_lock(self, command: str | None = None, take_over: bool = True) -> None:
+        """Take ``project.lock`` (raises ProjectLockedError naming the holder). With
+        ``take_over=False`` a stale or unreadable lock refuses too and is left as it is
+        (a command that only reads the project changes none of its files)."""
+        lock = ProjectLock(self.folder, command, take_over)
         self.folder.mkdir(parents=True, exist_ok=True)
         lock.acquire()
         self._lock = lock

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from ..annotation.markup import Markup
-from .errors import ProjectError
+from .errors import ProjectError, whole_file_error
 from .load import load_project
 from .model import PROJECT_FILE, Project
 
@@ -54,12 +54,22 @@ def read_project_markup(folder: str | Path) -> ProjectMarkup:
     path = project.folder / PROJECT_FILE
     markup = project.markup_view()
     if markup is None:
-        raise ProjectError(path, 0, 0, "$.markup: the project has no mark-up yet; mark up some frames first "
-                           "(tui-mocap markup PROJECT)")
+        raise _located_in_document(path, ["markup"], "$.markup: the project has no mark-up yet; mark up some frames "
+                                   "first (tui-mocap markup PROJECT)")
     if not project.frames:
-        raise ProjectError(path, 0, 0, "$.frames: the project has no grabbed frames")
+        raise _located_in_document(path, ["frames"], "$.frames: the project has no grabbed frames")
     return ProjectMarkup(markup, [frame.file for frame in project.frames], project.indices,
                          project_frame_time(project), path, project)
+
+
+def _located_in_document(path: Path, where: list, message: str) -> ProjectError:
+    """An error about the value at ``where`` in project.json, at its line and column."""
+    from .. import jsonpath as J
+    from .load import read_document
+
+    _, text = read_document(path)
+    line, column = J.locate(text, where)
+    return ProjectError(path, line, column, message)
 
 
 def first_frame_size(folder: str | Path, names: list[str]) -> tuple[int, int] | None:
@@ -86,7 +96,7 @@ def frame_reader(folder: str | Path, names: list[str], cached_frames: int = 8) -
         path = folder / names[number]
         image = cv2.imread(str(path), cv2.IMREAD_COLOR)
         if image is None:
-            raise ProjectError(path, 0, 0, "cannot read this frame image")
+            raise whole_file_error(path, "cannot read this frame image")
         return image
 
     return read

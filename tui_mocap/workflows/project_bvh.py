@@ -230,7 +230,7 @@ def open_project(folder: str | Path) -> tuple[Project, str | None]:
     if holder is not None:
         return project, f"the camera motion is not kept in the project's cache: {holder.describe()} has it open"
     try:
-        project.hold_lock("tui-mocap convert")
+        project.hold_lock("tui-mocap convert", take_over=False)
     except (ProjectLockedError, OSError) as error:
         return project, f"the camera motion is not kept in the project's cache ({error})"
     project.read_only = False  # for the cache only: the document is never saved from here
