@@ -73,4 +73,4 @@ def test_annotate_an_empty_project_whose_source_moved_says_so(tmp_path: Path, ca
     video.unlink()
     assert main(["annotate", str(tmp_path / "p.mocap")]) == 1
     error = capsys.readouterr().err
-    assert "project.json:0:0: error: cannot open the project's source" in error and "trot.avi" in error
+    assert "project.json: error: cannot open the project's source" in error and "trot.avi" in error
