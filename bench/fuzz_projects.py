@@ -508,8 +508,27 @@ def run_case(case: Case, folder: Path, outside: Path, timeout: float) -> Outcome
     return Outcome(case.number, case.family, case.mutations, seconds, flags, detail[:600])
 
 
-def run_all(base: Path, cases: int, base_seed: int, timeout: float, only: str | None, dry: bool = False) -> list[Outcome]:
+def warm_up(base: Path) -> None:
+    """Run both commands once on the unmutated base, so the forked children start with every
+    module they import on use already loaded (a case then costs its own work only)."""
+    with tempfile.TemporaryDirectory(prefix="tui-mocap-fuzz-warm-") as scratch:
+        folder = Path(scratch) / "horse.mocap"
+        shutil.copytree(base, folder, symlinks=True)
+        saved = sys.stdout, sys.stderr
+        sys.stdout = sys.stderr = io.StringIO()
+        try:
+            run_commands(folder, Path(scratch))
+        finally:
+            sys.stdout, sys.stderr = saved
+
+
+def run_all(base: Path, cases: int, base_seed: int, timeout: float, only: str | None, dry: bool = False,
+            record: Path | None = None) -> list[Outcome]:
+    """Every case in turn; with ``record``, each outcome is appended to it as one JSON line
+    as it ends (a long run stopped early still compares its first cases)."""
     outcomes = []
+    if not dry:
+        warm_up(base)
     with tempfile.TemporaryDirectory(prefix="tui-mocap-fuzz-projects-") as scratch_root:
         for number in range(cases):
             scratch = Path(scratch_root) / str(number)
@@ -519,6 +538,9 @@ def run_all(base: Path, cases: int, base_seed: int, timeout: float, only: str | 
                 outcomes.append(Outcome(case.number, case.family, case.mutations, 0.0, ["accepted-ok"]))
             else:
                 outcomes.append(run_case(case, folder, outside, timeout))
+            if record is not None:
+                with record.open("a") as stream:
+                    stream.write(json.dumps(asdict(outcomes[-1])) + "\n")
             shutil.rmtree(scratch, ignore_errors=True)
     return outcomes
 
@@ -550,8 +572,9 @@ def main() -> int:
     parser.add_argument("--only", choices=sorted(FAMILIES), help="only this family of mutations")
     parser.add_argument("--against", metavar="CHECKOUT", type=Path, help="also run the same cases with this checkout's code")
     parser.add_argument("--base", type=Path, help="the base project's folder (built there when missing; default: a temporary one)")
-    parser.add_argument("--json", type=Path, help="write every outcome to this file")
-    parser.add_argument("--baseline", type=Path, help="outcomes recorded earlier (--json) of the same cases, shown side by side")
+    parser.add_argument("--json", type=Path, help="append every outcome to this file as it ends, one JSON line each")
+    parser.add_argument("--baseline", type=Path, help="outcomes recorded earlier (--json) of the same cases, shown side by "
+                        "side; with fewer recorded cases, both tables count only the cases both runs have")
     parser.add_argument("--dry", action="store_true", help="make the cases without running them (checks the mutations)")
     parser.add_argument("--show", type=int, default=40, help="failures listed (default 40)")
     args = parser.parse_args()
@@ -576,16 +599,20 @@ def main() -> int:
                     command += ["--only", args.only]
                 subprocess.run(command, check=False, env={**os.environ, "PYTHONPATH": str(args.against.resolve())},
                                stdout=subprocess.DEVNULL)
-                other = [Outcome(**o) for o in json.loads(Path(record.name).read_text())]
+                other = [Outcome(**json.loads(line)) for line in Path(record.name).read_text().splitlines() if line.strip()]
         start = time.perf_counter()
-        outcomes = run_all(base, args.cases, args.seed, args.timeout, args.only, args.dry)
+        if args.json:
+            args.json.write_text("")
+        outcomes = run_all(base, args.cases, args.seed, args.timeout, args.only, args.dry, args.json)
         elapsed = time.perf_counter() - start
-    if args.json:
-        args.json.write_text(json.dumps([asdict(o) for o in outcomes]))
     print(f"{len(outcomes)} cases, base seed {args.seed}, timeout {args.timeout:g} s: {elapsed:.1f} s "
           f"(median case {sorted(o.seconds for o in outcomes)[len(outcomes) // 2]:.2f} s)")
     if args.baseline is not None:
-        print_table(f"recorded in {args.baseline}:", table([Outcome(**o) for o in json.loads(args.baseline.read_text())]))
+        recorded = [Outcome(**json.loads(line)) for line in args.baseline.read_text().splitlines() if line.strip()]
+        common = {o.number for o in recorded} & {o.number for o in outcomes}
+        print_table(f"recorded in {args.baseline} ({len(common)} cases in common):",
+                    table([o for o in recorded if o.number in common]))
+        outcomes = [o for o in outcomes if o.number in common]
     if other is not None:
         print_table(f"against {args.against}:", table(other))
     print_table(f"this checkout ({ROOT}):", table(outcomes))

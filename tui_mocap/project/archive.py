@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import stat
+import struct
 import zipfile
 from dataclasses import dataclass
 from math import prod
@@ -122,7 +123,7 @@ class SafeArchive:
         except ArchiveProblem:
             self._stream.close()
             raise
-        except (zipfile.BadZipFile, OSError, ValueError, EOFError, NotImplementedError) as error:
+        except (zipfile.BadZipFile, OSError, ValueError, EOFError, NotImplementedError, struct.error, OverflowError) as error:
             self._stream.close()
             raise ArchiveProblem("$", f"not a readable {what} ({str(error)[:160]})") from None
         self._headers: dict[str, tuple[ArrayHeader, int]] = {}
@@ -154,8 +155,10 @@ class SafeArchive:
             try:
                 with self._zip.open(info) as member:
                     self._headers[name] = _parse_header(member, info.file_size)
-            except (ValueError, OSError, EOFError, zipfile.BadZipFile, NotImplementedError) as error:
+            except ValueError as error:  # what the header claims (zipfile's own errors are not ValueErrors)
                 raise ArchiveProblem(f"$.{name}", str(error)[:300]) from None
+            except (OSError, EOFError, zipfile.BadZipFile, NotImplementedError, RuntimeError, struct.error) as error:
+                raise ArchiveProblem(f"$.{name}", f"cannot be read ({str(error)[:200]})") from None
         return self._headers[name][0]
 
     def array(self, name: str, max_bytes: int | None = None) -> np.ndarray:
@@ -168,7 +171,7 @@ class SafeArchive:
         try:
             with self._zip.open(self._members[name]) as member:
                 return np.lib.format.read_array(member, allow_pickle=False)
-        except (ValueError, OSError, EOFError, zipfile.BadZipFile, NotImplementedError) as error:
+        except (ValueError, OSError, EOFError, zipfile.BadZipFile, NotImplementedError, RuntimeError, struct.error) as error:
             raise ArchiveProblem(f"$.{name}", f"cannot be read ({str(error)[:200]})") from None
 
     def scalar_text(self, name: str, max_chars: int) -> str:

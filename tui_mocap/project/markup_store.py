@@ -246,7 +246,7 @@ def _range_checked(name: str, value: np.ndarray, limits: MarkupLimits) -> np.nda
 
     def first(bad: np.ndarray) -> str:
         at = tuple(int(i) for i in np.argwhere(bad)[0])
-        return f"found {value[at]!r} at {list(at)}".replace("np.float64(", "").replace("np.float32(", "").replace(")", "")
+        return f"found {value[at].item()!r} at {list(at)}"
 
     if name in _CODE_RANGES:
         low, high = _CODE_RANGES[name]
