@@ -296,3 +296,55 @@ def test_headers_are_read_before_any_array_is_allocated(valid_project: Path, tmp
     tracemalloc.stop()
     assert peak < 64 * 2**20
     assert ArrayHeader((10_000_000, 29, 2), np.dtype("<f8")).describe() == "float64 shaped (10000000, 29, 2)"
+
+
+def _history_with(folder: Path, change: Callable[[dict, dict[str, np.ndarray]], None]) -> None:
+    arrays = _arrays(folder / "history.npz")
+    header = json.loads(str(arrays["header"]))
+    change(header, arrays)
+    arrays["header"] = np.array(json.dumps(header))
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    (folder / "history.npz").write_bytes(buffer.getvalue())
+
+
+def _first_patch(header: dict) -> tuple[int, int]:
+    number = next(n for n, edit in enumerate(header["edits"]) if edit["patches"])
+    return number, 0
+
+
+def _index_past_the_rows(header: dict, arrays: dict[str, np.ndarray]) -> None:
+    number, p = _first_patch(header)
+    header["edits"][number]["patches"][p]["index"] = [10**15, 0]
+
+
+def _a_point_of_1e300(header: dict, arrays: dict[str, np.ndarray]) -> None:
+    number = next(n for n, edit in enumerate(header["edits"])
+                  if any(patch["field"] == "points" for patch in edit["patches"]))
+    p = next(p for p, patch in enumerate(header["edits"][number]["patches"]) if patch["field"] == "points")
+    arrays[f"e{number}.p{p}.before"] = np.full_like(arrays[f"e{number}.p{p}.before"], 1e300)
+
+
+def _a_wrong_shape(header: dict, arrays: dict[str, np.ndarray]) -> None:
+    number, p = _first_patch(header)
+    header["edits"][number]["patches"][p]["index"] = [["slice", None, None, None]]
+    arrays[f"e{number}.p{p}.before"] = np.zeros((7, 3, 5))
+
+
+@pytest.mark.parametrize("change", [_index_past_the_rows, _a_point_of_1e300, _a_wrong_shape])
+def test_a_stored_history_that_would_not_replay_starts_a_fresh_one(tmp_path: Path, change) -> None:
+    folder, _ = horse_project(tmp_path, count=3)
+    session = MarkupSession.open(folder)
+    session.place(30.0, 40.0)
+    session.place(50.0, 40.0)  # building: a second joint
+    session.select_frame(1)
+    session.place(20.0, 30.0)
+    session.project.close()
+    kept = MarkupSession.open(folder)
+    assert kept.history.can_undo  # the history as written replays
+    kept.project.close()
+    _history_with(folder, change)
+    again = MarkupSession.open(folder)
+    assert not again.history.can_undo and not again.history.can_redo
+    assert again.markup.present[0].tolist() == [True, True]  # the mark-up itself is untouched
+    again.project.close()

@@ -83,7 +83,8 @@ class MarkupSession:
         if markup is None:
             markup = empty_markup(SkeletonDefinition((JointSpec(ROOT_NAME),)), len(project.frames))
         else:
-            history = read_history(project.folder / HISTORY_FILE, project.indices, project.markup_revision)
+            history = read_history(project.folder / HISTORY_FILE, project.indices, project.markup_revision, markup,
+                                   project.markup_limits())
         project.start_autosave()
         return cls(project, markup, history)
 

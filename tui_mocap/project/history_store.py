@@ -20,6 +20,7 @@ from ..annotation.history import ARRAY_FIELDS, Edit, History, Patch
 from ..annotation.markup import Markup, empty_markup
 from ..annotation.skeleton_json import definition_from_dict, definition_to_dict
 from ..errors import SkeletonFileError
+from .markup_store import ROW_FIELDS, MarkupLimits, check_ranges
 
 HISTORY_FILE = "history.npz"
 HISTORY_FORMAT = "tui-mocap undo history"
@@ -88,9 +89,46 @@ def encode_history(history: History, frame_indices: list[int], revision: int) ->
     return buffer.getvalue()
 
 
-def read_history(path: Path, frame_indices: list[int], revision: int) -> History:
+def _copy(markup: Markup) -> Markup:
+    return replace(markup, **{name: np.array(getattr(markup, name), copy=True) for name in ARRAY_FIELDS})
+
+
+def replays_cleanly(history: History, markup: Markup, limits: MarkupLimits) -> bool:
+    """Every undo and redo of ``history`` applies to ``markup`` (a copy of it) and leaves a
+    mark-up the loader would accept: a stored history cannot index past the arrays, change
+    their shapes or put 1e300 into the points the next save writes."""
+    from .archive import ArchiveProblem
+
+    state, trial = _copy(markup), History(list(history.done), list(history.undone), history.limit)
+    rows = markup.frame_count
+    try:
+        for step in [trial.undo] * len(trial.done) + [trial.redo] * (len(history.done) + len(history.undone)):
+            state = _copy(step(state))
+            joints = len(state.skeleton.joints)
+            for name in ROW_FIELDS:
+                shape = {"points": (rows, joints, 2), "keyframes": (rows,)}.get(name, (rows, joints))
+                if np.shape(getattr(state, name)) != shape:
+                    return False
+                check_ranges(name, np.asarray(getattr(state, name)), limits)
+    except (ArchiveProblem, IndexError, ValueError, TypeError, AttributeError, OverflowError):
+        return False
+    return True
+
+
+def read_history(path: Path, frame_indices: list[int], revision: int, markup: Markup | None = None,
+                 limits: MarkupLimits | None = None) -> History:
     """The stored history if it fits this mark-up, else an empty one (never an error:
-    the history is a convenience, the mark-up is the user's work)."""
+    the history is a convenience, the mark-up is the user's work). Given the ``markup`` it
+    belongs to and the project's ``limits``, it is replayed on a copy first
+    (:func:`replays_cleanly`)."""
+    history = _read_history(path, frame_indices, revision)
+    if markup is not None and limits is not None and (history.done or history.undone) \
+            and not replays_cleanly(history, markup, limits):
+        return History()
+    return history
+
+
+def _read_history(path: Path, frame_indices: list[int], revision: int) -> History:
     from .archive import ArchiveProblem, SafeArchive
 
     try:

@@ -27,9 +27,9 @@ from .errors import ProjectError, whole_file_error
 from .folder import folder_problems
 from .history_store import HISTORY_FILE
 from .lock import LOCK_FILE
-from .markup_store import MARKUP_FILE, MarkupLimits, StoredMarkup, read_markup_file
-from .model import (CACHE_FOLDER, FORMAT_NAME, FORMAT_VERSION, FRAME_KEYS, FRAMES_FOLDER, PROJECT_FILE, REMOVED_FOLDER,
-                    EditorState, GrabbedFrame, Project, frame_filename, new_project)
+from .markup_store import MARKUP_FILE, StoredMarkup, read_markup_file
+from .model import (CACHE_FOLDER, FORMAT_NAME, FORMAT_VERSION, FRAME_KEYS, FRAMES_FOLDER, MAX_SOURCE_FRAMES, PROJECT_FILE,
+                    REMOVED_FOLDER, EditorState, GrabbedFrame, Project, frame_filename, new_project)
 from .settings_codec import decode_settings, upgrade_saved
 
 V1_KEYS = {"format", "version", "source", "marks", "frames", "removed", "markup"}
@@ -38,9 +38,6 @@ V1_EDITOR_KEY = "editor"  # inside a version-1 mark-up: rows' source frames and 
 # A few MB hold 100,000 grabbed frames; more is not a project this tool wrote, and parsing it
 # would cost seconds and hundreds of MB before saying so.
 MAX_PROJECT_BYTES = 16 * 2**20
-# The source's frame count bounds every frame index; a source that recorded none (0) is
-# bounded by this (a day of video at 100 fps).
-MAX_SOURCE_FRAMES = 10_000_000
 
 
 def is_project_folder(path: Path) -> bool:
@@ -98,8 +95,7 @@ def load_project(folder: str | Path, read_only: bool = False) -> Project:
     if problem is not None:
         raise whole_file_error(*problem)
     if project.loaded_version == FORMAT_VERSION and isinstance(data.get("markup"), dict):
-        limits = MarkupLimits(project.source.frame_count or MAX_SOURCE_FRAMES, project.width, project.height)
-        project.markup, project.markup_revision = read_markup_file(folder / MARKUP_FILE, limits)
+        project.markup, project.markup_revision = read_markup_file(folder / MARKUP_FILE, project.markup_limits())
     project.read_only = read_only
     return project
 

@@ -189,7 +189,7 @@ def _read_markup_archive(archive, limits: MarkupLimits) -> tuple[StoredMarkup, i
         if header.shape != shape or header.dtype.kind not in kinds:
             expected = {"b": "true/false", "biu": "whole numbers"}.get(kinds, "numbers")
             raise Fail(f"$.{name}", f"expected {expected} shaped {shape}, found {header.describe()}")
-        getattr(markup, name)[:] = _range_checked(name, archive.array(name), limits)
+        getattr(markup, name)[:] = check_ranges(name, archive.array(name), limits)
     markup.points[markup.visibility == Visibility.ABSENT] = np.nan
     markup.source[(markup.source != PointSource.NONE) & ~markup.present] = PointSource.NONE
     extra: dict[str, Any] = {}
@@ -240,7 +240,7 @@ def _frame_index(archive, frame_limit: int) -> np.ndarray:
 _CODE_RANGES = {"visibility": (0, 2), "source": (0, int(PointSource.SUGGESTED)), "depth_signs": (-1, 1)}
 
 
-def _range_checked(name: str, value: np.ndarray, limits: MarkupLimits) -> np.ndarray:
+def check_ranges(name: str, value: np.ndarray, limits: MarkupLimits) -> np.ndarray:
     """``value`` when every element is in the range ``name`` allows; else the first that is not."""
     from .archive import ArchiveProblem as Fail
 

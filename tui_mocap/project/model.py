@@ -37,7 +37,7 @@ from ..atomic import atomic_write_bytes
 from .errors import ProjectReadOnlyError
 from .history_store import HISTORY_FILE, encode_history
 from .lock import ProjectLock
-from .markup_store import MARKUP_FILE, StoredMarkup, encode_markup
+from .markup_store import MARKUP_FILE, MarkupLimits, StoredMarkup, encode_markup
 from ..reconstruction.settings import ReconstructionSettings
 from ..stabilize.settings import StabilizeSettings
 from .settings_codec import encode_settings
@@ -52,6 +52,9 @@ BACKUP_FILE = "project.v{version}.json"
 FORMAT_NAME = "tui-mocap project"
 FORMAT_VERSION = 2
 FRAME_KEYS = {"index", "time", "file", "source_name"}
+# The source's frame count bounds every frame index; a source that recorded none (0) is
+# bounded by this (a day of video at 100 fps).
+MAX_SOURCE_FRAMES = 10_000_000
 
 
 def frame_filename(index: int) -> str:
@@ -243,6 +246,10 @@ class Project:
         """Save the undo history with the mark-up; encoded on the writer's thread."""
         snapshot = History(list(history.done), list(history.undone), history.limit)
         self._history = partial(encode_history, snapshot, list(frame_indices), self.markup_revision)
+
+    def markup_limits(self) -> MarkupLimits:
+        """What the mark-up of this project may hold: its source's frames, points near its image."""
+        return MarkupLimits(self.source.frame_count or MAX_SOURCE_FRAMES, self.width, self.height)
 
     # ---- derived data --------------------------------------------------------------------------
 
