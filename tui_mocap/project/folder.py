@@ -56,29 +56,29 @@ def folder_problems(folder: Path, files: Iterable[str], folders: Iterable[str]) 
     the folder or is not the kind of entry it should be: ``(path, why)``; None when all are fine.
     Folders come first; a file in a folder found inside and no link is checked with one
     ``lstat`` (a thousand frames cost a millisecond or two)."""
-    inside: set[Path] = {folder}
+    inside: set[str] = {""}  # folders (relative names) found inside and no link
     for name in folders:
         path = folder / name
         problem = outside_problem(folder, path) or (kind_problem(path, True) if os.path.lexists(path) else None)
         if problem is not None:
             return path, problem
         if not os.path.islink(path):
-            inside.add(path)
+            inside.add(name)
+    root = os.fspath(folder)
     for name in files:
-        path = folder / name
-        if path.parent in inside:
+        if name.rpartition("/")[0] in inside:
             try:
-                mode = os.lstat(path).st_mode
+                mode = os.lstat(os.path.join(root, name)).st_mode
             except FileNotFoundError:
                 continue  # missing is for the reader of that file to judge
             except OSError as error:
-                return path, f"cannot be read ({error.strerror or error})"
+                return folder / name, f"cannot be read ({error.strerror or error})"
             if not stat.S_ISLNK(mode):
                 kind = special_file_kind(mode)
                 if kind is not None:
-                    return path, f"is {kind}, not a file of the project: only regular files are read"
+                    return folder / name, f"is {kind}, not a file of the project: only regular files are read"
                 continue
-        problem = outside_problem(folder, path) or kind_problem(path, False)
+        problem = outside_problem(folder, folder / name) or kind_problem(folder / name, False)
         if problem is not None:
-            return path, problem
+            return folder / name, problem
     return None

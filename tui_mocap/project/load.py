@@ -101,9 +101,13 @@ def load_project(folder: str | Path, read_only: bool = False) -> Project:
 
 
 def _files_read(project: Project) -> list[str]:
-    """Every file of the folder the tool may read or replace, relative to it."""
+    """Every file of the folder the tool may read or replace, relative to it (the cache's
+    files too: a few derived arrays)."""
     removed = [f"{REMOVED_FOLDER}/{frame_filename(frame.index)}" for group in project.removed for frame in group]
-    return [MARKUP_FILE, HISTORY_FILE, LOCK_FILE, *(frame.file for frame in project.frames), *removed]
+    cache = project.folder / CACHE_FOLDER
+    cached = sorted(f"{CACHE_FOLDER}/{entry}" for entry in os.listdir(cache)) \
+        if os.path.isdir(cache) and not os.path.islink(cache) else []
+    return [MARKUP_FILE, HISTORY_FILE, LOCK_FILE, *(frame.file for frame in project.frames), *removed, *cached]
 
 
 def _frame(data: Any, path: list[J.Segment], last: int) -> GrabbedFrame:
@@ -158,8 +162,11 @@ def _project_from_json(folder: Path, data: Any) -> Project:
     known = V1_KEYS if version == 1 else V2_KEYS
     project = Project(folder, source, [], mark_in, mark_out, removed, {k: v for k, v in data.items() if k not in known},
                       loaded_version=version)
-    for frame in sorted(frames, key=lambda f: f.index):
-        project.record(frame)
+    if version >= 2:
+        project.frames = frames  # sorted, each once: checked above
+    else:
+        for frame in sorted(frames, key=lambda f: f.index):
+            project.record(frame)
     if version == 1:
         _migrate_v1_markup(project, data.get("markup"))
         return project
