@@ -523,14 +523,14 @@ def warm_up(base: Path) -> None:
 
 
 def run_all(base: Path, cases: int, base_seed: int, timeout: float, only: str | None, dry: bool = False,
-            record: Path | None = None) -> list[Outcome]:
+            record: Path | None = None, numbers: list[int] | None = None) -> list[Outcome]:
     """Every case in turn; with ``record``, each outcome is appended to it as one JSON line
     as it ends (a long run stopped early still compares its first cases)."""
     outcomes = []
     if not dry:
         warm_up(base)
     with tempfile.TemporaryDirectory(prefix="tui-mocap-fuzz-projects-") as scratch_root:
-        for number in range(cases):
+        for number in numbers if numbers is not None else range(cases):
             scratch = Path(scratch_root) / str(number)
             scratch.mkdir()
             case, folder, outside = make_case(number, base_seed, base, scratch, only)
@@ -575,6 +575,7 @@ def main() -> int:
     parser.add_argument("--json", type=Path, help="append every outcome to this file as it ends, one JSON line each")
     parser.add_argument("--baseline", type=Path, help="outcomes recorded earlier (--json) of the same cases, shown side by "
                         "side; with fewer recorded cases, both tables count only the cases both runs have")
+    parser.add_argument("--case", type=int, action="append", help="run only this case number (repeatable): a failure again")
     parser.add_argument("--dry", action="store_true", help="make the cases without running them (checks the mutations)")
     parser.add_argument("--show", type=int, default=40, help="failures listed (default 40)")
     args = parser.parse_args()
@@ -603,7 +604,7 @@ def main() -> int:
         start = time.perf_counter()
         if args.json:
             args.json.write_text("")
-        outcomes = run_all(base, args.cases, args.seed, args.timeout, args.only, args.dry, args.json)
+        outcomes = run_all(base, args.cases, args.seed, args.timeout, args.only, args.dry, args.json, args.case)
         elapsed = time.perf_counter() - start
     print(f"{len(outcomes)} cases, base seed {args.seed}, timeout {args.timeout:g} s: {elapsed:.1f} s "
           f"(median case {sorted(o.seconds for o in outcomes)[len(outcomes) // 2]:.2f} s)")

@@ -141,7 +141,9 @@ def _read_capped(stream, size: int, path: str | Path, error: type[MotionFileErro
 
 # ---------------------------------------------------------------- JSON
 
-_JSON_STRUCTURE = re.compile(r'"(?:[^"\\]|\\.)*"?|[\[\]{}]', re.DOTALL)
+# A string as one run of plain characters between escapes (not one alternation per character:
+# a 5 MB string took 3.5 s that way, 0.15 s this way); then any bracket.
+_JSON_STRUCTURE = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"?|[\[\]{}]', re.DOTALL)
 
 
 class JsonInputError(ValueError):
