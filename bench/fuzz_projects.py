@@ -575,11 +575,16 @@ def main() -> int:
     parser.add_argument("--json", type=Path, help="append every outcome to this file as it ends, one JSON line each")
     parser.add_argument("--baseline", type=Path, help="outcomes recorded earlier (--json) of the same cases, shown side by "
                         "side; with fewer recorded cases, both tables count only the cases both runs have")
+    parser.add_argument("--summarize", type=Path, metavar="FILE",
+                        help="run nothing: print the outcomes recorded in FILE (--json), with --baseline beside them")
     parser.add_argument("--case", type=int, action="append", help="run only this case number (repeatable): a failure again")
     parser.add_argument("--dry", action="store_true", help="make the cases without running them (checks the mutations)")
     parser.add_argument("--show", type=int, default=40, help="failures listed (default 40)")
     args = parser.parse_args()
 
+    if args.summarize is not None:
+        return summarize([Outcome(**json.loads(line)) for line in args.summarize.read_text().splitlines() if line.strip()],
+                         args, f"recorded in {args.summarize}")
     sys.path.insert(0, str(ROOT))
     os.environ["PYTHONPATH"] = str(ROOT)
     with tempfile.TemporaryDirectory(prefix="tui-mocap-fuzz-base-") as base_root:
@@ -608,15 +613,20 @@ def main() -> int:
         elapsed = time.perf_counter() - start
     print(f"{len(outcomes)} cases, base seed {args.seed}, timeout {args.timeout:g} s: {elapsed:.1f} s "
           f"(median case {sorted(o.seconds for o in outcomes)[len(outcomes) // 2]:.2f} s)")
+    if other is not None:
+        print_table(f"against {args.against}:", table(other))
+    return summarize(outcomes, args, f"this checkout ({ROOT})")
+
+
+def summarize(outcomes: list[Outcome], args: argparse.Namespace, label: str) -> int:
+    """The tables (beside the recorded ``--baseline``, on the cases both have) and the failures."""
     if args.baseline is not None:
         recorded = [Outcome(**json.loads(line)) for line in args.baseline.read_text().splitlines() if line.strip()]
         common = {o.number for o in recorded} & {o.number for o in outcomes}
         print_table(f"recorded in {args.baseline} ({len(common)} cases in common):",
                     table([o for o in recorded if o.number in common]))
         outcomes = [o for o in outcomes if o.number in common]
-    if other is not None:
-        print_table(f"against {args.against}:", table(other))
-    print_table(f"this checkout ({ROOT}):", table(outcomes))
+    print_table(label + ":", table(outcomes))
     failures = [o for o in outcomes if set(o.flags) & set(FAILING + ("unlocated",))]
     for failure in failures[: args.show]:
         print(f"{'/'.join(f for f in failure.flags if f in FAILING + ('unlocated',))} (--seed {args.seed}, case "
