@@ -4,6 +4,7 @@ grabbed frames, flagged as interpolated, and said so by `convert PROJECT` and `w
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -92,6 +93,7 @@ def _irregular_project(tmp_path: Path) -> Path:
     images, truth, _ = horse_frames(40)
     folder = tmp_path / "kmeans.mocap"
     project = make_project(folder, [images[GRABBED[0]]])
+    project.source = dataclasses.replace(project.source, frame_count=len(images))  # grabbed from a 40-frame clip
     project.frames.clear()
     for index in GRABBED:
         project.add(index, images[index])
