@@ -67,7 +67,7 @@ def test_unsure_tracked_points_are_suggestions_kept_in_the_document(tmp_path: Pa
     session.flush()
     reopened = load_project(session.project.folder).markup_view()
     assert reopened is not None and (reopened.suggested == markup.suggested).all()
-    stored, _ = read_markup_file(session.project.folder / MARKUP_FILE)
+    stored, _ = read_markup_file(session.project.folder / MARKUP_FILE, session.project.markup_limits())
     assert int(stored.rows.source.max()) == PointSource.SUGGESTED
 
 
@@ -82,7 +82,7 @@ def test_a_mark_up_file_of_version_1_still_opens(tmp_path: Path) -> None:
     buffer = io.BytesIO()
     np.savez(buffer, **arrays)
     path.write_bytes(buffer.getvalue())
-    stored, _ = read_markup_file(path)
+    stored, _ = read_markup_file(path, session.project.markup_limits())
     assert stored.rows.present.any() and not stored.rows.suggested.any()
 
 
