@@ -173,7 +173,9 @@ def open_regular_file(path: str | Path, error: type[MotionFileError] = MotionFil
 
 # ---------------------------------------------------------------- JSON
 
-_JSON_STRUCTURE = re.compile(r'"(?:[^"\\]|\\.)*"?|[\[\]{}]', re.DOTALL)
+# A string as one run of plain characters between escapes (not one alternation per character:
+# a 5 MB string took 3.5 s that way, 0.15 s this way); then any bracket.
+_JSON_STRUCTURE = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"?|[\[\]{}]', re.DOTALL)
 
 
 class JsonInputError(ValueError):

@@ -37,7 +37,7 @@ from ..atomic import atomic_write_bytes
 from .errors import ProjectReadOnlyError
 from .history_store import HISTORY_FILE, encode_history
 from .lock import ProjectLock
-from .markup_store import MARKUP_FILE, StoredMarkup, encode_markup
+from .markup_store import MARKUP_FILE, MarkupLimits, StoredMarkup, encode_markup
 from ..reconstruction.settings import ReconstructionSettings
 from ..stabilize.settings import StabilizeSettings
 from .settings_codec import encode_settings
@@ -52,6 +52,9 @@ BACKUP_FILE = "project.v{version}.json"
 FORMAT_NAME = "tui-mocap project"
 FORMAT_VERSION = 2
 FRAME_KEYS = {"index", "time", "file", "source_name"}
+# The source's frame count bounds every frame index; a source that recorded none (0) is
+# bounded by this (a day of video at 100 fps).
+MAX_SOURCE_FRAMES = 10_000_000
 
 
 def frame_filename(index: int) -> str:
@@ -244,6 +247,10 @@ class Project:
         snapshot = History(list(history.done), list(history.undone), history.limit)
         self._history = partial(encode_history, snapshot, list(frame_indices), self.markup_revision)
 
+    def markup_limits(self) -> MarkupLimits:
+        """What the mark-up of this project may hold: its source's frames, points near its image."""
+        return MarkupLimits(self.source.frame_count or MAX_SOURCE_FRAMES, self.width, self.height)
+
     # ---- derived data --------------------------------------------------------------------------
 
     @property
@@ -350,9 +357,11 @@ class Project:
         if self._writer is not None:
             self._writer.flush()
 
-    def hold_lock(self, command: str | None = None) -> None:
-        """Take ``project.lock`` (raises ProjectLockedError naming the holder)."""
-        lock = ProjectLock(self.folder, command)
+    def hold_lock(self, command: str | None = None, take_over: bool = True) -> None:
+        """Take ``project.lock`` (raises ProjectLockedError naming the holder). With
+        ``take_over=False`` a stale or unreadable lock refuses too and is left as it is
+        (a command that only reads the project changes none of its files)."""
+        lock = ProjectLock(self.folder, command, take_over)
         self.folder.mkdir(parents=True, exist_ok=True)
         lock.acquire()
         self._lock = lock
