@@ -49,13 +49,29 @@ def load_template(name: str) -> SkeletonDefinition:
     return read_skeleton(path)
 
 
+def template_name_problem(name: str) -> str | None:
+    """Why a user's template cannot be called ``name`` (None: it can).
+
+    >>> template_name_problem("my_horse") is None, template_name_problem("horse")
+    (True, "'horse' is a built-in template; choose another name")
+    """
+    if not _TEMPLATE_NAME.fullmatch(name):
+        return f"a template name is letters, digits, '_', '-' or '.', got {name!r}"
+    if name in TEMPLATE_NAMES:
+        return f"{name!r} is a built-in template; choose another name"
+    return None
+
+
+def user_template_path(name: str) -> Path:
+    return user_template_folder() / f"{name}.json"
+
+
 def save_user_template(definition: SkeletonDefinition, name: str) -> Path:
     """Save a skeleton as a template of the user's; returns where it went."""
-    if not _TEMPLATE_NAME.fullmatch(name):
-        raise ValueError(f"a template name is letters, digits, '_', '-' or '.', got {name!r}")
-    if name in TEMPLATE_NAMES:
-        raise ValueError(f"{name!r} is a built-in template; choose another name")
-    path = user_template_folder() / f"{name}.json"
+    problem = template_name_problem(name)
+    if problem is not None:
+        raise ValueError(problem)
+    path = user_template_path(name)
     write_skeleton(SkeletonDefinition(definition.joints, definition.rotation_order, name), path)
     return path
 

@@ -20,10 +20,35 @@ from ..reconstruction.from_points import ReconstructionError
 from ..workflows import reconstruct_markup
 from .action_error import MarkupActionError
 from .editor_state import Drag
-from .shown_frame import shown_points, sign_set_by_user
+from .shown_frame import joint_on_cell, shown_points, sign_set_by_user
+from .skeleton_building import place, placed_here
+from .viewport import ImageViewport
 
 if TYPE_CHECKING:
     from .session import MarkupSession
+
+
+# ---- the mouse: a click places, moving a placed joint is deliberate --------------------------------
+
+def press(session: MarkupSession, view: ImageViewport, x: float, y: float) -> str | None:
+    """A mouse press on the picture at source point (x, y). On a marker's own cell it
+    grabs that joint: selected, and moved only if the mouse is dragged before it is let
+    go. Elsewhere it places the prompted joint there (building: adds a joint), unless the
+    selected joint is one the user placed on this frame: a click never moves the user's
+    point; the cursor goes to the click and ``enter`` moves the joint there. Returns what
+    to tell the user when the click did not place (None: it did, or grabbed a marker, and
+    the prompt says what comes next)."""
+    marker = joint_on_cell(session, view, x, y)
+    if marker is not None:
+        drag_start(session, marker)
+        return None
+    adds_a_joint = session.building and bool(session.markup.present[session.frame, session.joint])
+    if placed_here(session)[session.joint] and not adds_a_joint:
+        session.cursor = (float(x), float(y))
+        return (f"{session.joint_name.replace('_', ' ')} is already placed here: enter moves it to the cursor, "
+                "or drag its marker")
+    place(session, x, y)
+    return None
 
 
 # ---- dragging: one undo step for the whole drag -------------------------------------------------

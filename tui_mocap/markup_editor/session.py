@@ -187,7 +187,7 @@ class MarkupSession:
     prompt = shown_frame.prompt
     joint_states = shown_frame.joint_states
     joint_details = shown_frame.joint_details
-    joint_near = shown_frame.joint_near
+    joint_on_cell = shown_frame.joint_on_cell
 
     place = skeleton_building.place
     add_joint = skeleton_building.add_joint
@@ -205,7 +205,10 @@ class MarkupSession:
     load_template = skeleton_building.load_template
     apply_template = skeleton_building.apply_template
     save_template = skeleton_building.save_template
+    template_name_problem = skeleton_building.template_name_problem
+    template_exists = skeleton_building.template_exists
 
+    press = point_edits.press
     drag_start = point_edits.drag_start
     drag_to = point_edits.drag_to
     drag_end = point_edits.drag_end

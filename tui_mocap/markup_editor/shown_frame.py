@@ -17,9 +17,6 @@ from .viewport import ImageViewport
 if TYPE_CHECKING:
     from .session import MarkupSession
 
-GRAB_RADIUS_CELLS = 1.5  # a mouse press this close to a joint grabs it instead of placing
-
-
 def shown_points(session: MarkupSession) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """This frame's points as drawn: ``(points (joints, 2) NaN where none, suggested
     (joints,), confidence (joints,))``, with the pending suggestions where the document
@@ -128,24 +125,31 @@ def joint_details(session: MarkupSession) -> dict[str, str]:
     }
 
 
-def joint_near(session: MarkupSession, view: ImageViewport, x: float, y: float) -> int | None:
-    """The joint drawn within grabbing distance of source point (x, y), if any."""
+def joint_on_cell(session: MarkupSession, view: ImageViewport, x: float, y: float) -> int | None:
+    """The joint whose marker is drawn in the cell of source point (x, y) (the selected
+    joint first when several share it), if any. Only the marker's own cell counts: a
+    click one cell beside a marker places the prompted joint there."""
     points = shown_points(session)[0]
-    return nearest_within(points, x, y, view.scale / 2, GRAB_RADIUS_CELLS)
+    return marker_in_cell(points, view, view.source_to_cell(x, y), session.joint)
 
 
-def nearest_within(points: np.ndarray, x: float, y: float, cells_per_pixel: float, radius_cells: float) -> int | None:
-    """The index of the drawn point (NaN: not drawn) nearest (x, y), if within the radius.
+def marker_in_cell(points: np.ndarray, view: ImageViewport, cell: tuple[int, int], preferred: int) -> int | None:
+    """The index of the drawn point (NaN: not drawn) whose cell is ``cell``; ``preferred``
+    wins a shared cell, otherwise the lowest index.
 
-    >>> nearest_within(np.array([[0.0, 0.0], [10.0, 0.0], [np.nan, np.nan]]), 9.0, 0.0, 1.0, 1.5)
-    1
-    >>> nearest_within(np.array([[0.0, 0.0]]), 9.0, 0.0, 1.0, 1.5) is None
+    >>> view = ImageViewport(100, 100, 50, 25)
+    >>> points = np.array([[1.0, 2.0], [3.0, 2.0], [np.nan, np.nan], [3.5, 3.0]])
+    >>> marker_in_cell(points, view, (1, 0), 0), marker_in_cell(points, view, (1, 0), 3)
+    (1, 3)
+    >>> marker_in_cell(points, view, (2, 0), 0) is None
     True
     """
-    present = np.isfinite(points).all(axis=-1)
-    if not present.any():
+    drawn = np.isfinite(points).all(axis=-1)
+    cols, rows = np.full(len(points), -1), np.full(len(points), -1)
+    if drawn.any():
+        px, py = view.to_display(points[drawn, 0], points[drawn, 1])
+        cols[drawn], rows[drawn] = np.floor(px), np.floor(py / 2)
+    hits = np.flatnonzero(drawn & (cols == cell[0]) & (rows == cell[1]))
+    if hits.size == 0:
         return None
-    distance = np.hypot(points[:, 0] - x, points[:, 1] - y) * cells_per_pixel
-    distance[~present] = np.inf
-    nearest = int(np.argmin(distance))
-    return nearest if distance[nearest] <= radius_cells else None
+    return preferred if preferred in hits else int(hits[0])

@@ -5,6 +5,7 @@ joints, the side written on a joint, and templates. Every change is an edit of t
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -16,7 +17,8 @@ from ..annotation.sides import cycled_side, side_message
 from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition
 from ..annotation.skeleton_edits import append_joint, insert_joint as insert_joint_into, remove_joint, rename_joint, \
     reparent_joint
-from ..annotation.templates import load_template as load_named_template, save_user_template, template_names
+from ..annotation.templates import load_template as load_named_template, save_user_template, template_names, \
+    template_name_problem as named_template_problem, user_template_path
 from ..errors import MotionFileError
 from .action_error import MarkupActionError
 
@@ -102,12 +104,14 @@ def place(session: MarkupSession, x: float | None = None, y: float | None = None
     was_absent = not placed_here(session)[session.joint]
     name = session.joint_name
     frame, joint = session.frame, session.joint
-    session._edit(lambda markup: move_point(markup, frame, joint, (float(x), float(y))))
+    # Undo names what the user did: placing a joint the first time is not moving it.
+    label = f"{'place' if was_absent else 'move'} {name.replace('_', ' ')}"
+    session._edit(lambda markup: replace(move_point(markup, frame, joint, (float(x), float(y))), label=label))
     if was_absent and not session.building:
         following = next_absent(session, session.joint)
         if following is not None:
             session.select_joint(following)
-    return f"placed {name.replace('_', ' ')}"
+    return f"{'placed' if was_absent else 'moved'} {name.replace('_', ' ')}"
 
 
 def add_joint(session: MarkupSession, x: float, y: float, name: str | None = None) -> str:
@@ -272,6 +276,22 @@ def apply_template(session: MarkupSession, name: str) -> str:
     session.select_joint(first if first is not None else 0)
     session._save()
     return f"template {name}: {len(template.joints)} joints; " + session.prompt()
+
+
+def template_name_problem(session: MarkupSession, name: str) -> str | None:
+    """Why the skeleton cannot be saved as template ``name`` (None: it can)."""
+    try:
+        return named_template_problem(valid_name(name))
+    except MarkupActionError as error:
+        return error.message
+
+
+def template_exists(session: MarkupSession, name: str) -> str | None:
+    """What saving as ``name`` would replace: the user's template of that name, if any."""
+    if template_name_problem(session, name) is not None:
+        return None
+    path = user_template_path(valid_name(name))
+    return f"a template {valid_name(name)!r} exists ({path}): enter again replaces it" if path.exists() else None
 
 
 def save_template(session: MarkupSession, name: str) -> Path:

@@ -9,6 +9,7 @@ are floats with (0, 0) at the top-left corner of the first pixel.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 MIN_ZOOM = 1.0
@@ -85,6 +86,17 @@ class ImageViewport:
         (1.0, 2.0)
         """
         return self.to_source(col + 0.5, 2 * row + 1.0)
+
+    def source_to_cell(self, x: float, y: float) -> tuple[int, int]:
+        """The cell a source point is drawn in (a marker's own cell).
+
+        >>> ImageViewport(100, 100, 50, 25).source_to_cell(1.0, 2.0)
+        (0, 0)
+        >>> ImageViewport(100, 100, 50, 25).source_to_cell(3.9, 7.9)
+        (1, 1)
+        """
+        px, py = self.to_display(x, y)
+        return math.floor(px), math.floor(py / 2)
 
     def resized(self, cols: int, rows: int) -> ImageViewport:
         return self._clamped(replace(self, cols=cols, rows=rows))

@@ -189,15 +189,29 @@ class Project:
         return taken
 
     def undo_remove(self) -> list[GrabbedFrame]:
-        """Put back the frames of the last removal; returns them (empty if none)."""
+        """Put back the frames of the last removal; returns those put back (empty if none).
+        A frame grabbed again since it was removed is in the sequence already: its removed
+        image is deleted rather than left in ``removed/`` for nothing (see
+        :meth:`grabbed_again`, which a caller asks first to say so)."""
         if not self.removed:
             return []
         self._refuse_if_read_only()
         group = self.removed.pop()
+        restored = []
         for frame in group:
-            _move_if_present(self.folder / REMOVED_FOLDER / frame_filename(frame.index), self.folder / frame.file)
+            kept = self.folder / REMOVED_FOLDER / frame_filename(frame.index)
+            if self.has(frame.index):
+                kept.unlink(missing_ok=True)
+                continue
+            _move_if_present(kept, self.folder / frame.file)
             self.record(frame)
-        return group
+            restored.append(frame)
+        return restored
+
+    def grabbed_again(self) -> list[GrabbedFrame]:
+        """The frames of the last removal that are in the sequence again (grabbed since):
+        undoing the removal cannot put them back."""
+        return [frame for frame in self.removed[-1] if self.has(frame.index)] if self.removed else []
 
     # ---- mark-up -------------------------------------------------------------------------------
 

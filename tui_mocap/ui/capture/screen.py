@@ -65,6 +65,26 @@ class ResizingPicture(HalfBlockPicture):
         self.post_message(PictureResized())
 
 
+def undo_remove_message(restored: list[GrabbedFrame], again: list[GrabbedFrame], frame_count: int) -> str:
+    """What undoing a removal did: the frames put back, and those it could not put back
+    because they were grabbed again since (their removed copies are deleted).
+
+    >>> undo_remove_message([], [GrabbedFrame(40, 4.0)], 330)
+    'Nothing put back: Frame 41/330 was grabbed again after the removal (its removed copy is deleted)'
+    >>> undo_remove_message([GrabbedFrame(3, 0.3), GrabbedFrame(5, 0.5)], [], 330)
+    'Put back 2 frames'
+    """
+    def frames(group: list[GrabbedFrame]) -> str:
+        return frame_label(group[0].index, frame_count) if len(group) == 1 else f"{len(group)} frames"
+
+    said = f"Put back {frames(restored)}" if restored else "Nothing put back"
+    if again:
+        one = len(again) == 1
+        said += (f"{'; ' if restored else ': '}{frames(again)} {'was' if one else 'were'} grabbed again after the removal "
+                 f"({'its removed copy is' if one else 'their removed copies are'} deleted)")
+    return said
+
+
 class CaptureScreen(GrabActions, VcrActions, KeysAction, Screen):
     BINDINGS = CAPTURE_BINDINGS
     HELP_EXTRA = [BANDWIDTH_HELP]
@@ -362,14 +382,13 @@ class CaptureScreen(GrabActions, VcrActions, KeysAction, Screen):
     def action_undo_remove(self) -> None:
         if self._refuse_while_grabbing():
             return
+        again = self.project.grabbed_again()
         restored = self.project.undo_remove()
-        if not restored:
+        if not restored and not again:
             self.notify("Nothing to undo", timeout=3)
             return
-        self._select_nearest_saved(restored[0].index)
-        count = len(restored)
-        what = frame_label(restored[0].index, self.source.info.frame_count) if count == 1 else f"{count} frames"
-        self._changed(f"Put back {what}")
+        self._select_nearest_saved((restored or again)[0].index)
+        self._changed(undo_remove_message(restored, again, self.source.info.frame_count))
 
     # -- the steadied picture
     def action_steady(self) -> None:

@@ -1,5 +1,6 @@
 """Placing on the mark-up screen's picture: the cursor keys, panning and zooming, a click
-that places or grabs a joint, a drag that moves it (one undo step when let go)."""
+that places the prompted joint or, on a marker's own cell, grabs that joint, and a drag
+that moves it (one undo step when let go)."""
 
 from __future__ import annotations
 
@@ -11,11 +12,12 @@ from .markup_picture import MarkupPicture
 
 class PictureActions:
     """For the mark-up screen: it provides the session, its ``picture``, ``_attempt`` (run a
-    session call, tell what went wrong), ``_info`` (the info line) and ``redraw``."""
+    session call, tell what went wrong), ``_say`` (tell what was done), ``_info`` (the info line) and ``redraw``."""
 
     session: MarkupSession
     picture: MarkupPicture
     _attempt: Callable[..., object]
+    _say: Callable[[object], None]
     _info: Callable[[], None]
     redraw: Callable[..., None]
 
@@ -40,13 +42,7 @@ class PictureActions:
         self._info()
 
     def on_markup_picture_pressed(self, event: MarkupPicture.Pressed) -> None:
-        session = self.session
-        grabbed = session.joint_near(self.picture.view, event.x, event.y)
-        if grabbed is not None:
-            session.drag_start(grabbed)
-            self.redraw()
-        else:
-            self._attempt(lambda: session.place(event.x, event.y))
+        self._say(self._attempt(lambda: self.session.press(self.picture.view, event.x, event.y)))
 
     def on_markup_picture_dragged(self, event: MarkupPicture.Dragged) -> None:
         self.session.drag_to(event.x, event.y)

@@ -7,7 +7,8 @@ from collections.abc import Callable
 
 from textual.app import App
 
-from ...markup_editor.session import MarkupSession
+from ...errors import MotionFileError
+from ...markup_editor.session import MarkupActionError, MarkupSession
 from ...markup_editor.skeleton_building import suggest_name
 from .prompts import ChoicePrompt, NamePrompt
 
@@ -36,17 +37,35 @@ class PromptedActions:
             return
         self._attempt(lambda: self.session.choose_parent(name))
 
+    def _in_dialog(self, action: Callable[[str], object]) -> Callable[[str], str | None]:
+        """A session call run on a dialog's text: what it refuses is said in the dialog,
+        which stays open with the focus, so no key meant for it reaches the screen."""
+        def act(text: str) -> str | None:
+            try:
+                said = action(text)
+            except MarkupActionError as error:
+                return error.message
+            except MotionFileError as error:
+                return str(error)
+            self._say(said)
+            self.redraw()
+            return None
+        return act
+
     def action_typed_depth(self) -> None:
         session = self.session
+        if session.skeleton.joints[session.joint].parent is None:
+            self.notify("the root has no bone: select a joint with a parent to type its depth", severity="warning")
+            return
         current = session.typed_depth()
         question = (f"Depth of {session.joint_name} from its parent on {session.frame_label()}, in bone-length units, "
                     "+ towards the camera (empty: from the reconstruction):")
-        self.app.push_screen(NamePrompt(question, "" if current is None else f"{current:g}"),
-                             lambda text: text is not None and self._say(self._attempt(lambda: session.set_typed_depth(text))))
+        self.app.push_screen(NamePrompt(question, "" if current is None else f"{current:g}",
+                                        self._in_dialog(session.set_typed_depth)))
 
     def action_rename(self) -> None:
-        self.app.push_screen(NamePrompt(f"Rename {self.session.joint_name} to:", self.session.joint_name),
-                             lambda name: name is not None and self._say(self._attempt(lambda: self.session.rename(name))))
+        self.app.push_screen(NamePrompt(f"Rename {self.session.joint_name} to:", self.session.joint_name,
+                                        self._in_dialog(self.session.rename)))
 
     def action_reparent(self) -> None:
         choices = self.session.parent_choices()
@@ -59,8 +78,8 @@ class PromptedActions:
 
     def action_insert(self) -> None:
         suggestion = suggest_name(self.session.skeleton, self.session.joint_name)
-        self.app.push_screen(NamePrompt(f"Name of the joint to insert above {self.session.joint_name}:", suggestion),
-                             lambda name: name is not None and self._say(self._attempt(lambda: self.session.insert_joint(name))))
+        self.app.push_screen(NamePrompt(f"Name of the joint to insert above {self.session.joint_name}:", suggestion,
+                                        self._in_dialog(self.session.insert_joint)))
 
     def action_template(self) -> None:
         self.app.push_screen(ChoicePrompt("Skeleton template (joints with the same names keep their points):",
@@ -68,12 +87,8 @@ class PromptedActions:
                              lambda name: name is not None and self._say(self._attempt(lambda: self.session.apply_template(name))))
 
     def action_save_template(self) -> None:
-        suggestion = self.session.skeleton.name or self.session.project.folder.stem
-        self.app.push_screen(NamePrompt("Save this skeleton as the template:", suggestion), self._template_named)
-
-    def _template_named(self, name: str | None) -> None:
-        if name is None:
-            return
-        path = self._attempt(lambda: self.session.save_template(name), redraw=False)
-        if path is not None:
-            self.notify(f"saved template {path}", timeout=4)
+        session = self.session
+        suggestion = session.skeleton.name or session.project.folder.stem
+        self.app.push_screen(NamePrompt("Save this skeleton as the template:", suggestion,
+                                        self._in_dialog(lambda name: f"saved template {session.save_template(name)}"),
+                                        session.template_exists))

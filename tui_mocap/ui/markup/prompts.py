@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from textual.app import ComposeResult
 from textual.binding import Binding
 from textual.containers import Vertical
@@ -18,19 +20,29 @@ _DIALOG_CSS = """
 
 
 class NamePrompt(ModalScreen[str | None]):
-    """Asks for a name, pre-filled with a suggestion; escape cancels."""
+    """Asks for a name, pre-filled with a suggestion; escape cancels.
 
-    DEFAULT_CSS = _DIALOG_CSS.format(name="NamePrompt")
+    With ``act``, enter runs it on the text and the dialog closes only when it worked:
+    what ``act`` returns is the problem to fix (None: done), said under the field while the
+    focus stays in it, so the next keys still go to the dialog and never to the screen.
+    ``ask_first`` names a reason to think twice (a template that exists): said once, and
+    enter again with the same text goes on."""
+
+    DEFAULT_CSS = _DIALOG_CSS.format(name="NamePrompt") + "NamePrompt .problem { color: $error; }"
     BINDINGS = [Binding("escape", "cancel", "Cancel")]
 
-    def __init__(self, question: str, suggestion: str = "") -> None:
+    def __init__(self, question: str, suggestion: str = "", act: Callable[[str], str | None] | None = None,
+                 ask_first: Callable[[str], str | None] | None = None) -> None:
         super().__init__()
         self.question, self.suggestion = question, suggestion
+        self.act, self.ask_first = act, ask_first
+        self._asked: str | None = None  # the text whose question was said: enter again goes on
 
     def compose(self) -> ComposeResult:
         with Vertical():
             yield Label(self.question)
             yield Input(self.suggestion, id="name")
+            yield Label("", id="problem", classes="problem")
             yield Label("enter: ok   escape: cancel", classes="hint")
 
     def on_mount(self) -> None:
@@ -39,7 +51,21 @@ class NamePrompt(ModalScreen[str | None]):
         name.action_select_all()  # typing replaces the suggestion; an arrow key keeps it to edit
 
     def on_input_submitted(self, event: Input.Submitted) -> None:
-        self.dismiss(event.value)
+        text = event.value
+        question = self.ask_first(text) if self.ask_first is not None and text != self._asked else None
+        if question:
+            self._asked = text
+            self._tell(question)
+            return
+        problem = self.act(text) if self.act is not None else None
+        if problem:
+            self._tell(problem)
+            return
+        self.dismiss(text)
+
+    def _tell(self, text: str) -> None:
+        self.query_one("#problem", Label).update(text)
+        self.query_one(Input).focus()
 
     def action_cancel(self) -> None:
         self.dismiss(None)
