@@ -200,7 +200,11 @@ def test_likelihood_threshold_option(tmp_path, capsys):
     skeleton.write_text(json.dumps({"joints": [{"name": "tail", "parent": None}, {"name": "nose", "parent": "tail"}]}))
     out = tmp_path / "o.bvh"
     assert main(["convert", str(labels), "--skeleton", str(skeleton), "-o", str(out)]) == 0
-    assert "1 points absent and filled by interpolation, on 1 point-frames: nose (1 frame)" in capsys.readouterr().err
+    # The last frame's nose has no marked frame after it: held, and said so, not "interpolated".
+    err = capsys.readouterr().err
+    assert "1 points absent before the first or after the last frame marked, held from the nearest one " \
+           "(not interpolated), on 1 point-frames: nose (1 frame)" in err
+    assert "filled by interpolation" not in err
     assert main(["convert", str(labels), "--skeleton", str(skeleton), "--likelihood-threshold", "0.4", "-o", str(out)]) == 0
     assert "filled" not in capsys.readouterr().err
     assert main(["convert", str(labels), "--skeleton", str(skeleton), "--fps", "0", "-o", str(out)]) == 2

@@ -191,6 +191,8 @@ async def _test_w_writes_a_bvh_of_every_frame(tmp_path: Path) -> None:
     app = MarkupApp(session)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("w")
+        await app.workers.wait_for_complete()  # the BVH is written in a thread
+        await pilot.pause()
         flagged = session.markup.review.copy()
     motion = load(folder / "horse.bvh")
     assert motion.frame_count == 4

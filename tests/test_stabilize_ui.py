@@ -97,7 +97,7 @@ async def test_c_cycles_the_camera_setting_and_w_writes_a_steadied_bvh(clip, tmp
         for _ in range(500):
             await app.workers.wait_for_complete()
             await pilot.pause()
-            if not screen.following_camera:
+            if not screen.bvh_progress:
                 break
             await asyncio.sleep(0.02)
         assert not session.camera_motion_needed()
@@ -152,7 +152,7 @@ async def test_the_3d_check_draws_the_root_path_steadied_once_the_camera_is_foll
         for _ in range(500):
             await app.workers.wait_for_complete()
             await pilot.pause()
-            if not screen.following_camera:
+            if not screen.bvh_progress:
                 break
             await asyncio.sleep(0.02)
         await settle_depth_check(pilot)

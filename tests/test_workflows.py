@@ -236,12 +236,14 @@ async def _w_read_only(tmp_path: Path, monkeypatch) -> None:
         assert isinstance(app.screen, NamePrompt)
         app.screen.query_one("#name").value = str(folder / "inside.bvh")
         await pilot.press("enter")
+        await app.workers.wait_for_complete()  # the BVH is written in a thread
         await pilot.pause()
         assert not (folder / "inside.bvh").exists()
         assert any("outside the project folder" in str(n.message) for n in app._notifications)
         await pilot.press("w")
         await pilot.pause()
         await pilot.press("enter")  # the suggestion: the working folder
+        await app.workers.wait_for_complete()
         await pilot.pause()
     assert (tmp_path / "horse.bvh").exists()
     holder.project.close()
@@ -285,6 +287,7 @@ async def _timeline_after_w(tmp_path: Path) -> None:
         shown = lambda: repr(timeline.render_line(0))
         drawn = shown()
         await pilot.press("w")
+        await app.workers.wait_for_complete()  # the BVH is written in a thread
         await pilot.pause()
         assert session.markup.review.any() and shown() != drawn
 

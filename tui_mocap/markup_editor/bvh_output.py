@@ -35,10 +35,45 @@ def reconstruction_settings(session: MarkupSession) -> ReconstructionSettings:
 def set_reconstruction_settings(session: MarkupSession, settings: ReconstructionSettings) -> str:
     """Keep ``settings`` with the project (a setting, not an edit of the mark-up: no undo step)."""
     session._refuse_if_read_only()
+    before = session.project.settings
     session.project.settings = settings
     session._save()
-    return "reconstruction settings saved: " + (settings.camera if settings.camera != "pinhole" else
-                                                 f"pinhole camera, {settings.fov_degrees:g} degree field of view")
+    changed = settings_changes(before, settings)
+    return "reconstruction settings saved: " + "; ".join(changed) if changed else "reconstruction settings unchanged"
+
+
+_SETTING_WORDS = {"scale": "scale", "side_on_frame": "side-on source frame", "smoothing": "smoothing",
+                  "fov_degrees": "camera", "elevation_degrees": "camera elevation", "depth": "depth signs",
+                  "refine": "least-squares refinement"}
+
+
+def settings_changes(before: ReconstructionSettings, after: ReconstructionSettings) -> list[str]:
+    """Each setting that changed, in words, from what it was to what it is (the camera and
+    its field of view as one).
+
+    >>> settings_changes(ReconstructionSettings(), ReconstructionSettings(smoothing=3, camera="pinhole", fov_degrees=60))
+    ['smoothing off -> 3 frames', 'camera orthographic -> pinhole, 60 degree field of view']
+    >>> settings_changes(ReconstructionSettings(), ReconstructionSettings())
+    []
+    """
+    old, new = before.to_dict(), after.to_dict()
+    return [f"{_SETTING_WORDS[name]} {_setting_text(name, old)} -> {_setting_text(name, new)}"
+            for name in _SETTING_WORDS if _setting_text(name, old) != _setting_text(name, new)]
+
+
+def _setting_text(name: str, values: dict) -> str:
+    value = values[name]
+    if name == "fov_degrees":
+        return "orthographic" if values["camera"] != "pinhole" else f"pinhole, {value:g} degree field of view"
+    if value is None:
+        return {"scale": "fitted", "side_on_frame": "none", "elevation_degrees": "estimated"}[name]
+    if name == "smoothing":
+        return "off" if value == 0 else f"{value} frames"
+    if name == "refine":
+        return "on" if value else "off"
+    if name == "elevation_degrees":
+        return f"{value:g} degrees"
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def default_bvh_path(session: MarkupSession) -> Path:

@@ -350,8 +350,12 @@ def review_warnings(definition: SkeletonDefinition, clamped: np.ndarray, filled:
     ['2 bones whose depth sign is doubtful (the other sign explains the marks about as well), on 3 bone-frames: knee (1 frame), foot (2 frames)']
     """
     notes = []
+    interpolated, held, never = filled_kinds(filled)
     for label, mask, what in (("bones drawn longer than their length (their depth is forced)", clamped, "bone"),
-                              ("points absent and filled by interpolation", filled, "point"),
+                              ("points absent and filled by interpolation", interpolated, "point"),
+                              ("points absent before the first or after the last frame marked, held from the nearest "
+                               "one (not interpolated)", held, "point"),
+                              ("joints marked on no frame at all", never, "point"),
                               ("bones whose depth sign is doubtful (the other sign explains the marks about as well)", near,
                                "bone")):
         per_joint = mask.sum(axis=0)
@@ -362,6 +366,25 @@ def review_warnings(definition: SkeletonDefinition, clamped: np.ndarray, filled:
         notes.append(f"{joints.size} {label}, on {int(mask.sum())} {what}-frames: " + ", ".join(named[:8])
                      + (" ..." if len(named) > 8 else ""))
     return notes
+
+
+def filled_kinds(filled: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The absent points ``filled`` (frames, joints) by how they were filled: interpolated
+    between two marked frames, held before the first or after the last marked frame, and
+    joints marked on no frame at all.
+
+    >>> kinds = filled_kinds(np.array([[1, 1], [0, 1], [1, 1], [0, 1], [1, 1]], bool))
+    >>> [kind[:, 0].astype(int).tolist() for kind in kinds]
+    [[0, 0, 1, 0, 0], [1, 0, 0, 0, 1], [0, 0, 0, 0, 0]]
+    >>> int(kinds[2][:, 1].sum())
+    5
+    """
+    marked = ~filled
+    after_first = np.logical_or.accumulate(marked, axis=0)
+    before_last = np.logical_or.accumulate(marked[::-1], axis=0)[::-1]
+    interpolated = filled & after_first & before_last
+    never = filled & ~marked.any(axis=0)
+    return interpolated, filled & ~interpolated & ~never, never
 
 
 def _frames(count: int) -> str:

@@ -54,15 +54,21 @@ class OpenFileScreen(ModalScreen[Motion | None]):
     def compose(self) -> ComposeResult:
         kinds = " ".join(motion_extensions(standalone=True))
         with Vertical(id="open-box", classes="dialog"):
-            yield Label(f"Open a motion file ({kinds}): pick one or type a path, Enter opens, Esc cancels")
-            yield Input(str(self.directory) + "/", placeholder="path to a motion file", id="open-path")
+            # The focus starts in the path, so the words say typing first; the tree is a Tab away.
+            yield Label(f"Open a motion file ({kinds}): type a path, or Tab to pick one in the tree; "
+                        "Enter opens, Esc cancels")
+            # Typing goes after the folder shown (no select-all on focus), so a file name completes the path.
+            yield Input(str(self.directory) + "/", placeholder="path to a motion file", id="open-path",
+                        select_on_focus=False)
             yield MotionDirectoryTree(self.directory, id="open-tree")
             if self.recent:
                 yield Label("Recent")
                 yield OptionList(*[str(p) for p in self.recent], id="open-recent")
 
     def on_mount(self) -> None:
-        self.query_one("#open-path", Input).focus()
+        path = self.query_one("#open-path", Input)
+        path.focus()
+        path.cursor_position = len(path.value)
 
     def open_path(self, path: Path) -> None:
         path = path.expanduser()

@@ -139,7 +139,9 @@ class CaptureScreen(GrabActions, VcrActions, KeysAction, Screen):
                        f"{info.frame_count} frames"]
         if self._budget_header:
             details.insert(0, self._budget_header)
-        self.query_one(HeaderLine).set_parts(self.project.folder.name, f"← {source}", details)
+        # Read-only from the start, beside the name, which is never cut: not first learnt from a refused edit.
+        name = self.project.folder.name + ("  read-only" if self.project.read_only else "")
+        self.query_one(HeaderLine).set_parts(name, f"← {source}", details)
 
     def on_mount(self) -> None:
         self.picture_budget = ScreenBudget(self.app)

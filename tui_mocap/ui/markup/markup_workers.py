@@ -1,6 +1,6 @@
 """What the mark-up screen runs off the event loop, and the messages the workers post back:
-tracking, writing the BVH while following the camera through the source, the 3D check's
-solve. A worker never touches the screen; the screen handles the message on its loop."""
+tracking, writing the BVH (following the camera through the source first when it must),
+the 3D check's solve. A worker never touches the screen; the screen handles the message on its loop."""
 
 from __future__ import annotations
 
@@ -28,8 +28,8 @@ class TrackingFinished(Message):
         self.result = result
 
 
-class FollowingCamera(Message):
-    """Progress of following the camera through the source before the BVH is written."""
+class BvhProgress(Message):
+    """Progress of writing the BVH: following the camera through the source, reconstructing."""
 
     def __init__(self, text: str) -> None:
         super().__init__()
@@ -72,16 +72,18 @@ def track(session: MarkupSession, post: Post) -> None:
     post(TrackingFinished(result))
 
 
-def write_bvh_following_the_camera(session: MarkupSession, snapshot: ProjectSnapshot, path: str | None,
-                                   post: Post) -> None:
-    """Write the BVH of ``snapshot``, following the camera through the source first, with
-    progress (it reads only the snapshot); the screen hands the result to the session."""
+def write_bvh_in_background(session: MarkupSession, snapshot: ProjectSnapshot, path: str | None, post: Post) -> None:
+    """Write the BVH of ``snapshot`` (it reads only the snapshot), following the camera
+    through the source first when the setting asks for it, with progress; the screen hands
+    the result to the session."""
     last = [-1]
 
     def report(done: int, total: int, _: str) -> None:
         if done == total or done - last[0] >= 10:
             last[0] = done
-            post(FollowingCamera(progress_line(done, total, "frames: following the camera", width=12)))
+            post(BvhProgress(progress_line(done, total, "frames: following the camera", width=12)))
+            if done == total:
+                post(BvhProgress("writing the BVH: reconstructing..."))
 
     try:
         result: Written | MarkupActionError | MotionFileError = session.compute_bvh(snapshot, path, progress=report)

@@ -26,8 +26,8 @@ from ..vcr import VcrActions
 from .depth_check_view import DepthCheckView, ReconstructionSettingsPrompt
 from .inspector import JointInspector
 from .markup_keys import HELP_EXTRA, MARKUP_BINDINGS
-from .markup_workers import BvhWritten, ClipSolved, ClipUnsolved, FollowingCamera, TrackingFinished, track, \
-    write_bvh_following_the_camera
+from .markup_workers import BvhProgress, BvhWritten, ClipSolved, ClipUnsolved, TrackingFinished, track, \
+    write_bvh_in_background
 from .markup_picture import MarkupPicture
 from .picture_actions import PictureActions
 from .prompted_actions import PromptedActions
@@ -66,7 +66,7 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         fps = 1.0 / session.frame_time if session.frame_time > 0 else 30.0
         self.playback = Playback(frame_count=session.frame_count, fps=fps, clock=clock, frame=session.frame)
         self.tracking = False
-        self.following_camera = ""  # progress while the camera's motion is computed for the BVH
+        self.bvh_progress = ""  # while the BVH is written: what it is doing (following the camera, reconstructing)
         self._timer = None  # saves the selection a moment after it changed
         self._play_timer = None
         self._clip: ClipDepth | None = None  # the last whole-clip solve, for the 3D check
@@ -118,15 +118,17 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         session = self.session
         view = self.picture.view
         x, y = session.cursor
-        mode = ("  building" if session.building else "") + ("  read-only" if session.read_only else "")
+        mode = "  building" if session.building else ""
+        # Beside the name, where a narrow terminal never cuts it: known before any edit is refused.
+        read_only = "  read-only" if session.read_only else ""
         playing = f"  {self.playback.state_text()}" if self.playback.playing else ""
         tracking = "  tracking..." if self.tracking else ""
-        tracking += f"  {self.following_camera}" if self.following_camera else ""
+        tracking += f"  {self.bvh_progress}" if self.bvh_progress else ""
         missing = "" if self.picture.has_image else f"  (cannot read {session.project.frames[session.frame].file})"
         # Kept in memory only until accepted or edited: the user should know nothing is saved yet.
         suggested = "  suggested from tracking: A accepts" if session.pending is not None else ""
         self.query_one("#info", Static).update(
-            f"{session.project.folder.name}  {session.frame_label()}{suggested}  zoom {view.zoom:g}x  "
+            f"{session.project.folder.name}{read_only}  {session.frame_label()}{suggested}  zoom {view.zoom:g}x  "
             f"cursor {x:.1f}, {y:.1f}{mode}{playing}{tracking}{missing}")
 
     def _attempt(self, action: Callable[[], object], redraw: bool = True) -> object:
@@ -218,8 +220,8 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         self._say(self._attempt(self.session.cycle_camera_setting, redraw=False))
 
     def action_write_bvh(self) -> None:
-        if self.following_camera:
-            self.notify("following the camera through the source; the BVH is written when it is done", severity="warning")
+        if self.bvh_progress:
+            self.notify("the BVH is being written; w again when it is done", severity="warning")
             return
         if self.session.read_only:  # the project is another session's: the user names a file outside it
             self.app.push_screen(NamePrompt("The project is open read-only. Write the BVH to (outside the project):",
@@ -229,25 +231,27 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         self._write_bvh(None)
 
     def _write_bvh(self, path: str | None) -> None:
-        if self.session.camera_motion_needed():
-            # Following the camera reads every source frame of the grabbed range: in a thread, with progress.
-            self.following_camera = "following the camera..."
-            self._info()
-            self._write_in_background(self.session.snapshot(), path)
-            return
-        self._wrote(self._attempt(lambda: self.session.write_bvh(path), redraw=False))
+        """Reconstructing takes seconds on a long clip: in a thread, with progress in the
+        info line and a word at once, so a key never seems to do nothing."""
+        following = self.session.camera_motion_needed()
+        self.bvh_progress = "following the camera..." if following else "writing the BVH: reconstructing..."
+        frames = self.session.frame_count
+        self.notify(f"writing the BVH of {frames} frame{'s' if frames != 1 else ''}"
+                    + (": following the camera through the source first" if following else "") + "...", timeout=3)
+        self._info()
+        self._write_in_background(self.session.snapshot(), path)
 
-    @work(thread=True, exclusive=True, group="camera")
+    @work(thread=True, exclusive=True, group="bvh")
     def _write_in_background(self, snapshot: ProjectSnapshot, path: str | None) -> None:
-        write_bvh_following_the_camera(self.session, snapshot, path, self.post_message)
+        write_bvh_in_background(self.session, snapshot, path, self.post_message)
 
-    def on_following_camera(self, message: FollowingCamera) -> None:
-        self.following_camera = message.text
+    def on_bvh_progress(self, message: BvhProgress) -> None:
+        self.bvh_progress = message.text
         self._info()
 
     def on_bvh_written(self, message: BvhWritten) -> None:
         result = message.result
-        self.following_camera = ""
+        self.bvh_progress = ""
         self._info()
         self._solved_for = None  # the camera motion may be cached now: the root's path can be steadied
         self._show_depth_check()
