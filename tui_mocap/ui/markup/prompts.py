@@ -64,8 +64,12 @@ class NamePrompt(ModalScreen[str | None]):
         self.dismiss(text)
 
     def _tell(self, text: str) -> None:
+        """Say the problem under the field; the focus stays, and the next key edits the text
+        at its end (nothing selected that a key would replace)."""
         self.query_one("#problem", Label).update(text)
-        self.query_one(Input).focus()
+        name = self.query_one(Input)
+        name.focus()
+        name.cursor_position = len(name.value)
 
     def action_cancel(self) -> None:
         self.dismiss(None)

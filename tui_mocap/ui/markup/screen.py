@@ -37,6 +37,7 @@ from .tree import SkeletonTree
 
 PLAY_TICK = 1 / 15
 SOLVE_DELAY = 0.3  # s after the last edit before the whole clip is solved again
+COMPACT_BELOW_ROWS = 30  # terminal rows under which the joint inspector is compact
 
 
 def cut_message(cuts: tuple[Cut, ...], frame_count: int) -> str:
@@ -53,9 +54,11 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
     HELP_EXTRA = HELP_EXTRA
     DEFAULT_CSS = """
     MarkupScreen #info, MarkupScreen #prompt { height: 1; background: $panel; color: $text; padding: 0 1; }
-    MarkupScreen #prompt { color: $warning; }
+    MarkupScreen #prompt { color: $warning; height: auto; max-height: 2; }
     MarkupScreen #main { height: 1fr; }
     MarkupScreen #side { width: 28; height: 1fr; }
+    MarkupScreen #tree { min-height: 5; }
+    MarkupScreen #depth { min-height: 8; }
     """
 
     def __init__(self, session: MarkupSession, clock: Callable[[], float] = time.monotonic,
@@ -88,10 +91,17 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
         yield FittingFooter()
 
     def on_mount(self) -> None:
+        self._fit_height()
         self.redraw()
 
     def on_resize(self, event: events.Resize) -> None:
         self.apply_side_width()
+        self._fit_height()
+
+    def _fit_height(self) -> None:
+        """On a short terminal (24 rows) the inspector says its six rows in three, so the
+        tree shows several joints and the 3D check a pose one can judge."""
+        self.query_one(JointInspector).set_compact(self.size.height < COMPACT_BELOW_ROWS)
 
     @property
     def picture(self) -> MarkupPicture:
