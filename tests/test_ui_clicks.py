@@ -313,3 +313,16 @@ def test_undo_of_a_removal_puts_back_the_frames_not_grabbed_again(tmp_path: Path
     assert [frame.index for frame in project.undo_remove()] == [3]
     assert project.indices == [3, 17, 30] and project.removed == []
     assert not any((folder / "removed").iterdir())
+
+
+def test_undo_names_what_each_key_did_to_a_point(tmp_path: Path) -> None:
+    session = MarkupSession.open(plain_project(tmp_path))
+    session.toggle_building()  # a new project builds: placing again would add a joint
+    session.place(10.0, 10.0)
+    session.place(20.0, 20.0)
+    for _ in range(3):  # occluded, absent, visible again where it was
+        session.cycle_visibility()
+    assert [session.undo() for _ in range(5)] == [
+        "undid: mark root visible", "undid: mark root absent", "undid: mark root occluded", "undid: move root",
+        "undid: place root"]
+    session.project.close()

@@ -236,13 +236,12 @@ async def _w_read_only(tmp_path: Path, monkeypatch) -> None:
         assert isinstance(app.screen, NamePrompt)
         app.screen.query_one("#name").value = str(folder / "inside.bvh")
         await pilot.press("enter")
-        await app.workers.wait_for_complete()  # the BVH is written in a thread
         await pilot.pause()
         assert not (folder / "inside.bvh").exists()
-        assert any("outside the project folder" in str(n.message) for n in app._notifications)
-        await pilot.press("w")
-        await pilot.pause()
-        await pilot.press("enter")  # the suggestion: the working folder
+        # Refused in the dialog, which stays open with the focus to name another file.
+        assert isinstance(app.screen, NamePrompt) and "outside the project folder" in str(app.screen.query_one("#problem").render())
+        app.screen.query_one("#name").value = str(tmp_path / "horse.bvh")
+        await pilot.press("enter")
         await app.workers.wait_for_complete()
         await pilot.pause()
     assert (tmp_path / "horse.bvh").exists()

@@ -91,7 +91,7 @@ def pending_edit(session: MarkupSession) -> Edit | None:
                         pending.review[None])
     carried = np.zeros(session.markup.present.shape, bool)
     carried[f] = pending.carried
-    return replace(flags_only_for(edit, carried), label=f"track frame {f + 1}")
+    return replace(flags_only_for(edit, carried), label=f"track {frame_label(f, session.frame_count)}")
 
 
 def flags_only_for(edit: Edit, tracked_from: np.ndarray) -> Edit:

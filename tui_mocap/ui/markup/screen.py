@@ -235,10 +235,19 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
             return
         if self.session.read_only:  # the project is another session's: the user names a file outside it
             self.app.push_screen(NamePrompt("The project is open read-only. Write the BVH to (outside the project):",
-                                            str(self.session.default_bvh_path())),
+                                            str(self.session.default_bvh_path()), self._bvh_path_problem),
                                  lambda path: path is not None and self._write_bvh(path.strip() or None))
             return
         self._write_bvh(None)
+
+    def _bvh_path_problem(self, path: str) -> str | None:
+        """Why the BVH cannot go to ``path`` (inside a project opened read-only), said in the
+        dialog, which stays open to name another."""
+        try:
+            self.session.bvh_target(path.strip() or None)
+        except MarkupActionError as error:
+            return error.message
+        return None
 
     def _write_bvh(self, path: str | None) -> None:
         """Reconstructing takes seconds on a long clip: in a thread, with progress in the
