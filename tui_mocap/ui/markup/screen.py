@@ -26,12 +26,11 @@ from ..vcr import VcrActions
 from .depth_check_view import DepthCheckView, ReconstructionSettingsPrompt
 from .inspector import JointInspector
 from .markup_keys import HELP_EXTRA, MARKUP_BINDINGS
-from .markup_workers import BvhProgress, BvhWritten, ClipSolved, ClipUnsolved, TrackingFinished, track, \
-    write_bvh_in_background
+from .bvh_actions import BvhActions
+from .markup_workers import ClipSolved, ClipUnsolved, TrackingFinished, track
 from .markup_picture import MarkupPicture
 from .picture_actions import PictureActions
 from .prompted_actions import PromptedActions
-from .prompts import NamePrompt
 from .timeline import Timeline
 from .tree import SkeletonTree
 
@@ -48,7 +47,7 @@ def cut_message(cuts: tuple[Cut, ...], frame_count: int) -> str:
             "Place the joints after the cut to track on from there.")
 
 
-class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, SidePanelActions, Screen):
+class MarkupScreen(PictureActions, PromptedActions, BvhActions, VcrActions, KeysAction, SidePanelActions, Screen):
     BINDINGS = MARKUP_BINDINGS
     _sides_told: str | None = None  # the last note about pairs without sides the 3D check gave
     HELP_EXTRA = HELP_EXTRA
@@ -228,66 +227,6 @@ class MarkupScreen(PictureActions, PromptedActions, VcrActions, KeysAction, Side
 
     def action_camera_setting(self) -> None:
         self._say(self._attempt(self.session.cycle_camera_setting, redraw=False))
-
-    def action_write_bvh(self) -> None:
-        if self.bvh_progress:
-            self.notify("the BVH is being written; w again when it is done", severity="warning")
-            return
-        if self.session.read_only:  # the project is another session's: the user names a file outside it
-            self.app.push_screen(NamePrompt("The project is open read-only. Write the BVH to (outside the project):",
-                                            str(self.session.default_bvh_path()), self._bvh_path_problem),
-                                 lambda path: path is not None and self._write_bvh(path.strip() or None))
-            return
-        self._write_bvh(None)
-
-    def _bvh_path_problem(self, path: str) -> str | None:
-        """Why the BVH cannot go to ``path`` (inside a project opened read-only), said in the
-        dialog, which stays open to name another."""
-        try:
-            self.session.bvh_target(path.strip() or None)
-        except MarkupActionError as error:
-            return error.message
-        return None
-
-    def _write_bvh(self, path: str | None) -> None:
-        """Reconstructing takes seconds on a long clip: in a thread, with progress in the
-        info line and a word at once, so a key never seems to do nothing."""
-        following = self.session.camera_motion_needed()
-        self.bvh_progress = "following the camera..." if following else "writing the BVH: reconstructing..."
-        frames = self.session.frame_count
-        self.notify(f"writing the BVH of {frames} frame{'s' if frames != 1 else ''}"
-                    + (": following the camera through the source first" if following else "") + "...", timeout=3)
-        self._info()
-        self._write_in_background(self.session.snapshot(), path)
-
-    @work(thread=True, exclusive=True, group="bvh")
-    def _write_in_background(self, snapshot: ProjectSnapshot, path: str | None) -> None:
-        write_bvh_in_background(self.session, snapshot, path, self.post_message)
-
-    def on_bvh_progress(self, message: BvhProgress) -> None:
-        self.bvh_progress = message.text
-        self._info()
-
-    def on_bvh_written(self, message: BvhWritten) -> None:
-        result = message.result
-        self.bvh_progress = ""
-        self._info()
-        self._solved_for = None  # the camera motion may be cached now: the root's path can be steadied
-        self._show_depth_check()
-        if isinstance(result, MarkupActionError):
-            self.notify(result.message, severity="warning")
-        elif isinstance(result, MotionFileError):
-            self.notify(str(result), severity="error")
-        else:
-            self._wrote(self._attempt(lambda: self.session.bvh_written(result), redraw=False))
-
-    def _wrote(self, written: object) -> None:
-        if written is None:
-            return
-        path, warnings = written
-        self.notify(f"wrote {path}" + (f"\n{len(warnings)} warnings: " + "; ".join(warnings) if warnings else ""),
-                    timeout=6)
-        self.redraw()  # the doubtful depths are flagged on the timeline now
 
     def action_undo(self) -> None:
         self._say(self._attempt(self.session.undo))
