@@ -74,7 +74,7 @@ async def test_a_click_one_cell_beside_a_placed_joint_places_the_prompted_joint_
 
 
 @run_async
-async def test_a_click_on_a_markers_own_cell_selects_it_and_only_a_drag_or_enter_moves_it(tmp_path: Path) -> None:
+async def test_a_click_on_a_markers_own_cell_selects_it_and_the_next_click_places_the_next_joint(tmp_path: Path) -> None:
     app = templated_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
         session, picture = app.session, app.screen.query_one(MarkupPicture)
@@ -84,16 +84,10 @@ async def test_a_click_on_a_markers_own_cell_selects_it_and_only_a_drag_or_enter
         assert session.joint_name == "hips"
         assert session.markup.points[0, 0].tolist() == pytest.approx(hips.tolist())
         assert not session.markup.present[0, 1]  # and places nothing
-        await pilot.click(MarkupPicture, offset=(40, 3))  # elsewhere: the hips are the user's, a click does not move them
+        assert str(app.screen.query_one("#prompt").render()).strip() == "next: place: spine"
+        await pilot.click(MarkupPicture, offset=(40, 3))  # elsewhere: the prompted joint, not the selected hips
         assert session.markup.points[0, 0].tolist() == pytest.approx(hips.tolist())
-        assert not session.markup.present[0, 1]
-        assert any("hips is already placed here: enter moves it to the cursor" in m for m in messages(app))
-        assert session.cursor == pytest.approx(picture.view.cell_to_source(40, 3))
-        await pilot.press("enter")  # the deliberate second key: the hips go where the click was
-        assert session.markup.points[0, 0].tolist() == pytest.approx(list(picture.view.cell_to_source(40, 3)))
-        await pilot.press("u")
-        assert session.markup.points[0, 0].tolist() == pytest.approx(hips.tolist())
-        assert messages(app)[-1] == "undid: move hips"
+        assert session.markup.points[0, 1].tolist() == pytest.approx(list(picture.view.cell_to_source(40, 3)))
         # A drag that starts on the marker's own cell moves it, as one undo step.
         start = cell_of(picture, hips)
         await pilot.mouse_down(MarkupPicture, offset=start)
@@ -102,7 +96,30 @@ async def test_a_click_on_a_markers_own_cell_selects_it_and_only_a_drag_or_enter
         await pilot.pause()
         moved = picture.view.cell_to_source(start[0] + 6, start[1] + 2)
         assert session.markup.points[0, 0].tolist() == pytest.approx(list(moved))
-        assert not session.markup.present[0, 1]
+        await pilot.press("u")
+        assert messages(app)[-1] == "undid: move hips"
+        assert session.markup.points[0, 0].tolist() == pytest.approx(hips.tolist())
+        assert session.markup.present[0].sum() == 2  # the hips and the spine, nothing else
+
+
+@run_async
+async def test_with_every_joint_placed_a_click_moves_nothing_and_enter_moves_the_selected_one(tmp_path: Path) -> None:
+    session = MarkupSession.open(plain_project(tmp_path))
+    session.toggle_building()  # one joint, the root: placing it places every joint
+    app = MarkupApp(session)
+    async with app.run_test(size=SIZE) as pilot:
+        picture = app.screen.query_one(MarkupPicture)
+        await pilot.click(MarkupPicture, offset=(20, 8))
+        root = session.markup.points[0, 0].copy()
+        await pilot.click(MarkupPicture, offset=(40, 3))
+        assert session.markup.points[0, 0].tolist() == pytest.approx(root.tolist())
+        assert any("root is already placed here: enter moves it to the cursor" in m for m in messages(app))
+        assert session.cursor == pytest.approx(picture.view.cell_to_source(40, 3))
+        await pilot.press("enter")  # the deliberate second key: the root goes where the click was
+        assert session.markup.points[0, 0].tolist() == pytest.approx(list(picture.view.cell_to_source(40, 3)))
+        await pilot.press("u")
+        assert messages(app)[-1] == "undid: move root"
+        assert session.markup.points[0, 0].tolist() == pytest.approx(root.tolist())
 
 
 @run_async

@@ -22,7 +22,7 @@ from ..workflows import reconstruct_markup
 from .action_error import MarkupActionError
 from .editor_state import Drag
 from .shown_frame import joint_on_cell, shown_points, sign_set_by_user
-from .skeleton_building import place, placed_here
+from .skeleton_building import next_absent, place, placed_here
 from .viewport import ImageViewport
 
 if TYPE_CHECKING:
@@ -34,9 +34,10 @@ if TYPE_CHECKING:
 def press(session: MarkupSession, view: ImageViewport, x: float, y: float) -> str | None:
     """A mouse press on the picture at source point (x, y). On a marker's own cell it
     grabs that joint: selected, and moved only if the mouse is dragged before it is let
-    go. Elsewhere it places the prompted joint there (building: adds a joint), unless the
-    selected joint is one the user placed on this frame: a click never moves the user's
-    point; the cursor goes to the click and ``enter`` moves the joint there. Returns what
+    go. Elsewhere it places the prompted joint there (building: adds a joint): the selected
+    one, or when the user placed that one on this frame already, the next one not placed
+    (the prompt's "next:"). A click never moves the user's point: with every joint placed,
+    the cursor goes to the click and ``enter`` moves the selected joint there. Returns what
     to tell the user when the click did not place (None: it did, or grabbed a marker, and
     the prompt says what comes next)."""
     marker = joint_on_cell(session, view, x, y)
@@ -45,9 +46,12 @@ def press(session: MarkupSession, view: ImageViewport, x: float, y: float) -> st
         return None
     adds_a_joint = session.building and bool(session.markup.present[session.frame, session.joint])
     if placed_here(session)[session.joint] and not adds_a_joint:
-        session.cursor = (float(x), float(y))
-        return (f"{session.joint_name.replace('_', ' ')} is already placed here: enter moves it to the cursor, "
-                "or drag its marker")
+        following = next_absent(session, session.joint)
+        if following is None:
+            session.cursor = (float(x), float(y))
+            return (f"{session.joint_name.replace('_', ' ')} is already placed here: enter moves it to the cursor, "
+                    "or drag its marker")
+        session.select_joint(following)  # the joint the prompt names ("next: place: spine")
     place(session, x, y)
     return None
 

@@ -82,7 +82,7 @@ MARKUP_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
 
 HELP_EXTRA = [
     ("click", "place the prompted joint there (building: add a joint); never moves a joint you placed: "
-              "the cursor goes there and enter moves it"),
+              "with all placed, the cursor goes there and enter moves it"),
     ("click marker", "select that joint (a click on the marker's own cell; one cell beside it places)"),
     ("drag marker", "move that joint (one undo step)"),
     ("wheel", "zoom around the mouse"),
