@@ -17,6 +17,7 @@ from .viewport import ImageViewport
 if TYPE_CHECKING:
     from .session import MarkupSession
 
+
 def shown_points(session: MarkupSession) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """This frame's points as drawn: ``(points (joints, 2) NaN where none, suggested
     (joints,), confidence (joints,))``, with the pending suggestions where the document

@@ -23,10 +23,10 @@ from ...workflows import ProjectSnapshot
 from ..keys import FittingFooter, KeysAction
 from ..names import SidePanelActions
 from ..vcr import VcrActions
+from .bvh_actions import BvhActions
 from .depth_check_view import DepthCheckView, ReconstructionSettingsPrompt
 from .inspector import JointInspector
 from .markup_keys import HELP_EXTRA, MARKUP_BINDINGS
-from .bvh_actions import BvhActions
 from .markup_workers import ClipSolved, ClipUnsolved, TrackingFinished, track
 from .markup_picture import MarkupPicture
 from .picture_actions import PictureActions
@@ -98,8 +98,8 @@ class MarkupScreen(PictureActions, PromptedActions, BvhActions, VcrActions, Keys
         self._fit_height()
 
     def _fit_height(self) -> None:
-        """On a short terminal (24 rows) the inspector says its six rows in three, so the
-        tree shows several joints and the 3D check a pose one can judge."""
+        """On a short terminal (24 rows) the inspector says its six rows in four short ones,
+        so the tree shows several joints and the 3D check a pose one can judge."""
         self.query_one(JointInspector).set_compact(self.size.height < COMPACT_BELOW_ROWS)
 
     @property
