@@ -126,6 +126,7 @@ async def _test_w(tmp_path: Path) -> None:
     app = MarkupApp(MarkupSession.open(folder))
     async with app.run_test(size=(100, 30)) as pilot:
         await pilot.press("w")
+        await app.workers.wait_for_complete()  # the BVH is written in a thread
         await pilot.pause()
         messages = [n.message for n in app._notifications if n.message.startswith("wrote")]
         assert messages and "12 of 20 frames interpolated" in messages[0]

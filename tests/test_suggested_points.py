@@ -214,6 +214,7 @@ async def _test_w_warns(session: MarkupSession, said: str) -> None:
     app = MarkupApp(session)
     async with app.run_test(size=SIZE) as pilot:
         await pilot.press("w")
+        await app.workers.wait_for_complete()  # the BVH is written in a thread
         await pilot.pause()
         messages = [n.message for n in app._notifications if n.message.startswith("wrote")]
         assert messages and said in messages[-1]
