@@ -238,6 +238,17 @@ async def test_a_read_only_mark_up_says_so_in_its_header_from_the_start_even_at_
 
 
 @run_async
+async def test_a_read_only_mark_up_refuses_before_a_dialog_asks(tmp_path: Path) -> None:
+    app = MarkupApp(MarkupSession.open(plain_project(tmp_path), read_only=True))
+    async with app.run_test(size=SIZE) as pilot:
+        for key in ("n", "i", "T", "R"):
+            await pilot.press(key)
+            await pilot.pause()
+            assert isinstance(app.screen, MarkupScreen), key
+        assert sum("open read-only" in m for m in messages(app)) == 4
+
+
+@run_async
 async def test_a_read_only_capture_says_so_in_its_header(tmp_path: Path) -> None:
     make_app(tmp_path).project.save()
     video = tmp_path / "clip.avi"

@@ -37,6 +37,14 @@ class PromptedActions:
             return
         self._attempt(lambda: self.session.choose_parent(name))
 
+    def _refused_before_asking(self) -> bool:
+        """A project open read-only changes nothing: say so before a dialog asks for what
+        would then be refused."""
+        if self.session.read_only:
+            self.notify("this project is open read-only (another session holds it): nothing can change",
+                        severity="warning")
+        return self.session.read_only
+
     def _in_dialog(self, action: Callable[[str], object]) -> Callable[[str], str | None]:
         """A session call run on a dialog's text: what it refuses is said in the dialog,
         which stays open with the focus, so no key meant for it reaches the screen."""
@@ -53,6 +61,8 @@ class PromptedActions:
         return act
 
     def action_typed_depth(self) -> None:
+        if self._refused_before_asking():
+            return
         session = self.session
         if session.skeleton.joints[session.joint].parent is None:
             self.notify("the root has no bone: select a joint with a parent to type its depth", severity="warning")
@@ -64,10 +74,14 @@ class PromptedActions:
                                         self._in_dialog(session.set_typed_depth)))
 
     def action_rename(self) -> None:
+        if self._refused_before_asking():
+            return
         self.app.push_screen(NamePrompt(f"Rename {self.session.joint_name} to:", self.session.joint_name,
                                         self._in_dialog(self.session.rename)))
 
     def action_reparent(self) -> None:
+        if self._refused_before_asking():
+            return
         choices = self.session.parent_choices()
         if self.session.skeleton.joints[self.session.joint].parent is None or not choices:
             self.notify("the root has no parent; reparent its children instead", severity="warning")
@@ -77,11 +91,15 @@ class PromptedActions:
                              lambda name: name is not None and self._say(self._attempt(lambda: self.session.reparent(name))))
 
     def action_insert(self) -> None:
+        if self._refused_before_asking():
+            return
         suggestion = suggest_name(self.session.skeleton, self.session.joint_name)
         self.app.push_screen(NamePrompt(f"Name of the joint to insert above {self.session.joint_name}:", suggestion,
                                         self._in_dialog(self.session.insert_joint)))
 
     def action_template(self) -> None:
+        if self._refused_before_asking():
+            return
         self.app.push_screen(ChoicePrompt("Skeleton template (joints with the same names keep their points):",
                                           self.session.template_choices()),
                              lambda name: name is not None and self._say(self._attempt(lambda: self.session.apply_template(name))))

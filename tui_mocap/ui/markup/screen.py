@@ -363,6 +363,8 @@ class MarkupScreen(PictureActions, PromptedActions, BvhActions, VcrActions, Keys
         self.notify("3D check: " + self.query_one(DepthCheckView).toggle_top(), timeout=2)
 
     def action_reconstruction_settings(self) -> None:
+        if self._refused_before_asking():
+            return
         def chosen(settings) -> None:
             if settings is not None:
                 self._say(self._attempt(lambda: self.session.set_reconstruction_settings(settings)))
