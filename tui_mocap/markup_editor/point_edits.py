@@ -7,6 +7,7 @@ through the session's own machinery: made on the frame as the user sees it, one 
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -20,10 +21,39 @@ from ..reconstruction.from_points import ReconstructionError
 from ..workflows import reconstruct_markup
 from .action_error import MarkupActionError
 from .editor_state import Drag
-from .shown_frame import shown_points, sign_set_by_user
+from .shown_frame import joint_on_cell, shown_points, sign_set_by_user
+from .skeleton_building import next_absent, place, placed_here
+from .viewport import ImageViewport
 
 if TYPE_CHECKING:
     from .session import MarkupSession
+
+
+# ---- the mouse: a click places, moving a placed joint is deliberate --------------------------------
+
+def press(session: MarkupSession, view: ImageViewport, x: float, y: float) -> str | None:
+    """A mouse press on the picture at source point (x, y). On a marker's own cell it
+    grabs that joint: selected, and moved only if the mouse is dragged before it is let
+    go. Elsewhere it places the prompted joint there (building: adds a joint): the selected
+    one, or when the user placed that one on this frame already, the next one not placed
+    (the prompt's "next:"). A click never moves the user's point: with every joint placed,
+    the cursor goes to the click and ``enter`` moves the selected joint there. Returns what
+    to tell the user when the click did not place (None: it did, or grabbed a marker, and
+    the prompt says what comes next)."""
+    marker = joint_on_cell(session, view, x, y)
+    if marker is not None:
+        drag_start(session, marker)
+        return None
+    adds_a_joint = session.building and bool(session.markup.present[session.frame, session.joint])
+    if placed_here(session)[session.joint] and not adds_a_joint:
+        following = next_absent(session, session.joint)
+        if following is None:
+            session.cursor = (float(x), float(y))
+            return (f"{session.joint_name.replace('_', ' ')} is already placed here: enter moves it to the cursor, "
+                    "or drag its marker")
+        session.select_joint(following)  # the joint the prompt names ("next: place: spine")
+    place(session, x, y)
+    return None
 
 
 # ---- dragging: one undo step for the whole drag -------------------------------------------------
@@ -76,7 +106,9 @@ def cycle_visibility(session: MarkupSession) -> str:
             x, y = session.cursor if dropped is None else (float(dropped[0]), float(dropped[1]))
             session.cursor = (x, y)
             said.append(f"{session.joint_name}: visible" + (" at the cursor" if dropped is None else ""))
-            return move_point(markup, f, j, (x, y), Visibility.VISIBLE)
+            # Undo says what the key did: made visible again, not moved.
+            return replace(move_point(markup, f, j, (x, y), Visibility.VISIBLE),
+                           label=f"mark {session.joint_name.replace('_', ' ')} visible")
         said.append(f"{session.joint_name}: {following.name.lower()}")
         return set_visibility(markup, f, j, following)
 

@@ -25,22 +25,23 @@ from ...workflows import ProjectSnapshot
 from ..keys import FittingFooter, KeysAction
 from ..names import SidePanelActions
 from ..vcr import VcrActions
+from .bvh_actions import BvhActions
 from .depth_check_view import DepthCheckView, ReconstructionSettingsPrompt
 from .inspector import JointInspector
 from .markup_keys import HELP_EXTRA, MARKUP_BINDINGS
-from .markup_workers import BvhWritten, CheckSolved, ClipSolved, ClipUnsolved, FollowingCamera, TrackingFinished, \
-    WindowSolved, solve_for_the_check, track, write_bvh_following_the_camera
+from .markup_workers import CheckSolved, ClipSolved, ClipUnsolved, TrackingFinished, WindowSolved, solve_for_the_check, \
+    track
 from .markup_picture import MarkupPicture
 from .overlay_view import OverlayActions
 from .picture_actions import PictureActions
 from .prelabel_actions import PrelabelActions
 from .prompted_actions import PromptedActions
-from .prompts import NamePrompt
 from .timeline import Timeline
 from .tree import SkeletonTree
 
 PLAY_TICK = 1 / 15
 SOLVE_DELAY = 0.3  # s after the last edit before the whole clip is solved again
+COMPACT_BELOW_ROWS = 30  # terminal rows under which the joint inspector is compact
 
 
 def cut_message(cuts: tuple[Cut, ...], frame_count: int) -> str:
@@ -51,16 +52,18 @@ def cut_message(cuts: tuple[Cut, ...], frame_count: int) -> str:
             "Place the joints after the cut to track on from there.")
 
 
-class MarkupScreen(PictureActions, PromptedActions, OverlayActions, PrelabelActions, VcrActions, KeysAction, SidePanelActions,
-                   Screen):
+class MarkupScreen(PictureActions, PromptedActions, BvhActions, OverlayActions, PrelabelActions, VcrActions, KeysAction,
+                   SidePanelActions, Screen):
     BINDINGS = MARKUP_BINDINGS
     _sides_told: str | None = None  # the last note about pairs without sides the 3D check gave
     HELP_EXTRA = HELP_EXTRA
     DEFAULT_CSS = """
     MarkupScreen #info, MarkupScreen #prompt { height: 1; background: $panel; color: $text; padding: 0 1; }
-    MarkupScreen #prompt { color: $warning; }
+    MarkupScreen #prompt { color: $warning; height: auto; max-height: 2; }
     MarkupScreen #main { height: 1fr; }
     MarkupScreen #side { width: 28; height: 1fr; }
+    MarkupScreen #tree { min-height: 5; }
+    MarkupScreen #depth { min-height: 8; }
     """
 
     def __init__(self, session: MarkupSession, clock: Callable[[], float] = time.monotonic,
@@ -71,7 +74,7 @@ class MarkupScreen(PictureActions, PromptedActions, OverlayActions, PrelabelActi
         fps = 1.0 / session.frame_time if session.frame_time > 0 else 30.0
         self.playback = Playback(frame_count=session.frame_count, fps=fps, clock=clock, frame=session.frame)
         self.tracking = False
-        self.following_camera = ""  # progress while the camera's motion is computed for the BVH
+        self.bvh_progress = ""  # while the BVH is written: what it is doing (following the camera, reconstructing)
         self._timer = None  # saves the selection a moment after it changed
         self._play_timer = None
         self._clip: ClipDepth | None = None  # the last solve (a window spliced into the whole clip's), for the 3D check
@@ -97,10 +100,17 @@ class MarkupScreen(PictureActions, PromptedActions, OverlayActions, PrelabelActi
         yield FittingFooter()
 
     def on_mount(self) -> None:
+        self._fit_height()
         self.redraw()
 
     def on_resize(self, event: events.Resize) -> None:
         self.apply_side_width()
+        self._fit_height()
+
+    def _fit_height(self) -> None:
+        """On a short terminal (24 rows) the inspector says its six rows in four short ones,
+        so the tree shows several joints and the 3D check a pose one can judge."""
+        self.query_one(JointInspector).set_compact(self.size.height < COMPACT_BELOW_ROWS)
 
     @property
     def picture(self) -> MarkupPicture:
@@ -127,16 +137,18 @@ class MarkupScreen(PictureActions, PromptedActions, OverlayActions, PrelabelActi
         session = self.session
         view = self.picture.view
         x, y = session.cursor
-        mode = ("  building" if session.building else "") + ("  read-only" if session.read_only else "")
+        mode = "  building" if session.building else ""
+        # Beside the name, where a narrow terminal never cuts it: known before any edit is refused.
+        read_only = "  read-only" if session.read_only else ""
         playing = f"  {self.playback.state_text()}" if self.playback.playing else ""
         tracking = "  tracking..." if self.tracking else ""
-        tracking += f"  {self.following_camera}" if self.following_camera else ""
+        tracking += f"  {self.bvh_progress}" if self.bvh_progress else ""
         tracking += self.learning_note()
         missing = "" if self.picture.has_image else f"  (cannot read {session.project.frames[session.frame].file})"
         # Kept in memory only until accepted or edited: the user should know nothing is saved yet.
         suggested = "  suggested from tracking: A accepts" if session.pending is not None else ""
         self.query_one("#info", Static).update(
-            f"{session.project.folder.name}  {session.frame_label()}{suggested}  zoom {view.zoom:g}x  "
+            f"{session.project.folder.name}{read_only}  {session.frame_label()}{suggested}  zoom {view.zoom:g}x  "
             f"cursor {x:.1f}, {y:.1f}{mode}{playing}{tracking}{missing}")
 
     def _attempt(self, action: Callable[[], object], redraw: bool = True) -> object:
@@ -226,55 +238,6 @@ class MarkupScreen(PictureActions, PromptedActions, OverlayActions, PrelabelActi
 
     def action_camera_setting(self) -> None:
         self._say(self._attempt(self.session.cycle_camera_setting, redraw=False))
-
-    def action_write_bvh(self) -> None:
-        if self.following_camera:
-            self.notify("following the camera through the source; the BVH is written when it is done", severity="warning")
-            return
-        if self.session.read_only:  # the project is another session's: the user names a file outside it
-            self.app.push_screen(NamePrompt("The project is open read-only. Write the BVH to (outside the project):",
-                                            str(self.session.default_bvh_path())),
-                                 lambda path: path is not None and self._write_bvh(path.strip() or None))
-            return
-        self._write_bvh(None)
-
-    def _write_bvh(self, path: str | None) -> None:
-        if self.session.camera_motion_needed():
-            # Following the camera reads every source frame of the grabbed range: in a thread, with progress.
-            self.following_camera = "following the camera..."
-            self._info()
-            self._write_in_background(self.session.snapshot(), path)
-            return
-        self._wrote(self._attempt(lambda: self.session.write_bvh(path), redraw=False))
-
-    @work(thread=True, exclusive=True, group="camera")
-    def _write_in_background(self, snapshot: ProjectSnapshot, path: str | None) -> None:
-        write_bvh_following_the_camera(self.session, snapshot, path, self.post_message)
-
-    def on_following_camera(self, message: FollowingCamera) -> None:
-        self.following_camera = message.text
-        self._info()
-
-    def on_bvh_written(self, message: BvhWritten) -> None:
-        result = message.result
-        self.following_camera = ""
-        self._info()
-        self._solved_for = None  # the camera motion may be cached now: the root's path can be steadied
-        self._show_depth_check()
-        if isinstance(result, MarkupActionError):
-            self.notify(result.message, severity="warning")
-        elif isinstance(result, MotionFileError):
-            self.notify(str(result), severity="error")
-        else:
-            self._wrote(self._attempt(lambda: self.session.bvh_written(result), redraw=False))
-
-    def _wrote(self, written: object) -> None:
-        if written is None:
-            return
-        path, warnings = written
-        self.notify(f"wrote {path}" + (f"\n{len(warnings)} warnings: " + "; ".join(warnings) if warnings else ""),
-                    timeout=6)
-        self.redraw()  # the doubtful depths are flagged on the timeline now
 
     def action_undo(self) -> None:
         self._say(self._attempt(self.session.undo))
@@ -441,6 +404,8 @@ class MarkupScreen(PictureActions, PromptedActions, OverlayActions, PrelabelActi
         self.notify("3D check: " + self.query_one(DepthCheckView).toggle_top(), timeout=2)
 
     def action_reconstruction_settings(self) -> None:
+        if self._refused_before_asking():
+            return
         def chosen(settings) -> None:
             if settings is not None:
                 self._say(self._attempt(lambda: self.session.set_reconstruction_settings(settings)))
