@@ -64,7 +64,7 @@ class OverlayScreen(ModalScreen[int]):
         cells = to_cells(bgr, cols, rows)
         widget.show(("overlay", self.row, cols, rows), cells_to_strips(cells), cells.cols)
         self.query_one("#overlay-hint", Static).update(
-            f"reconstruction over frame {self.check.source_frames[self.row]} ({self.row + 1}/{self.check.frame_count}): "
+            f"reconstruction over Frame {self.row + 1}/{self.check.frame_count} (source frame {self.check.source_frames[self.row]}): "
             "rings are your marks, dots the 3D joints projected back (green on the mark, red 10 px off)   , . step   esc close")
 
     def action_step(self, delta: int) -> None:
