@@ -148,7 +148,7 @@ async def _side_on_frame_in_the_dialog(tmp_path: Path) -> None:
         await pilot.press("R")
         await pilot.pause()
         dialog = app.screen
-        assert "this one: 6" in " ".join(str(label.content) for label in dialog.query("Label"))
+        assert "this one: 6, Frame 3/" in " ".join(str(label.content) for label in dialog.query("Label"))
         field = dialog.query_one("#side_on_frame")
         field.value = "7"  # not grabbed
         field.focus()

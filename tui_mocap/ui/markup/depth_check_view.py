@@ -103,13 +103,20 @@ class ReconstructionSettingsPrompt(ModalScreen[ReconstructionSettings | None]):
             yield Label("Reconstruction settings (saved in the project)")
             for key, question in self.FIELDS:
                 if key == "side_on_frame" and self.here is not None:
-                    question = question.replace("(empty", f"(this one: {self.here}; empty")
+                    question = question.replace("(empty", f"({self.here_text()}; empty")
                 yield Label(question)
                 value = values[key]
                 yield Input("" if value is None else f"{value:g}", id=key, compact=True)
             yield Checkbox("Refine by least squares (fits the scale)", self.settings.refine, id="refine", compact=True)
             yield Label("", id="error", classes="error")
             yield Label("enter: save   escape: cancel", classes="hint")
+
+    def here_text(self) -> str:
+        """The frame on screen as the question counts it (its 0-based source index, as
+        project.json keeps it) and as the mark-up shows it (Frame N/M, N from 1)."""
+        if self.frame_indices and self.here in self.frame_indices:
+            return f"this one: {self.here}, Frame {self.frame_indices.index(self.here) + 1}/{len(self.frame_indices)}"
+        return f"this one: {self.here}"
 
     def on_mount(self) -> None:
         self.query_one(Input).focus()
