@@ -368,3 +368,18 @@ def test_a_long_string_under_the_cap_is_read_in_linear_time(valid_project: Path,
     project = load_project(folder)
     assert time.perf_counter() - start < 5.0
     assert len(project.extra["notes"]) == 12 * 2**20
+
+
+def test_a_frame_outside_the_source_is_never_added(tmp_path: Path) -> None:
+    """What the loader refuses is never written: grabbing past the source's last frame
+    leaves the project as it was (and it still opens)."""
+    folder, _ = horse_project(tmp_path)
+    project = load_project(folder)
+    before = [frame.index for frame in project.frames]
+    image = np.zeros((project.height, project.width, 3), np.uint8)
+    for index in (-1, project.source.frame_count, 10**18):
+        with pytest.raises(ValueError, match="outside the source"):
+            project.add(index, image)
+    project.save()
+    assert [frame.index for frame in load_project(folder).frames] == before
+    assert sorted(path.name for path in (folder / "frames").iterdir()) == [f"frame_{i:06d}.png" for i in before]

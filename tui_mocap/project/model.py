@@ -168,9 +168,13 @@ class Project:
         return True
 
     def add(self, index: int, image_bgr: np.ndarray, source_name: str | None = None) -> bool:
-        """Write the frame's PNG and record it; False (and nothing written) if present."""
+        """Write the frame's PNG and record it; False (and nothing written) if present.
+        An index outside the source is refused (ValueError): the project would not open again."""
         if self.has(index):
             return False
+        last = (self.source.frame_count or MAX_SOURCE_FRAMES) - 1
+        if not 0 <= index <= last:
+            raise ValueError(f"frame {index} is outside the source's frames 0..{last}")
         self._refuse_if_read_only()
         write_frame_image(self.folder, index, image_bgr)
         return self.record(GrabbedFrame(index, self.source.time_of(index), source_name))
