@@ -383,3 +383,23 @@ def test_a_frame_outside_the_source_is_never_added(tmp_path: Path) -> None:
     project.save()
     assert [frame.index for frame in load_project(folder).frames] == before
     assert sorted(path.name for path in (folder / "frames").iterdir()) == [f"frame_{i:06d}.png" for i in before]
+
+
+@pytest.mark.parametrize("name", [LOCK_FILE, "history.npz", MARKUP_FILE, PROJECT_FILE])
+def test_a_file_the_tool_rewrites_may_not_be_a_link_even_inside_the_folder(tmp_path: Path, name: str) -> None:
+    """Writing the lock or the history through a link to markup.npz would overwrite the
+    user's points: such a project is refused, and nothing in it changes."""
+    folder, _ = horse_project(tmp_path)
+    session = MarkupSession.open(folder)
+    place_everywhere(session)
+    session.flush()
+    session.project.close()
+    target = "project.json" if name == MARKUP_FILE else MARKUP_FILE
+    if os.path.lexists(folder / name):
+        os.replace(folder / name, tmp_path / "kept")
+    os.symlink(target, folder / name)
+    before = {path.name: path.read_bytes() for path in folder.iterdir() if path.is_file() and not path.is_symlink()}
+    with pytest.raises(ProjectError, match="is a link"):
+        MarkupSession.open(folder)
+    assert main(["export", str(folder), "--format", "dlc-csv", "-o", str(tmp_path / "x.csv")]) == 1
+    assert {path.name: path.read_bytes() for path in folder.iterdir() if path.is_file() and not path.is_symlink()} == before

@@ -18,12 +18,6 @@ class ProjectError(MotionFileError):
     'horse.mocap/project.json:7:13: error: $.marks.in: expected a whole number'
     """
 
-    def __str__(self) -> str:
-        text = super().__str__()
-        if self.line:
-            return text
-        return f"{self.path}: " + text[len(f"{self.path}:{self.line}:{self.column}: "):]
-
 
 def whole_file_error(path: object, message: str) -> ProjectError:
     """A :class:`ProjectError` about ``path`` as a whole (no line or column to give)."""

@@ -82,3 +82,22 @@ def folder_problems(folder: Path, files: Iterable[str], folders: Iterable[str]) 
         if problem is not None:
             return folder / name, problem
     return None
+
+
+def linked_problem(folder: Path, names: Iterable[str]) -> tuple[Path, str] | None:
+    """The first of ``names`` (files the tool rewrites: the document, the mark-up, the
+    history, the lock) that is a symbolic link, with why; None when none is. Even a link to
+    another file of the folder is refused: writing the lock or the history through it would
+    overwrite the file it points to (the user's points).
+
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as root:
+    ...     project = Path(root); (project / "markup.npz").touch(); (project / "history.npz").symlink_to("markup.npz")
+    ...     linked_problem(project, ["markup.npz", "history.npz"])[1]
+    'is a link (to markup.npz): the tool rewrites this file, so it must be a file of its own'
+    """
+    for name in names:
+        path = folder / name
+        if os.path.islink(path):
+            return path, f"is a link (to {os.readlink(path)}): the tool rewrites this file, so it must be a file of its own"
+    return None

@@ -24,7 +24,7 @@ from ..errors import MarkupError
 from ..playback import frame_label
 from ..video.source import FrameSource, SourceInfo
 from .errors import ProjectError, whole_file_error
-from .folder import folder_problems
+from .folder import folder_problems, linked_problem
 from .history_store import HISTORY_FILE
 from .lock import LOCK_FILE
 from .markup_store import MARKUP_FILE, StoredMarkup, read_markup_file
@@ -83,7 +83,7 @@ def load_project(folder: str | Path, read_only: bool = False) -> Project:
     """Read the project in ``folder``; a :class:`ProjectError` says what is wrong and where."""
     folder = Path(folder)
     path = folder / PROJECT_FILE
-    outside = folder_problems(folder, [PROJECT_FILE], [])
+    outside = folder_problems(folder, [PROJECT_FILE], []) or linked_problem(folder, [PROJECT_FILE])
     if outside is not None:
         raise whole_file_error(*outside)
     data, text = read_document(path)
@@ -91,7 +91,8 @@ def load_project(folder: str | Path, read_only: bool = False) -> Project:
         project = _project_from_json(folder, data)
     except J.Invalid as invalid:
         raise _located(path, text, invalid) from None
-    problem = folder_problems(folder, _files_read(project), [FRAMES_FOLDER, REMOVED_FOLDER, CACHE_FOLDER])
+    problem = folder_problems(folder, _files_read(project), [FRAMES_FOLDER, REMOVED_FOLDER, CACHE_FOLDER]) \
+        or linked_problem(folder, [MARKUP_FILE, HISTORY_FILE, LOCK_FILE])
     if problem is not None:
         raise whole_file_error(*problem)
     if project.loaded_version == FORMAT_VERSION and isinstance(data.get("markup"), dict):

@@ -129,6 +129,10 @@ class ProjectLock:
         self.held = False
 
     def acquire(self) -> ProjectLock:
+        lock_path = self.folder / LOCK_FILE
+        if os.path.islink(lock_path):  # writing the lock through it would overwrite what it points to
+            raise ProjectLockedError(lock_path, None, None,  # type: ignore[arg-type]
+                                     f"is a link (to {os.readlink(lock_path)}), not a lock of its own; left as it is")
         holder, stale = lock_state(self.folder)
         if stale and not self.take_over:
             raise ProjectLockedError(self.folder / LOCK_FILE, None, None,  # type: ignore[arg-type]
