@@ -238,3 +238,22 @@ def test_convert_of_a_project_writes_the_glb_of_the_bvh_it_reconstructs(capsys, 
     found = gltf_pose.world_positions(tmp_path / "horse.glb", np.arange(motion.frame_count) * motion.frame_time)
     points = np.stack([found[name] for name in motion.skeleton.point_names], axis=1)
     assert np.abs(points - positions(motion)).max() <= 1e-5 * motion.skeleton.size()
+
+
+def test_the_buffer_beside_a_gltf_is_an_output_no_other_option_may_name(tmp_path) -> None:
+    from markup_projects import horse_frames, make_project
+
+    from tui_mocap.annotation.markup import PointSource, Visibility, empty_markup
+
+    images, points, definition = horse_frames(4)
+    folder = tmp_path / "horse.mocap"
+    project = make_project(folder, images)
+    markup = empty_markup(definition, 4)
+    markup.points[:] = points
+    markup.visibility[:] = Visibility.VISIBLE
+    markup.source[:] = PointSource.USER
+    project.store_markup(markup)
+    project.save()
+    out = tmp_path / "horse.gltf"
+    assert main(["convert", str(folder), "-o", str(out), "--report", str(tmp_path / "horse.bin")]) == 2
+    assert not out.exists() and not (tmp_path / "horse.bin").exists()

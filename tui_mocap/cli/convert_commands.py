@@ -51,6 +51,9 @@ def convert_outputs(args: argparse.Namespace) -> list[tuple[str, str | None]]:
     elif args.output != "-" and Path(args.output).suffix.lower() == ".amc":
         beside = str(Path(args.output).with_suffix(".asf"))
         outputs.append((f"the skeleton {beside} written beside {args.output}", beside))
+    if args.output != "-" and Path(args.output).suffix.lower() == ".gltf":
+        buffer = str(Path(args.output).with_suffix(".bin"))  # formats.gltf.buffer_path, without loading pygltflib
+        outputs.append((f"the buffer {buffer} written beside {args.output}", buffer))
     return outputs
 
 
