@@ -67,6 +67,22 @@ def test_a_mark_the_reconstruction_misses_is_red_and_its_frame_listed_first(hors
     assert worst[0]["row"] == 5 and worst[0]["frame"] == project.indices[5] and worst[0]["worst_joint"] == check.names[joint]
 
 
+def test_a_suggestion_the_reconstruction_left_out_is_no_error_of_it(horse):
+    """A tracked or pre-labelled point not yet accepted is not used: a bad one neither
+    shows as an error nor puts its frame among the worst."""
+    from tui_mocap.annotation.markup import PointSource
+    from tui_mocap.workflows import take_snapshot
+
+    project = load_project(horse, read_only=True)
+    markup = project.markup_view()
+    joint = len(markup.skeleton.names) - 1
+    markup.points[5, joint] += (40.0, 0.0)
+    markup.source[5, joint] = PointSource.SUGGESTED
+    check = overlay_check(reconstruct_project(take_snapshot(project, markup), None, follow_camera=False), project.indices)
+    assert np.isnan(check.errors[5, joint])
+    assert all(entry["max_error_pixels"] < 1.0 for entry in check.worst())
+
+
 def test_a_steadied_reconstruction_is_drawn_back_in_the_filmed_frames(clip, video, tmp_path):  # noqa: F811
     """The stabiliser's transforms are undone: the joints land on the marks in each hand-held frame."""
     rows = np.arange(0, 24, 3)

@@ -83,7 +83,9 @@ def overlay_check(outcome: ProjectReconstruction, source_frames: list[int]) -> O
     steadied = image_points(result.positions, result.camera, result.origin)
     transforms = outcome.steady.transforms if outcome.steady.applied else None
     reprojected = into_filmed(steadied, transforms)
-    marked = outcome.markup.present_points
+    # What the reconstruction used: a suggestion (tracked below its threshold, or pre-labelled)
+    # is left out of it, so its distance is no error of the result.
+    marked = np.where(outcome.markup.used[..., None], outcome.markup.points, np.nan)
     definition = outcome.markup.skeleton
     return OverlayCheck(marked, reprojected, joint_errors(reprojected, marked), np.asarray(result.positions, np.float64),
                         np.asarray(definition.parents), list(definition.names), list(source_frames))
