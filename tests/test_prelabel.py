@@ -254,3 +254,24 @@ async def _test_learn_key(tmp_path: Path) -> None:
         assert session.markup.suggested[[1, 2, 3, 5, 6, 7]].all() and len(session.history.done) == edits + 1
         await pilot.press("N")
         assert session.frame == app.screen._label_next[-1] and session.frame not in (0, 4)
+
+
+def test_a_learner_that_fails_unexpectedly_is_told_and_the_session_goes_on(tmp_path: Path) -> None:
+    asyncio.run(_test_learner_failure(tmp_path))
+
+
+async def _test_learner_failure(tmp_path: Path) -> None:
+    session, _ = placed_session(tmp_path)
+
+    def broken_read(row: int):
+        raise RuntimeError("disk gone")
+
+    session.images.read_fresh = broken_read
+    app = MarkupApp(session)
+    async with app.run_test(size=SIZE) as pilot:
+        before = session.markup.points.copy()
+        await pilot.press("L")
+        await until_learnt(pilot)
+        messages = [str(n.message) for n in app._notifications]
+        assert any("the learner failed (RuntimeError: disk gone)" in m for m in messages), messages
+        assert app.is_running and np.array_equal(session.markup.points, before, equal_nan=True)

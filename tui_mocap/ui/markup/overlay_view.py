@@ -90,10 +90,13 @@ class OverlayActions:
     def _overlay_in_background(self, snapshot, row: int) -> None:
         try:
             outcome = reconstruct_project(snapshot, follow_camera=False)
+            check = overlay_check(outcome, list(snapshot.indices))
         except ProjectWorkflowError as error:
             self.app.call_from_thread(self.notify, f"no overlay: {error}", severity="warning")
             return
-        check = overlay_check(outcome, list(snapshot.indices))
+        except Exception as error:  # noqa: BLE001 - a failed picture must not end the session
+            self.app.call_from_thread(self.notify, f"no overlay: {type(error).__name__}: {error}", severity="error")
+            return
         self.app.call_from_thread(self._open_overlay, check, row)
 
     def _open_overlay(self, check: OverlayCheck, row: int) -> None:

@@ -63,6 +63,8 @@ def run_learning(session: MarkupSession, plan: PrelabelPlan, stop: threading.Eve
         result: PrelabelResult | LearningError | PrelabelCancelled = session.compute_prelabel(plan, progress)
     except (LearningError, PrelabelCancelled) as outcome:
         result = outcome
+    except Exception as error:  # noqa: BLE001 - a failed run must not end the session the user is marking up
+        result = LearningError(f"the learner failed ({type(error).__name__}: {error}); nothing changed")
     post(LearningFinished(result))
 
 
