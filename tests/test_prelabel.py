@@ -93,6 +93,10 @@ def test_dlc_folder_in_and_out(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert np.median(np.linalg.norm(predicted - truth[~labelled], axis=-1)) < 3.0
     said = capsys.readouterr().out.splitlines()
     assert len(said) == 2 and all(line.startswith("label next: labeled-data/trot/img") for line in said)
+    assert main(["prelabel", str(csv_path), "-o", "-", "--suggest-frames", "2"]) == 0
+    written = capsys.readouterr()
+    assert "label next" not in written.out and written.out == out.read_text()  # the CSV alone on standard output
+    assert written.err.count("label next: labeled-data/trot/img") == 2
 
 
 def test_dlc_folder_images_option_predicts_every_image(tmp_path: Path) -> None:

@@ -77,8 +77,9 @@ def _prelabel_csv(args: argparse.Namespace, csv_path: Path) -> int:
     write_output(format_result(result), args.output)
     print(f"{args.output}: learnt from {counted(result.model.frames_learnt, 'frame')}, "
           f"predicted {counted(len(result.predicted_rows), 'row')}", file=sys.stderr)
+    told = sys.stderr if args.output == "-" else sys.stdout  # never into the CSV written to standard output
     for index, confidence in least_sure_rows(result, args.suggest_frames):
-        print(f"label next: {index} (least sure point {confidence:.2f})")
+        print(f"label next: {index} (least sure point {confidence:.2f})", file=told)
     return EXIT_OK
 
 
