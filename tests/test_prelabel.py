@@ -17,6 +17,7 @@ from tui_mocap.annotation.markup import PointSource
 from tui_mocap.cli import main
 from tui_mocap.formats.dlc_csv import format_dlc_csv, read_dlc_csv
 from tui_mocap.learning.model import LearningError, predict, train
+from tui_mocap.markup_editor.action_error import MarkupActionError
 from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.synthetic import HORSE_END_NAMES, orthographic_view, trotting_horse
 from tui_mocap.synthetic.textured_video import render_textured_video
@@ -279,3 +280,15 @@ async def _test_learner_failure(tmp_path: Path) -> None:
         messages = [str(n.message) for n in app._notifications]
         assert any("the learner failed (RuntimeError: disk gone)" in m for m in messages), messages
         assert app.is_running and np.array_equal(session.markup.points, before, equal_nan=True)
+
+
+def test_a_result_for_a_skeleton_renamed_while_learning_is_refused(tmp_path: Path) -> None:
+    session, _ = placed_session(tmp_path, count=6, frames=(0, 3))
+    result = session.compute_prelabel(session.plan_prelabel())
+    session.select_joint(1)
+    session.rename("renamed_joint")
+    before = session.markup.points.copy()
+    with pytest.raises(MarkupActionError, match="changed while learning ran"):
+        session.apply_prelabel(result)
+    assert np.array_equal(session.markup.points, before, equal_nan=True)
+    session.project.close()

@@ -30,7 +30,9 @@ def compute_prelabel(session: MarkupSession, plan: PrelabelPlan, progress: Progr
 def apply_prelabel(session: MarkupSession, result: PrelabelResult) -> str:
     """Store the predictions as suggestions (one undo step); the user's points stay."""
     markup = session.markup
-    if result.points.shape[1] != len(markup.skeleton.names) or (result.frames.size and result.frames.max() >= markup.frame_count):
+    # A rename, re-parent or reorder while the learner ran keeps the count: compare the names.
+    if list(result.model.names) != list(markup.skeleton.names) or result.points.shape[1] != len(markup.skeleton.names) \
+            or (result.frames.size and result.frames.max() >= markup.frame_count):
         raise MarkupActionError("the skeleton or the frames changed while learning ran: press L again")
     session._pending = None
     session._do(fill_predicted(markup, result))
