@@ -218,20 +218,26 @@ def test_a_gltf_never_writes_its_bin_over_the_motion_it_came_from(tmp_path) -> N
     assert source.read_bytes() == b"the take, in a format of its own" and not (tmp_path / "take.gltf").exists()
 
 
-def test_convert_of_a_project_writes_the_glb_of_the_bvh_it_reconstructs(capsys, tmp_path) -> None:
+def marked_horse_project(tmp_path, count: int):
+    """A project of the procedural horse with every joint the user's on every frame."""
     from markup_projects import horse_frames, make_project
 
     from tui_mocap.annotation.markup import PointSource, Visibility, empty_markup
 
-    images, points, definition = horse_frames(6)
+    images, points, definition = horse_frames(count)
     folder = tmp_path / "horse.mocap"
     project = make_project(folder, images)
-    markup = empty_markup(definition, 6)
+    markup = empty_markup(definition, count)
     markup.points[:] = points
     markup.visibility[:] = Visibility.VISIBLE
     markup.source[:] = PointSource.USER
     project.store_markup(markup)
     project.save()
+    return folder
+
+
+def test_convert_of_a_project_writes_the_glb_of_the_bvh_it_reconstructs(capsys, tmp_path) -> None:
+    folder = marked_horse_project(tmp_path, 6)
     assert main(["convert", str(folder), "-o", str(tmp_path / "horse.glb"), "--units", "m"]) == 0
     assert main(["convert", str(folder), "-o", str(tmp_path / "horse.bvh"), "--precision", "17"]) == 0
     motion = load(tmp_path / "horse.bvh")
@@ -241,19 +247,7 @@ def test_convert_of_a_project_writes_the_glb_of_the_bvh_it_reconstructs(capsys, 
 
 
 def test_the_buffer_beside_a_gltf_is_an_output_no_other_option_may_name(tmp_path) -> None:
-    from markup_projects import horse_frames, make_project
-
-    from tui_mocap.annotation.markup import PointSource, Visibility, empty_markup
-
-    images, points, definition = horse_frames(4)
-    folder = tmp_path / "horse.mocap"
-    project = make_project(folder, images)
-    markup = empty_markup(definition, 4)
-    markup.points[:] = points
-    markup.visibility[:] = Visibility.VISIBLE
-    markup.source[:] = PointSource.USER
-    project.store_markup(markup)
-    project.save()
+    folder = marked_horse_project(tmp_path, 4)
     out = tmp_path / "horse.gltf"
     assert main(["convert", str(folder), "-o", str(out), "--report", str(tmp_path / "horse.bin")]) == 2
     assert not out.exists() and not (tmp_path / "horse.bin").exists()
