@@ -17,6 +17,7 @@ from tui_mocap.annotation.markup import PointSource
 from tui_mocap.cli import main
 from tui_mocap.formats.dlc_csv import format_dlc_csv, read_dlc_csv
 from tui_mocap.learning.model import LearningError, predict, train
+from tui_mocap.learning.model_cache import CACHE_NAME
 from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.synthetic import HORSE_END_NAMES, orthographic_view, trotting_horse
 from tui_mocap.synthetic.textured_video import render_textured_video
@@ -184,6 +185,31 @@ def test_predictions_are_suggestions_in_one_undo_step(tmp_path: Path) -> None:
         session.undo()  # the accept, then the whole run
         assert not session.markup.present[rows].any()
         np.testing.assert_array_equal(session.markup.points[[0, 4]], users)
+    finally:
+        session.project.close()
+
+
+def test_the_model_is_kept_in_the_cache_and_reused_while_the_labels_stay(tmp_path: Path) -> None:
+    session, truth = placed_session(tmp_path)
+    try:
+        cached = session.project.cache_folder / CACHE_NAME
+        first = session.compute_prelabel(session.plan_prelabel())
+        assert cached.is_file()
+        said: list[str] = []
+        again = session.compute_prelabel(session.plan_prelabel(), lambda fraction, what: said.append(what))
+        assert "the model learnt from these labels before" in said and "learning the skeleton" not in said
+        np.testing.assert_allclose(again.points, first.points)
+        np.testing.assert_allclose(again.confidence, first.confidence)
+        session.select_frame(4)
+        session.select_joint(2)
+        session.place(*(truth[4, 2] + 1.0))  # a moved label: learnt again
+        said.clear()
+        session.compute_prelabel(session.plan_prelabel(), lambda fraction, what: said.append(what))
+        assert "learning the skeleton" in said
+        cached.write_bytes(b"not a model")
+        said.clear()
+        session.compute_prelabel(session.plan_prelabel(), lambda fraction, what: said.append(what))
+        assert "learning the skeleton" in said  # an unreadable cache reads as no model
     finally:
         session.project.close()
 

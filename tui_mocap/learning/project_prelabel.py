@@ -6,12 +6,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from ..annotation.history import Edit, array_edit
 from ..annotation.markup import Markup, PointSource, Visibility
 from .model import LearningError, PartModel, Progress, no_progress, least_sure, predict, train
+from .model_cache import read_model, training_signature, write_model
 
 ReadFrame = Callable[[int], np.ndarray | None]
 REVIEW_BELOW = 0.5  # predicted points less sure than this are flagged on the timeline
@@ -61,16 +63,18 @@ def plan_prelabel(markup: Markup, frames: Sequence[int] | None = None) -> Prelab
     return PrelabelPlan(names, markup.skeleton.parents, learn, predict_frames, points)
 
 
-def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress = no_progress) -> PrelabelResult:
-    """Learn and predict (it only reads; it may run off the UI thread). ``progress`` may
-    raise :class:`PrelabelCancelled` to stop."""
+def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress = no_progress,
+                 cache_folder: Path | None = None) -> PrelabelResult:
+    """Learn and predict (it only reads, but for the model's cache; it may run off the UI
+    thread). ``progress`` may raise :class:`PrelabelCancelled` to stop. With ``cache_folder``
+    the model learnt from the same labels and frames is reused, and a new one kept there."""
     images = []
     for row in plan.learn_frames:
         image = read_frame(int(row))
         if image is None:
             raise LearningError(f"cannot read the image of frame {int(row) + 1}, which has your points")
         images.append(image)
-    model = train(plan.names, plan.parents, images, plan.points, lambda f, what: progress(0.2 * f, what))
+    model = _cached_or_trained(plan, images, progress, cache_folder)
     done, points, confidence, skipped = [], [], [], []
     for n, row in enumerate(plan.predict_frames):
         image = read_frame(int(row))
@@ -85,6 +89,22 @@ def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress =
     joints = len(plan.names)
     return PrelabelResult(np.array(done, np.int64), np.array(points).reshape(-1, joints, 2),
                           np.array(confidence, np.float32).reshape(-1, joints), skipped, model)
+
+
+def _cached_or_trained(plan: PrelabelPlan, images: list[np.ndarray], progress: Progress,
+                       cache_folder: Path | None) -> PartModel:
+    signature = training_signature(plan.names, plan.parents, images, plan.points)
+    model = read_model(cache_folder, signature) if cache_folder is not None else None
+    if model is not None:
+        progress(0.2, "the model learnt from these labels before")
+        return model
+    model = train(plan.names, plan.parents, images, plan.points, lambda f, what: progress(0.2 * f, what))
+    if cache_folder is not None:
+        try:
+            write_model(cache_folder, signature, model)
+        except OSError:
+            pass  # the cache only saves time: a project on a full or read-only disk learns again next time
+    return model
 
 
 def fill_predicted(markup: Markup, result: PrelabelResult) -> Edit:

@@ -23,8 +23,11 @@ def plan_prelabel(session: MarkupSession, frames: Sequence[int] | None = None) -
 
 
 def compute_prelabel(session: MarkupSession, plan: PrelabelPlan, progress: Progress = no_progress) -> PrelabelResult:
-    """Learn and predict; it only reads the session (frames read afresh), so it may run in a thread."""
-    return run_prelabel(plan, session.images.read_fresh, progress)
+    """Learn and predict; it only reads the session (frames read afresh), so it may run in a
+    thread. The model is kept in the project's cache, to be reused while the labels stay."""
+    project = session.project
+    cache = None if project.read_only else project.cache_folder
+    return run_prelabel(plan, session.images.read_fresh, progress, cache)
 
 
 def apply_prelabel(session: MarkupSession, result: PrelabelResult) -> str:

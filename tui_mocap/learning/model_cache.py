@@ -1,0 +1,91 @@
+"""A learnt model kept in the project's ``cache/prelabel_model.npz``, signed by what it learnt
+from (the part names, the tree, the labels and the frames' pixels): a second run on the same
+labels reuses it instead of learning again; any change to them reads as no model."""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from ..atomic import atomic_write_bytes
+from .exemplars import ExemplarSet
+from .model import PartModel
+from .spatial import SpatialModel
+
+CACHE_NAME = "prelabel_model.npz"
+FORMAT = "tui-mocap prelabel model 1"  # bumped when the learner's model changes, so old ones read as absent
+
+
+def training_signature(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray],
+                       points: np.ndarray) -> str:
+    """A hash of everything a model learns from.
+
+    >>> a = training_signature(["a", "b"], None, [np.zeros((2, 2), np.uint8)], np.zeros((1, 2, 2)))
+    >>> a == training_signature(["a", "b"], None, [np.ones((2, 2), np.uint8)], np.zeros((1, 2, 2)))
+    False
+    """
+    digest = hashlib.sha1(FORMAT.encode("utf-8"))
+    digest.update("\n".join(names).encode("utf-8"))
+    digest.update(b"no tree" if parents is None else np.ascontiguousarray(parents, np.int64).tobytes())
+    digest.update(np.ascontiguousarray(points, np.float64).tobytes())
+    for image in images:
+        digest.update(str(image.shape).encode("ascii"))
+        digest.update(np.ascontiguousarray(image).tobytes())
+    return digest.hexdigest()
+
+
+def model_arrays(model: PartModel) -> dict[str, np.ndarray]:
+    """The model as named arrays (no pickled objects, so a cache file cannot run code)."""
+    spatial, exemplars = model.spatial, model.exemplars
+    arrays = {
+        "names": np.array(model.names), "size": np.array(model.size), "frame_shape": np.array(model.frame_shape),
+        "frames_learnt": np.array(model.frames_learnt), "seconds": np.array(model.seconds),
+        "scale": np.array(exemplars.scale), "halves": np.array(exemplars.halves),
+        "parents": spatial.parents, "length": spatial.length, "spread": spatial.spread, "partners": spatial.partners,
+        "axis": np.array(spatial.axis if spatial.axis is not None else (-1, -1)), "side_sign": spatial.side_sign,
+        "heading": np.array(spatial.heading), "offset_mean": spatial.offset_mean,
+        "offset_precision": spatial.offset_precision,
+    }
+    for s, sized in enumerate(exemplars.patches):
+        for p, patches in enumerate(sized):
+            arrays[f"patches_{s}_{p}"] = np.stack(patches) if patches else np.zeros((0, 1, 1), np.float32)
+    return arrays
+
+
+def model_from_arrays(arrays: dict[str, np.ndarray]) -> PartModel:
+    names = [str(name) for name in arrays["names"]]
+    halves = [int(h) for h in arrays["halves"]]
+    patches = [[list(arrays[f"patches_{s}_{p}"]) for p in range(len(names))] for s in range(len(halves))]
+    axis = tuple(int(a) for a in arrays["axis"])
+    heading = tuple(int(h) for h in arrays["heading"])
+    spatial = SpatialModel(arrays["parents"], arrays["length"], arrays["spread"], arrays["partners"],
+                           None if axis == (-1, -1) else (axis[0], axis[1]), arrays["side_sign"],
+                           (heading[0], heading[1]), arrays["offset_mean"], arrays["offset_precision"])
+    height, width = (int(v) for v in arrays["frame_shape"])
+    return PartModel(names, ExemplarSet(patches, float(arrays["scale"]), halves), spatial, float(arrays["size"]),
+                     (height, width), int(arrays["frames_learnt"]), float(arrays["seconds"]))
+
+
+def write_model(folder: Path, signature: str, model: PartModel) -> None:
+    """Store ``model`` as ``folder/prelabel_model.npz`` with the signature of what it learnt from."""
+    buffer = io.BytesIO()
+    np.savez(buffer, signature=np.array(signature), **model_arrays(model))
+    folder.mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(folder / CACHE_NAME, buffer.getvalue())
+
+
+def read_model(folder: Path, signature: str) -> PartModel | None:
+    """The stored model when it learnt from what ``signature`` names; None when there is none,
+    it learnt from something else, or the file is unreadable."""
+    try:
+        with np.load(folder / CACHE_NAME, allow_pickle=False) as archive:
+            if str(archive["signature"]) != signature:
+                return None
+            return model_from_arrays({key: archive[key] for key in archive.files})
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return None
