@@ -356,7 +356,7 @@ def sides_note(found: BodySides, names: Sequence[str]) -> str | None:
 
     >>> found = BodySides((None,) * 3, (None,) * 3, (LimbPair(1, 2, False, "shape"),))
     >>> print(sides_note(found, ["pelvis", "hip_a", "hip_b"]))
-    left and right unknown for hip_a / hip_b: the depth takes the body's midplane from the pair but cannot tell which way the hinges (bend) face, so the body may come out as its mirror image; set "side": "left" on one joint of each pair in SKELETON.json, or select it in the mark-up and press L
+    left and right unknown for hip_a / hip_b: the depth takes the body's midplane from the pair but cannot tell which way the hinges (bend) face, so the body may come out as its mirror image; set "side": "left" on one joint of each pair in SKELETON.json, or select it in the mark-up and press F
     """
     unknown = found.unknown_pairs
     if not unknown:
