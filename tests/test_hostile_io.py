@@ -15,7 +15,6 @@ from __future__ import annotations
 import errno
 import json
 import os
-import time
 import tracemalloc
 from collections.abc import Callable
 from pathlib import Path
@@ -273,14 +272,14 @@ def test_an_8_mib_line_is_refused_fast_and_in_little_memory(reader, text, after,
     hostile = _with_long_line(text, after, 8 << 20)
     parse = {"htr": parse_htr, "asf": parse_asf, "bva": parse_bva, "csv": parse_dlc_csv}[reader]
     tracemalloc.start()
-    start = time.process_time()
     with pytest.raises(MotionFileError) as caught:
         parse(hostile, f"long.{reader}")
-    seconds = time.process_time() - start
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     assert caught.value.column == cap + 1 and "8,388,608 characters" in caught.value.message
-    assert seconds < 2.0 and peak < 64 << 20  # the text is 8 MiB; its tokens would be ~400 MB
+    # Refused before it is split: the text is 8 MiB, its tokens would be ~400 MB (the time
+    # this takes is bench/bench_hostile_readers.py's to measure).
+    assert peak < 64 << 20
 
 
 def test_an_amc_row_of_8_mib_is_refused_before_it_is_split() -> None:
@@ -293,22 +292,24 @@ def test_an_amc_row_of_8_mib_is_refused_before_it_is_split() -> None:
     lines = text.split("\n")
     at = next(n for n, line in enumerate(lines) if line.startswith("root"))
     lines[at] += " 1.0" * (2 << 20)
-    start = time.process_time()
+    text = "\n".join(lines)
+    tracemalloc.start()
     with pytest.raises(MotionFileError) as caught:
-        parse_amc("\n".join(lines), skeleton, "long.amc")
-    assert time.process_time() - start < 2.0
+        parse_amc(text, skeleton, "long.amc")
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert peak < 64 << 20  # its 2 million tokens were never made
     assert (caught.value.line, caught.value.column) == (at + 1, MAX_ROW_CHARS + 1)
 
 
 @pytest.mark.parametrize("suffix", [".amc", ".bvh"])
-def test_a_5000_bone_asf_converts_in_under_two_seconds(tmp_path, suffix) -> None:
+def test_a_5000_bone_asf_converts(tmp_path, suffix) -> None:
+    """Its time (linear in the bones now) is bench/bench_hostile_readers.py's to measure."""
     asf = tmp_path / "many.asf"
     asf.write_text(chain_asf(5000))
-    start = time.process_time()  # this process's own time: the others on the machine do not count
     motion = load(asf)
     save(motion, tmp_path / f"out{suffix}")
-    seconds = time.process_time() - start
-    assert len(motion.skeleton.joints) == 5001 and seconds < 2.0, f"{seconds:.2f} s"
+    assert len(motion.skeleton.joints) == 5001
     if suffix == ".amc":
         assert len(read_asf_skeleton(tmp_path / "out.asf").bones) >= 5000
 

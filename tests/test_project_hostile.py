@@ -354,19 +354,15 @@ def test_a_stored_history_that_would_not_replay_starts_a_fresh_one(tmp_path: Pat
     again.project.close()
 
 
-def test_a_long_string_under_the_cap_is_read_in_linear_time(valid_project: Path, tmp_path: Path) -> None:
+def test_a_long_string_under_the_cap_is_read(valid_project: Path, tmp_path: Path) -> None:
     """12 MiB of one string: the nesting scan once took 0.7 s a megabyte on it (past 40 s on
-    50 MB), now a pass over the text."""
-    import time
-
+    50 MB), now a pass over the text (its time is bench/fuzz_projects.py's to measure)."""
     folder = tmp_path / "horse.mocap"
     shutil.copytree(valid_project, folder, symlinks=True)
     data = json.loads((folder / PROJECT_FILE).read_text())
     data["notes"] = "x" * (12 * 2**20)  # a key of a newer version: kept, and read
     (folder / PROJECT_FILE).write_text(json.dumps(data))
-    start = time.perf_counter()
-    project = load_project(folder)
-    assert time.perf_counter() - start < 5.0
+    project = load_project(folder)  # returns at all: the old scan ran for minutes on this
     assert len(project.extra["notes"]) == 12 * 2**20
 
 
