@@ -147,3 +147,46 @@ def test_the_line_reader_of_plain_hierarchies_agrees_with_the_token_reader():
             assert skeleton_tuple(hierarchy_from_tokens(src, len(src.lines), warnings)) == skeleton_tuple(plain), (seed.name, case)
             assert warnings == []
     assert accepted >= len(seeds)  # every unmutated seed at least
+
+
+@pytest.mark.parametrize("text", [
+    "HIERARCHY\nROOT a\n{\n}\nMOTION\nFrames: 1\n",
+    "JOINT motion_1\n\t\t motion \r\nx",
+    "MOTIONS\nmotion x\n",
+    "a\nMOTıON\nmotion\n",  # Unicode case folding: the regex's own answer
+    "motion" * 10_000 + "\n  MoTiOn\t\n",
+    "no keyword at all",
+    "",
+])
+def test_the_literal_search_for_motion_finds_the_line_the_regex_finds(text):
+    from tui_mocap.formats.bvh import _MOTION, _MOTION_LINE
+    from tui_mocap.formats.bvh_header import first_keyword_line
+
+    def span(match):
+        return None if match is None else match.span()
+
+    assert span(first_keyword_line(_MOTION, text, "motion")) == span(_MOTION.search(text))
+    data = text.encode("utf-8")
+    assert span(first_keyword_line(_MOTION_LINE, data, b"motion")) == span(_MOTION_LINE.search(data))
+
+
+def test_the_literal_search_agrees_with_the_regex_on_mutated_files():
+    import random
+
+    from fuzzing import corpus_seeds, generated_seeds, mutate
+
+    from tui_mocap.formats.bvh import _MOTION, _MOTION_LINE
+    from tui_mocap.formats.bvh_header import first_keyword_line
+
+    seeds = [seed for seed in generated_seeds() + corpus_seeds(60_000) if seed.name.endswith(".bvh")]
+    found = 0
+    for seed in seeds:
+        for case in range(40):
+            data = seed.data if case == 0 else mutate(seed.data, random.Random(f"motion line:{seed.name}:{case}"))[0]
+            fast, slow = first_keyword_line(_MOTION_LINE, data, b"motion"), _MOTION_LINE.search(data)
+            assert (fast and fast.span()) == (slow and slow.span()), (seed.name, case)
+            text = data.decode("latin-1")
+            fast_text, slow_text = first_keyword_line(_MOTION, text, "motion"), _MOTION.search(text)
+            assert (fast_text and fast_text.span()) == (slow_text and slow_text.span()), (seed.name, case)
+            found += slow is not None
+    assert found >= len(seeds)

@@ -26,7 +26,7 @@ from .text import (
 )
 from .fixed_point import format_rows_ascii
 from . import bvh_motion
-from .bvh_header import plain_hierarchy
+from .bvh_header import first_keyword_line, plain_hierarchy
 from .bvh_motion import Block, byte_blocks, read_motion_rows, text_blocks
 
 _TOKEN = re.compile(r"[{}]|[^\s{}]+")
@@ -300,7 +300,7 @@ def _parse(text: str, path: str | Path, frame_lines: FrameLines, bytes_after: in
     if not text or text.isspace():
         raise BvhError(path, 1, 1, "empty file, expected HIERARCHY", expected="HIERARCHY")
     warnings: list[str] = []
-    motion = _MOTION.search(text)
+    motion = first_keyword_line(_MOTION, text, "motion")
     head = text if motion is None else text[:motion.start()]
     src = _Lines(path, text, head)
     if motion is None:
@@ -353,7 +353,7 @@ def _head_end(data: bytes) -> int | None:
     >>> _head_end(b"}\nMOTION\nFrames: 2\n\nFrame Time: 1\n1 2\n"), _head_end(b"MOTION\nFrames: 2\n")
     (34, None)
     """
-    motion = _MOTION_LINE.search(data)
+    motion = first_keyword_line(_MOTION_LINE, data, b"motion")
     if motion is None:
         return None
     position = motion.end()

@@ -11,13 +11,52 @@ a 2000-joint header close to the cost of its numbers.
 
 from __future__ import annotations
 
+import re
+from typing import AnyStr
+
 import numpy as np
 
 from ..skeleton import CHANNEL_NAMES, EndSite, Joint, Skeleton
 from .text import is_number, whole_number
 
 _CHANNELS = frozenset(CHANNEL_NAMES)
-_BRACES = frozenset("{}")
+
+
+def first_keyword_line(pattern: re.Pattern[AnyStr], data: AnyStr, keyword: AnyStr) -> re.Match[AnyStr] | None:
+    """``pattern.search(data)`` for a ``pattern`` that matches a whole line holding ``keyword``
+    (lower case) in any case, found by a literal search of the lower-cased text.
+
+    The regex alone tries its leading ``[ \\t]*`` at every line start, which is 10 ms for the
+    deeply indented header of a 2000-joint chain; the literal search is 0.6 ms. Each line is
+    tried at most once, so a line full of the keyword stays linear. Text that is not ASCII goes
+    to the regex itself, whose case folding is Unicode's (``'MOTıON'`` matches, and
+    ``str.lower`` changes the length of ``'İ'``).
+
+    >>> line = re.compile(r"^[ \\t]*MOTION[ \\t\\r]*$", re.MULTILINE | re.IGNORECASE)
+    >>> [first_keyword_line(line, text, "motion") for text in ("JOINT motion\\n Motion \\nx", "MOTIONS\\n", "a\\nMOTıON")]
+    [<re.Match object; span=(13, 21), match=' Motion '>, None, <re.Match object; span=(2, 8), match='MOTıON'>]
+    """
+    if isinstance(data, str) and not data.isascii():
+        return pattern.search(data)
+    lowered = data.lower()
+    newline: AnyStr = b"\n" if isinstance(data, bytes) else "\n"  # type: ignore[assignment]
+    at = lowered.find(keyword)
+    while at >= 0:
+        found = pattern.match(data, lowered.rfind(newline, 0, at) + 1)
+        if found is not None:
+            return found
+        line_end = lowered.find(newline, at)
+        at = -1 if line_end < 0 else lowered.find(keyword, line_end + 1)
+    return None
+
+
+def _only_a_leading_brace(line: str, parts: list[str]) -> bool:
+    """Whether the one brace of ``line`` is its whole first word (``}``, or a stray ``{``).
+
+    >>> _only_a_leading_brace(" }", ["}"]), _only_a_leading_brace("} }", ["}", "}"]), _only_a_leading_brace("{x", ["{x"])
+    (True, False, False)
+    """
+    return parts[0] in ("{", "}") and line.count("{") + line.count("}") == 1
 
 
 def plain_hierarchy(lines: list[str]) -> Skeleton | None:
@@ -52,7 +91,7 @@ def plain_hierarchy(lines: list[str]) -> Skeleton | None:
             stack.append(pending)
             pending = None
             continue
-        if any(brace in part for part in parts[1:] for brace in _BRACES) or (len(parts[0]) > 1 and _BRACES & set(parts[0])):
+        if ("{" in line or "}" in line) and not _only_a_leading_brace(line, parts):
             return None
         if word in ("ROOT", "JOINT"):
             inside = bool(stack)
