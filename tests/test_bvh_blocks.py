@@ -190,3 +190,16 @@ def test_the_literal_search_agrees_with_the_regex_on_mutated_files():
             assert (fast_text and fast_text.span()) == (slow_text and slow_text.span()), (seed.name, case)
             found += slow is not None
     assert found >= len(seeds)
+
+
+def test_tokens_per_line_match_a_line_by_line_count_on_random_blocks():
+    """Every byte up to space separates tokens; a block may end with or without a newline."""
+    import random
+    import re
+
+    pieces = [b" ", b"\t", b"\n", b"\r", b"\x00", b"\x7f", b"\xff", b"1", b"-2.5e3", b"x", b"\n\n", b"  "]
+    rng = random.Random(20)
+    for _ in range(3000):
+        block = b"".join(rng.choice(pieces) for _ in range(rng.randrange(0, 40)))
+        expected = [len(re.findall(rb"[^\x00-\x20]+", line)) for line in block.split(b"\n")]
+        assert bvh_motion.row_token_counts(block).tolist() == expected, block
