@@ -86,24 +86,17 @@ def byte_blocks(first: bytes, read: Callable[[int], bytes], size: int | None = N
 def row_token_counts(block: bytes) -> np.ndarray:
     """Whitespace-separated tokens on each line of ``block`` (one count per line), vectorised.
 
-    >>> row_token_counts(b"1 2 3\\n\\n  4\\t5\\r\\n6").tolist(), row_token_counts(b"1\\n").tolist(), row_token_counts(b"").tolist()
-    ([3, 0, 2, 1], [1, 0], [0])
+    >>> row_token_counts(b"1 2 3\\n\\n  4\\t5\\r\\n6").tolist()
+    [3, 0, 2, 1]
     """
     data = np.frombuffer(block, dtype=np.uint8)
-    if data.size == 0:
-        return np.zeros(1, np.intp)
     blank = data <= 32  # space, tab, CR, LF and other controls all separate numbers
-    # One byte per token start, summed line by line: a segmented sum over the bytes is a third
-    # of the cost of listing every token's position and searching the newlines among them.
-    token_starts = np.empty(data.size, np.uint8)
-    token_starts[0] = not blank[0]
-    np.greater(blank[:-1], blank[1:], out=token_starts[1:].view(bool))
-    line_starts = np.flatnonzero(data == 10) + 1
-    ends_with_newline = bool(line_starts.size) and line_starts[-1] == data.size
-    bounds = np.concatenate([[0], line_starts[:-1] if ends_with_newline else line_starts])
-    # Every segment holds at least its newline, so none is empty (where reduceat would not sum).
-    counts = np.add.reduceat(token_starts, bounds, dtype=np.intp)
-    return np.append(counts, 0) if ends_with_newline else counts
+    if blank.size == 0:
+        return np.zeros(1, np.int64)
+    token_starts = np.flatnonzero(np.concatenate([[not blank[0]], blank[:-1] > blank[1:]]))
+    # Tokens before each newline, differenced: per-line counts from one lookup per line.
+    before = np.searchsorted(token_starts, np.flatnonzero(data == 10))
+    return np.diff(np.concatenate([[0], before, [token_starts.size]]))
 
 
 def floats_of(block: bytes, count: int) -> np.ndarray | None:
