@@ -111,9 +111,9 @@ def floats_of(block: bytes, count: int) -> np.ndarray | None:
             values = np.fromstring(block, dtype=np.float64, sep=" ")
         except (ValueError, DeprecationWarning):
             return None
-    # The largest magnitude is NaN if any value is, and NaN fails the comparison: one check
-    # refuses non-finite and absurd values alike.
-    if values.size != count or not np.abs(values).max(initial=0.0) <= MAX_ABS_VALUE:
+    # The extremes are NaN if any value is, and NaN fails the comparisons: one check refuses
+    # non-finite and absurd values alike, without a temporary array of magnitudes.
+    if values.size != count or not (-MAX_ABS_VALUE <= values.min(initial=0.0) and values.max(initial=0.0) <= MAX_ABS_VALUE):
         return None
     return values
 
