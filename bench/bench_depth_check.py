@@ -1,6 +1,6 @@
 """The mark-up's 3D check after an edit, on a long project, beside the whole-clip solve of the same run.
 
-    python bench/bench_depth_check.py [--frames 1000] [--repeat 3]
+    python bench/bench_depth_check.py [--frames 1000] [--repeat 3] [--against CHECKOUT]
 
 A project of the procedural horse (29 joints, 1 px noise, every point the user's) with
 ``--frames`` grabbed frames is written to a temporary folder (removed at the end) and marked
@@ -15,12 +15,16 @@ frame and times, best of ``--repeat``:
   3D check ran after every edit before.
 
 Then, for the answer: the share of the window's bone signs equal to the whole clip's on the
-same frames, and the median difference of the bones' pixel lengths.
+same frames, and the median difference of the bones' pixel lengths. ``--against`` a
+checkout of another version of the package runs its own copy of this benchmark first, with
+the same arguments, so that both sets of figures come from one run on the same machine.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -68,11 +72,26 @@ def best_of(repeat: int, function) -> tuple[float, float, object]:
     return min(times), min(cpu), result
 
 
+def measure_against(checkout: Path, frames: int, repeat: int) -> None:
+    """This benchmark as ``checkout`` has it, its package imported from there, printed as it
+    prints."""
+    script = checkout / "bench" / "bench_depth_check.py"
+    if not script.is_file():
+        raise SystemExit(f"{script}: no such file; --against takes a checkout of the repository")
+    print(f"against {checkout.resolve()}:", flush=True)
+    subprocess.run([sys.executable, str(script), "--frames", str(frames), "--repeat", str(repeat)], check=True,
+                   env={**os.environ, "PYTHONPATH": str(checkout.resolve())})
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1000)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--against", type=Path, help="another checkout, measured first with the same arguments")
     args = parser.parse_args()
+    if args.against is not None:
+        measure_against(args.against, args.frames, args.repeat)
+        print(f"this checkout ({REPO}):")
     with tempfile.TemporaryDirectory(prefix="bench-depth-check-") as temp:
         project, markup = horse_project(Path(temp) / "horse.mocap", args.frames)
         joints = len(markup.skeleton.joints)

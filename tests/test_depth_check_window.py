@@ -14,6 +14,8 @@ from test_markup_snapshots import marked_horse, settle_depth_check
 
 from tui_mocap.annotation.markup import PointSource, Visibility, empty_markup
 from tui_mocap.markup_editor.depth_check import WHOLE_CLIP, ClipCheck, solve_clip, solve_window, window_rows
+from tui_mocap.reconstruction.options import ReconstructionOptions
+from tui_mocap.reconstruction.pipeline import run
 from tui_mocap.ui.markup.markup_workers import ClipSolved, ClipUnsolved, WindowSolved, solve_for_the_check
 from tui_mocap.workflows import take_snapshot
 
@@ -144,3 +146,38 @@ async def _an_edit_cancels_the_whole_clip_solve_of_the_marks_before_it(tmp_path:
         assert "solve 1" not in whole and whole and whole[-1].startswith("solve ")
         view = screen.query_one("DepthCheckView")
         assert view.border_subtitle == whole[-1] and view.border_title == f"3D check · {WHOLE_CLIP}"
+
+
+# ---------------------------------------------------------------- the window starts from the last solve
+
+def test_a_window_starting_from_the_last_solve_agrees_with_it_better_than_a_cold_one(tmp_path: Path) -> None:
+    """Started from the whole clip's signs, lengths and scale (one pass), the window keeps
+    the clip's answer where nothing changed, at least as well as a window solved afresh."""
+    frames, edited, half = 80, 40, 12
+    snapshot = marked_project(tmp_path, frames)
+    whole = solve_clip(snapshot).clip
+    rows = window_rows(edited, frames, half)
+    bones = snapshot.markup.skeleton.parents >= 0
+    started = solve_window(snapshot, edited, whole, half).clip
+    cold = solve_window(snapshot, edited, None, half).clip
+    agree = [float(np.mean(clip.signs[rows][:, bones] == whole.signs[rows][:, bones])) for clip in (started, cold)]
+    assert agree[0] >= max(agree[1], 0.95)
+    np.testing.assert_allclose(started.pixel_lengths[bones], whole.pixel_lengths[bones], rtol=0.03)
+
+
+def test_a_sign_the_user_sets_in_the_window_wins_over_the_last_solves(tmp_path: Path) -> None:
+    frames, edited, half = 80, 40, 12
+    snapshot = marked_project(tmp_path, frames)
+    whole = solve_clip(snapshot).clip
+    joint = int(np.flatnonzero(snapshot.markup.skeleton.parents >= 0)[3])
+    snapshot.markup.depth_signs[edited, joint] = -whole.signs[edited, joint]
+    window = solve_window(snapshot, edited, whole, half).clip
+    assert window.signs[edited, joint] == -whole.signs[edited, joint]
+
+
+def test_lengths_given_in_the_options_are_the_reconstructions() -> None:
+    """Without a refinement to fit them, the lengths of an earlier solve are used as given."""
+    _, points, definition = horse_frames(20)
+    lengths = np.where(definition.parents >= 0, np.linspace(0.5, 1.5, len(definition.parents)), np.nan)
+    result = run(points, definition, None, ReconstructionOptions(lengths=lengths))
+    np.testing.assert_array_equal(result.lengths, lengths)

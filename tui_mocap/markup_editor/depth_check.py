@@ -3,8 +3,9 @@
 Three answers of growing reach. :func:`frame_pose` rebuilds one frame from its marks with
 the last solve's lengths and signs, the user's signs and typed depths on top, in well under
 a millisecond, so a flipped bone moves at once. After an edit, :func:`solve_window` solves
-the frames around the edited one (``WINDOW_HALF`` each side) with the same reconstruction
-and the last whole-clip scale, and splices them into the last solve; then
+the frames around the edited one (``WINDOW_HALF`` each side) with the same reconstruction,
+started from the last whole-clip solve (its signs, lengths and scale, in one pass), and
+splices them into the last solve; then
 :func:`solve_clip` solves the whole clip as writing the BVH does (seconds on a long clip).
 Both run in the background on a snapshot; ``ClipCheck.span`` says which the view shows.
 
@@ -153,8 +154,10 @@ def spliced(base: ClipDepth | None, window: ClipDepth, rows: slice, frames: int)
 
 def solve_window(snapshot: ProjectSnapshot, frame: int, last: ClipDepth | None, half: int = WINDOW_HALF) -> ClipCheck:
     """The rows around ``frame`` solved as :func:`solve_clip` solves the clip, with the
-    scale of ``last`` (the last solve, when it is of this clip: a window of a few frames
-    would fit its own), spliced into ``last``. A window that covers the clip is the
+    scale and lengths of ``last`` (the last solve, when it is of this clip: a window of a
+    few frames would fit its own) and its signs as the sign solve's start, in one pass
+    (the whole clip's second pass is there to correct the first scale, which the window
+    already has), spliced into ``last``. A window that covers the clip is the
     whole-clip solve. Safe on any thread: it reads only the snapshot and ``last``."""
     markup = snapshot.markup
     frames = markup.points.shape[0]
@@ -166,7 +169,8 @@ def solve_window(snapshot: ProjectSnapshot, frame: int, last: ClipDepth | None, 
     seeded = snapshot if base is None else dataclasses.replace(
         snapshot, markup=dataclasses.replace(markup, depth_signs=edge_signs(markup.depth_signs, base.signs, rows)))
     try:
-        outcome = reconstruct_project(seeded, fixed, follow_camera=False, rows=rows)
+        outcome = reconstruct_project(seeded, fixed, follow_camera=False, rows=rows,
+                                      **window_start(base, rows))
     except ProjectWorkflowError:
         return ClipCheck(None, "", "", window_span(rows))
     skeleton = markup.skeleton
@@ -175,6 +179,26 @@ def solve_window(snapshot: ProjectSnapshot, frame: int, last: ClipDepth | None, 
         edges = [row - rows.start for row in (rows.start, rows.stop - 1) if 0 < row < frames - 1]
         window.unsure[edges] = base.unsure[np.array(edges, int) + rows.start]
     return ClipCheck(spliced(base, window, rows, frames), *path_note(outcome.steady), window_span(rows))
+
+
+def window_start(base: ClipDepth | None, rows: slice) -> dict[str, np.ndarray]:
+    """What a window takes from the last whole-clip solve: its signs on the window's rows as
+    the sign solve's one start and its lengths (relative to its scale), so that the window
+    weighs the signs as the clip did and only the edit moves them; nothing without one.
+
+    >>> clip = ClipDepth(np.ones((4, 2), np.int8), np.zeros((4, 2), bool), np.array([0.0, 6.0]), 2, np.zeros((4, 3)),
+    ...                  scale=2.0)
+    >>> start = window_start(clip, slice(1, 3))
+    >>> start["start_signs"].shape, start["lengths"].tolist()
+    ((2, 2), [nan, 3.0])
+    >>> window_start(None, slice(1, 3))
+    {}
+    """
+    if base is None or not base.scale:
+        return {}
+    bones = base.pixel_lengths > 0
+    lengths = np.where(bones, base.pixel_lengths / base.scale, np.nan)
+    return {"start_signs": base.signs[rows], "lengths": lengths}
 
 
 def edge_signs(user: np.ndarray, last: np.ndarray, rows: slice) -> np.ndarray:

@@ -32,6 +32,15 @@ class ReconstructionOptions:
     refine: bool = False  # whole-clip least squares after the signs (refine)
     camera: CameraModel = CameraModel()
     elevation_degrees: float | None = None  # camera above the subject; None: estimated ("auto" only)
+    # A window of a clip already solved whole: its signs there, the one start of the sign
+    # solve ("auto"), instead of every bone towards and every bone away from the camera.
+    start_signs: np.ndarray | None = None
+    # The signs chosen again after the first fit, where that pays (pipeline.second_pass_pays);
+    # a window keeps the whole clip's scale, the pass's reason, and leaves it out.
+    second_pass: bool = True
+    # (joints,) relative lengths of an earlier whole-clip solve (NaN for the root), in place
+    # of those a window's few frames would give: its signs are then weighed as the clip's.
+    lengths: np.ndarray | None = None
 
 
 @dataclass

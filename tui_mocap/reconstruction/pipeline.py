@@ -149,7 +149,7 @@ def choose_signs(marks: Marks, magnitudes: np.ndarray, lengths_px: np.ndarray, d
         return Signs(signs, None, rigid, options.elevation_degrees, "not used", None)
     if previous is None:
         model = body_model(definition.names, marks.parents, definition.bends, lengths_px, definition.given_sides)
-        start = None
+        start = options.start_signs
     else:
         model = dataclasses.replace(previous.model, lengths=lengths_px)
         start = previous.signs
@@ -165,7 +165,7 @@ def second_pass_pays(options: ReconstructionOptions, camera: CameraModel) -> boo
     it runs low and clamps depths to zero; the fit corrects it. With a pinhole camera a
     second pass paid at 3 m but cost 2-9 degrees at 8 m, where the distance is barely
     determined, so there is none."""
-    return options.depth == "auto" and not camera.is_pinhole
+    return options.depth == "auto" and not camera.is_pinhole and options.second_pass
 
 
 def joint_depths(bone_depths: np.ndarray, typed_depth: np.ndarray | None, scale: float,
@@ -270,6 +270,9 @@ def run(points: np.ndarray, definition: SkeletonDefinition, present: np.ndarray 
     # refinement the template's stay. A pinhole camera's refinement keeps them in
     # proportion (refine.py): there the distance is fitted in their units.
     estimate, subject = fit_scale(marks, definition, options, refining)
+    if options.lengths is not None:
+        given = np.asarray(options.lengths, np.float64)
+        estimate, subject = dataclasses.replace(estimate, lengths=given), dataclasses.replace(subject, lengths=given)
     lengths_px = pixel_lengths(marks, estimate.scale, estimate.lengths)
     magnitudes, clamped = depth_magnitudes(marks.bone_xy, lengths_px)
     user_signs = np.zeros((frames, joints), np.int8) if options.signs is None else np.asarray(options.signs, np.int8)

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..annotation.markup import Markup, suggestion_share
 from ..errors import MotionFileError
 from ..motion import Motion
@@ -141,7 +143,8 @@ def camera_motion_needed(snapshot: ProjectSnapshot, overrides: Mapping[str, Any]
 
 def reconstruct_project(source: Project | ProjectSnapshot, overrides: Mapping[str, Any] | None = None, *,
                         stabilize: bool | None = None, follow_camera: bool = True, image_size: tuple[int, int] | None = None,
-                        progress: Progress | None = None, rows: slice = slice(None)) -> ProjectReconstruction:
+                        progress: Progress | None = None, rows: slice = slice(None),
+                        start_signs: np.ndarray | None = None, lengths: np.ndarray | None = None) -> ProjectReconstruction:
     """Reconstruct a project's mark-up with its settings and ``overrides`` (setting names
     of :class:`ReconstructionSettings`; None leaves one as the project has it).
 
@@ -149,7 +152,10 @@ def reconstruct_project(source: Project | ProjectSnapshot, overrides: Mapping[st
     takes the camera's motion from the cache only (never reads the source video: a
     preview's choice). ``image_size`` replaces the frames' size for a pinhole camera.
     ``rows``: the grabbed frames to solve, as if the clip were only those (the 3D check's
-    window; a side-on frame outside them is not used). Raises :class:`ProjectWorkflowError`.
+    window; a side-on frame outside them is not used), ``start_signs`` those rows' signs
+    from the last whole-clip solve and ``lengths`` its relative lengths (see
+    :func:`reconstruct_markup`). Raises
+    :class:`ProjectWorkflowError`.
     """
     snapshot = source if isinstance(source, ProjectSnapshot) else take_snapshot(source)
     markup, project = snapshot.markup, snapshot.project
@@ -167,7 +173,7 @@ def reconstruct_project(source: Project | ProjectSnapshot, overrides: Mapping[st
     steady = _steadied(snapshot, settings, stabilize, follow_camera, progress)
     try:
         result = reconstruct_markup(markup, settings, project_frame_time(project), steady.points if steady.applied else None,
-                                    image_size or snapshot.image_size, snapshot.indices, rows)
+                                    image_size or snapshot.image_size, snapshot.indices, rows, start_signs, lengths)
     except SettingsError as error:
         raise ProjectWorkflowError(SETTINGS_STAGE, error.message, error.name) from None
     except ReconstructionError as error:
