@@ -11,14 +11,13 @@ that is not a number, each located at its line and column.
 from __future__ import annotations
 
 import re
-import warnings as python_warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import BvhError
-from .text import MAX_ABS_VALUE, describe_bad_number, is_number
+from .text import describe_bad_number, floats_or_none, is_number
 
 # Small next to any real take, large enough that numpy's per-call cost vanishes.
 BLOCK_BYTES = 1 << 18
@@ -105,17 +104,8 @@ def floats_of(block: bytes, count: int) -> np.ndarray | None:
     >>> floats_of(b"1 2.5\\n-3e-015\\n", 3).tolist(), floats_of(b"1 x", 2), floats_of(b"1 nan", 2), floats_of(b"1 2x", 2)
     ([1.0, 2.5, -3e-15], None, None, None)
     """
-    with python_warnings.catch_warnings():
-        python_warnings.simplefilter("error")
-        try:
-            values = np.fromstring(block, dtype=np.float64, sep=" ")
-        except (ValueError, DeprecationWarning):
-            return None
-    # The extremes are NaN if any value is, and NaN fails the comparisons: one check refuses
-    # non-finite and absurd values alike, without a temporary array of magnitudes.
-    if values.size != count or not (-MAX_ABS_VALUE <= values.min(initial=0.0) and values.max(initial=0.0) <= MAX_ABS_VALUE):
-        return None
-    return values
+    values = floats_or_none(block)
+    return values if values is not None and values.size == count else None
 
 
 def first_bad_value(line: str) -> tuple[str, int] | None:

@@ -126,7 +126,7 @@ def normalise_newlines(text: str) -> str:
     return text.lstrip("\ufeff").replace("\r\n", "\n").replace("\r", "\n").replace("\t", " ")
 
 
-def floats_or_none(block: str) -> np.ndarray | None:
+def floats_or_none(block: str | bytes) -> np.ndarray | None:
     r"""All whitespace-separated numbers of ``block`` in one numpy call; None if any is not a number.
 
     >>> floats_or_none("1 2.5\n-3e-015").tolist()
@@ -140,7 +140,9 @@ def floats_or_none(block: str) -> np.ndarray | None:
             values = np.fromstring(block, dtype=np.float64, sep=" ")
         except (ValueError, DeprecationWarning):
             return None
-    if not (np.abs(values) <= MAX_ABS_VALUE).all():  # NaN fails the comparison too
+    # The extremes are NaN if any value is, and NaN fails the comparisons: one check refuses
+    # non-finite and absurd values alike, without a temporary array of magnitudes.
+    if not (-MAX_ABS_VALUE <= values.min(initial=0.0) and values.max(initial=0.0) <= MAX_ABS_VALUE):
         return None
     return values
 
