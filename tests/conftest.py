@@ -23,6 +23,14 @@ def corpus_files(folder: str, pattern: str) -> list[Path]:
     return sorted(root.rglob(pattern)) if root.exists() else []
 
 
+@pytest.fixture(autouse=True)
+def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """Saved templates go to a folder of the test's, never the user's configuration."""
+    folder = tmp_path / "templates"
+    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(folder))
+    return folder
+
+
 @pytest.fixture
 def corpus() -> Path:
     if not CORPUS.exists():

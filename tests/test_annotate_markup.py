@@ -5,7 +5,6 @@ from __future__ import annotations
 import asyncio
 from pathlib import Path
 
-import pytest
 from capture_app import FakeClock, settle
 from videos import write_video
 
@@ -14,11 +13,6 @@ from tui_mocap.ui.capture.screen import CaptureScreen
 from tui_mocap.ui.annotate import AnnotateApp
 from tui_mocap.ui.markup.screen import MarkupScreen
 from tui_mocap.video.source import open_source
-
-
-@pytest.fixture(autouse=True)
-def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(tmp_path / "templates"))
 
 
 def annotate_app(tmp_path: Path, open_markup: bool = False) -> AnnotateApp:

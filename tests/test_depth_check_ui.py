@@ -8,15 +8,9 @@ import json
 from pathlib import Path
 
 import numpy as np
-import pytest
 from test_markup_snapshots import marked_horse, settle_depth_check
 
 from tui_mocap.ui.markup.depth_check_view import DepthCheckView
-
-
-@pytest.fixture(autouse=True)
-def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(tmp_path / "templates"))
 
 
 def foreshortened(tmp_path: Path):

@@ -8,7 +8,6 @@ import threading
 from pathlib import Path
 
 import numpy as np
-import pytest
 from markup_projects import horse_frames, make_project
 from test_markup_snapshots import marked_horse, settle_depth_check
 
@@ -18,11 +17,6 @@ from tui_mocap.reconstruction.options import ReconstructionOptions
 from tui_mocap.reconstruction.pipeline import run
 from tui_mocap.ui.markup.markup_workers import ClipSolved, ClipUnsolved, WindowSolved, solve_for_the_check
 from tui_mocap.workflows import take_snapshot
-
-
-@pytest.fixture(autouse=True)
-def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(tmp_path / "templates"))
 
 
 def marked_project(tmp_path: Path, frames: int):

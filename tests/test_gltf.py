@@ -11,6 +11,7 @@ import pytest
 pygltflib = pytest.importorskip("pygltflib")
 
 import gltf_pose  # noqa: E402
+from test_workflows import marked_project  # noqa: E402
 from tui_mocap import load, positions, save  # noqa: E402
 from tui_mocap.cli import main  # noqa: E402
 from tui_mocap.errors import MotionFileError  # noqa: E402
@@ -218,26 +219,8 @@ def test_a_gltf_never_writes_its_bin_over_the_motion_it_came_from(tmp_path) -> N
     assert source.read_bytes() == b"the take, in a format of its own" and not (tmp_path / "take.gltf").exists()
 
 
-def marked_horse_project(tmp_path, count: int):
-    """A project of the procedural horse with every joint the user's on every frame."""
-    from markup_projects import horse_frames, make_project
-
-    from tui_mocap.annotation.markup import PointSource, Visibility, empty_markup
-
-    images, points, definition = horse_frames(count)
-    folder = tmp_path / "horse.mocap"
-    project = make_project(folder, images)
-    markup = empty_markup(definition, count)
-    markup.points[:] = points
-    markup.visibility[:] = Visibility.VISIBLE
-    markup.source[:] = PointSource.USER
-    project.store_markup(markup)
-    project.save()
-    return folder
-
-
 def test_convert_of_a_project_writes_the_glb_of_the_bvh_it_reconstructs(capsys, tmp_path) -> None:
-    folder = marked_horse_project(tmp_path, 6)
+    folder = marked_project(tmp_path, 6, step=1)
     assert main(["convert", str(folder), "-o", str(tmp_path / "horse.glb"), "--units", "m"]) == 0
     assert main(["convert", str(folder), "-o", str(tmp_path / "horse.bvh"), "--precision", "17"]) == 0
     motion = load(tmp_path / "horse.bvh")
@@ -247,7 +230,7 @@ def test_convert_of_a_project_writes_the_glb_of_the_bvh_it_reconstructs(capsys, 
 
 
 def test_the_buffer_beside_a_gltf_is_an_output_no_other_option_may_name(tmp_path) -> None:
-    folder = marked_horse_project(tmp_path, 4)
+    folder = marked_project(tmp_path, 4, step=1)
     out = tmp_path / "horse.gltf"
     assert main(["convert", str(folder), "-o", str(out), "--report", str(tmp_path / "horse.bin")]) == 2
     assert not out.exists() and not (tmp_path / "horse.bin").exists()

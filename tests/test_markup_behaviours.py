@@ -7,7 +7,6 @@ import asyncio
 from pathlib import Path
 
 import numpy as np
-import pytest
 from markup_projects import horse_project, plain_project
 
 from tui_mocap.annotation.history import fill_tracked
@@ -18,13 +17,6 @@ from tui_mocap.ui.markup.inspector import JointInspector
 from tui_mocap.ui.markup.timeline import Timeline
 
 SIZE = (100, 30)
-
-
-@pytest.fixture(autouse=True)
-def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    folder = tmp_path / "templates"
-    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(folder))
-    return folder
 
 
 def _fill_as_tracked(session: MarkupSession, frame: int, truth: np.ndarray) -> None:

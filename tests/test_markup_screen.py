@@ -24,14 +24,6 @@ from tui_mocap.ui.markup.tree import SkeletonTree
 SIZE = (100, 30)
 
 
-@pytest.fixture(autouse=True)
-def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    """Saved templates go to a folder of the test's, never the user's configuration."""
-    folder = tmp_path / "templates"
-    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(folder))
-    return folder
-
-
 def open_app(folder: Path, tmp_path: Path) -> MarkupApp:
     return MarkupApp(MarkupSession.open(folder))
 

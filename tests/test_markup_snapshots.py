@@ -4,16 +4,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import pytest
 from markup_projects import horse_project
 
 from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.ui.markup import MarkupApp
-
-
-@pytest.fixture(autouse=True)
-def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(tmp_path / "templates"))
 
 
 def marked_horse(tmp_path: Path) -> MarkupApp:

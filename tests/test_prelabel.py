@@ -27,11 +27,6 @@ from tui_mocap.ui.markup import MarkupApp
 SIZE = (100, 30)
 
 
-@pytest.fixture(autouse=True)
-def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(tmp_path / "templates"))
-
-
 def textured_horse(count: int, size: tuple[int, int] = (240, 135)):
     """(BGR frames, true points (frames, joints, 2), definition): the trotting horse as
     textured discs, one texture per joint, moving with its joints."""
@@ -263,7 +258,7 @@ async def _test_learn_key(tmp_path: Path) -> None:
     read = session.images.read_fresh
 
     def slow_read(row: int):
-        time.sleep(0.05)
+        time.sleep(0.2)  # long enough that the run is still going when the first press returns
         return read(row)
 
     session.images.read_fresh = slow_read

@@ -30,11 +30,6 @@ from tui_mocap.video.source import open_source
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.fixture(autouse=True)
-def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(tmp_path / "templates"))
-
-
 def place_everywhere(session: MarkupSession, offset: float = 0.0) -> None:
     for frame in range(session.frame_count):
         session.select_frame(frame)

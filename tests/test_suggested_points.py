@@ -31,11 +31,6 @@ SIZE = (100, 30)
 UNSURE = 0.3  # the fabricated tracker's confidence in the joints it is unsure of
 
 
-@pytest.fixture(autouse=True)
-def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(tmp_path / "templates"))
-
-
 def suggested_session(tmp_path: Path) -> tuple[MarkupSession, np.ndarray, np.ndarray]:
     """A horse placed by the user on frames 1 and 4; frames 2 and 3 filled by tracking that
     is sure of 40% of the joints and unsure of the rest (30% of all points suggested).

@@ -28,13 +28,6 @@ from tui_mocap.video.source import open_source
 SIZE = (100, 30)
 
 
-@pytest.fixture(autouse=True)
-def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    folder = tmp_path / "templates"
-    monkeypatch.setenv("TUI_MOCAP_TEMPLATES", str(folder))
-    return folder
-
-
 def templated_app(tmp_path: Path) -> MarkupApp:
     """A plain project with the biped template: placing goes hips, spine, ... by prompt."""
     session = MarkupSession.open(plain_project(tmp_path))
