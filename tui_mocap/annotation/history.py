@@ -10,6 +10,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..playback import frame_label
 from .markup import Markup, PointSource, Visibility, with_skeleton
 from .skeleton_definition import SkeletonDefinition
 from .skeleton_edits import append_joint
@@ -130,7 +131,7 @@ def accept_suggestions(markup: Markup, frame: int) -> Edit:
     """The user vouches for the frame's tracking suggestions: they count from now on
     (tracked, with the tracker's confidence kept) and no longer ask for review."""
     suggested = markup.suggested[frame]
-    return array_edit(markup, f"accept suggestions on Frame {frame + 1}/{markup.frame_count}", {
+    return array_edit(markup, f"accept suggestions on {frame_label(frame, markup.frame_count)}", {
         "source": ((frame,), np.where(suggested, int(PointSource.TRACKED), markup.source[frame])),
         "review": ((frame,), markup.review[frame] & ~suggested),
     })

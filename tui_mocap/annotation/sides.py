@@ -22,6 +22,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .skeleton_definition import SIDES, SkeletonDefinition
+from .skeleton_edits import _descends_from
 
 LEFT, RIGHT = SIDES
 SIDE_KEY = "F"  # (flank) the mark-up key that cycles the selected joint's side (ui/markup/markup_keys.py)
@@ -458,17 +459,8 @@ def side_message(definition: SkeletonDefinition, name: str) -> str:
     side = definition.joints[definition.index(name)].side
     if side is None:
         return f"{name}: no side written (its name or its mirror limb decides)"
-    below = sum(1 for other in definition.joints if other.name != name and _descends(definition, other.name, name))
+    below = sum(1 for other in definition.joints if other.name != name and _descends_from(definition, other.name, name))
     return f"{name}: side {side}, for it and the {below} joint{'' if below == 1 else 's'} below" if below else f"{name}: side {side}"
-
-
-def _descends(definition: SkeletonDefinition, joint: str, ancestor: str) -> bool:
-    parent = definition.joints[definition.index(joint)].parent
-    while parent is not None:
-        if parent == ancestor:
-            return True
-        parent = definition.joints[definition.index(parent)].parent
-    return False
 
 
 def tree_markers(definition: SkeletonDefinition) -> list[tuple[str, bool]]:

@@ -96,8 +96,6 @@ def _prelabel_project(args: argparse.Namespace, folder: Path) -> int:
         frames = frame_range(args.frames, session.frame_count) if args.frames else None
         plan = session.plan_prelabel(frames)
         result = session.compute_prelabel(plan, report)
-        if bar is not None:
-            bar.finish()
         message = session.apply_prelabel(result)
         session.flush()
     except (LearningError, MarkupActionError) as error:

@@ -134,7 +134,7 @@ def overlay_pictures(check: OverlayCheck, frame_files: list[Path], rows: range) 
         image = read_rgb(frame_files[row])
         if image is None:
             if blank is None:
-                first = next((read_rgb(path) for path in frame_files if read_rgb(path) is not None), None)
+                first = next((image for image in map(read_rgb, frame_files) if image is not None), None)
                 blank = np.zeros_like(first) if first is not None else np.zeros((360, 640, 3), np.uint8)
             image = blank
         yield pictures.picture(row, image)

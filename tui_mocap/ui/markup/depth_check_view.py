@@ -11,6 +11,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Checkbox, Input, Label
 
 from ...markup_editor.depth_check import FramePose
+from ...playback import frame_label
 from ...reconstruction.settings import ORTHOGRAPHIC, ReconstructionSettings, SettingsError, settings_from_text, side_on_row
 from ...render.camera import Camera
 from ...render.depth_view import THREE_QUARTER, depth_raster
@@ -115,7 +116,7 @@ class ReconstructionSettingsPrompt(ModalScreen[ReconstructionSettings | None]):
         """The frame on screen as the question counts it (its 0-based source index, as
         project.json keeps it) and as the mark-up shows it (Frame N/M, N from 1)."""
         if self.frame_indices and self.here in self.frame_indices:
-            return f"this one: {self.here}, Frame {self.frame_indices.index(self.here) + 1}/{len(self.frame_indices)}"
+            return f"this one: {self.here}, {frame_label(self.frame_indices.index(self.here), len(self.frame_indices))}"
         return f"this one: {self.here}"
 
     def on_mount(self) -> None:

@@ -13,6 +13,7 @@ from textual.screen import ModalScreen
 from textual.widgets import Static
 
 from ...markup_editor.session import MarkupSession
+from ...playback import frame_label
 from ...video.halfblock import fit_cells, to_cells
 from ...workflows import ProjectWorkflowError, reconstruct_project
 from ...workflows.overlay_check import OverlayCheck, OverlayPictures, overlay_check
@@ -64,7 +65,7 @@ class OverlayScreen(ModalScreen[int]):
         cells = to_cells(bgr, cols, rows)
         widget.show(("overlay", self.row, cols, rows), cells_to_strips(cells), cells.cols)
         self.query_one("#overlay-hint", Static).update(
-            f"reconstruction over Frame {self.row + 1}/{self.check.frame_count} (source frame {self.check.source_frames[self.row]}): "
+            f"reconstruction over {frame_label(self.row, self.check.frame_count)} (source frame {self.check.source_frames[self.row]}): "
             "rings are your marks, dots the 3D joints projected back (green on the mark, red 10 px off)   , . step   esc close")
 
     def action_step(self, delta: int) -> None:
