@@ -69,13 +69,14 @@ def array_edit(markup: Markup, label: str, changes: dict[str, tuple[tuple, objec
 
 
 def move_point(markup: Markup, frame: int, joint: int, xy: tuple[float, float],
-               visibility: Visibility | None = None) -> Edit:
-    """Place or move a point by hand: visible (unless occluded already), full confidence."""
+               visibility: Visibility | None = None, label: str | None = None) -> Edit:
+    """Place or move a point by hand: visible (unless occluded already), full confidence;
+    ``label`` says what undo undoes (default "move NAME")."""
     current = Visibility(int(markup.visibility[frame, joint]))
     if visibility is None:
         visibility = Visibility.VISIBLE if current == Visibility.ABSENT else current
     name = markup.skeleton.names[joint]
-    return array_edit(markup, f"move {name.replace('_', ' ')}", {
+    return array_edit(markup, label or f"move {name.replace('_', ' ')}", {
         "points": ((frame, joint), xy), "visibility": ((frame, joint), int(visibility)),
         "source": ((frame, joint), int(PointSource.USER)), "confidence": ((frame, joint), 1.0),
         "review": ((frame, joint), False),

@@ -137,7 +137,6 @@ def spliced(base: ClipDepth | None, window: ClipDepth, rows: slice, frames: int)
     >>> spliced(None, one(2, 1), slice(1, 3), 4).signs[:, 0].tolist()
     [0, 1, 1, 0]
     """
-    base = base_for(base, frames, window.joints)
     if base is None:
         signs, unsure = np.zeros((frames, window.joints), np.int8), np.zeros((frames, window.joints), bool)
         path = np.full((frames, 3), np.nan)

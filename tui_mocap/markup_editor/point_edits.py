@@ -7,7 +7,6 @@ through the session's own machinery: made on the frame as the user sees it, one 
 
 from __future__ import annotations
 
-from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -107,8 +106,8 @@ def cycle_visibility(session: MarkupSession) -> str:
             session.cursor = (x, y)
             said.append(f"{session.joint_name}: visible" + (" at the cursor" if dropped is None else ""))
             # Undo says what the key did: made visible again, not moved.
-            return replace(move_point(markup, f, j, (x, y), Visibility.VISIBLE),
-                           label=f"mark {session.joint_name.replace('_', ' ')} visible")
+            return move_point(markup, f, j, (x, y), Visibility.VISIBLE,
+                              label=f"mark {session.joint_name.replace('_', ' ')} visible")
         said.append(f"{session.joint_name}: {following.name.lower()}")
         return set_visibility(markup, f, j, following)
 

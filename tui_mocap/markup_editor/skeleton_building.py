@@ -5,7 +5,6 @@ joints, the side written on a joint, and templates. Every change is an edit of t
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -106,7 +105,7 @@ def place(session: MarkupSession, x: float | None = None, y: float | None = None
     frame, joint = session.frame, session.joint
     # Undo names what the user did: placing a joint the first time is not moving it.
     label = f"{'place' if was_absent else 'move'} {name.replace('_', ' ')}"
-    session._edit(lambda markup: replace(move_point(markup, frame, joint, (float(x), float(y))), label=label))
+    session._edit(lambda markup: move_point(markup, frame, joint, (float(x), float(y)), label=label))
     if was_absent and not session.building:
         following = next_absent(session, session.joint)
         if following is not None:
