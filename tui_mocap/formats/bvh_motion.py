@@ -10,14 +10,13 @@ that is not a number, each located at its line and column.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import BvhError
-from .text import describe_bad_number, floats_or_none, is_number
+from .text import describe_bad_number, floats_or_none, is_number, tokens_with_columns
 
 # Small next to any real take, large enough that numpy's per-call cost vanishes.
 BLOCK_BYTES = 1 << 18
@@ -114,10 +113,7 @@ def first_bad_value(line: str) -> tuple[str, int] | None:
     >>> first_bad_value("1 2 ٥ x"), first_bad_value("1 2")
     (('٥', 5), None)
     """
-    for match in re.finditer(r"\S+", line):
-        if not is_number(match.group()):
-            return match.group(), match.start() + 1
-    return None
+    return next(((token, column) for token, column in tokens_with_columns(line) if not is_number(token)), None)
 
 
 @dataclass
