@@ -357,8 +357,9 @@ def solve_signs(bone_xy: np.ndarray, magnitudes: np.ndarray, model: BodyModel, u
     moves = _moves(parents, free)
     lengths = model.lengths
     best = None
-    for first in STARTS if start is None else (np.asarray(start, np.int8),):
-        trial = _Clip(bone_xy, magnitudes, model, weights, fixed_depth, reference)
+    for number, first in enumerate(STARTS if start is None else (np.asarray(start, np.int8),)):
+        # The first start takes the clip built for the reference; each later one a fresh clip.
+        trial = clip if number == 0 else _Clip(bone_xy, magnitudes, model, weights, fixed_depth, reference)
         signs = np.where(user_signs != 0, user_signs, first).astype(np.int8)
         signs[:, ~is_bone] = 0
         method, sweeps = _descend(trial, signs, moves, user_signs, lengths, elevation_degrees)
