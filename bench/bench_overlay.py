@@ -83,7 +83,7 @@ def main() -> None:
         project = load_project(folder)
         outcome = reconstruct_project(project)  # follows the camera once; the cache keeps it
         files = [project.folder / frame.file for frame in project.frames]
-        check = overlay_check(outcome, project.indices)
+        check = overlay_check(outcome)
         print(f"{args.frames} frames at {size[0]}x{size[1]}, camera motion taken out: {outcome.steady.applied}, "
               f"reprojection error median {np.nanmedian(check.errors):.3f} px, max {np.nanmax(check.errors):.3f} px")
         images = [read_rgb(path) for path in files]
@@ -99,9 +99,9 @@ def main() -> None:
         for _ in range(args.repeat):
             timed("drawing only", lambda: [pictures.picture(row, image) for row, image in enumerate(images)])
             for suffix in (".mp4", ".gif"):
-                timed(f"overlay {suffix}", lambda: write_overlay(outcome, project.indices, files, out / f"o{suffix}", None, 1 / 30))
+                timed(f"overlay {suffix}", lambda: write_overlay(outcome, files, out / f"o{suffix}", None, 1 / 30))
                 timed(f"copy {suffix}", lambda: copy_frames(files, out / f"c{suffix}", 1 / 30))
-            timed("overlay .png (12-frame sheet)", lambda: write_overlay(outcome, project.indices, files, out / "o.png", None, 1 / 30))
+            timed("overlay .png (12-frame sheet)", lambda: write_overlay(outcome, files, out / "o.png", None, 1 / 30))
         project.close()
     print(f"{'':34s} {'frames/s':>9s} {'ms/frame':>9s} {'vs copy':>8s}")
     for name, times in runs.items():

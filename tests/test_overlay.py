@@ -36,7 +36,7 @@ def horse(tmp_path_factory) -> Path:
 
 def check_of(folder: Path, overrides: dict | None = None):
     project = load_project(folder, read_only=True)
-    return overlay_check(reconstruct_project(project, overrides, follow_camera=False), project.indices), project
+    return overlay_check(reconstruct_project(project, overrides, follow_camera=False)), project
 
 
 def test_an_exact_reconstruction_lands_on_the_marks_and_is_drawn_green(horse):
@@ -60,7 +60,7 @@ def test_a_mark_the_reconstruction_misses_is_red_and_its_frame_listed_first(hors
     from tui_mocap.workflows import take_snapshot
 
     outcome = reconstruct_project(take_snapshot(project, markup), {"smoothing": 3}, follow_camera=False)
-    check = overlay_check(outcome, project.indices)
+    check = overlay_check(outcome)
     assert check.errors[5, joint] > BAD_PIXELS
     assert (error_colours(check.errors[5, joint:joint + 1]) == (255, 0, 0)).all()
     worst = check.worst()
@@ -78,7 +78,7 @@ def test_a_suggestion_the_reconstruction_left_out_is_no_error_of_it(horse):
     joint = len(markup.skeleton.names) - 1
     markup.points[5, joint] += (40.0, 0.0)
     markup.source[5, joint] = PointSource.SUGGESTED
-    check = overlay_check(reconstruct_project(take_snapshot(project, markup), None, follow_camera=False), project.indices)
+    check = overlay_check(reconstruct_project(take_snapshot(project, markup), None, follow_camera=False))
     assert np.isnan(check.errors[5, joint])
     assert all(entry["max_error_pixels"] < 1.0 for entry in check.worst())
 
@@ -91,7 +91,7 @@ def test_a_steadied_reconstruction_is_drawn_back_in_the_filmed_frames(clip, vide
     project = load_project(folder, read_only=True)
     outcome = reconstruct_project(project)
     assert outcome.steady.applied and outcome.steady.transforms is not None
-    check = overlay_check(outcome, project.indices)
+    check = overlay_check(outcome)
     steadied_error = np.linalg.norm(outcome.steady.points - check.marked, axis=-1)
     assert np.nanmedian(steadied_error) > 2.0  # the camera moved: without undoing it the joints would miss
     assert np.nanmax(check.errors) < 0.05

@@ -58,26 +58,25 @@ def cmd_render_overlay(args: argparse.Namespace) -> int:
     try:
         outcome = reconstruct_project(project, progress=terminal_progress())
         frame_files = [project.folder / frame.file for frame in project.frames]
-        source_frames = project.indices
         fps = project.source.fps
     except ProjectWorkflowError as error:
         where = project.folder if error.stage == CAMERA_STAGE else project.folder / PROJECT_FILE
         raise MotionFileError(where, 0, 0, error.message) from None
     finally:
         project.close()
-    written = write_overlay(outcome, source_frames, frame_files, output, args.frames, 1.0 / fps if fps > 0 else 1 / 30)
+    written = write_overlay(outcome, frame_files, output, args.frames, 1.0 / fps if fps > 0 else 1 / 30)
     print(f"{args.output}: {counted(written, 'frame')} with the reconstruction drawn over them")
     return EXIT_OK
 
 
-def write_overlay(outcome, source_frames: list[int], frame_files: list[Path], output: Path, frames_text: str | None,
+def write_overlay(outcome, frame_files: list[Path], output: Path, frames_text: str | None,
                   frame_time: float) -> int:
     """Write the overlay of the rows ``frames_text`` names (all by default); returns pictures written."""
     from ..render.overlay import contact_sheet
     from ..render.picture_files import _write_gif, _write_mp4
     from ..workflows.overlay_check import overlay_check, overlay_pictures
 
-    check = overlay_check(outcome, source_frames)
+    check = overlay_check(outcome)
     chosen = frames_option(frames_text, check.frame_count) if frames_text else slice(None)
     rows = range(*chosen.indices(check.frame_count))
     if len(rows) == 0:
@@ -96,7 +95,7 @@ def write_overlay(outcome, source_frames: list[int], frame_files: list[Path], ou
             temporary.unlink(missing_ok=True)
         return len(picked)
     pictures = _progress(overlay_pictures(check, frame_files, rows), len(rows))
-    seconds = output_seconds([source_frames[row] for row in rows], frame_time)
+    seconds = output_seconds([check.source_frames[row] for row in rows], frame_time)
     if suffix == ".gif":
         return _write_gif(output, pictures, seconds, len(rows))
     first = _even_sized(next(pictures))

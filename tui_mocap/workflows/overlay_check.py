@@ -77,8 +77,8 @@ class OverlayCheck:
         return entries
 
 
-def overlay_check(outcome: ProjectReconstruction, source_frames: list[int]) -> OverlayCheck:
-    """The check of a reconstructed project (``source_frames``: the grabbed frames' numbers)."""
+def overlay_check(outcome: ProjectReconstruction) -> OverlayCheck:
+    """The check of a reconstructed project, its rows named by the grabbed frames' numbers."""
     result = outcome.result
     steadied = image_points(result.positions, result.camera, result.origin)
     transforms = outcome.steady.transforms if outcome.steady.applied else None
@@ -88,12 +88,12 @@ def overlay_check(outcome: ProjectReconstruction, source_frames: list[int]) -> O
     marked = np.where(outcome.markup.used[..., None], outcome.markup.points, np.nan)
     definition = outcome.markup.skeleton
     return OverlayCheck(marked, reprojected, joint_errors(reprojected, marked), np.asarray(result.positions, np.float64),
-                        np.asarray(definition.parents), list(definition.names), list(source_frames))
+                        np.asarray(definition.parents), list(definition.names), list(outcome.source_frames))
 
 
-def worst_frames_report(outcome: ProjectReconstruction, source_frames: list[int]) -> list[dict]:
+def worst_frames_report(outcome: ProjectReconstruction) -> list[dict]:
     """``convert --report``'s list of the frames with the largest reprojection error."""
-    return overlay_check(outcome, source_frames).worst()
+    return overlay_check(outcome).worst()
 
 
 class OverlayPictures:

@@ -116,7 +116,7 @@ class ProjectReconstruction:
         from .overlay_check import worst_frames_report
 
         report = reconstruction_report(self.result, self.markup.skeleton)
-        report["worst_reprojection_frames"] = worst_frames_report(self, self.source_frames)
+        report["worst_reprojection_frames"] = worst_frames_report(self)
         return report
 
 

@@ -91,7 +91,7 @@ class OverlayActions:
     def _overlay_in_background(self, snapshot, row: int) -> None:
         try:
             outcome = reconstruct_project(snapshot, follow_camera=False)
-            check = overlay_check(outcome, list(snapshot.indices))
+            check = overlay_check(outcome)
         except ProjectWorkflowError as error:
             self.app.call_from_thread(self.notify, f"no overlay: {error}", severity="warning")
             return
