@@ -230,7 +230,7 @@ def test_prelabel_project_from_the_command_line(tmp_path: Path, capsys: pytest.C
     session.project.close()
     assert main(["prelabel", str(folder), "--frames", "2-4", "--suggest-frames", "1"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0].startswith(f"{folder}: learnt from 2 frames, pre-labelled 3") and out[1].startswith("label next: frame ")
+    assert out[0].startswith(f"{folder}: learnt from 2 frames, pre-labelled 3") and out[1].startswith("label next: Frame ")
     reopened = MarkupSession.open(folder)
     try:
         assert reopened.markup.suggested[[1, 2, 3]].all() and not reopened.markup.present[[5, 6, 7]].any()

@@ -106,5 +106,5 @@ def _prelabel_project(args: argparse.Namespace, folder: Path) -> int:
         session.project.close()
     print(f"{folder}: {message}")
     for row in session.frames_to_label(result, args.suggest_frames):
-        print(f"label next: frame {frame_label(row, session.frame_count)}")
+        print(f"label next: {frame_label(row, session.frame_count)}")
     return EXIT_OK
