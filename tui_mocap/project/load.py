@@ -49,8 +49,9 @@ def read_document(path: Path) -> tuple[dict[str, Any], str]:
     if not os.path.lexists(path):
         raise whole_file_error(path, "no project.json here: not a tui-mocap project folder")
     problem = regular_file_problem(path, "project file")
-    if problem is None and os.stat(path).st_size > MAX_PROJECT_BYTES:
-        problem = (f"is {human_size(os.stat(path).st_size)}, over the {human_size(MAX_PROJECT_BYTES)} a project file "
+    size = os.stat(path).st_size if problem is None else 0
+    if size > MAX_PROJECT_BYTES:
+        problem = (f"is {human_size(size)}, over the {human_size(MAX_PROJECT_BYTES)} a project file "
                    "may hold: not a project.json this tool wrote")
     if problem is not None:
         raise whole_file_error(path, problem)
