@@ -17,6 +17,12 @@ from .model_cache import read_model, training_signature, write_model
 
 ReadFrame = Callable[[int], np.ndarray | None]
 REVIEW_BELOW = 0.5  # predicted points less sure than this are flagged on the timeline
+# The mark-up's record of the points the learner predicted, by row, so that they can be told
+# from the tracker's suggestions (both are suggestions to the reconstruction). A point counts
+# as predicted while it is a suggestion still where the learner put it: an undo, a move or a
+# later track leaves the record stale but never wrong.
+PREDICTED_KEY = "prelabel_predicted"
+SAME_POINT_PX = 1e-3
 
 
 @dataclass(frozen=True)
@@ -121,6 +127,7 @@ def fill_predicted(markup: Markup, result: PrelabelResult) -> Edit:
     open_ &= markup.source != PointSource.USER
     # The whole mark-up as the edit's region: the history stores slices, not lists of rows.
     region = (slice(None), slice(None))
+    markup.extra[PREDICTED_KEY] = predicted_record(markup, result, open_)
     return array_edit(markup, f"pre-label {len(result.frames)} frames", {
         "points": (region, np.where(open_[..., None], points, markup.points)),
         "source": (region, np.where(open_, int(PointSource.SUGGESTED), markup.source)),
@@ -135,3 +142,64 @@ def frames_to_label(result: PrelabelResult, count: int) -> list[int]:
     if result.frames.size == 0:
         return []
     return [int(result.frames[i]) for i in least_sure(result.confidence, count)]
+
+
+def predicted_record(markup: Markup, result: PrelabelResult, filled: np.ndarray) -> dict:
+    """The record of predicted points after a run filled ``filled`` (frames, joints): this
+    run's points there, and the earlier runs' where they still stand.
+
+    >>> from ..annotation.markup import empty_markup
+    >>> from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition
+    >>> m = empty_markup(SkeletonDefinition((JointSpec("a"), JointSpec("b", "a"))), 2)
+    >>> r = PrelabelResult(np.array([1]), np.ones((1, 2, 2)), np.ones((1, 2)), [], None)
+    >>> predicted_record(m, r, np.array([[False, False], [True, False]]))
+    {'rows': [1], 'points': [[[1.0, 1.0], None]]}
+    """
+    points = np.where(predicted_points(markup)[..., None], markup.points, np.nan)
+    points[result.frames] = np.where(filled[result.frames][..., None], result.points, points[result.frames])
+    rows = np.flatnonzero(np.isfinite(points).all(axis=-1).any(axis=1))
+    return {"rows": rows.tolist(),
+            "points": [[[float(x), float(y)] if np.isfinite(x) and np.isfinite(y) else None for x, y in row]
+                       for row in points[rows].tolist()]}
+
+
+def predicted_points(markup: Markup) -> np.ndarray:
+    """(frames, joints) the point is a suggestion the learner made, still where it put it."""
+    found = np.zeros(markup.points.shape[:2], bool)
+    rows, points = _recorded(markup)
+    if rows.size:
+        found[rows] = (np.linalg.norm(markup.points[rows] - points, axis=-1) <= SAME_POINT_PX) & markup.suggested[rows]
+    return found
+
+
+def predicted_in_row(markup: Markup, row: int) -> np.ndarray:
+    """(joints,) :func:`predicted_points` of one row, reading only that row's record."""
+    found = np.zeros(markup.points.shape[1], bool)
+    record = markup.extra.get(PREDICTED_KEY)
+    if not isinstance(record, dict) or not isinstance(record.get("rows"), list) or row not in record["rows"]:
+        return found
+    rows, points = _recorded(markup, [record["rows"].index(row)])
+    if rows.size:
+        found = (np.linalg.norm(markup.points[row] - points[0], axis=-1) <= SAME_POINT_PX) & markup.suggested[row]
+    return found
+
+
+def _recorded(markup: Markup, entries: list[int] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The record's rows and ``(rows, joints, 2)`` points (NaN: not predicted) that fit this
+    mark-up (``entries``: only those of the record); none when it was written for other joints."""
+    none = np.zeros(0, np.int64), np.zeros((0, markup.points.shape[1], 2))
+    record = markup.extra.get(PREDICTED_KEY)
+    if not isinstance(record, dict):
+        return none
+    try:
+        rows_listed, points_listed = list(record.get("rows", [])), list(record.get("points", []))
+        if entries is not None:
+            rows_listed, points_listed = [rows_listed[e] for e in entries], [points_listed[e] for e in entries]
+        rows = np.asarray(rows_listed, np.int64).reshape(-1)
+        points = np.array([[(np.nan, np.nan) if p is None else p for p in row] for row in points_listed], np.float64)
+    except (TypeError, ValueError, IndexError):
+        return none  # a record another version wrote differently: nothing reads as predicted
+    if rows.size == 0 or points.shape != (rows.size, markup.points.shape[1], 2):
+        return none  # the skeleton changed since: the record speaks of other joints
+    keep = (rows >= 0) & (rows < markup.frame_count)
+    return rows[keep], points[keep]

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..annotation.markup import PointSource, Visibility
 from ..annotation.skeleton_definition import placement_prompt
+from ..learning.project_prelabel import predicted_in_row
 from .overlay import SkeletonOverlay
 from .skeleton_building import next_absent, parent_for_new, placed_here
 from .viewport import ImageViewport
@@ -40,6 +41,21 @@ def shown_points(session: MarkupSession) -> tuple[np.ndarray, np.ndarray, np.nda
     return points, suggested, confidence
 
 
+def predicted_shown(session: MarkupSession, suggested: np.ndarray) -> np.ndarray:
+    """(joints,) of this frame's suggestions as drawn, those the learner predicted (the rest
+    are the tracker's)."""
+    return suggested & predicted_in_row(session.markup, session.frame)
+
+
+def sure_percent(confidence: float) -> str:
+    """A suggestion's confidence as the user reads it.
+
+    >>> sure_percent(0.834)
+    'sure 83%'
+    """
+    return f"sure {confidence:.0%}"
+
+
 def overlay(session: MarkupSession, with_cursor: bool = True) -> SkeletonOverlay:
     """The skeleton drawn over the frame, with the last marked frame's points as a guide
     where this one has none."""
@@ -62,6 +78,9 @@ def prompt(session: MarkupSession) -> str:
         return "pick the parent of the next joint"
     joint, name = session.joint, session.joint_name
     _, suggested, confidence = shown_points(session)
+    if predicted_shown(session, suggested)[joint]:
+        return (f"predicted: {name.replace('_', ' ')} ({sure_percent(confidence[joint])}): "
+                "A accepts this frame's suggestions; enter or a drag moves it")
     if suggested[joint]:
         return (f"suggested: {name.replace('_', ' ')} (tracked, {confidence[joint]:.2f} sure): "
                 "A accepts this frame's suggestions; enter or a drag moves it")
@@ -79,10 +98,11 @@ def prompt(session: MarkupSession) -> str:
 
 def joint_states(session: MarkupSession) -> list[str]:
     """Each joint's state on this frame for the skeleton tree: visible, occluded,
-    absent, or suggested (by tracking, not accepted yet)."""
+    absent, predicted (by the learner) or suggested (by tracking), not accepted yet."""
     f, markup = session.frame, session.markup
     _, suggested, _ = shown_points(session)
-    return ["suggested" if suggested[j] else
+    predicted = predicted_shown(session, suggested)
+    return ["predicted" if predicted[j] else "suggested" if suggested[j] else
             Visibility(int(v)).name.lower() if markup.present[f, j] or v == Visibility.ABSENT else "absent"
             for j, v in enumerate(markup.visibility[f].tolist())]
 
@@ -109,7 +129,9 @@ def joint_details(session: MarkupSession) -> dict[str, str]:
     sign = sign_set_by_user(session, j)
     state = Visibility(int(markup.visibility[f, j])).name.lower()
     by = _SET_BY[PointSource(int(markup.source[f, j]))]
-    if suggested[j]:
+    if predicted_shown(session, suggested)[j]:
+        state, by = f"predicted, {sure_percent(confidence[j])}", "-"
+    elif suggested[j]:
         state, by = f"suggested (tracked, {confidence[j]:.2f} sure)", "-"
     return {
         "joint": spec.name,

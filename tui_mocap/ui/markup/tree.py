@@ -10,7 +10,8 @@ from ..names import NameTree
 SIDE_STYLES = {"L": "bold dodger_blue2", "R": "bold red3", "?": "bold yellow3"}  # a side written on the joint
 SIDE_STYLES_DIM = {"L": "dodger_blue2", "R": "red3", "?": "yellow3"}  # from the names, above, or unknown
 STATE_GLYPHS = {"visible": ("●", "green3"), "occluded": ("○", "dark_orange"), "absent": ("·", "grey50"),
-                "suggested": ("◌", "grey62")}  # tracked, not accepted: not used until it is
+                "suggested": ("◌", "grey62"),  # tracked, not accepted: not used until it is
+                "predicted": ("◌", "medium_purple2")}  # learnt from the marked frames, not accepted
 
 
 class SkeletonTree(NameTree):

@@ -1,0 +1,79 @@
+"""Learnt suggestions are told from tracked ones: the inspector, the prompt and the tree say
+"predicted, sure 83%", kept through saving the project, and no longer once the point is
+moved, accepted or the run undone."""
+
+from __future__ import annotations
+
+import asyncio
+from pathlib import Path
+
+import numpy as np
+from test_prelabel import placed_session
+from test_suggested_points import SIZE, inspector_text
+
+from tui_mocap.learning.project_prelabel import predicted_points
+from tui_mocap.markup_editor.session import MarkupSession
+from tui_mocap.markup_editor.tracking_plan import TrackingResult
+from tui_mocap.ui.markup import MarkupApp
+from tui_mocap.ui.markup.tree import STATE_GLYPHS, SkeletonTree
+
+
+def test_the_inspector_says_predicted_and_how_sure(tmp_path: Path) -> None:
+    asyncio.run(_test_inspector(tmp_path))
+
+
+async def _test_inspector(tmp_path: Path) -> None:
+    session, truth = placed_session(tmp_path, count=6, frames=(0, 3))
+    session.apply_prelabel(session.compute_prelabel(session.plan_prelabel()))
+    # Frame 5 is tracked afterwards: its unsure points are the tracker's suggestions.
+    joints = len(session.skeleton.joints)
+    points = np.full((6, joints, 2), np.nan)
+    points[5] = truth[5] + 0.5
+    confidence = np.where(np.arange(6)[:, None] == 5, 0.3, 0.0) * np.ones((1, joints))
+    session.apply_tracking(TrackingResult(points, confidence, np.isfinite(points).all(-1)))
+    predicted = predicted_points(session.markup)
+    assert predicted[[1, 2, 4]].all() and not predicted[[0, 3, 5]].any()
+    assert session.markup.suggested[5].all()
+
+    app = MarkupApp(session)
+    async with app.run_test(size=SIZE) as pilot:
+        session.select_frame(1)
+        session.select_joint(2)
+        app.screen.redraw()
+        await pilot.pause()
+        sure = f"{session.markup.confidence[1, 2]:.0%}"
+        assert session.joint_details()["state"] == f"predicted, sure {sure}"
+        assert f"predicted, sure {sure}" in inspector_text(app)
+        assert session.prompt().startswith("predicted: ") and "tracked" not in session.prompt()
+        tree = app.screen.query_one(SkeletonTree)
+        glyph, colour = STATE_GLYPHS["predicted"]
+        assert str(tree._joint_nodes[2].label).startswith(glyph) and colour != STATE_GLYPHS["suggested"][1]
+        assert session.joint_states()[2] == "predicted"
+
+        session.select_frame(5)  # the tracker's suggestion reads as before
+        app.screen.redraw()
+        await pilot.pause()
+        assert session.joint_details()["state"] == "suggested (tracked, 0.30 sure)"
+        assert session.joint_states()[2] == "suggested"
+
+        session.select_frame(1)
+        await pilot.press("A")  # accepted: it counts, and is no longer a prediction
+        assert not predicted_points(session.markup)[1].any() and session.markup.used[1].all()
+        session.select_frame(2)
+        session.select_joint(4)
+        session.place(*truth[2, 4])  # moved: the user's
+        assert not predicted_points(session.markup)[2, 4] and predicted_points(session.markup)[2, 3]
+    session.flush()
+    session.project.close()
+
+    reopened = MarkupSession.open(session.project.folder)
+    try:
+        kept = predicted_points(reopened.markup)
+        assert kept[4].all() and kept[2, 3] and not kept[2, 4] and not kept[[1, 5]].any()
+        reopened.undo()  # the move
+        reopened.undo()  # the accept
+        reopened.undo()  # the track
+        reopened.undo()  # the pre-labelling: nothing is left to read as predicted
+        assert not reopened.markup.present[[1, 2, 4]].any() and not predicted_points(reopened.markup).any()
+    finally:
+        reopened.project.close()
