@@ -320,9 +320,13 @@ def learners() -> list[Learner]:
     except ImportError:
         dispatch = None
     if dispatch is not None and hasattr(dispatch, "train_any") and hasattr(dispatch, "predict_any"):
-        methods = getattr(dispatch, "METHODS", None) or dispatch.available_methods()
+        listed = getattr(dispatch, "METHODS", None)
+        if listed is None and callable(getattr(dispatch, "available_methods", None)):
+            listed = dispatch.available_methods()
+        if not listed:
+            return [("default", dispatch.train_any, lambda model, image: dispatch.predict_any(model, image).points)]
         return [(str(method), lambda *a, m=method: dispatch.train_any(*a, method=m),
-                 lambda model, image: dispatch.predict_any(model, image).points) for method in methods]
+                 lambda model, image: dispatch.predict_any(model, image).points) for method in listed]
     from tui_mocap.learning.model import predict, train
 
     return [("patches", train, lambda model, image: predict(model, image).points)]
