@@ -166,16 +166,18 @@ def test_the_input_itself_is_refused(capsys, horse_file, tmp_path, command) -> N
     before = horse_file.read_bytes()
     link = tmp_path / "link.bvh"
     link.symlink_to(horse_file)
-    for output in (horse_file, link):
+    for output, named in ((horse_file, ""), (link, f" ({horse_file})")):
         code, _, err = run(capsys, *command, str(horse_file), "-o", str(output))
-        assert code == 1 and err.strip() == f"{output}: error: is an input of this command; write to another name"
+        assert code == 2
+        assert err.strip() == (f"tui-mocap {command[0]}: error: -o {output} is an input of this command{named}; "
+                               "write to another name")
     assert horse_file.read_bytes() == before
 
 
 def test_the_skeleton_of_an_amc_input_is_an_input(capsys, subject, tmp_path) -> None:
     (tmp_path / "01_01.amc").symlink_to(corpus_file("asfamc/cmu/01_01.amc"))
     code, _, err = run(capsys, "convert", str(tmp_path / "01_01.amc"), "-o", str(subject))
-    assert code == 1 and "is an input of this command" in err
+    assert code == 2 and f"-o {subject} is an input of this command" in err
 
 
 def test_dash_writes_bvh_to_standard_output(capsys, tmp_path) -> None:

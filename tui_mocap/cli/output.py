@@ -64,9 +64,15 @@ def os_error_line(error: OSError, fallback: str) -> str:
 
 
 def refuse_folder(output: str | None, *inputs: str | None) -> None:
-    """An output that names a folder, a device or an input is refused before any reading or drawing."""
-    from ..write_targets import refuse_unsafe_output
+    """An output that names a folder, a device or an input is refused before any reading or
+    drawing; naming an input is a usage error (the command line is wrong, not a file)."""
+    from ..write_targets import STANDARD_OUTPUT, refuse_unsafe_output, same_file
 
+    if output is not None and output != STANDARD_OUTPUT:
+        for given in inputs:
+            if given is not None and same_file(output, given):
+                shown = "" if os.path.abspath(output) == os.path.abspath(given) else f" ({given})"
+                raise UsageError(f"-o {output} is an input of this command{shown}; write to another name")
     refuse_unsafe_output(output, inputs)
 
 
