@@ -30,6 +30,19 @@ def rotation_order(channels: tuple[str, ...]) -> str:
     return "".join(c[0] for c in channels if c in ROTATION_CHANNELS)
 
 
+def children_of(parents: np.ndarray | list[int]) -> list[list[int]]:
+    """Each joint's children, in joint order, from a parent array (-1: a root), in one pass.
+
+    >>> children_of(np.array([-1, 0, 1, 0]))
+    [[1, 3], [2], [], []]
+    """
+    children: list[list[int]] = [[] for _ in range(len(parents))]
+    for joint, parent in enumerate(np.asarray(parents).tolist()):
+        if parent >= 0:
+            children[parent].append(joint)
+    return children
+
+
 @dataclass
 class Joint:
     name: str
@@ -105,6 +118,8 @@ class Skeleton:
         raise KeyError(name)
 
     def children(self, index: int) -> list[int]:
+        """One joint's children (a scan of every joint: for all of them at once use
+        :func:`children_of` on :attr:`parents`)."""
         return [i for i, joint in enumerate(self.joints) if joint.parent == index]
 
     def depth(self) -> np.ndarray:

@@ -21,6 +21,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..skeleton import children_of
 from .skeleton_definition import SIDES, SkeletonDefinition
 from .skeleton_edits import _descends_from
 
@@ -115,14 +116,6 @@ class BodySides:
     @property
     def unknown_pairs(self) -> tuple[LimbPair, ...]:
         return tuple(pair for pair in self.pairs if not pair.known)
-
-
-def _children(parents: np.ndarray) -> list[list[int]]:
-    children: list[list[int]] = [[] for _ in range(len(parents))]
-    for joint, parent in enumerate(parents.tolist()):
-        if parent >= 0:
-            children[parent].append(joint)
-    return children
 
 
 def _shapes(children: list[list[int]]) -> list[int]:
@@ -246,7 +239,7 @@ def body_sides(names: Sequence[str], parents: np.ndarray, written: Sequence[str 
     written = [None] * joints if written is None else list(written)
     lengths = np.full(joints, np.nan) if lengths is None else np.asarray(lengths, np.float64)
     sides, sources, _ = _joint_sides(names, parents, written, joint_of)
-    children = _children(parents)
+    children = children_of(parents)
     shapes = _shapes(children)
     tops = [j for j in range(joints) if sides[j] is not None and (parents[j] < 0 or sides[parents[j]] is None)]
     known = _named_pairs(names, parents, sides, sources, shapes, tops, joint_of)
@@ -333,7 +326,7 @@ def mirror_joints(names: Sequence[str], parents: np.ndarray, found: BodySides) -
         named = name_side(name, joint_of)
         if named is not None:
             partner[joint] = joint_of[named[1]]
-    children = _children(parents)
+    children = children_of(parents)
     shapes = _shapes(children)
     stack = [(pair.left, pair.right) for pair in found.pairs]
     while stack:

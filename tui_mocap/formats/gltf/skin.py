@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...skeleton import Skeleton
+from ...skeleton import Skeleton, children_of
 
 
 def unique_names(names: list[str], taken: set[str] | None = None) -> list[str]:
@@ -56,11 +56,7 @@ class Rig:
 
     def children(self) -> list[list[int]]:
         """Each node's child nodes, in node order."""
-        found: list[list[int]] = [[] for _ in self.names]
-        for child, parent in enumerate(self.parents.tolist()):
-            if parent >= 0:
-                found[parent].append(child)
-        return found
+        return children_of(self.parents)
 
 
 def rest_world_positions(parents: np.ndarray, translations: np.ndarray) -> np.ndarray:
