@@ -155,7 +155,8 @@ def print_count(size: str, count: ClickCount) -> None:
     ratio = count.saved / count.carried if count.carried else float("inf")
     print(f"{size:>7} {count.marked:>6} {count.needed:>6} {count.saved:>6} {count.saved / count.needed:>6.2f} "
           f"{count.carried:>7} {count.carried / count.needed:>6.2f} {ratio:>6.2f} "
-          f"{count.wrong_first[3]:>15} / {count.wrong_random[3]:<8.1f} {count.wrong_first[5]:>8} / {count.wrong_random[5]:<6.1f} "
+          f"{count.wrong_first[3]:>15} / {count.wrong_random[3]:<8.1f} "
+          f"{count.wrong_first[5]:>8} / {count.wrong_random[5]:<6.1f} "
           f"{count.seconds:>15.1f}", flush=True)
 
 

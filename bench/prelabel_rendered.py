@@ -4,7 +4,7 @@ textured background, seen by a moving pinhole camera (level, or from above), wit
 own limbs hiding each other. The labels are the projected joints of a few named points per
 capture, left/right pairs among them.
 
-    nice python bench/prelabel_rendered.py [--corpus ../shared/corpus] [--quick]
+    nice python bench/prelabel_rendered.py [--corpus ../shared/corpus] [--quick] [--baseline-24] [--causes]
 
 For every capture, camera and size it learns from 11 and from 24 frames and predicts the same
 44 held-out frames (the issue's unseen set learns from 11 and predicts 44), and prints the
@@ -12,7 +12,9 @@ median error, PCK at 5 and 10 px per part, left/right swaps counted apart, train
 prediction rate, beside the patch-correlation baseline of bench_prelabel.py in the same run;
 once with the left and right limbs in slightly different shades and once in the same shade.
 The baseline runs from 11 frames (from 24 too with ``--baseline-24``, ~20 more minutes).
-``--quick`` predicts every 4th held-out frame and renders one size per capture but the first.
+``--quick`` predicts every 4th held-out frame and renders one size per capture but the first;
+``--causes`` tells what makes the sets hard: the level sets again with the camera still and
+over an even field.
 """
 
 from __future__ import annotations
@@ -244,8 +246,8 @@ def capsule_outline(a: np.ndarray, b: np.ndarray, radius_a: float, radius_b: flo
 
 
 def render_capture(capture: Capture, camera: Camera, frames: np.ndarray, corpus: Path, sides_differ: bool,
-                   seed: int = 0) -> RenderedSet:
-    """The capture's ``frames`` drawn and labelled."""
+                   seed: int = 0, plain_field: bool = False) -> RenderedSet:
+    """The capture's ``frames`` drawn and labelled (``plain_field``: over an even grey)."""
     options = {"skeleton": str(corpus / capture.skeleton)} if capture.skeleton else {}
     motion = load(corpus / capture.path, **options)
     names = motion.skeleton.point_names
@@ -258,7 +260,7 @@ def render_capture(capture: Capture, camera: Camera, frames: np.ndarray, corpus:
     radii = bone_radii(motion, names, size_units)
     width, height = camera.size
     focal = (width / 2) / np.tan(np.radians(FIELD_OF_VIEW) / 2)
-    field = textured_background(camera.size, seed)
+    field = np.full((height, 2 * width, 3), 120, np.float32) if plain_field else textured_background(camera.size, seed)
     fur = np.random.default_rng(seed + 1).normal(0.0, 7.0, (height, width, 1)).astype(np.float32)
     body = np.array(capture.body, np.float64)
     colours = [shade_of(name, names, body, sides_differ) for name in names]
@@ -418,9 +420,13 @@ def main() -> int:
     parser.add_argument("--corpus", default=str(Path(__file__).resolve().parents[2] / "shared" / "corpus"))
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--baseline-24", action="store_true", help="the baseline from 24 frames too (twice its time)")
+    parser.add_argument("--causes", action="store_true",
+                        help="the level sets from 11 frames, again with the camera still and over an even field")
     args = parser.parse_args()
     corpus = Path(args.corpus)
     methods = learners()
+    if args.causes:
+        return causes(corpus, methods[0])
     learn24, learn11, held = split()
     if args.quick:
         held = held[::4]
@@ -445,8 +451,8 @@ def main() -> int:
                         print(row(label, len(learn), name, result, rendered.names), flush=True)
                         totals.setdefault((len(learn), name), []).append(result[0])
                     if results[-1][0] == "NCC":
-                        print(f"{'':<27} {'':>3} {'ratio':>8} {results[0][1][0]['median'] / results[-1][1][0]['median']:>7.2f}"
-                              f"  ({methods[0][0]} / NCC median error)")
+                        ratio = results[0][1][0]["median"] / results[-1][1][0]["median"]
+                        print(f"{'':<27} {'':>3} {'ratio':>8} {ratio:>7.2f}  ({methods[0][0]} / NCC median error)")
     print("\nover every set (median of the sets' medians, mean PCK; swaps summed):")
     for (learnt, name), scores in sorted(totals.items()):
         swaps, pairs = sum(s["swaps"] for s in scores), sum(s["pair_frames"] for s in scores)
@@ -454,6 +460,25 @@ def main() -> int:
               f"PCK@5 {np.mean([s['pck5'] for s in scores]):.2f}, PCK@10 {np.mean([s['pck10'] for s in scores]):.2f}, "
               f"swaps {swaps}/{pairs}  (target from 11: median <= 5 px, PCK@10 >= 0.85)")
     print(f"peak memory {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
+    return 0
+
+
+def causes(corpus: Path, learner: Learner) -> int:
+    """What makes the sets hard: each capture's level set from 11 frames (every 4th held-out
+    frame predicted), as rendered, with the camera still (no turn round the subject; it
+    still follows the root), over an even grey field, and both."""
+    _, learn11, held = split()
+    still = Camera("still", CAMERAS[0].elevation, 0.0, CAMERAS[0].size)
+    print(f"{learner[0]}, learnt from 11, {len(held[::4])} predicted: median px / PCK@10")
+    print(f"{'capture':<10} {'as rendered':>12} {'camera still':>12} {'even field':>12} {'both':>12}")
+    for number, capture in enumerate(CAPTURES):
+        cells = []
+        for camera, plain in ((CAMERAS[0], False), (still, False), (CAMERAS[0], True), (still, True)):
+            rendered = render_capture(capture, camera, spread_frames(_frame_count(capture, corpus), FRAMES_RENDERED),
+                                      corpus, True, seed=number, plain_field=plain)
+            result = measure(rendered, learner, learn11, held[::4])[0]
+            cells.append(f"{result['median']:.1f}/{result['pck10']:.2f}")
+        print(f"{capture.label:<10} " + " ".join(f"{cell:>12}" for cell in cells), flush=True)
     return 0
 
 
