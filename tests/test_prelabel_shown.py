@@ -8,10 +8,15 @@ import asyncio
 from pathlib import Path
 
 import numpy as np
+import pytest
 from test_prelabel import placed_session
 from test_suggested_points import SIZE, inspector_text
 
-from tui_mocap.learning.project_prelabel import predicted_points
+from tui_mocap.annotation.history import apply_edit
+from tui_mocap.annotation.markup import empty_markup
+from tui_mocap.annotation.skeleton_definition import JointSpec, SkeletonDefinition
+from tui_mocap.learning import project_prelabel
+from tui_mocap.learning.project_prelabel import PREDICTED_KEY, PrelabelResult, fill_predicted, predicted_points
 from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.markup_editor.tracking_plan import TrackingResult
 from tui_mocap.ui.markup import MarkupApp
@@ -77,3 +82,16 @@ async def _test_inspector(tmp_path: Path) -> None:
         assert not reopened.markup.present[[1, 2, 4]].any() and not predicted_points(reopened.markup).any()
     finally:
         reopened.project.close()
+
+
+def test_the_record_of_predicted_points_stays_bounded(monkeypatch: pytest.MonkeyPatch) -> None:
+    markup = empty_markup(SkeletonDefinition((JointSpec("a"), JointSpec("b", "a"))), 5)
+    first = PrelabelResult(np.array([0, 1]), np.full((2, 2, 2), 3.0), np.full((2, 2), 0.9), [], None)
+    apply_edit(markup, fill_predicted(markup, first))
+    monkeypatch.setattr(project_prelabel, "RECORDED_POINTS", 6)
+    second = PrelabelResult(np.array([2, 3]), np.full((2, 2, 2), 4.0), np.full((2, 2), 0.9), [], None)
+    apply_edit(markup, fill_predicted(markup, second))
+    # This run's 4 points first, then the earlier rows while they fit: row 1 is left out.
+    assert markup.extra[PREDICTED_KEY]["rows"] == [0, 2, 3]
+    assert predicted_points(markup).tolist() == [[True, True], [False, False], [True, True], [True, True], [False, False]]
+    assert markup.suggested[1].all()  # still a suggestion, read as the tracker's

@@ -22,7 +22,8 @@ REVIEW_BELOW = 0.5  # predicted points less sure than this are flagged on the ti
 # as predicted while it is a suggestion still where the learner put it: an undo, a move or a
 # later track leaves the record stale but never wrong.
 PREDICTED_KEY = "prelabel_predicted"
-SAME_POINT_PX = 1e-3
+SAME_POINT_PX = 1e-3  # the record keeps 3 decimals
+RECORDED_POINTS = 60_000  # ~1.3 MB of JSON, a third of what a project reads; rows beyond read as tracked
 
 
 @dataclass(frozen=True)
@@ -157,9 +158,14 @@ def predicted_record(markup: Markup, result: PrelabelResult, filled: np.ndarray)
     """
     points = np.where(predicted_points(markup)[..., None], markup.points, np.nan)
     points[result.frames] = np.where(filled[result.frames][..., None], result.points, points[result.frames])
-    rows = np.flatnonzero(np.isfinite(points).all(axis=-1).any(axis=1))
+    held = np.isfinite(points).all(axis=-1)
+    this_run = np.zeros(len(points), bool)
+    this_run[result.frames] = True
+    # This run's rows first, then the earlier ones still standing, as many as the record holds.
+    rows = np.concatenate([np.flatnonzero(held.any(axis=1) & this_run), np.flatnonzero(held.any(axis=1) & ~this_run)])
+    rows = np.sort(rows[np.cumsum(held[rows].sum(axis=1)) <= RECORDED_POINTS])
     return {"rows": rows.tolist(),
-            "points": [[[float(x), float(y)] if np.isfinite(x) and np.isfinite(y) else None for x, y in row]
+            "points": [[[round(x, 3), round(y, 3)] if np.isfinite(x) and np.isfinite(y) else None for x, y in row]
                        for row in points[rows].tolist()]}
 
 
