@@ -7,14 +7,19 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
-import cv2
 import numpy as np
 
-from .exemplars import ExemplarSet, build_exemplars, score_maps
+from .body_frame import apply_affine, body_poses, inverse_affine
+from .exemplars import ExemplarSet, body_crop, body_offsets, build_exemplars, from_scaled, part_scores, scaled
+from .features import grey
+from .locate import BodyTemplates, body_hypotheses, build_body_templates
+from .peaks import peak_candidates, subpixel
 from .spatial import SpatialModel, best_configuration, learn_spatial, mirror_partners, sides_corrected, spanning_tree
 
 MIN_FRAMES = 2  # fewer labelled frames than this give a learner nothing to generalise from
-CANDIDATES = 128  # local maxima per part handed to the tree
+CANDIDATES = 32  # local maxima per part (in its window of the body's frame) handed to the tree
+FINE_HEADINGS = np.radians(np.arange(-30.0, 31.0, 5.0))  # the body's heading about the coarse pass's
+BODY_MARGIN = 0.15  # of the pose's size: the whole-body template's reach past the outermost labels
 UNARY_WEIGHT = 20.0  # a part's correlation of 1 against a bone off by ~6 spreads
 
 Progress = Callable[[float, str], None]  # fraction done, what is being done; raises to cancel
@@ -28,6 +33,7 @@ class LearningError(ValueError):
 class PartModel:
     names: list[str]
     exemplars: ExemplarSet
+    body: BodyTemplates
     spatial: SpatialModel
     size: float  # the labelled pose's size in px
     frame_shape: tuple[int, int]  # (height, width) of the frames learnt from
@@ -88,67 +94,65 @@ def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.
     partners = mirror_partners(names)
     spatial = learn_spatial(points, np.asarray(parents), partners)
     size = max(pose_size(points), 8.0)
-    progress(0.3, "turning the labelled frames")
-    exemplars = build_exemplars(list(images), points, partners, size)
+    centres, angles, known = body_poses(points, spatial.heading)
+    if not known.any():
+        first, second = (names[p] for p in spatial.heading)
+        raise LearningError(f"{first} and {second} are never labelled on one frame; label both on at least one "
+                            "frame, they say which way the body faces")
+    learnt = len(images)
+    # A frame without both heading parts cannot be turned into the body's frame: it teaches the
+    # skeleton only.
+    images = [image for image, keep in zip(images, known) if keep]
+    points, centres, angles = points[known], centres[known], angles[known]
+    progress(0.3, "learning the whole body")
+    offsets = body_offsets(points, centres, angles)
+    reach = np.nanmax(np.abs(offsets), axis=(0, 1)) + BODY_MARGIN * size
+    body = build_body_templates(images, centres, angles, reach, size)
+    progress(0.6, "turning the labelled frames")
+    exemplars = build_exemplars(images, points, partners, size, centres, angles)
     progress(1.0, "learnt")
-    return PartModel(names, exemplars, spatial, size, images[0].shape[:2], len(images), time.perf_counter() - started)
+    return PartModel(names, exemplars, body, spatial, size, images[0].shape[:2], learnt, time.perf_counter() - started)
 
 
-def peak_candidates(response: np.ndarray, count: int = CANDIDATES) -> tuple[np.ndarray, np.ndarray]:
-    """The ``count`` highest local maxima of a response map: ``(k, 2)`` integer x, y and values.
-
-    >>> r = np.zeros((5, 5), np.float32); r[1, 3] = 2; r[4, 0] = 1
-    >>> xy, v = peak_candidates(r, 2); xy.tolist(), v.tolist()
-    ([[3, 1], [0, 4]], [2.0, 1.0])
-    """
-    dilated = cv2.dilate(response, np.ones((3, 3), np.uint8))
-    ys, xs = np.nonzero(response >= dilated)
-    values = response[ys, xs]
-    top = np.argsort(-values, kind="stable")[:count]
-    return np.stack([xs[top], ys[top]], axis=1), values[top]
+@dataclass(frozen=True)
+class Placement:
+    """The parts found about one place and heading of the body."""
+    cost: float
+    points: np.ndarray  # (parts, 2) frame pixels
+    strength: np.ndarray  # (parts,) each chosen point's correlation
 
 
-def subpixel(response: np.ndarray, x: int, y: int) -> tuple[float, float]:
-    """The peak near integer (x, y) refined by a parabola through each axis's neighbours.
-
-    >>> r = np.array([[0, 0, 0], [1, 3, 2], [0, 0, 0]], np.float32)
-    >>> subpixel(r, 1, 1)
-    (1.1666666666666667, 1.0)
-    """
-    height, width = response.shape
-    fx, fy = float(x), float(y)
-    if 0 < x < width - 1:
-        left, mid, right = (float(v) for v in response[y, x - 1:x + 2])
-        bend = left - 2 * mid + right
-        if bend < 0:
-            fx += float(np.clip(0.5 * (left - right) / bend, -0.5, 0.5))
-    if 0 < y < height - 1:
-        up, mid, down = (float(v) for v in response[y - 1:y + 2, x])
-        bend = up - 2 * mid + down
-        if bend < 0:
-            fy += float(np.clip(0.5 * (up - down) / bend, -0.5, 0.5))
-    return fx, fy
+def place_parts(model: PartModel, fine: np.ndarray, centre: np.ndarray, angle: float) -> Placement:
+    """The parts about a body at ``centre`` facing ``angle``: each part's best matches in its
+    window of the body's frame, of which the tree keeps the configuration whose bones fit."""
+    exemplars = model.exemplars
+    crop, matrix = body_crop(exemplars, fine, centre, angle)
+    spatial = _scaled_spatial(model.spatial, exemplars.scale)
+    maps = [part_scores(exemplars, crop, part) for part in range(len(model.names))]
+    found = [peak_candidates(part_map, CANDIDATES) for part_map in maps]
+    corners = exemplars.windows[:, :2]
+    candidates = [(xy + corner).astype(np.float64) for (xy, _), corner in zip(found, corners)]
+    picked, cost = best_configuration(spatial, candidates, [-UNARY_WEIGHT * values for _, values in found],
+                                      FINE_HEADINGS)
+    chosen = np.array([subpixel(part_map, xy[k:k + 1])[0] for part_map, (xy, _), k in zip(maps, found, picked)])
+    strength = np.array([values[k] for (_, values), k in zip(found, picked)])
+    in_fine = apply_affine(inverse_affine(matrix), chosen + corners)
+    return Placement(cost, from_scaled(in_fine, exemplars.scale), strength)
 
 
 def predict(model: PartModel, image: np.ndarray) -> Prediction:
-    """Every part's point on one frame and how sure the model is of it: each part's best
-    matches, of which the skeleton tree keeps the configuration whose bones fit."""
+    """Every part's point on one frame and how sure the model is of it: the body found at a
+    coarse scale (a few places and headings), then at each the parts in the body's own frame;
+    the place whose parts and bones fit best wins."""
     if image.shape[:2] != model.frame_shape:
         h, w = model.frame_shape
         raise LearningError(f"a {image.shape[1]}x{image.shape[0]} frame; the model learnt from {w}x{h} frames")
-    _, maps = score_maps(model.exemplars, image)
-    spatial = _scaled_spatial(model.spatial, model.exemplars.scale)
-    candidates, unary, values = [], [], []
-    for part_map in maps:
-        xy, value = peak_candidates(part_map, CANDIDATES)
-        candidates.append(xy.astype(np.float64))
-        values.append(value)
-        unary.append(-UNARY_WEIGHT * value)
-    picked, _ = best_configuration(spatial, candidates, unary)
-    points = np.array([subpixel(maps[p], int(candidates[p][k, 0]), int(candidates[p][k, 1])) for p, k in enumerate(picked)])
-    strength = np.array([values[p][k] for p, k in enumerate(picked)])
-    points = sides_corrected(model.spatial, (points + 0.5) / model.exemplars.scale - 0.5)
-    return Prediction(points, _confidence(model.spatial, points, strength))
+    fine = scaled(grey(image), model.exemplars.scale)
+    placements = [place_parts(model, fine, np.array([x, y]), float(angle))
+                  for x, y, angle, _ in body_hypotheses(model.body, image)]
+    best = min(placements, key=lambda placement: placement.cost)
+    points = sides_corrected(model.spatial, best.points)
+    return Prediction(points, _confidence(model.spatial, points, best.strength))
 
 
 def _scaled_spatial(spatial: SpatialModel, scale: float) -> SpatialModel:

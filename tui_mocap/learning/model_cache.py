@@ -14,11 +14,12 @@ import numpy as np
 
 from ..atomic import atomic_write_bytes
 from .exemplars import ExemplarSet
+from .locate import BodyTemplates
 from .model import PartModel
 from .spatial import SpatialModel
 
 CACHE_NAME = "prelabel_model.npz"
-FORMAT = "tui-mocap prelabel model 1"  # bumped when the learner's model changes, so old ones read as absent
+FORMAT = "tui-mocap prelabel model 2"  # bumped when the learner's model changes, so old ones read as absent
 
 
 def training_signature(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray],
@@ -45,7 +46,9 @@ def model_arrays(model: PartModel) -> dict[str, np.ndarray]:
     arrays = {
         "names": np.array(model.names), "size": np.array(model.size), "frame_shape": np.array(model.frame_shape),
         "frames_learnt": np.array(model.frames_learnt), "seconds": np.array(model.seconds),
-        "scale": np.array(exemplars.scale), "halves": np.array(exemplars.halves),
+        "scale": np.array(exemplars.scale), "halves": np.array(exemplars.halves), "crop": np.array(exemplars.crop),
+        "origin": exemplars.origin, "windows": exemplars.windows,
+        "body_templates": model.body.templates, "body_scale": np.array(model.body.scale),
         "parents": spatial.parents, "length": spatial.length, "spread": spatial.spread, "partners": spatial.partners,
         "axis": np.array(spatial.axis if spatial.axis is not None else (-1, -1)), "side_sign": spatial.side_sign,
         "heading": np.array(spatial.heading), "offset_mean": spatial.offset_mean,
@@ -53,22 +56,26 @@ def model_arrays(model: PartModel) -> dict[str, np.ndarray]:
     }
     for s, sized in enumerate(exemplars.patches):
         for p, patches in enumerate(sized):
-            arrays[f"patches_{s}_{p}"] = np.stack(patches) if patches else np.zeros((0, 1, 1), np.float32)
+            arrays[f"patches_{s}_{p}"] = patches
     return arrays
 
 
 def model_from_arrays(arrays: dict[str, np.ndarray]) -> PartModel:
     names = [str(name) for name in arrays["names"]]
     halves = [int(h) for h in arrays["halves"]]
-    patches = [[list(arrays[f"patches_{s}_{p}"]) for p in range(len(names))] for s in range(len(halves))]
+    patches = [[arrays[f"patches_{s}_{p}"] for p in range(len(names))] for s in range(len(halves))]
     axis = tuple(int(a) for a in arrays["axis"])
     heading = tuple(int(h) for h in arrays["heading"])
     spatial = SpatialModel(arrays["parents"], arrays["length"], arrays["spread"], arrays["partners"],
                            None if axis == (-1, -1) else (axis[0], axis[1]), arrays["side_sign"],
                            (heading[0], heading[1]), arrays["offset_mean"], arrays["offset_precision"])
     height, width = (int(v) for v in arrays["frame_shape"])
-    return PartModel(names, ExemplarSet(patches, float(arrays["scale"]), halves), spatial, float(arrays["size"]),
-                     (height, width), int(arrays["frames_learnt"]), float(arrays["seconds"]))
+    crop_height, crop_width = (int(v) for v in arrays["crop"])
+    exemplars = ExemplarSet(patches, float(arrays["scale"]), halves, (crop_height, crop_width), arrays["origin"],
+                            arrays["windows"])
+    body = BodyTemplates(arrays["body_templates"], float(arrays["body_scale"]))
+    return PartModel(names, exemplars, body, spatial, float(arrays["size"]), (height, width),
+                     int(arrays["frames_learnt"]), float(arrays["seconds"]))
 
 
 def write_model(folder: Path, signature: str, model: PartModel) -> None:

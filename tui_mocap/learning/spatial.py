@@ -177,20 +177,23 @@ def _cross_side(points: np.ndarray, axis: tuple[int, int], part: int) -> np.ndar
     return direction[..., 0] * offset[..., 1] - direction[..., 1] * offset[..., 0]
 
 
-def best_configuration(model: SpatialModel, candidates: list[np.ndarray], unary: list[np.ndarray]
-                       ) -> tuple[np.ndarray, float]:
+def best_configuration(model: SpatialModel, candidates: list[np.ndarray], unary: list[np.ndarray],
+                       headings: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """The index of the chosen candidate of each part minimising the sum of the unary costs
     and the bone terms (each part's offset from its parent, in the body's frame), exactly:
-    dynamic programming from the leaves to the root, for each heading of the body in turn.
-    ``candidates[p]`` is ``(k, 2)``, ``unary[p]`` ``(k,)``.
+    dynamic programming from the leaves to the root, for each heading of the body in turn
+    (``headings`` in radians; every 10 degrees when None). ``candidates[p]`` is ``(k, 2)``,
+    ``unary[p]`` ``(k,)``.
 
     >>> m = learn_spatial(np.array([[[0.0, 0.0], [10.0, 0.0]]]), np.array([-1, 0]), np.arange(2))
     >>> best_configuration(m, [np.array([[0.0, 0.0]]), np.array([[3.0, 0.0], [0.0, 10.0]])], [np.zeros(1), np.array([0.0, 1.0])])[0].tolist()
     [0, 1]
     """
-    turns = rotation(-np.arange(HEADING_STEPS) * 2 * np.pi / HEADING_STEPS)  # (headings, 2, 2)
+    if headings is None:
+        headings = np.arange(HEADING_STEPS) * 2 * np.pi / HEADING_STEPS
+    turns = rotation(-np.asarray(headings, float))  # (headings, 2, 2)
     order = model.order()
-    message = [np.zeros((HEADING_STEPS, len(c))) for c in candidates]
+    message = [np.zeros((len(turns), len(c))) for c in candidates]
     choice: list[np.ndarray | None] = [None] * len(candidates)
     for part in reversed(order):
         parent = model.parents[part]
