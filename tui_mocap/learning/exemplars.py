@@ -16,7 +16,7 @@ from .body_frame import body_affine, mirrored_parts, turn, warp
 from .features import grey
 
 FINE_POSE_PX = 96.0  # frames are matched scaled so that the labelled pose spans about this
-PATCH_RATIOS = (0.2,)  # patch sides over the pose's size (adding 0.4 gained nothing at twice the time)
+PATCH_RATIO = 0.2  # a patch's side over the pose's size, unless the labels choose one per part
 SEARCH_MARGIN = 0.2  # of the pose's size: how far past where the labels put a part it is looked for
 TURNS = (-12.0, 0.0, 12.0)  # degrees: each patch is also cut with the body turned this much
 
@@ -63,12 +63,51 @@ def odd(value: float) -> int:
 
 @dataclass
 class ExemplarSet:
-    patches: list[list[np.ndarray]]  # per patch size, per part (k, side, side) float32 patches in the body's frame
+    patches: list[np.ndarray]  # per part, (k, side, side) float32 patches in the body's frame, fine scale
     scale: float  # the fine scale over the frame's
-    halves: list[int]  # half a patch's side, per patch size
+    halves: np.ndarray  # (parts,) half a patch's side, per part
     crop: tuple[int, int]  # (height, width) of the body's frame at the fine scale
     origin: np.ndarray  # (2,) where the body's centre lies in that crop
     windows: np.ndarray  # (parts, 4) x0, y0, x1, y1: the crop pixels a part's centre is looked for in
+
+
+@dataclass(frozen=True)
+class BodyFrames:
+    """The labelled frames at the fine scale with their bodies' poses, ready for cutting patches."""
+    fines: list[np.ndarray]  # grey frames at the fine scale
+    centres: np.ndarray  # (frames, 2) body centres in fine pixels
+    angles: np.ndarray  # (frames,)
+    offsets: np.ndarray  # (frames, parts, 2) labels from the centre in the body's frame, fine pixels
+    mirrored: np.ndarray  # the same for the mirror images
+    scale: float
+
+
+def body_frames(images: list[np.ndarray], points: np.ndarray, partners: np.ndarray, size: float,
+                centres: np.ndarray, angles: np.ndarray) -> BodyFrames:
+    scale = min(1.0, FINE_POSE_PX / size)
+    offsets = body_offsets(points, centres, angles) * scale
+    return BodyFrames([scaled(grey(image), scale) for image in images], to_scaled(centres, scale), angles, offsets,
+                      mirrored_parts(offsets, partners), scale)
+
+
+def cut_patches(frames: BodyFrames, part: int, half: int, turns: tuple[float, ...] = TURNS
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """``part``'s patches of side ``2 * half + 1`` from every frame where it is labelled, and
+    from the mirror images, in the body's frame turned by each of ``turns`` (degrees); and
+    the frame each came from."""
+    side = (2 * half + 1, 2 * half + 1)
+    patches, sources = [], []
+    for frame, (fine, at, angle) in enumerate(zip(frames.fines, frames.centres, frames.angles)):
+        for flipped, offset in ((False, frames.offsets[frame, part]), (True, frames.mirrored[frame, part])):
+            if not np.isfinite(offset).all():
+                continue
+            for degrees in turns:
+                heading = np.radians(degrees)
+                placed = np.array([half, half], float) - turn(heading) @ offset
+                patches.append(warp(fine, body_affine(at, float(angle), 1.0, placed, flipped, heading), side))
+                sources.append(frame)
+    stacked = np.stack(patches).astype(np.float32) if patches else np.zeros((0,) + side, np.float32)
+    return stacked, np.array(sources, np.int64)
 
 
 def body_offsets(points: np.ndarray, centres: np.ndarray, angles: np.ndarray) -> np.ndarray:
@@ -100,33 +139,25 @@ def search_windows(offsets: np.ndarray, scale: float, margin: float, half: int) 
     return windows, (int(far[1]), int(far[0])), origin.astype(float)
 
 
-def build_exemplars(images: list[np.ndarray], points: np.ndarray, partners: np.ndarray, size: float,
-                    centres: np.ndarray, angles: np.ndarray) -> ExemplarSet:
+def part_windows(frames: BodyFrames, size: float, room: int) -> tuple[np.ndarray, tuple[int, int], np.ndarray]:
+    """:func:`search_windows` for the labels of ``frames`` and their mirror images, with
+    ``room`` fine pixels for half a patch about each window."""
+    return search_windows(np.concatenate([frames.offsets, frames.mirrored]), 1.0,
+                          SEARCH_MARGIN * size * frames.scale, room)
+
+
+def default_halves(frames: BodyFrames, size: float) -> np.ndarray:
+    return np.full(frames.offsets.shape[1], odd(PATCH_RATIO * size * frames.scale) // 2)
+
+
+def build_exemplars(frames: BodyFrames, halves: np.ndarray,
+                    layout: tuple[np.ndarray, tuple[int, int], np.ndarray]) -> ExemplarSet:
     """Every labelled point's patch in its body's frame (turned by each of :data:`TURNS`), and
-    its mirror image's, in which a left part's patch is its right partner's reflected."""
-    scale = min(1.0, FINE_POSE_PX / size)
-    halves = [odd(ratio * size * scale) // 2 for ratio in PATCH_RATIOS]
-    offsets = body_offsets(points, centres, angles)
-    mirrored = mirrored_parts(offsets, partners)
-    windows, crop, origin = search_windows(np.concatenate([offsets, mirrored]), scale, SEARCH_MARGIN * size,
-                                           max(halves))
-    patches: list[list[list[np.ndarray]]] = [[[] for _ in range(points.shape[1])] for _ in halves]
-    for image, centre, angle, plain, mirror in zip(images, centres, angles, offsets, mirrored):
-        fine = scaled(grey(image), scale)
-        at = to_scaled(centre, scale)
-        for flipped, labels in ((False, plain), (True, mirror)):
-            for degrees in TURNS:
-                heading = np.radians(degrees)
-                for part, offset in enumerate(labels):
-                    if not np.isfinite(offset).all():
-                        continue
-                    for half, sized in zip(halves, patches):
-                        placed = np.array([half, half], float) - turn(heading) @ (offset * scale)
-                        matrix = body_affine(at, float(angle), 1.0, placed, flipped, heading)
-                        sized[part].append(warp(fine, matrix, (2 * half + 1, 2 * half + 1)))
-    stacked = [[np.stack(found).astype(np.float32) if found else np.zeros((0, 2 * half + 1, 2 * half + 1), np.float32)
-                for found in sized] for half, sized in zip(halves, patches)]
-    return ExemplarSet(stacked, scale, halves, crop, origin, windows)
+    its mirror image's, in which a left part's patch is its right partner's reflected; each
+    part's patches ``2 * halves[part] + 1`` px; ``layout`` is :func:`part_windows`' answer."""
+    windows, crop, origin = layout
+    patches = [cut_patches(frames, part, int(half))[0] for part, half in enumerate(halves)]
+    return ExemplarSet(patches, frames.scale, np.asarray(halves, np.int64), crop, origin, windows)
 
 
 def body_crop(exemplars: ExemplarSet, fine: np.ndarray, centre: np.ndarray, angle: float) -> tuple[np.ndarray, np.ndarray]:
@@ -136,16 +167,23 @@ def body_crop(exemplars: ExemplarSet, fine: np.ndarray, centre: np.ndarray, angl
     return warp(fine, matrix, exemplars.crop), matrix
 
 
+def window_scores(crop: np.ndarray, window: np.ndarray, half: int, patches: np.ndarray) -> np.ndarray:
+    """The best normalised correlation of any of ``patches`` centred on each pixel of
+    ``window`` (x0, y0, x1, y1) of ``crop`` (rows and columns from the window's corner).
+
+    >>> crop = np.zeros((9, 9), np.float32); crop[4, 4] = 1
+    >>> scores = window_scores(crop, np.array([2, 2, 7, 7]), 1, crop[None, 3:6, 3:6].copy())
+    >>> [int(v) for v in np.unravel_index(int(np.argmax(scores)), scores.shape)]
+    [2, 2]
+    """
+    x0, y0, x1, y1 = (int(v) for v in window)
+    region = np.ascontiguousarray(crop[y0 - half:y1 + half, x0 - half:x1 + half])
+    best = np.full((y1 - y0, x1 - x0), -1.0, np.float32)
+    for patch in patches:
+        np.maximum(best, cv2.matchTemplate(region, patch, cv2.TM_CCOEFF_NORMED), out=best)
+    return np.nan_to_num(best, nan=-1.0)
+
+
 def part_scores(exemplars: ExemplarSet, crop: np.ndarray, part: int) -> np.ndarray:
-    """The best normalised correlation of any of ``part``'s patches centred on each pixel of
-    its search window (rows and columns from the window's corner), averaged over the patch
-    sizes."""
-    x0, y0, x1, y1 = (int(v) for v in exemplars.windows[part])
-    total = np.zeros((y1 - y0, x1 - x0), np.float32)
-    for half, sized in zip(exemplars.halves, exemplars.patches):
-        region = np.ascontiguousarray(crop[y0 - half:y1 + half, x0 - half:x1 + half])
-        best = np.full((y1 - y0, x1 - x0), -1.0, np.float32)
-        for patch in sized[part]:
-            np.maximum(best, cv2.matchTemplate(region, patch, cv2.TM_CCOEFF_NORMED), out=best)
-        total += np.nan_to_num(best, nan=-1.0)
-    return total / len(exemplars.halves)
+    """``part``'s score map over its search window of the body's frame."""
+    return window_scores(crop, exemplars.windows[part], int(exemplars.halves[part]), exemplars.patches[part])

@@ -10,17 +10,21 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .body_frame import apply_affine, body_poses, inverse_affine
-from .exemplars import ExemplarSet, body_crop, body_offsets, build_exemplars, from_scaled, part_scores, scaled
+from .exemplars import (ExemplarSet, body_crop, body_frames, body_offsets, build_exemplars, default_halves, from_scaled,
+                        part_scores, part_windows, scaled)
 from .features import grey
 from .locate import BodyTemplates, body_hypotheses, build_body_templates
+from .patch_sizes import chosen_halves, largest_half
 from .peaks import peak_candidates, subpixel
-from .spatial import SpatialModel, best_configuration, learn_spatial, mirror_partners, sides_corrected, spanning_tree
+from .spatial import SpatialModel, solve_tree, learn_spatial, mirror_partners, sides_corrected, spanning_tree
 
 MIN_FRAMES = 2  # fewer labelled frames than this give a learner nothing to generalise from
 CANDIDATES = 32  # local maxima per part (in its window of the body's frame) handed to the tree
 FINE_HEADINGS = np.radians(np.arange(-30.0, 31.0, 5.0))  # the body's heading about the coarse pass's
+MISS_RATIO = 0.1  # of the pose's size: a point this far from the right place is wrong
 BODY_MARGIN = 0.15  # of the pose's size: the whole-body template's reach past the outermost labels
 UNARY_WEIGHT = 20.0  # a part's correlation of 1 against a bone off by ~6 spreads
+EVEN_GAP = 0.05 * UNARY_WEIGHT  # a rival placing whose parts correlate 0.05 worse: an even bet
 
 Progress = Callable[[float, str], None]  # fraction done, what is being done; raises to cancel
 
@@ -108,8 +112,12 @@ def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.
     offsets = body_offsets(points, centres, angles)
     reach = np.nanmax(np.abs(offsets), axis=(0, 1)) + BODY_MARGIN * size
     body = build_body_templates(images, centres, angles, reach, size)
-    progress(0.6, "turning the labelled frames")
-    exemplars = build_exemplars(images, points, partners, size, centres, angles)
+    progress(0.4, "turning the labelled frames")
+    frames = body_frames(images, points, partners, size, centres, angles)
+    layout = part_windows(frames, size, largest_half(size, frames.scale))
+    progress(0.5, "choosing each part's patch size")
+    halves = chosen_halves(frames, *layout, size)
+    exemplars = build_exemplars(frames, default_halves(frames, size) if halves is None else halves, layout)
     progress(1.0, "learnt")
     return PartModel(names, exemplars, body, spatial, size, images[0].shape[:2], learnt, time.perf_counter() - started)
 
@@ -120,6 +128,7 @@ class Placement:
     cost: float
     points: np.ndarray  # (parts, 2) frame pixels
     strength: np.ndarray  # (parts,) each chosen point's correlation
+    rival: np.ndarray  # (parts,) the least cost of a configuration with the part a miss away (inf: none)
 
 
 def place_parts(model: PartModel, fine: np.ndarray, centre: np.ndarray, angle: float) -> Placement:
@@ -132,12 +141,25 @@ def place_parts(model: PartModel, fine: np.ndarray, centre: np.ndarray, angle: f
     found = [peak_candidates(part_map, CANDIDATES) for part_map in maps]
     corners = exemplars.windows[:, :2]
     candidates = [(xy + corner).astype(np.float64) for (xy, _), corner in zip(found, corners)]
-    picked, cost = best_configuration(spatial, candidates, [-UNARY_WEIGHT * values for _, values in found],
-                                      FINE_HEADINGS)
+    solution = solve_tree(spatial, candidates, [-UNARY_WEIGHT * values for _, values in found], FINE_HEADINGS)
+    picked = solution.picked
     chosen = np.array([subpixel(part_map, xy[k:k + 1])[0] for part_map, (xy, _), k in zip(maps, found, picked)])
     strength = np.array([values[k] for (_, values), k in zip(found, picked)])
+    miss = MISS_RATIO * model.size * exemplars.scale
+    rival = np.array([_rival(xy, marginal, k, miss) for (xy, _), marginal, k in zip(found, solution.marginals, picked)])
     in_fine = apply_affine(inverse_affine(matrix), chosen + corners)
-    return Placement(cost, from_scaled(in_fine, exemplars.scale), strength)
+    return Placement(solution.cost, from_scaled(in_fine, exemplars.scale), strength, rival)
+
+
+def _rival(xy: np.ndarray, marginal: np.ndarray, chosen: int, miss: float) -> float:
+    """The least of a part's min-marginal costs over its candidates at least ``miss`` from
+    the chosen one (inf when there are none).
+
+    >>> _rival(np.array([[0, 0], [1, 0], [9, 0]]), np.array([-9.0, -8.5, -7.0]), 0, 5.0)
+    -7.0
+    """
+    far = np.hypot(*(xy - xy[chosen]).T) >= miss
+    return float(marginal[far].min()) if far.any() else np.inf
 
 
 def predict(model: PartModel, image: np.ndarray) -> Prediction:
@@ -148,26 +170,34 @@ def predict(model: PartModel, image: np.ndarray) -> Prediction:
         h, w = model.frame_shape
         raise LearningError(f"a {image.shape[1]}x{image.shape[0]} frame; the model learnt from {w}x{h} frames")
     fine = scaled(grey(image), model.exemplars.scale)
-    placements = [place_parts(model, fine, np.array([x, y]), float(angle))
-                  for x, y, angle, _ in body_hypotheses(model.body, image)]
-    best = min(placements, key=lambda placement: placement.cost)
+    placements = sorted((place_parts(model, fine, np.array([x, y]), float(angle))
+                         for x, y, angle, _ in body_hypotheses(model.body, image)), key=lambda placement: placement.cost)
+    best = placements[0]
     points = sides_corrected(model.spatial, best.points)
-    return Prediction(points, _confidence(model.spatial, points, best.strength))
+    return Prediction(points, confidence(best, placements[1:], MISS_RATIO * model.size))
+
+
+def confidence(best: Placement, others: Sequence[Placement], miss: float) -> np.ndarray:
+    """(parts,) how much costlier the best configuration that puts each part a miss (``miss``
+    px) away is, within this placement or another, mapped to 0..1 (one half at
+    :data:`EVEN_GAP`).
+
+    >>> best = Placement(-10.0, np.zeros((2, 2)), np.ones(2), np.array([-9.0, np.inf]))
+    >>> other = Placement(-8.0, np.array([[0.0, 0.0], [50.0, 0.0]]), np.ones(2), np.full(2, np.inf))
+    >>> confidence(best, [other], 5.0).round(2).tolist()
+    [0.5, 0.67]
+    """
+    rival = best.rival.copy()
+    for other in others:
+        apart = np.linalg.norm(other.points - best.points, axis=1) >= miss
+        rival[apart] = np.minimum(rival[apart], other.cost)
+    gap = np.maximum(rival - best.cost, 0.0)
+    return np.where(np.isfinite(gap), gap / (gap + EVEN_GAP), 1.0)
 
 
 def _scaled_spatial(spatial: SpatialModel, scale: float) -> SpatialModel:
     return replace(spatial, length=spatial.length * scale, spread=spatial.spread * scale,
                    offset_mean=spatial.offset_mean * scale, offset_precision=spatial.offset_precision / scale ** 2)
-
-
-def _confidence(spatial: SpatialModel, points: np.ndarray, strength: np.ndarray) -> np.ndarray:
-    """Detector strength relative to training, times how well the point's bone fits."""
-    parents = spatial.parents
-    has_parent = parents >= 0
-    fit = np.ones(len(points))
-    distance = np.linalg.norm(points[has_parent] - points[parents[has_parent]], axis=-1)
-    fit[has_parent] = np.exp(-0.5 * ((distance - spatial.length[has_parent]) / spatial.spread[has_parent]) ** 2 / 4.0)
-    return np.clip(strength, 0.0, 1.0) * fit
 
 
 def least_sure(confidences: np.ndarray, count: int) -> np.ndarray:

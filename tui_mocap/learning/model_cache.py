@@ -54,16 +54,14 @@ def model_arrays(model: PartModel) -> dict[str, np.ndarray]:
         "heading": np.array(spatial.heading), "offset_mean": spatial.offset_mean,
         "offset_precision": spatial.offset_precision,
     }
-    for s, sized in enumerate(exemplars.patches):
-        for p, patches in enumerate(sized):
-            arrays[f"patches_{s}_{p}"] = patches
+    for part, patches in enumerate(exemplars.patches):
+        arrays[f"patches_{part}"] = patches
     return arrays
 
 
 def model_from_arrays(arrays: dict[str, np.ndarray]) -> PartModel:
     names = [str(name) for name in arrays["names"]]
-    halves = [int(h) for h in arrays["halves"]]
-    patches = [[arrays[f"patches_{s}_{p}"] for p in range(len(names))] for s in range(len(halves))]
+    patches = [arrays[f"patches_{part}"] for part in range(len(names))]
     axis = tuple(int(a) for a in arrays["axis"])
     heading = tuple(int(h) for h in arrays["heading"])
     spatial = SpatialModel(arrays["parents"], arrays["length"], arrays["spread"], arrays["partners"],
@@ -71,7 +69,7 @@ def model_from_arrays(arrays: dict[str, np.ndarray]) -> PartModel:
                            (heading[0], heading[1]), arrays["offset_mean"], arrays["offset_precision"])
     height, width = (int(v) for v in arrays["frame_shape"])
     crop_height, crop_width = (int(v) for v in arrays["crop"])
-    exemplars = ExemplarSet(patches, float(arrays["scale"]), halves, (crop_height, crop_width), arrays["origin"],
+    exemplars = ExemplarSet(patches, float(arrays["scale"]), arrays["halves"], (crop_height, crop_width), arrays["origin"],
                             arrays["windows"])
     body = BodyTemplates(arrays["body_templates"], float(arrays["body_scale"]))
     return PartModel(names, exemplars, body, spatial, float(arrays["size"]), (height, width),

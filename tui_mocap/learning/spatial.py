@@ -177,41 +177,65 @@ def _cross_side(points: np.ndarray, axis: tuple[int, int], part: int) -> np.ndar
     return direction[..., 0] * offset[..., 1] - direction[..., 1] * offset[..., 0]
 
 
-def best_configuration(model: SpatialModel, candidates: list[np.ndarray], unary: list[np.ndarray],
-                       headings: np.ndarray | None = None) -> tuple[np.ndarray, float]:
-    """The index of the chosen candidate of each part minimising the sum of the unary costs
-    and the bone terms (each part's offset from its parent, in the body's frame), exactly:
-    dynamic programming from the leaves to the root, for each heading of the body in turn
-    (``headings`` in radians; every 10 degrees when None). ``candidates[p]`` is ``(k, 2)``,
+@dataclass(frozen=True)
+class TreeSolution:
+    picked: np.ndarray  # (parts,) the chosen candidate of each part
+    cost: float  # the configuration's total cost
+    marginals: list[np.ndarray]  # per part (k,): the least total cost with the part at each candidate
+
+
+def solve_tree(model: SpatialModel, candidates: list[np.ndarray], unary: list[np.ndarray],
+               headings: np.ndarray | None = None) -> TreeSolution:
+    """The candidate of each part minimising the sum of the unary costs and the bone terms
+    (each part's offset from its parent, in the body's frame), exactly: dynamic programming
+    from the leaves to the root, for each heading of the body in turn (``headings`` in radians;
+    every 10 degrees when None), then back down for each part's min-marginals (how much worse
+    the best configuration with the part elsewhere is). ``candidates[p]`` is ``(k, 2)``,
     ``unary[p]`` ``(k,)``.
 
     >>> m = learn_spatial(np.array([[[0.0, 0.0], [10.0, 0.0]]]), np.array([-1, 0]), np.arange(2))
-    >>> best_configuration(m, [np.array([[0.0, 0.0]]), np.array([[3.0, 0.0], [0.0, 10.0]])], [np.zeros(1), np.array([0.0, 1.0])])[0].tolist()
-    [0, 1]
+    >>> s = solve_tree(m, [np.array([[0.0, 0.0]]), np.array([[3.0, 0.0], [0.0, 10.0]])], [np.zeros(1), np.array([0.0, 1.0])])
+    >>> s.picked.tolist(), bool(s.marginals[1][1] == s.cost < s.marginals[1][0])
+    ([0, 1], True)
     """
     if headings is None:
         headings = np.arange(HEADING_STEPS) * 2 * np.pi / HEADING_STEPS
     turns = rotation(-np.asarray(headings, float))  # (headings, 2, 2)
     order = model.order()
-    message = [np.zeros((len(turns), len(c))) for c in candidates]
-    choice: list[np.ndarray | None] = [None] * len(candidates)
+    upward = [np.zeros((len(turns), len(c))) for c in candidates]  # each part's subtree below it
+    sent: list[np.ndarray] = [np.zeros(0)] * len(candidates)  # what each part told its parent
+    bones: list[np.ndarray] = [np.zeros(0)] * len(candidates)
     for part in reversed(order):
         parent = model.parents[part]
         if parent < 0:
             continue
         offset = candidates[part][None] - candidates[parent][:, None]  # (parent k, child k, 2)
-        bone = _bone_costs(turns, model.offset_mean[part], model.offset_precision[part], offset)
-        total = bone + (unary[part][None] + message[part])[:, None, :]
-        choice[part] = np.argmin(total, axis=2)  # (headings, parent k)
-        message[parent] = message[parent] + total.min(axis=2)
+        bones[part] = _bone_costs(turns, model.offset_mean[part], model.offset_precision[part], offset)
+        sent[part] = (bones[part] + (unary[part][None] + upward[part])[:, None, :]).min(axis=2)  # (headings, parent k)
+        upward[parent] = upward[parent] + sent[part]
     root = order[0]
-    totals = unary[root][None] + message[root]  # (headings, root k)
-    heading, best_root = np.unravel_index(int(np.argmin(totals)), totals.shape)
-    picked = np.zeros(len(candidates), np.int64)
-    picked[root] = best_root
+    downward = [np.zeros_like(u) for u in upward]  # the rest of the tree, outside each part's subtree
     for part in order[1:]:
-        picked[part] = int(choice[part][heading, picked[model.parents[part]]])
-    return picked, float(totals[heading, best_root])
+        parent = model.parents[part]
+        outside = unary[parent][None] + upward[parent] - sent[part] + downward[parent]  # (headings, parent k)
+        downward[part] = (bones[part] + outside[:, :, None]).min(axis=1)
+    through = [unary[p][None] + upward[p] + downward[p] for p in range(len(candidates))]  # (headings, k)
+    heading, best_root = np.unravel_index(int(np.argmin(through[root])), through[root].shape)
+    picked = np.array([int(np.argmin(through[p][heading])) for p in range(len(candidates))])
+    picked[root] = best_root
+    return TreeSolution(picked, float(through[root][heading, best_root]), [t.min(axis=0) for t in through])
+
+
+def best_configuration(model: SpatialModel, candidates: list[np.ndarray], unary: list[np.ndarray],
+                       headings: np.ndarray | None = None) -> tuple[np.ndarray, float]:
+    """:func:`solve_tree`'s chosen candidates and their cost.
+
+    >>> m = learn_spatial(np.array([[[0.0, 0.0], [10.0, 0.0]]]), np.array([-1, 0]), np.arange(2))
+    >>> best_configuration(m, [np.array([[0.0, 0.0]]), np.array([[3.0, 0.0], [0.0, 10.0]])], [np.zeros(1), np.array([0.0, 1.0])])[0].tolist()
+    [0, 1]
+    """
+    solution = solve_tree(model, candidates, unary, headings)
+    return solution.picked, solution.cost
 
 
 def _bone_costs(turns: np.ndarray, mean: np.ndarray, precision: np.ndarray, offset: np.ndarray) -> np.ndarray:
