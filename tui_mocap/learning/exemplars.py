@@ -18,6 +18,7 @@ from .features import grey
 FINE_POSE_PX = 96.0  # frames are matched scaled so that the labelled pose spans about this
 PATCH_RATIO = 0.2  # a patch's side over the pose's size, unless the labels choose one per part
 SEARCH_MARGIN = 0.2  # of the pose's size: how far past where the labels put a part it is looked for
+CONFUSER_WEIGHT = 1.0  # how much a confuser's better correlation takes off a part's score
 TURNS = (-12.0, 0.0, 12.0)  # degrees: each patch is also cut with the body turned this much
 
 
@@ -69,6 +70,7 @@ class ExemplarSet:
     crop: tuple[int, int]  # (height, width) of the body's frame at the fine scale
     origin: np.ndarray  # (2,) where the body's centre lies in that crop
     windows: np.ndarray  # (parts, 4) x0, y0, x1, y1: the crop pixels a part's centre is looked for in
+    confusers: list[np.ndarray] | None = None  # per part, (k, side, side) patches like it where it was not
 
 
 @dataclass(frozen=True)
@@ -185,5 +187,12 @@ def window_scores(crop: np.ndarray, window: np.ndarray, half: int, patches: np.n
 
 
 def part_scores(exemplars: ExemplarSet, crop: np.ndarray, part: int) -> np.ndarray:
-    """``part``'s score map over its search window of the body's frame."""
-    return window_scores(crop, exemplars.windows[part], int(exemplars.halves[part]), exemplars.patches[part])
+    """``part``'s score map over its search window of the body's frame: its best correlation,
+    less what a confuser correlates better (where the pixel looks more like a place the part
+    was mistaken for than like the part)."""
+    window, half = exemplars.windows[part], int(exemplars.halves[part])
+    scores = window_scores(crop, window, half, exemplars.patches[part])
+    if exemplars.confusers is None or not len(exemplars.confusers[part]):
+        return scores
+    rivals = window_scores(crop, window, half, exemplars.confusers[part])
+    return scores - CONFUSER_WEIGHT * np.maximum(rivals - scores, 0.0)

@@ -14,7 +14,7 @@ from .exemplars import (ExemplarSet, body_crop, body_frames, body_offsets, build
                         part_scores, part_windows, scaled)
 from .features import grey
 from .locate import BodyTemplates, body_hypotheses, build_body_templates
-from .patch_sizes import chosen_halves, largest_half
+from .held_out import chosen_halves, confusers, largest_half
 from .peaks import peak_candidates, subpixel
 from .spatial import SpatialModel, solve_tree, learn_spatial, mirror_partners, sides_corrected, spanning_tree
 
@@ -118,6 +118,9 @@ def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.
     progress(0.5, "choosing each part's patch size")
     halves = chosen_halves(frames, *layout, size)
     exemplars = build_exemplars(frames, default_halves(frames, size) if halves is None else halves, layout)
+    if len(images) >= 2:
+        progress(0.8, "finding what each part is mistaken for")
+        exemplars = replace(exemplars, confusers=confusers(frames, *layout, exemplars.halves, size))
     progress(1.0, "learnt")
     return PartModel(names, exemplars, body, spatial, size, images[0].shape[:2], learnt, time.perf_counter() - started)
 

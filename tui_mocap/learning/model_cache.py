@@ -19,7 +19,7 @@ from .model import PartModel
 from .spatial import SpatialModel
 
 CACHE_NAME = "prelabel_model.npz"
-FORMAT = "tui-mocap prelabel model 2"  # bumped when the learner's model changes, so old ones read as absent
+FORMAT = "tui-mocap prelabel model 3"  # bumped when the learner's model changes, so old ones read as absent
 
 
 def training_signature(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray],
@@ -56,12 +56,15 @@ def model_arrays(model: PartModel) -> dict[str, np.ndarray]:
     }
     for part, patches in enumerate(exemplars.patches):
         arrays[f"patches_{part}"] = patches
+    for part, patches in enumerate(exemplars.confusers or []):
+        arrays[f"confusers_{part}"] = patches
     return arrays
 
 
 def model_from_arrays(arrays: dict[str, np.ndarray]) -> PartModel:
     names = [str(name) for name in arrays["names"]]
     patches = [arrays[f"patches_{part}"] for part in range(len(names))]
+    confusers = [arrays[f"confusers_{part}"] for part in range(len(names))] if "confusers_0" in arrays else None
     axis = tuple(int(a) for a in arrays["axis"])
     heading = tuple(int(h) for h in arrays["heading"])
     spatial = SpatialModel(arrays["parents"], arrays["length"], arrays["spread"], arrays["partners"],
@@ -70,7 +73,7 @@ def model_from_arrays(arrays: dict[str, np.ndarray]) -> PartModel:
     height, width = (int(v) for v in arrays["frame_shape"])
     crop_height, crop_width = (int(v) for v in arrays["crop"])
     exemplars = ExemplarSet(patches, float(arrays["scale"]), arrays["halves"], (crop_height, crop_width), arrays["origin"],
-                            arrays["windows"])
+                            arrays["windows"], confusers)
     body = BodyTemplates(arrays["body_templates"], float(arrays["body_scale"]))
     return PartModel(names, exemplars, body, spatial, float(arrays["size"]), (height, width),
                      int(arrays["frames_learnt"]), float(arrays["seconds"]))
