@@ -18,6 +18,7 @@ from .features import grey
 FINE_POSE_PX = 96.0  # frames are matched scaled so that the labelled pose spans about this
 PATCH_RATIO = 0.2  # a patch's side over the pose's size, unless the labels choose one per part
 SEARCH_MARGIN = 0.2  # of the pose's size: how far past where the labels put a part it is looked for
+REDUNDANT_CORRELATION = 0.97  # a patch this like one already kept adds nothing but time
 CONFUSER_WEIGHT = 1.0  # how much a confuser's better correlation takes off a part's score
 TURNS = (-12.0, 0.0, 12.0)  # degrees: each patch is also cut with the body turned this much
 
@@ -141,6 +142,26 @@ def search_windows(offsets: np.ndarray, scale: float, margin: float, half: int) 
     return windows, (int(far[1]), int(far[0])), origin.astype(float)
 
 
+def distinct(patches: np.ndarray, redundant: float | None = None) -> np.ndarray:
+    """``patches`` without those that correlate ``redundant`` (:data:`REDUNDANT_CORRELATION`)
+    or more with one kept before them: they would score every pixel almost alike.
+
+    >>> a = np.array([[[0.0, 1.0, 2.0]], [[0.0, 1.1, 2.0]], [[2.0, 0.0, 1.0]]])
+    >>> len(distinct(a, 0.97))
+    2
+    """
+    redundant = REDUNDANT_CORRELATION if redundant is None else redundant
+    flat = patches.reshape(len(patches), -1).astype(np.float64)
+    flat = flat - flat.mean(axis=1, keepdims=True)
+    flat /= np.maximum(np.linalg.norm(flat, axis=1, keepdims=True), 1e-9)
+    similar = flat @ flat.T
+    kept: list[int] = []
+    for index in range(len(patches)):
+        if not kept or similar[index, kept].max() < redundant:
+            kept.append(index)
+    return patches[kept]
+
+
 def part_windows(frames: BodyFrames, size: float, room: int) -> tuple[np.ndarray, tuple[int, int], np.ndarray]:
     """:func:`search_windows` for the labels of ``frames`` and their mirror images, with
     ``room`` fine pixels for half a patch about each window."""
@@ -158,7 +179,7 @@ def build_exemplars(frames: BodyFrames, halves: np.ndarray,
     its mirror image's, in which a left part's patch is its right partner's reflected; each
     part's patches ``2 * halves[part] + 1`` px; ``layout`` is :func:`part_windows`' answer."""
     windows, crop, origin = layout
-    patches = [cut_patches(frames, part, int(half))[0] for part, half in enumerate(halves)]
+    patches = [distinct(cut_patches(frames, part, int(half))[0]) for part, half in enumerate(halves)]
     return ExemplarSet(patches, frames.scale, np.asarray(halves, np.int64), crop, origin, windows)
 
 

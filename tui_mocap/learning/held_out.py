@@ -12,6 +12,7 @@ import numpy as np
 from .body_frame import body_affine, warp
 from .exemplars import BodyFrames, cut_patches, odd, window_scores
 
+CONFUSERS_PER_FRAME = 1  # of each labelled frame, each way round
 CANDIDATE_RATIOS = (0.14, 0.2, 0.28, 0.4)  # patch sides over the pose's size
 MISS_RATIO = 0.1  # of the pose's size: an error past this counts as this much (a miss is a miss)
 
@@ -74,11 +75,13 @@ def confusers(frames: BodyFrames, windows: np.ndarray, crop: tuple[int, int], or
                 scores, truth = held
                 ys, xs = np.mgrid[:scores.shape[0], :scores.shape[1]]
                 away = np.hypot(xs - truth[0], ys - truth[1]) >= miss
-                if not away.any():
-                    continue
-                y, x = np.unravel_index(int(np.argmax(np.where(away, scores, -np.inf))), scores.shape)
-                cx, cy = x + int(windows[part, 0]), y + int(windows[part, 1])
-                patches.append(crops[frame][cy - half:cy + half + 1, cx - half:cx + half + 1])
+                for _ in range(CONFUSERS_PER_FRAME):
+                    if not away.any():
+                        break
+                    y, x = np.unravel_index(int(np.argmax(np.where(away, scores, -np.inf))), scores.shape)
+                    cx, cy = x + int(windows[part, 0]), y + int(windows[part, 1])
+                    patches.append(crops[frame][cy - half:cy + half + 1, cx - half:cx + half + 1])
+                    away &= np.hypot(xs - x, ys - y) >= miss
         side = 2 * half + 1
         found.append(np.stack(patches).astype(np.float32) if patches else np.zeros((0, side, side), np.float32))
     return found
