@@ -53,6 +53,19 @@ def test_learner_places_the_quadrupeds_joints_from_a_few_frames() -> None:
     assert (error[sure] <= 5).mean() >= (error[~sure] <= 5).mean()
 
 
+def test_learner_finds_the_body_turned_to_a_heading_it_never_saw() -> None:
+    images, truth, definition = textured_horse(9, (240, 240))
+    learn, held = [0, 3, 6], [1, 4, 8]
+    model = train(definition.names, definition.parents, [images[i] for i in learn], truth[learn])
+    turn = cv2.getRotationMatrix2D((119.5, 119.5), 120.0, 1.0)  # every labelled frame is upright
+    errors = []
+    for frame in held:
+        turned = cv2.warpAffine(images[frame], turn, (240, 240), borderMode=cv2.BORDER_REFLECT)
+        errors.append(np.linalg.norm(predict(model, turned).points - (truth[frame] @ turn[:, :2].T + turn[:, 2]), axis=-1))
+    error = np.array(errors)
+    assert np.median(error) < 1.5 and (error <= 5).mean() > 0.9
+
+
 def labelled_folder(tmp_path: Path, count: int = 8, labelled: tuple[int, ...] = (0, 3, 6)):
     """A DeepLabCut project's labelled-data folder of the textured horse (five of its
     joints as body parts): rows ``labelled`` carry labels, the others are empty."""
