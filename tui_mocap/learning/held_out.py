@@ -11,10 +11,14 @@ import numpy as np
 
 from .body_frame import body_affine, warp
 from .exemplars import BodyFrames, cut_patches, odd, window_scores
+from .peaks import peak_candidates
+from .spatial import SpatialModel, learn_spatial, solve_tree
 
 CONFUSERS_PER_FRAME = 1  # of each labelled frame, each way round
+CANDIDATE_WEIGHTS = (10.0, 20.0, 40.0, 80.0)  # the parts' correlations against the bones' costs
 CANDIDATE_RATIOS = (0.14, 0.2, 0.28, 0.4)  # patch sides over the pose's size
 MISS_RATIO = 0.1  # of the pose's size: an error past this counts as this much (a miss is a miss)
+MISS_SHARE = 0.1  # what a placement's mean error (capped at a miss) weighs beside its misses
 
 
 def body_crops(frames: BodyFrames, crop: tuple[int, int], origin: np.ndarray, back_to_front: bool = False
@@ -109,3 +113,35 @@ def chosen_halves(frames: BodyFrames, windows: np.ndarray, crop: tuple[int, int]
 def largest_half(size: float, scale: float) -> int:
     """Half the side of the largest candidate patch, which the search windows must leave room for."""
     return odd(max(CANDIDATE_RATIOS) * size * scale) // 2
+
+
+def chosen_unary_weight(frames: BodyFrames, windows: np.ndarray, crop: tuple[int, int], origin: np.ndarray,
+                        halves: np.ndarray, size: float, parents: np.ndarray, partners: np.ndarray,
+                        candidates: int, headings: np.ndarray, default: float) -> float:
+    """How much the parts' correlations weigh against the bones' costs, of
+    :data:`CANDIDATE_WEIGHTS`: each labelled frame's parts placed by the tree learnt from the
+    other frames, on their held-out score maps, and the weight with the fewest misses (then the
+    least mean error, capped at a miss) kept; ``default`` when fewer than three frames can be
+    held out against the others."""
+    usable = np.isfinite(frames.offsets).all(axis=(1, 2))
+    if usable.sum() < 3:
+        return default
+    crops = body_crops(frames, crop, origin)
+    parts = frames.offsets.shape[1]
+    held = [held_out_scores(frames, crops, windows, origin, int(halves[part]), part) for part in range(parts)]
+    miss = MISS_RATIO * size * frames.scale
+    costs = np.zeros(len(CANDIDATE_WEIGHTS))
+    for frame in np.flatnonzero(usable):
+        others = usable.copy()
+        others[frame] = False
+        # Body-frame offsets are the labels turned, so the tree learnt from them is the one in the crop.
+        spatial = learn_spatial(frames.offsets[others], parents, partners)
+        found = [peak_candidates(held[part][frame][0], candidates) for part in range(parts)]
+        truth = origin + frames.offsets[frame]
+        points = [(xy + windows[part, :2]).astype(np.float64) for part, (xy, _) in enumerate(found)]
+        for w, weight in enumerate(CANDIDATE_WEIGHTS):
+            picked = solve_tree(spatial, points, [-weight * values for _, values in found], headings).picked
+            error = np.linalg.norm(np.array([points[p][k] for p, k in enumerate(picked)]) - truth, axis=1)
+            costs[w] += (error > miss).sum() + MISS_SHARE * np.minimum(error, miss).sum() / miss
+    return float(CANDIDATE_WEIGHTS[int(np.argmin(costs))])
+

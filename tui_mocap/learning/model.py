@@ -14,7 +14,7 @@ from .exemplars import (ExemplarSet, body_crop, body_frames, body_offsets, build
                         part_scores, part_windows, scaled)
 from .features import grey
 from .locate import BodyTemplates, body_hypotheses, build_body_templates
-from .held_out import chosen_halves, confusers, largest_half
+from .held_out import chosen_halves, chosen_unary_weight, confusers, largest_half
 from .peaks import peak_candidates, subpixel
 from .spatial import SpatialModel, solve_tree, learn_spatial, mirror_partners, sides_corrected, spanning_tree
 
@@ -23,8 +23,8 @@ CANDIDATES = 32  # local maxima per part (in its window of the body's frame) han
 FINE_HEADINGS = np.radians(np.arange(-30.0, 31.0, 5.0))  # the body's heading about the coarse pass's
 MISS_RATIO = 0.1  # of the pose's size: a point this far from the right place is wrong
 BODY_MARGIN = 0.15  # of the pose's size: the whole-body template's reach past the outermost labels
-UNARY_WEIGHT = 20.0  # a part's correlation of 1 against a bone off by ~6 spreads
-EVEN_GAP = 0.05 * UNARY_WEIGHT  # a rival placing whose parts correlate 0.05 worse: an even bet
+UNARY_WEIGHT = 20.0  # a part's correlation of 1 against a bone off by ~6 spreads, unless the labels choose
+EVEN_GAP = 0.05  # a rival placing whose parts correlate 0.05 worse: an even bet
 
 Progress = Callable[[float, str], None]  # fraction done, what is being done; raises to cancel
 
@@ -43,6 +43,7 @@ class PartModel:
     frame_shape: tuple[int, int]  # (height, width) of the frames learnt from
     frames_learnt: int
     seconds: float
+    unary_weight: float = 20.0  # the parts' correlations against the bones' costs, chosen on the labels
 
 
 @dataclass(frozen=True)
@@ -118,11 +119,15 @@ def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.
     progress(0.5, "choosing each part's patch size")
     halves = chosen_halves(frames, *layout, size)
     exemplars = build_exemplars(frames, default_halves(frames, size) if halves is None else halves, layout)
+    progress(0.7, "weighing the parts against the bones")
+    weight = chosen_unary_weight(frames, *layout, exemplars.halves, size, np.asarray(parents), partners, CANDIDATES,
+                                 FINE_HEADINGS, UNARY_WEIGHT)
     if len(images) >= 2:
         progress(0.8, "finding what each part is mistaken for")
         exemplars = replace(exemplars, confusers=confusers(frames, *layout, exemplars.halves, size))
     progress(1.0, "learnt")
-    return PartModel(names, exemplars, body, spatial, size, images[0].shape[:2], learnt, time.perf_counter() - started)
+    return PartModel(names, exemplars, body, spatial, size, images[0].shape[:2], learnt, time.perf_counter() - started,
+                     weight)
 
 
 @dataclass(frozen=True)
@@ -144,7 +149,8 @@ def place_parts(model: PartModel, fine: np.ndarray, centre: np.ndarray, angle: f
     found = [peak_candidates(part_map, CANDIDATES) for part_map in maps]
     corners = exemplars.windows[:, :2]
     candidates = [(xy + corner).astype(np.float64) for (xy, _), corner in zip(found, corners)]
-    solution = solve_tree(spatial, candidates, [-UNARY_WEIGHT * values for _, values in found], FINE_HEADINGS)
+    unary = [-model.unary_weight * values for _, values in found]
+    solution = solve_tree(spatial, candidates, unary, FINE_HEADINGS)
     picked = solution.picked
     chosen = np.array([subpixel(part_map, xy[k:k + 1])[0] for part_map, (xy, _), k in zip(maps, found, picked)])
     strength = np.array([values[k] for (_, values), k in zip(found, picked)])
@@ -177,13 +183,14 @@ def predict(model: PartModel, image: np.ndarray) -> Prediction:
                          for x, y, angle, _ in body_hypotheses(model.body, image)), key=lambda placement: placement.cost)
     best = placements[0]
     points = sides_corrected(model.spatial, best.points)
-    return Prediction(points, confidence(best, placements[1:], MISS_RATIO * model.size))
+    return Prediction(points, confidence(best, placements[1:], MISS_RATIO * model.size, model.unary_weight))
 
 
-def confidence(best: Placement, others: Sequence[Placement], miss: float) -> np.ndarray:
+def confidence(best: Placement, others: Sequence[Placement], miss: float, weight: float = UNARY_WEIGHT
+               ) -> np.ndarray:
     """(parts,) how much costlier the best configuration that puts each part a miss (``miss``
-    px) away is, within this placement or another, mapped to 0..1 (one half at
-    :data:`EVEN_GAP`).
+    px) away is, within this placement or another, in correlations (costs over ``weight``,
+    the parts' weight), mapped to 0..1 (one half at :data:`EVEN_GAP`).
 
     >>> best = Placement(-10.0, np.zeros((2, 2)), np.ones(2), np.array([-9.0, np.inf]))
     >>> other = Placement(-8.0, np.array([[0.0, 0.0], [50.0, 0.0]]), np.ones(2), np.full(2, np.inf))
@@ -194,7 +201,7 @@ def confidence(best: Placement, others: Sequence[Placement], miss: float) -> np.
     for other in others:
         apart = np.linalg.norm(other.points - best.points, axis=1) >= miss
         rival[apart] = np.minimum(rival[apart], other.cost)
-    gap = np.maximum(rival - best.cost, 0.0)
+    gap = np.maximum(rival - best.cost, 0.0) / weight
     return np.where(np.isfinite(gap), gap / (gap + EVEN_GAP), 1.0)
 
 

@@ -19,7 +19,7 @@ from .model import PartModel
 from .spatial import SpatialModel
 
 CACHE_NAME = "prelabel_model.npz"
-FORMAT = "tui-mocap prelabel model 3"  # bumped when the learner's model changes, so old ones read as absent
+FORMAT = "tui-mocap prelabel model 4"  # bumped when the learner's model changes, so old ones read as absent
 
 
 def training_signature(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray],
@@ -46,6 +46,7 @@ def model_arrays(model: PartModel) -> dict[str, np.ndarray]:
     arrays = {
         "names": np.array(model.names), "size": np.array(model.size), "frame_shape": np.array(model.frame_shape),
         "frames_learnt": np.array(model.frames_learnt), "seconds": np.array(model.seconds),
+        "unary_weight": np.array(model.unary_weight),
         "scale": np.array(exemplars.scale), "halves": np.array(exemplars.halves), "crop": np.array(exemplars.crop),
         "origin": exemplars.origin, "windows": exemplars.windows,
         "body_templates": model.body.templates, "body_scale": np.array(model.body.scale),
@@ -76,7 +77,7 @@ def model_from_arrays(arrays: dict[str, np.ndarray]) -> PartModel:
                             arrays["windows"], confusers)
     body = BodyTemplates(arrays["body_templates"], float(arrays["body_scale"]))
     return PartModel(names, exemplars, body, spatial, float(arrays["size"]), (height, width),
-                     int(arrays["frames_learnt"]), float(arrays["seconds"]))
+                     int(arrays["frames_learnt"]), float(arrays["seconds"]), float(arrays["unary_weight"]))
 
 
 def write_model(folder: Path, signature: str, model: PartModel) -> None:
