@@ -66,6 +66,14 @@ def test_learner_finds_the_body_turned_to_a_heading_it_never_saw() -> None:
     assert np.median(error) < 1.5 and (error <= 5).mean() > 0.9
 
 
+def test_a_frame_with_no_animal_in_it_is_predicted_with_no_confidence() -> None:
+    images, truth, definition = textured_horse(6)
+    model = train(definition.names, definition.parents, [images[0], images[3]], truth[[0, 3]])
+    blank = predict(model, np.zeros_like(images[1]))
+    assert np.isfinite(blank.points).all() and (blank.confidence == 0).all()
+    assert np.median(predict(model, images[1]).confidence) > 0.5
+
+
 def labelled_folder(tmp_path: Path, count: int = 8, labelled: tuple[int, ...] = (0, 3, 6)):
     """A DeepLabCut project's labelled-data folder of the textured horse (five of its
     joints as body parts): rows ``labelled`` carry labels, the others are empty."""

@@ -88,7 +88,9 @@ def body_hypotheses(body: BodyTemplates, image: np.ndarray, count: int = HYPOTHE
     best = scores.max(axis=0)
     spacing = max(1, body.templates.shape[1] // 3)
     places, values = peak_candidates(best, count, spacing)
-    places = places[values >= KEPT_SCORE * values[0]]
+    kept = values >= KEPT_SCORE * values[0]
+    kept[0] = True  # the best place, even on a frame where nothing correlates
+    places = places[kept]
     headings = body.headings
     found = []
     for x, y in places:

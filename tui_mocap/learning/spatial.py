@@ -226,18 +226,6 @@ def solve_tree(model: SpatialModel, candidates: list[np.ndarray], unary: list[np
     return TreeSolution(picked, float(through[root][heading, best_root]), [t.min(axis=0) for t in through])
 
 
-def best_configuration(model: SpatialModel, candidates: list[np.ndarray], unary: list[np.ndarray],
-                       headings: np.ndarray | None = None) -> tuple[np.ndarray, float]:
-    """:func:`solve_tree`'s chosen candidates and their cost.
-
-    >>> m = learn_spatial(np.array([[[0.0, 0.0], [10.0, 0.0]]]), np.array([-1, 0]), np.arange(2))
-    >>> best_configuration(m, [np.array([[0.0, 0.0]]), np.array([[3.0, 0.0], [0.0, 10.0]])], [np.zeros(1), np.array([0.0, 1.0])])[0].tolist()
-    [0, 1]
-    """
-    solution = solve_tree(model, candidates, unary, headings)
-    return solution.picked, solution.cost
-
-
 def _bone_costs(turns: np.ndarray, mean: np.ndarray, precision: np.ndarray, offset: np.ndarray) -> np.ndarray:
     """(headings, parent k, child k) half the Mahalanobis distance of each offset, turned
     into the body's frame by each heading, from the mean: the quadratic form expanded so
