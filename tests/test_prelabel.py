@@ -53,6 +53,27 @@ def test_learner_places_the_quadrupeds_joints_from_a_few_frames() -> None:
     assert (error[sure] <= 5).mean() >= (error[~sure] <= 5).mean()
 
 
+def test_learner_finds_the_body_turned_to_a_heading_it_never_saw() -> None:
+    images, truth, definition = textured_horse(9, (240, 240))
+    learn, held = [0, 3, 6], [1, 4, 8]
+    model = train(definition.names, definition.parents, [images[i] for i in learn], truth[learn])
+    turn = cv2.getRotationMatrix2D((119.5, 119.5), 120.0, 1.0)  # every labelled frame is upright
+    errors = []
+    for frame in held:
+        turned = cv2.warpAffine(images[frame], turn, (240, 240), borderMode=cv2.BORDER_REFLECT)
+        errors.append(np.linalg.norm(predict(model, turned).points - (truth[frame] @ turn[:, :2].T + turn[:, 2]), axis=-1))
+    error = np.array(errors)
+    assert np.median(error) < 1.5 and (error <= 5).mean() > 0.9
+
+
+def test_a_frame_with_no_animal_in_it_is_predicted_with_no_confidence() -> None:
+    images, truth, definition = textured_horse(6)
+    model = train(definition.names, definition.parents, [images[0], images[3]], truth[[0, 3]])
+    blank = predict(model, np.zeros_like(images[1]))
+    assert np.isfinite(blank.points).all() and (blank.confidence == 0).all()
+    assert np.median(predict(model, images[1]).confidence) > 0.5
+
+
 def labelled_folder(tmp_path: Path, count: int = 8, labelled: tuple[int, ...] = (0, 3, 6)):
     """A DeepLabCut project's labelled-data folder of the textured horse (five of its
     joints as body parts): rows ``labelled`` carry labels, the others are empty."""

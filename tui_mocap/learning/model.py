@@ -7,15 +7,24 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
-import cv2
 import numpy as np
 
-from .exemplars import ExemplarSet, build_exemplars, score_maps
-from .spatial import SpatialModel, best_configuration, learn_spatial, mirror_partners, sides_corrected, spanning_tree
+from .body_frame import apply_affine, body_poses, inverse_affine
+from .exemplars import (ExemplarSet, body_crop, body_frames, body_offsets, build_exemplars, default_halves, from_scaled,
+                        part_scores, part_windows, scaled)
+from .features import grey
+from .locate import BodyTemplates, body_hypotheses, build_body_templates
+from .held_out import chosen_halves, chosen_unary_weight, confusers, largest_half
+from .peaks import peak_candidates, subpixel
+from .spatial import SpatialModel, solve_tree, learn_spatial, mirror_partners, sides_corrected, spanning_tree
 
 MIN_FRAMES = 2  # fewer labelled frames than this give a learner nothing to generalise from
-CANDIDATES = 128  # local maxima per part handed to the tree
-UNARY_WEIGHT = 20.0  # a part's correlation of 1 against a bone off by ~6 spreads
+CANDIDATES = 32  # local maxima per part (in its window of the body's frame) handed to the tree
+FINE_HEADINGS = np.radians(np.arange(-30.0, 31.0, 5.0))  # the body's heading about the coarse pass's
+MISS_RATIO = 0.1  # of the pose's size: a point this far from the right place is wrong
+BODY_MARGIN = 0.15  # of the pose's size: the whole-body template's reach past the outermost labels
+UNARY_WEIGHT = 20.0  # a part's correlation of 1 against a bone off by ~6 spreads, unless the labels choose
+EVEN_GAP = 0.05  # a rival placing whose parts correlate 0.05 worse: an even bet
 
 Progress = Callable[[float, str], None]  # fraction done, what is being done; raises to cancel
 
@@ -28,11 +37,13 @@ class LearningError(ValueError):
 class PartModel:
     names: list[str]
     exemplars: ExemplarSet
+    body: BodyTemplates
     spatial: SpatialModel
     size: float  # the labelled pose's size in px
     frame_shape: tuple[int, int]  # (height, width) of the frames learnt from
     frames_learnt: int
     seconds: float
+    unary_weight: float = 20.0  # the parts' correlations against the bones' costs, chosen on the labels
 
 
 @dataclass(frozen=True)
@@ -88,82 +99,115 @@ def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.
     partners = mirror_partners(names)
     spatial = learn_spatial(points, np.asarray(parents), partners)
     size = max(pose_size(points), 8.0)
-    progress(0.3, "turning the labelled frames")
-    exemplars = build_exemplars(list(images), points, partners, size)
+    centres, angles, known = body_poses(points, spatial.heading)
+    if not known.any():
+        first, second = (names[p] for p in spatial.heading)
+        raise LearningError(f"{first} and {second} are never labelled on one frame; label both on at least one "
+                            "frame, they say which way the body faces")
+    learnt = len(images)
+    # A frame without both heading parts cannot be turned into the body's frame: it teaches the
+    # skeleton only.
+    images = [image for image, keep in zip(images, known) if keep]
+    points, centres, angles = points[known], centres[known], angles[known]
+    progress(0.3, "learning the whole body")
+    offsets = body_offsets(points, centres, angles)
+    reach = np.nanmax(np.abs(offsets), axis=(0, 1)) + BODY_MARGIN * size
+    body = build_body_templates(images, centres, angles, reach, size)
+    progress(0.4, "turning the labelled frames")
+    frames = body_frames(images, points, partners, size, centres, angles)
+    layout = part_windows(frames, size, largest_half(size, frames.scale))
+    progress(0.5, "choosing each part's patch size")
+    halves = chosen_halves(frames, *layout, size)
+    exemplars = build_exemplars(frames, default_halves(frames, size) if halves is None else halves, layout)
+    progress(0.7, "weighing the parts against the bones")
+    weight = chosen_unary_weight(frames, *layout, exemplars.halves, size, np.asarray(parents), partners, CANDIDATES,
+                                 FINE_HEADINGS, UNARY_WEIGHT)
+    if len(images) >= 2:
+        progress(0.8, "finding what each part is mistaken for")
+        exemplars = replace(exemplars, confusers=confusers(frames, *layout, exemplars.halves, size))
     progress(1.0, "learnt")
-    return PartModel(names, exemplars, spatial, size, images[0].shape[:2], len(images), time.perf_counter() - started)
+    return PartModel(names, exemplars, body, spatial, size, images[0].shape[:2], learnt, time.perf_counter() - started,
+                     weight)
 
 
-def peak_candidates(response: np.ndarray, count: int = CANDIDATES) -> tuple[np.ndarray, np.ndarray]:
-    """The ``count`` highest local maxima of a response map: ``(k, 2)`` integer x, y and values.
+@dataclass(frozen=True)
+class Placement:
+    """The parts found about one place and heading of the body."""
+    cost: float
+    points: np.ndarray  # (parts, 2) frame pixels
+    strength: np.ndarray  # (parts,) each chosen point's correlation
+    rival: np.ndarray  # (parts,) the least cost of a configuration with the part a miss away (inf: none)
 
-    >>> r = np.zeros((5, 5), np.float32); r[1, 3] = 2; r[4, 0] = 1
-    >>> xy, v = peak_candidates(r, 2); xy.tolist(), v.tolist()
-    ([[3, 1], [0, 4]], [2.0, 1.0])
+
+def place_parts(model: PartModel, fine: np.ndarray, centre: np.ndarray, angle: float) -> Placement:
+    """The parts about a body at ``centre`` facing ``angle``: each part's best matches in its
+    window of the body's frame, of which the tree keeps the configuration whose bones fit."""
+    exemplars = model.exemplars
+    crop, matrix = body_crop(exemplars, fine, centre, angle)
+    spatial = _scaled_spatial(model.spatial, exemplars.scale)
+    maps = [part_scores(exemplars, crop, part) for part in range(len(model.names))]
+    found = [peak_candidates(part_map, CANDIDATES) for part_map in maps]
+    corners = exemplars.windows[:, :2]
+    candidates = [(xy + corner).astype(np.float64) for (xy, _), corner in zip(found, corners)]
+    unary = [-model.unary_weight * values for _, values in found]
+    solution = solve_tree(spatial, candidates, unary, FINE_HEADINGS)
+    picked = solution.picked
+    chosen = np.array([subpixel(part_map, xy[k:k + 1])[0] for part_map, (xy, _), k in zip(maps, found, picked)])
+    strength = np.array([values[k] for (_, values), k in zip(found, picked)])
+    miss = MISS_RATIO * model.size * exemplars.scale
+    rival = np.array([_rival(xy, marginal, k, miss) for (xy, _), marginal, k in zip(found, solution.marginals, picked)])
+    in_fine = apply_affine(inverse_affine(matrix), chosen + corners)
+    return Placement(solution.cost, from_scaled(in_fine, exemplars.scale), strength, rival)
+
+
+def _rival(xy: np.ndarray, marginal: np.ndarray, chosen: int, miss: float) -> float:
+    """The least of a part's min-marginal costs over its candidates at least ``miss`` from
+    the chosen one (inf when there are none).
+
+    >>> _rival(np.array([[0, 0], [1, 0], [9, 0]]), np.array([-9.0, -8.5, -7.0]), 0, 5.0)
+    -7.0
     """
-    dilated = cv2.dilate(response, np.ones((3, 3), np.uint8))
-    ys, xs = np.nonzero(response >= dilated)
-    values = response[ys, xs]
-    top = np.argsort(-values, kind="stable")[:count]
-    return np.stack([xs[top], ys[top]], axis=1), values[top]
-
-
-def subpixel(response: np.ndarray, x: int, y: int) -> tuple[float, float]:
-    """The peak near integer (x, y) refined by a parabola through each axis's neighbours.
-
-    >>> r = np.array([[0, 0, 0], [1, 3, 2], [0, 0, 0]], np.float32)
-    >>> subpixel(r, 1, 1)
-    (1.1666666666666667, 1.0)
-    """
-    height, width = response.shape
-    fx, fy = float(x), float(y)
-    if 0 < x < width - 1:
-        left, mid, right = (float(v) for v in response[y, x - 1:x + 2])
-        bend = left - 2 * mid + right
-        if bend < 0:
-            fx += float(np.clip(0.5 * (left - right) / bend, -0.5, 0.5))
-    if 0 < y < height - 1:
-        up, mid, down = (float(v) for v in response[y - 1:y + 2, x])
-        bend = up - 2 * mid + down
-        if bend < 0:
-            fy += float(np.clip(0.5 * (up - down) / bend, -0.5, 0.5))
-    return fx, fy
+    far = np.hypot(*(xy - xy[chosen]).T) >= miss
+    return float(marginal[far].min()) if far.any() else np.inf
 
 
 def predict(model: PartModel, image: np.ndarray) -> Prediction:
-    """Every part's point on one frame and how sure the model is of it: each part's best
-    matches, of which the skeleton tree keeps the configuration whose bones fit."""
+    """Every part's point on one frame and how sure the model is of it: the body found at a
+    coarse scale (a few places and headings), then at each the parts in the body's own frame;
+    the place whose parts and bones fit best wins."""
     if image.shape[:2] != model.frame_shape:
         h, w = model.frame_shape
         raise LearningError(f"a {image.shape[1]}x{image.shape[0]} frame; the model learnt from {w}x{h} frames")
-    _, maps = score_maps(model.exemplars, image)
-    spatial = _scaled_spatial(model.spatial, model.exemplars.scale)
-    candidates, unary, values = [], [], []
-    for part_map in maps:
-        xy, value = peak_candidates(part_map, CANDIDATES)
-        candidates.append(xy.astype(np.float64))
-        values.append(value)
-        unary.append(-UNARY_WEIGHT * value)
-    picked, _ = best_configuration(spatial, candidates, unary)
-    points = np.array([subpixel(maps[p], int(candidates[p][k, 0]), int(candidates[p][k, 1])) for p, k in enumerate(picked)])
-    strength = np.array([values[p][k] for p, k in enumerate(picked)])
-    points = sides_corrected(model.spatial, (points + 0.5) / model.exemplars.scale - 0.5)
-    return Prediction(points, _confidence(model.spatial, points, strength))
+    fine = scaled(grey(image), model.exemplars.scale)
+    placements = sorted((place_parts(model, fine, np.array([x, y]), float(angle))
+                         for x, y, angle, _ in body_hypotheses(model.body, image)), key=lambda placement: placement.cost)
+    best = placements[0]
+    points = sides_corrected(model.spatial, best.points)
+    return Prediction(points, confidence(best, placements[1:], MISS_RATIO * model.size, model.unary_weight))
+
+
+def confidence(best: Placement, others: Sequence[Placement], miss: float, weight: float = UNARY_WEIGHT
+               ) -> np.ndarray:
+    """(parts,) how much costlier the best configuration that puts each part a miss (``miss``
+    px) away is, within this placement or another, in correlations (costs over ``weight``,
+    the parts' weight), mapped to 0..1 (one half at :data:`EVEN_GAP`).
+
+    >>> best = Placement(-10.0, np.zeros((2, 2)), np.ones(2), np.array([-9.0, np.inf]))
+    >>> other = Placement(-8.0, np.array([[0.0, 0.0], [50.0, 0.0]]), np.ones(2), np.full(2, np.inf))
+    >>> confidence(best, [other], 5.0).round(2).tolist()
+    [0.5, 0.67]
+    """
+    rival = best.rival.copy()
+    for other in others:
+        apart = np.linalg.norm(other.points - best.points, axis=1) >= miss
+        rival[apart] = np.minimum(rival[apart], other.cost)
+    gap = np.maximum(rival - best.cost, 0.0) / weight
+    return np.where(np.isfinite(gap), gap / (gap + EVEN_GAP), 1.0)
 
 
 def _scaled_spatial(spatial: SpatialModel, scale: float) -> SpatialModel:
     return replace(spatial, length=spatial.length * scale, spread=spatial.spread * scale,
                    offset_mean=spatial.offset_mean * scale, offset_precision=spatial.offset_precision / scale ** 2)
-
-
-def _confidence(spatial: SpatialModel, points: np.ndarray, strength: np.ndarray) -> np.ndarray:
-    """Detector strength relative to training, times how well the point's bone fits."""
-    parents = spatial.parents
-    has_parent = parents >= 0
-    fit = np.ones(len(points))
-    distance = np.linalg.norm(points[has_parent] - points[parents[has_parent]], axis=-1)
-    fit[has_parent] = np.exp(-0.5 * ((distance - spatial.length[has_parent]) / spatial.spread[has_parent]) ** 2 / 4.0)
-    return np.clip(strength, 0.0, 1.0) * fit
 
 
 def least_sure(confidences: np.ndarray, count: int) -> np.ndarray:
