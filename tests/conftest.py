@@ -31,6 +31,14 @@ def own_templates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     return folder
 
 
+@pytest.fixture(autouse=True)
+def patch_learner(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Pre-labelling learns with the patch learner unless a test asks for the network: it
+    takes seconds where the network's full training budget takes minutes, and the suite
+    gives the same answers whether or not the ``learn`` extra is installed."""
+    monkeypatch.setenv("TUI_MOCAP_LEARNER", "patches")
+
+
 @pytest.fixture
 def corpus() -> Path:
     if not CORPUS.exists():

@@ -187,6 +187,9 @@ def build_parser() -> argparse.ArgumentParser:
     prelabel.add_argument("--frames", metavar="RANGE", help="project: pre-label only frames START-END (from 1)")
     prelabel.add_argument("--suggest-frames", type=_positive, default=5, metavar="K",
                           help="list the K frames to label next, least sure first (default 5)")
+    prelabel.add_argument("--method", choices=("auto", "network", "patches"), default="auto",
+                          help="the learner: the convolutional network (needs the learn extra), the patch matcher, "
+                               "or auto, the network when PyTorch is installed (default)")
     prelabel.set_defaults(handler=_command("prelabel_commands", "cmd_prelabel"))
     return parser
 

@@ -67,7 +67,7 @@ def _prelabel_csv(args: argparse.Namespace, csv_path: Path) -> int:
         raise UsageError(f"--images {args.images}: not a folder")
     bar, report = _progress_reporter()
     try:
-        result = prelabel_folder(csv_path, args.images, report)
+        result = prelabel_folder(csv_path, args.images, report, args.method)
     except LearningError as error:
         raise PrelabelError(csv_path, 0, 0, str(error)) from None
     finally:
@@ -95,7 +95,7 @@ def _prelabel_project(args: argparse.Namespace, folder: Path) -> int:
     try:
         frames = frame_range(args.frames, session.frame_count) if args.frames else None
         plan = session.plan_prelabel(frames)
-        result = session.compute_prelabel(plan, report)
+        result = session.compute_prelabel(plan, report, args.method)
         message = session.apply_prelabel(result)
         session.flush()
     except (LearningError, MarkupActionError) as error:

@@ -11,7 +11,8 @@ import cv2
 import numpy as np
 
 from ..formats.dlc_csv import Labels, format_dlc_csv, read_dlc_csv
-from .model import LearningError, PartModel, Progress, no_progress, least_sure, predict, train
+from .learners import LearntModel, chosen_method, predict_any, train_any
+from .model import LearningError, Progress, no_progress, least_sure
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
 
@@ -24,7 +25,7 @@ class FolderResult:
     index: list[str]
     predicted_rows: list[int]
     warnings: list[str] = field(default_factory=list)
-    model: PartModel | None = None
+    model: LearntModel | None = None
 
 
 def image_path(csv_path: Path, index: str) -> Path | None:
@@ -44,9 +45,10 @@ def read_image(path: Path) -> np.ndarray:
     return image
 
 
-def prelabel_folder(csv_path: str | Path, images_dir: str | Path | None = None, progress: Progress = no_progress) -> FolderResult:
+def prelabel_folder(csv_path: str | Path, images_dir: str | Path | None = None, progress: Progress = no_progress,
+                    method: str = "auto") -> FolderResult:
     """Learn from ``csv_path``'s labelled rows and predict the others (and every image in
-    ``images_dir`` the CSV does not name)."""
+    ``images_dir`` the CSV does not name), with the learner ``method`` names."""
     csv_path = Path(csv_path)
     labels = read_dlc_csv(csv_path)
     warnings: list[str] = []
@@ -72,20 +74,22 @@ def prelabel_folder(csv_path: str | Path, images_dir: str | Path | None = None, 
     for row in train_rows:
         images.append(_read_located(csv_path, labels, row, paths[row]))
     progress(0.0, "learning")
-    model = train(labels.bodyparts, None, images, points[train_rows],
-                  progress=lambda fraction, what: progress(0.3 * fraction, what))
+    method = chosen_method(method)
+    share = 0.3 if method == "patches" else 0.8
+    model = train_any(labels.bodyparts, None, images, points[train_rows],
+                      lambda fraction, what: progress(share * fraction, what), method)
     likelihood = np.where(np.isfinite(points).all(axis=-1), 1.0, np.nan)
     predict_rows = [int(r) for r in np.flatnonzero(~labelled & usable)]
     done = []
     for n, row in enumerate(predict_rows):
         try:
-            found = predict(model, read_image(paths[row]))
+            found = predict_any(model, read_image(paths[row]))
         except LearningError as error:
             warnings.append(f"{index[row]}: {error}: row skipped")
             continue
         points[row], likelihood[row] = found.points, found.confidence
         done.append(row)
-        progress(0.3 + 0.7 * (n + 1) / max(len(predict_rows), 1), "predicting")
+        progress(share + (1.0 - share) * (n + 1) / max(len(predict_rows), 1), "predicting")
     return FolderResult(labels, points, likelihood, index, done, warnings, model)
 
 

@@ -1,6 +1,8 @@
 """A learnt model kept in the project's ``cache/prelabel_model.npz``, signed by what it learnt
-from (the part names, the tree, the labels and the frames' pixels): a second run on the same
-labels reuses it instead of learning again; any change to them reads as no model."""
+from (the learner, the part names, the tree, the labels and the frames' pixels): a second run
+on the same labels reuses it instead of learning again; any change to them reads as no model
+(but a network can still start from it). Either learner's model is stored as named arrays
+(a network's weights with its architecture's numbers), never pickled."""
 
 from __future__ import annotations
 
@@ -14,22 +16,30 @@ import numpy as np
 
 from ..atomic import atomic_write_bytes
 from .exemplars import ExemplarSet
+from .learners import LearntModel
 from .model import PartModel
+from .network.state import Architecture, NetworkModel
 from .spatial import SpatialModel
 
 CACHE_NAME = "prelabel_model.npz"
 FORMAT = "tui-mocap prelabel model 1"  # bumped when the learner's model changes, so old ones read as absent
 
 
+WEIGHT = "weight:"  # the prefix of a network's weight arrays among the file's names
+
+
 def training_signature(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray],
-                       points: np.ndarray) -> str:
-    """A hash of everything a model learns from.
+                       points: np.ndarray, method: str = "patches") -> str:
+    """A hash of everything a model learns from, and of the learner.
 
     >>> a = training_signature(["a", "b"], None, [np.zeros((2, 2), np.uint8)], np.zeros((1, 2, 2)))
     >>> a == training_signature(["a", "b"], None, [np.ones((2, 2), np.uint8)], np.zeros((1, 2, 2)))
     False
+    >>> a == training_signature(["a", "b"], None, [np.zeros((2, 2), np.uint8)], np.zeros((1, 2, 2)), "network")
+    False
     """
     digest = hashlib.sha1(FORMAT.encode("utf-8"))
+    digest.update(method.encode("utf-8"))
     digest.update("\n".join(names).encode("utf-8"))
     digest.update(b"no tree" if parents is None else np.ascontiguousarray(parents, np.int64).tobytes())
     digest.update(np.ascontiguousarray(points, np.float64).tobytes())
@@ -39,39 +49,55 @@ def training_signature(names: Sequence[str], parents: np.ndarray | None, images:
     return digest.hexdigest()
 
 
-def model_arrays(model: PartModel) -> dict[str, np.ndarray]:
+def spatial_arrays(spatial: SpatialModel) -> dict[str, np.ndarray]:
+    return {"parents": spatial.parents, "length": spatial.length, "spread": spatial.spread, "partners": spatial.partners,
+            "axis": np.array(spatial.axis if spatial.axis is not None else (-1, -1)), "side_sign": spatial.side_sign,
+            "heading": np.array(spatial.heading), "offset_mean": spatial.offset_mean,
+            "offset_precision": spatial.offset_precision}
+
+
+def spatial_from_arrays(arrays: dict[str, np.ndarray]) -> SpatialModel:
+    axis = tuple(int(a) for a in arrays["axis"])
+    heading = tuple(int(h) for h in arrays["heading"])
+    return SpatialModel(arrays["parents"], arrays["length"], arrays["spread"], arrays["partners"],
+                        None if axis == (-1, -1) else (axis[0], axis[1]), arrays["side_sign"],
+                        (heading[0], heading[1]), arrays["offset_mean"], arrays["offset_precision"])
+
+
+def model_arrays(model: LearntModel) -> dict[str, np.ndarray]:
     """The model as named arrays (no pickled objects, so a cache file cannot run code)."""
-    spatial, exemplars = model.spatial, model.exemplars
-    arrays = {
-        "names": np.array(model.names), "size": np.array(model.size), "frame_shape": np.array(model.frame_shape),
-        "frames_learnt": np.array(model.frames_learnt), "seconds": np.array(model.seconds),
-        "scale": np.array(exemplars.scale), "halves": np.array(exemplars.halves),
-        "parents": spatial.parents, "length": spatial.length, "spread": spatial.spread, "partners": spatial.partners,
-        "axis": np.array(spatial.axis if spatial.axis is not None else (-1, -1)), "side_sign": spatial.side_sign,
-        "heading": np.array(spatial.heading), "offset_mean": spatial.offset_mean,
-        "offset_precision": spatial.offset_precision,
-    }
+    common = {"names": np.array(model.names), "size": np.array(model.size), "frame_shape": np.array(model.frame_shape),
+              "frames_learnt": np.array(model.frames_learnt), "seconds": np.array(model.seconds),
+              **spatial_arrays(model.spatial)}
+    if isinstance(model, NetworkModel):
+        return {"kind": np.array("network"), **common, "architecture": model.architecture.as_array(),
+                "scale": np.array(model.scale), "steps": np.array(model.steps),
+                "warm_started": np.array(model.warm_started),
+                **{WEIGHT + name: value for name, value in model.weights.items()}}
+    exemplars = model.exemplars
+    arrays = {"kind": np.array("patches"), **common, "scale": np.array(exemplars.scale), "halves": np.array(exemplars.halves)}
     for s, sized in enumerate(exemplars.patches):
         for p, patches in enumerate(sized):
             arrays[f"patches_{s}_{p}"] = np.stack(patches) if patches else np.zeros((0, 1, 1), np.float32)
     return arrays
 
 
-def model_from_arrays(arrays: dict[str, np.ndarray]) -> PartModel:
+def model_from_arrays(arrays: dict[str, np.ndarray]) -> LearntModel:
     names = [str(name) for name in arrays["names"]]
+    spatial = spatial_from_arrays(arrays)
+    height, width = (int(v) for v in arrays["frame_shape"])
+    if str(arrays.get("kind", "patches")) == "network":
+        weights = {key[len(WEIGHT):]: value for key, value in arrays.items() if key.startswith(WEIGHT)}
+        return NetworkModel(names, Architecture.from_array(arrays["architecture"]), weights, spatial,
+                            float(arrays["scale"]), float(arrays["size"]), (height, width), int(arrays["frames_learnt"]),
+                            float(arrays["seconds"]), int(arrays["steps"]), bool(arrays["warm_started"]))
     halves = [int(h) for h in arrays["halves"]]
     patches = [[list(arrays[f"patches_{s}_{p}"]) for p in range(len(names))] for s in range(len(halves))]
-    axis = tuple(int(a) for a in arrays["axis"])
-    heading = tuple(int(h) for h in arrays["heading"])
-    spatial = SpatialModel(arrays["parents"], arrays["length"], arrays["spread"], arrays["partners"],
-                           None if axis == (-1, -1) else (axis[0], axis[1]), arrays["side_sign"],
-                           (heading[0], heading[1]), arrays["offset_mean"], arrays["offset_precision"])
-    height, width = (int(v) for v in arrays["frame_shape"])
     return PartModel(names, ExemplarSet(patches, float(arrays["scale"]), halves), spatial, float(arrays["size"]),
                      (height, width), int(arrays["frames_learnt"]), float(arrays["seconds"]))
 
 
-def write_model(folder: Path, signature: str, model: PartModel) -> None:
+def write_model(folder: Path, signature: str, model: LearntModel) -> None:
     """Store ``model`` as ``folder/prelabel_model.npz`` with the signature of what it learnt from."""
     buffer = io.BytesIO()
     np.savez(buffer, signature=np.array(signature), **model_arrays(model))
@@ -79,13 +105,14 @@ def write_model(folder: Path, signature: str, model: PartModel) -> None:
     atomic_write_bytes(folder / CACHE_NAME, buffer.getvalue())
 
 
-def read_model(folder: Path, signature: str) -> PartModel | None:
-    """The stored model when it learnt from what ``signature`` names; None when there is none,
-    it learnt from something else, or the file is unreadable."""
+def read_model(folder: Path, signature: str | None) -> LearntModel | None:
+    """The stored model when it learnt from what ``signature`` names (any model with None:
+    a network to start from); None when there is none, it learnt from something else, or
+    the file is unreadable."""
     try:
         with np.load(folder / CACHE_NAME, allow_pickle=False) as archive:
-            if str(archive["signature"]) != signature:
+            if signature is not None and str(archive["signature"]) != signature:
                 return None
             return model_from_arrays({key: archive[key] for key in archive.files})
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+    except (OSError, ValueError, KeyError, TypeError, EOFError, zipfile.BadZipFile):
         return None

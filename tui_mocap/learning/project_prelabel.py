@@ -12,11 +12,13 @@ import numpy as np
 
 from ..annotation.history import Edit, array_edit
 from ..annotation.markup import Markup, PointSource, Visibility
-from .model import LearningError, PartModel, Progress, no_progress, least_sure, predict, train
+from .learners import LearntModel, chosen_method, predict_any, train_any
+from .model import LearningError, Progress, no_progress, least_sure
 from .model_cache import read_model, training_signature, write_model
 
 ReadFrame = Callable[[int], np.ndarray | None]
 REVIEW_BELOW = 0.5  # predicted points less sure than this are flagged on the timeline
+TRAINING_SHARE = {"patches": 0.2, "network": 0.8}  # of the progress bar, by learner
 
 
 @dataclass(frozen=True)
@@ -34,7 +36,7 @@ class PrelabelResult:
     points: np.ndarray  # (rows, joints, 2)
     confidence: np.ndarray  # (rows, joints)
     skipped: list[int]  # rows whose image could not be read
-    model: PartModel
+    model: LearntModel
 
 
 class PrelabelCancelled(Exception):
@@ -64,41 +66,48 @@ def plan_prelabel(markup: Markup, frames: Sequence[int] | None = None) -> Prelab
 
 
 def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress = no_progress,
-                 cache_folder: Path | None = None) -> PrelabelResult:
+                 cache_folder: Path | None = None, method: str = "auto") -> PrelabelResult:
     """Learn and predict (it only reads, but for the model's cache; it may run off the UI
     thread). ``progress`` may raise :class:`PrelabelCancelled` to stop. With ``cache_folder``
-    the model learnt from the same labels and frames is reused, and a new one kept there."""
+    the model learnt from the same labels and frames is reused, and a new one kept there; a
+    network learns on from the one kept there when the labels changed. ``method`` is the
+    learner (see :func:`~.learners.chosen_method`)."""
     images = []
     for row in plan.learn_frames:
         image = read_frame(int(row))
         if image is None:
             raise LearningError(f"cannot read the image of frame {int(row) + 1}, which has your points")
         images.append(image)
-    model = _cached_or_trained(plan, images, progress, cache_folder)
+    method = chosen_method(method)
+    share = TRAINING_SHARE[method]
+    model = _cached_or_trained(plan, images, progress, cache_folder, method)
     done, points, confidence, skipped = [], [], [], []
     for n, row in enumerate(plan.predict_frames):
         image = read_frame(int(row))
         if image is None:
             skipped.append(int(row))
             continue
-        found = predict(model, image)
+        found = predict_any(model, image)
         done.append(int(row))
         points.append(found.points)
         confidence.append(found.confidence)
-        progress(0.2 + 0.8 * (n + 1) / len(plan.predict_frames), "pre-labelling")
+        progress(share + (1.0 - share) * (n + 1) / len(plan.predict_frames), "pre-labelling")
     joints = len(plan.names)
     return PrelabelResult(np.array(done, np.int64), np.array(points).reshape(-1, joints, 2),
                           np.array(confidence, np.float32).reshape(-1, joints), skipped, model)
 
 
 def _cached_or_trained(plan: PrelabelPlan, images: list[np.ndarray], progress: Progress,
-                       cache_folder: Path | None) -> PartModel:
-    signature = training_signature(plan.names, plan.parents, images, plan.points)
+                       cache_folder: Path | None, method: str) -> LearntModel:
+    signature = training_signature(plan.names, plan.parents, images, plan.points, method)
     model = read_model(cache_folder, signature) if cache_folder is not None else None
+    share = TRAINING_SHARE[method]
     if model is not None:
-        progress(0.2, "the model learnt from these labels before")
+        progress(share, "the model learnt from these labels before")
         return model
-    model = train(plan.names, plan.parents, images, plan.points, lambda f, what: progress(0.2 * f, what))
+    previous = read_model(cache_folder, None) if cache_folder is not None and method == "network" else None
+    model = train_any(plan.names, plan.parents, images, plan.points, lambda f, what: progress(share * f, what), method,
+                      previous)
     if cache_folder is not None:
         try:
             write_model(cache_folder, signature, model)

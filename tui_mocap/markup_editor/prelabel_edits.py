@@ -22,12 +22,14 @@ def plan_prelabel(session: MarkupSession, frames: Sequence[int] | None = None) -
     return plan_markup_prelabel(session.markup, frames)
 
 
-def compute_prelabel(session: MarkupSession, plan: PrelabelPlan, progress: Progress = no_progress) -> PrelabelResult:
+def compute_prelabel(session: MarkupSession, plan: PrelabelPlan, progress: Progress = no_progress,
+                     method: str = "auto") -> PrelabelResult:
     """Learn and predict; it only reads the session (frames read afresh), so it may run in a
-    thread. The model is kept in the project's cache, to be reused while the labels stay."""
+    thread. The model is kept in the project's cache, to be reused while the labels stay.
+    ``method``: the learner (auto, network or patches)."""
     project = session.project
     cache = None if project.read_only else project.cache_folder
-    return run_prelabel(plan, session.images.read_fresh, progress, cache)
+    return run_prelabel(plan, session.images.read_fresh, progress, cache, method)
 
 
 def apply_prelabel(session: MarkupSession, result: PrelabelResult) -> str:

@@ -1,0 +1,106 @@
+"""Running the network on a frame: the whole frame at the working scale, each part's map
+peaks as candidates, the skeleton tree's exact choice among them (bone lengths, and the
+left/right the labels show), sub-pixel peaks and a confidence per point."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import cv2
+import numpy as np
+
+from ..model import LearningError, Prediction, peak_candidates
+from ..spatial import SpatialModel, best_configuration, sides_corrected
+from .augment import STRIDE, map_centres, prepared, to_frame
+from .state import NetworkModel
+from .unet import build_network, set_threads
+
+CANDIDATES = 8  # map peaks per part handed to the tree
+UNARY_WEIGHT = 20.0  # a map's peak of 1 against a bone ~4.5 spreads off for half of it
+FLOOR = 0.02  # peaks lower than this are no candidates (but a part always keeps its best)
+
+
+def heatmaps(model: NetworkModel, image: np.ndarray) -> np.ndarray:
+    """``(parts, h, w)`` maps of a frame: the working scale over ``STRIDE``."""
+    import torch
+
+    if model._module is None:
+        set_threads()
+        network = build_network(model.architecture, model.weights)
+        network.eval()
+        model._module = network
+    frame = prepared(image, model.scale)
+    multiple = model.architecture.multiple
+    height, width = frame.shape
+    padded = cv2.copyMakeBorder(frame, 0, -height % multiple, 0, -width % multiple, cv2.BORDER_REFLECT101)
+    with torch.inference_mode():
+        maps = model._module(torch.from_numpy(padded)[None, None])[0].numpy()
+    return maps[:, :-(-height // STRIDE), :-(-width // STRIDE)]
+
+
+def log_peak(part_map: np.ndarray, x: int, y: int) -> tuple[float, float]:
+    """The peak near (x, y) to a fraction of a pixel: a parabola through the logarithm of
+    each axis's neighbours (exact for a Gaussian peak).
+
+    >>> xs = np.arange(5.0); g = np.exp(-((xs - 2.3) ** 2) / 2)[None, :] * np.ones((3, 1))
+    >>> round(log_peak(g.astype(np.float32), 2, 1)[0], 6)
+    2.3
+    """
+    height, width = part_map.shape
+    logged = np.log(np.clip(part_map[max(y - 1, 0):y + 2, max(x - 1, 0):x + 2], 1e-4, None))
+    cy, cx = y - max(y - 1, 0), x - max(x - 1, 0)
+    found = [float(x), float(y)]
+    for axis, (centre, line) in enumerate(((cx, logged[cy]), (cy, logged[:, cx]))):
+        if 0 < centre < len(line) - 1:
+            before, mid, after = float(line[centre - 1]), float(line[centre]), float(line[centre + 1])
+            bend = before - 2 * mid + after
+            if bend < 0:
+                found[axis] += float(np.clip(0.5 * (before - after) / bend, -0.5, 0.5))
+    return found[0], found[1]
+
+
+def working_spatial(spatial: SpatialModel, scale: float) -> SpatialModel:
+    """The tree's lengths and offsets in working pixels."""
+    return replace(spatial, length=spatial.length * scale, spread=spatial.spread * scale,
+                   offset_mean=spatial.offset_mean * scale, offset_precision=spatial.offset_precision / scale ** 2)
+
+
+def bone_fit(spatial: SpatialModel, points: np.ndarray) -> np.ndarray:
+    """(parts,) 1 where a part's distance to its parent is the learnt length, falling off
+    over a few spreads (1 at the root).
+
+    >>> from tui_mocap.learning.spatial import learn_spatial
+    >>> tree = learn_spatial(np.array([[[0.0, 0.0], [10.0, 0.0]]]), np.array([-1, 0]), np.arange(2))
+    >>> bone_fit(tree, np.array([[0.0, 0.0], [10.0, 0.0]])).tolist()
+    [1.0, 1.0]
+    """
+    parents = spatial.parents
+    child = parents >= 0
+    fit = np.ones(len(points))
+    distance = np.linalg.norm(points[child] - points[parents[child]], axis=-1)
+    fit[child] = np.exp(-0.5 * ((distance - spatial.length[child]) / spatial.spread[child]) ** 2 / 4.0)
+    return fit
+
+
+def predict_network(model: NetworkModel, image: np.ndarray) -> Prediction:
+    """Every part's point on one frame and how sure the network is of it."""
+    if image.shape[:2] != model.frame_shape:
+        h, w = model.frame_shape
+        raise LearningError(f"a {image.shape[1]}x{image.shape[0]} frame; the model learnt from {w}x{h} frames")
+    maps = heatmaps(model, image)
+    ys, xs = map_centres(STRIDE * maps.shape[1]), map_centres(STRIDE * maps.shape[2])
+    candidates, unary, values = [], [], []
+    for part_map in maps:
+        cells, value = peak_candidates(part_map, CANDIDATES)
+        strong = np.maximum(value >= FLOOR, np.arange(len(value)) == 0)
+        cells, value = cells[strong], value[strong]
+        candidates.append(cells)
+        values.append(value)
+        unary.append(-UNARY_WEIGHT * value)
+    working = [np.stack([xs[c[:, 0]], ys[c[:, 1]]], axis=1) for c in candidates]
+    picked, _ = best_configuration(working_spatial(model.spatial, model.scale), working, unary)
+    cells = np.array([log_peak(maps[p], *(int(v) for v in candidates[p][k])) for p, k in enumerate(picked)])
+    points = to_frame(cells * STRIDE + (STRIDE - 1) / 2.0, model.scale)
+    points = sides_corrected(model.spatial, points)
+    strength = np.clip([values[p][k] for p, k in enumerate(picked)], 0.0, 1.0)
+    return Prediction(points, strength * bone_fit(model.spatial, points))
