@@ -23,7 +23,7 @@ needs_torch = pytest.mark.skipif(not torch_available(), reason="PyTorch is not i
 
 NAMES = ["snout", "leftear", "rightear", "tailbase"]
 SIZE = (160, 120)  # width, height
-QUICK_STEPS = 150  # a tiny training budget: enough for the generated animal, seconds of CPU
+QUICK_STEPS = 80  # a tiny training budget: enough for the generated animal, seconds of CPU
 
 
 def generated_animal(count: int, seed: int = 5) -> tuple[list[np.ndarray], np.ndarray]:
@@ -155,7 +155,7 @@ def test_a_warm_start_learns_on_from_the_previous_network() -> None:
     held = np.arange(1, 16, 2)
     first = train_network(NAMES, None, [frames[i] for i in (0, 4, 8, 12)], points[[0, 4, 8, 12]], steps=QUICK_STEPS)
     more = np.arange(0, 16, 2)
-    few = QUICK_STEPS // 3
+    few = QUICK_STEPS // 6
     cold = train_network(NAMES, None, [frames[i] for i in more], points[more], steps=few)
     warm_few = train_network(NAMES, None, [frames[i] for i in more], points[more], start=first, steps=few)
     assert warm_few.warm_started and warm_few.steps == first.steps + few and not cold.warm_started
@@ -165,4 +165,51 @@ def test_a_warm_start_learns_on_from_the_previous_network() -> None:
         return float(np.median(np.linalg.norm(found - points[held], axis=-1)))
 
     assert median_error(warm_few) < 0.5 * median_error(cold)
-    assert median_error(warm_few) < 4.0
+    assert median_error(warm_few) < 2.0
+
+
+@needs_torch
+def test_a_second_learn_in_a_project_starts_from_the_cached_network(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from test_prelabel import placed_session
+
+    from tui_mocap.learning.network import training
+
+    monkeypatch.setattr(training, "STEPS", 20)
+    monkeypatch.setattr(training, "WARM_STEPS", 10)
+    session, truth = placed_session(tmp_path)
+    try:
+        said: list[str] = []
+        first = session.compute_prelabel(session.plan_prelabel(), lambda fraction, what: said.append(what), "network")
+        assert method_of(first.model) == "network" and not first.model.warm_started and "training the network" in said
+        session.apply_prelabel(first)
+        session.select_frame(4)
+        session.select_joint(2)
+        session.place(*(truth[4, 2] + 1.0))  # a moved label: learnt on from the last network
+        second = session.compute_prelabel(session.plan_prelabel(), method="network")
+        assert second.model.warm_started and second.model.steps == 30
+        said.clear()
+        again = session.compute_prelabel(session.plan_prelabel(), lambda fraction, what: said.append(what), "network")
+        assert "the model learnt from these labels before" in said and "training the network" not in said
+        np.testing.assert_allclose(again.points, second.points, atol=1e-4)
+        patches = session.compute_prelabel(session.plan_prelabel(), method="patches")
+        assert method_of(patches.model) == "patches"  # the other learner's model is not reused
+    finally:
+        session.project.close()
+
+
+@needs_torch
+def test_prelabel_a_dlc_folder_with_the_network(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                capsys: pytest.CaptureFixture[str]) -> None:
+    from test_prelabel import labelled_folder
+
+    from tui_mocap.cli import main
+    from tui_mocap.formats.dlc_csv import read_dlc_csv
+    from tui_mocap.learning.network import training
+
+    monkeypatch.setattr(training, "STEPS", 20)
+    csv_path, _, _ = labelled_folder(tmp_path)
+    out = tmp_path / "predicted.csv"
+    assert main(["prelabel", str(csv_path), "-o", str(out), "--method", "network"]) == 0
+    assert "learnt from 3 frames, predicted 5 rows" in capsys.readouterr().err
+    predicted = read_dlc_csv(out, likelihood_threshold=0.0)
+    assert np.isfinite(predicted.points).all()
