@@ -50,6 +50,7 @@ def prelabel_folder(csv_path: str | Path, images_dir: str | Path | None = None, 
     """Learn from ``csv_path``'s labelled rows and predict the others (and every image in
     ``images_dir`` the CSV does not name), with the learner ``method`` names."""
     csv_path = Path(csv_path)
+    method = chosen_method(method)  # before any image is read: a missing learner is told at once
     labels = read_dlc_csv(csv_path)
     warnings: list[str] = []
     paths: list[Path | None] = []
@@ -74,7 +75,6 @@ def prelabel_folder(csv_path: str | Path, images_dir: str | Path | None = None, 
     for row in train_rows:
         images.append(_read_located(csv_path, labels, row, paths[row]))
     progress(0.0, "learning")
-    method = chosen_method(method)
     share = 0.3 if method == "patches" else 0.8
     model = train_any(labels.bodyparts, None, images, points[train_rows],
                       lambda fraction, what: progress(share * fraction, what), method)

@@ -72,14 +72,14 @@ def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress =
     the model learnt from the same labels and frames is reused, and a new one kept there; a
     network learns on from the one kept there when the labels changed. ``method`` is the
     learner (see :func:`~.learners.chosen_method`)."""
+    method = chosen_method(method)
+    share = TRAINING_SHARE[method]
     images = []
     for row in plan.learn_frames:
         image = read_frame(int(row))
         if image is None:
             raise LearningError(f"cannot read the image of frame {int(row) + 1}, which has your points")
         images.append(image)
-    method = chosen_method(method)
-    share = TRAINING_SHARE[method]
     model = _cached_or_trained(plan, images, progress, cache_folder, method)
     done, points, confidence, skipped = [], [], [], []
     for n, row in enumerate(plan.predict_frames):
