@@ -73,11 +73,12 @@ def timed(work):
     return result, time.perf_counter() - wall, time.process_time() - cpu
 
 
-def print_row(count: int | str, name: str, score: dict, train_wall: float, train_cpu: float, rate: float,
+def print_row(count: int | str, name: str, score: dict, train_wall: float, train_cpu: float, rate: float | None,
               bodyparts: list[str]) -> None:
+    speed = "-" if rate is None else f"{rate:.2f}"
     parts = " ".join(f"{p}:{m:.1f}/{k:.2f}" for p, m, k in zip(bodyparts, score["part_median"], score["part_pck10"]))
     print(f"{count:>11} {name:>8} {score['median']:>9.2f} {score['pck5']:>6.2f} {score['pck10']:>6.2f} "
-          f"{train_wall:>7.1f} {train_cpu:>7.1f} {rate:>8.2f} {peak_mib():>7.0f}  {parts}", flush=True)
+          f"{train_wall:>7.1f} {train_cpu:>7.1f} {speed:>8} {peak_mib():>7.0f}  {parts}", flush=True)
 
 
 def main() -> int:
@@ -138,7 +139,7 @@ def warm_start(labels, images: list[np.ndarray], networks: dict, quick: bool) ->
                                                method="network", start=first))
     found = np.array([predict_any(model, images[i]).points for i in held])
     print("warm start: the 10-frame network learning on from 24 frames, beside the 24 from random weights (above)")
-    print_row("24 (warm)", "network", scores(found, labels.points[held]), wall, cpu, float("nan"), labels.bodyparts)
+    print_row("24 (warm)", "network", scores(found, labels.points[held]), wall, cpu, None, labels.bodyparts)
     print(f"{'':>11} {model.steps - first.steps} steps against {cold.steps}; training {wall / cold_wall:.2f} of the "
           f"cold start's wall time, {cpu / max(cold_cpu, 1e-9):.2f} of its CPU time")
 
