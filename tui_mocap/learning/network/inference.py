@@ -13,7 +13,7 @@ from ..model import LearningError, Prediction, peak_candidates
 from ..spatial import SpatialModel, best_configuration, sides_corrected
 from .augment import STRIDE, map_centres, prepared, to_frame
 from .state import NetworkModel
-from .unet import build_network, set_threads
+from .unet import build_network, denormals_flushed, set_threads
 
 CANDIDATES = 8  # map peaks per part handed to the tree
 UNARY_WEIGHT = 20.0  # a map's peak of 1 against a bone ~4.5 spreads off for half of it
@@ -33,7 +33,7 @@ def heatmaps(model: NetworkModel, image: np.ndarray) -> np.ndarray:
     multiple = model.architecture.multiple
     height, width = frame.shape
     padded = cv2.copyMakeBorder(frame, 0, -height % multiple, 0, -width % multiple, cv2.BORDER_REFLECT101)
-    with torch.inference_mode():
+    with torch.inference_mode(), denormals_flushed():
         maps = model._module(torch.from_numpy(padded)[None, None])[0].numpy()
     return maps[:, :-(-height // STRIDE), :-(-width // STRIDE)]
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -14,7 +15,7 @@ from ..model import LearningError, Progress, check_training_set, no_progress, po
 from ..spatial import learn_spatial, mirror_partners, spanning_tree
 from .augment import Augmentation, batch, prepared, rotation_range, to_working, working_scale
 from .state import Architecture, NetworkModel
-from .unet import build_network, set_threads, weights_of
+from .unet import build_network, denormals_flushed, set_threads, weights_of
 
 STEPS = 1200  # from random weights
 WARM_STEPS = 400  # from a previous network of the same parts (a few more labels)
@@ -83,22 +84,30 @@ def train_network(names: Sequence[str], parents: np.ndarray | None, images: Sequ
     working_points = to_working(points, scale)
     optimiser = torch.optim.Adam(network.parameters(), lr=learning_rate(0, budget))
     network.train()
-    for step in range(budget):
-        if step % 10 == 0:
-            progress(0.02 + 0.98 * step / budget, "training the network")
-        for group in optimiser.param_groups:
-            group["lr"] = learning_rate(step, budget)
-        crops, maps, known = batch(frames, working_points, augmentation, rng, BATCH)
-        targets = torch.from_numpy(maps)
-        weight = (1.0 + POSITIVE_WEIGHT * targets) * torch.from_numpy(known)[:, :, None, None]
-        loss = (weight * (network(torch.from_numpy(crops)) - targets) ** 2).mean()
-        optimiser.zero_grad()
-        loss.backward()
-        torch.nn.utils.clip_grad_norm_(network.parameters(), CLIP_NORM)
-        optimiser.step()
-        if not torch.isfinite(loss):
-            raise LearningError("the network's training diverged; label a few more frames and learn again")
+    with denormals_flushed():
+        for step in range(budget):
+            if step % 10 == 0:
+                progress(0.02 + 0.98 * step / budget, "training the network")
+            for group in optimiser.param_groups:
+                group["lr"] = learning_rate(step, budget)
+            loss = _step(network, optimiser, batch(frames, working_points, augmentation, rng, BATCH))
+            if not np.isfinite(loss):
+                raise LearningError("the network's training diverged; label a few more frames and learn again")
     progress(1.0, "learnt")
     steps_before = start.steps if warm else 0
     return NetworkModel(names, architecture, weights_of(network), spatial, scale, size, images[0].shape[:2],
                         len(images), time.perf_counter() - began, steps_before + budget, warm)
+
+
+def _step(network: Any, optimiser: Any, samples: tuple[np.ndarray, np.ndarray, np.ndarray]) -> float:
+    """One Adam step on a batch of crops, target maps and which parts are labelled; the loss."""
+    import torch
+
+    crops, maps, known = (torch.from_numpy(array) for array in samples)
+    weight = (1.0 + POSITIVE_WEIGHT * maps) * known[:, :, None, None]
+    loss = (weight * (network(crops) - maps) ** 2).mean()
+    optimiser.zero_grad()
+    loss.backward()
+    torch.nn.utils.clip_grad_norm_(network.parameters(), CLIP_NORM)
+    optimiser.step()
+    return float(loss)

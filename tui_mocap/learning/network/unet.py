@@ -5,7 +5,9 @@ to 1/2 with the encoder's maps joined at each level, and one map per part."""
 
 from __future__ import annotations
 
+import contextlib
 import functools
+from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
@@ -83,8 +85,7 @@ def free_cores(cores: int, load: float) -> int:
 
 
 def set_threads() -> int:
-    """Torch's threads set to the free cores this process may run on (returns how many),
-    and denormal numbers flushed to zero."""
+    """Torch's threads set to the free cores this process may run on; returns how many."""
     import os
 
     import torch
@@ -96,5 +97,18 @@ def set_threads() -> int:
         load = 0.0
     threads = free_cores(cores, load)
     torch.set_num_threads(threads)
-    torch.set_flush_denormal(True)  # tiny activations as zeros: denormal arithmetic is many times slower
     return threads
+
+
+@contextlib.contextmanager
+def denormals_flushed() -> Iterator[None]:
+    """Denormal numbers read as zero while the network runs (their arithmetic is many times
+    slower), and the processor's usual behaviour back afterwards: the flag is the thread's
+    global state, which the rest of the program (numpy, tests) expects untouched."""
+    import torch
+
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)
