@@ -110,4 +110,4 @@ def _step(network: Any, optimiser: Any, samples: tuple[np.ndarray, np.ndarray, n
     loss.backward()
     torch.nn.utils.clip_grad_norm_(network.parameters(), CLIP_NORM)
     optimiser.step()
-    return float(loss)
+    return float(loss.detach())
