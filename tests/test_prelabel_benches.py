@@ -14,7 +14,8 @@ from markup_projects import horse_frames, make_project
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 
 from bench_prelabel_clicks import count_clicks  # noqa: E402
-from prelabel_rendered import CAMERAS, CAPTURES, render_capture, spread_frames, swapped  # noqa: E402
+from prelabel_rendered import swapped  # noqa: E402
+from rendered_scenes import CAMERAS, CAPTURES, render_capture, spread_frames  # noqa: E402
 
 
 @pytest.mark.parametrize("capture, camera", [(CAPTURES[0], CAMERAS[0]), (CAPTURES[2], CAMERAS[1])],
