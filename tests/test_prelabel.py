@@ -219,6 +219,9 @@ def test_the_model_is_kept_in_the_cache_and_reused_while_the_labels_stay(tmp_pat
         said: list[str] = []
         again = session.compute_prelabel(session.plan_prelabel(), lambda fraction, what: said.append(what))
         assert "the model learnt from these labels before" in said and "learning the skeleton" not in said
+        assert not first.reused and again.reused
+        assert "(the patch learner, " in session.apply_prelabel(first)
+        assert "(the patch learner learnt from these labels before; A accepts a frame)" in session.apply_prelabel(again)
         np.testing.assert_allclose(again.points, first.points)
         np.testing.assert_allclose(again.confidence, first.confidence)
         session.select_frame(4)
@@ -334,3 +337,21 @@ def test_a_result_for_a_skeleton_renamed_while_learning_is_refused(tmp_path: Pat
         session.apply_prelabel(result)
     assert np.array_equal(session.markup.points, before, equal_nan=True)
     session.project.close()
+
+
+def test_one_part_is_refused_before_learning() -> None:
+    images = [np.zeros((40, 60, 3), np.uint8)] * 3
+    with pytest.raises(LearningError, match="one part .*label at least 2 parts"):
+        train(["snout"], None, images, np.full((3, 1, 2), 10.0))
+
+
+def test_a_part_labelled_only_where_the_body_cannot_be_turned_is_named() -> None:
+    images, truth, definition = textured_horse(6)
+    middle = next(j for j, name in enumerate(definition.names) if "spine" in name or "back" in name or "neck" in name)
+    points = truth[[0, 3, 5]].copy()
+    points[:2, middle] = np.nan  # labelled on the first two frames but for this part...
+    points[2] = np.nan
+    points[2, middle] = truth[5, middle]  # ...which is labelled alone on the third
+    name = definition.names[middle]
+    with pytest.raises(LearningError, match=f"{name}: labelled only on frames without both .*; label it on a frame"):
+        train(definition.names, definition.parents, [images[i] for i in (0, 3, 5)], points)

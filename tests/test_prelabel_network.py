@@ -187,6 +187,7 @@ def test_a_second_learn_in_a_project_starts_from_the_cached_network(tmp_path: Pa
         session.place(*(truth[4, 2] + 1.0))  # a moved label: learnt on from the last network
         second = session.compute_prelabel(session.plan_prelabel(), method="network")
         assert second.model.warm_started and second.model.steps == 30
+        assert "(the network, learning on from the last one, " in session.apply_prelabel(second)
         said.clear()
         again = session.compute_prelabel(session.plan_prelabel(), lambda fraction, what: said.append(what), "network")
         assert "the model learnt from these labels before" in said and "training the network" not in said

@@ -88,10 +88,39 @@ def test_the_record_of_predicted_points_stays_bounded(monkeypatch: pytest.Monkey
     markup = empty_markup(SkeletonDefinition((JointSpec("a"), JointSpec("b", "a"))), 5)
     first = PrelabelResult(np.array([0, 1]), np.full((2, 2, 2), 3.0), np.full((2, 2), 0.9), [], None)
     apply_edit(markup, fill_predicted(markup, first))
-    monkeypatch.setattr(project_prelabel, "RECORDED_POINTS", 6)
+    monkeypatch.setattr(project_prelabel, "RECORDED_CHARS", 3 * (2 * project_prelabel.POINT_CHARS + project_prelabel.ROW_CHARS))
     second = PrelabelResult(np.array([2, 3]), np.full((2, 2, 2), 4.0), np.full((2, 2), 0.9), [], None)
     apply_edit(markup, fill_predicted(markup, second))
-    # This run's 4 points first, then the earlier rows while they fit: row 1 is left out.
+    # This run's 4 points first, then the earlier rows while they fit (3 rows): row 1 is left out.
     assert markup.extra[PREDICTED_KEY]["rows"] == [0, 2, 3]
     assert predicted_points(markup).tolist() == [[True, True], [False, False], [True, True], [True, True], [False, False]]
     assert markup.suggested[1].all()  # still a suggestion, read as the tracker's
+
+
+def test_the_record_counts_the_empty_joints_of_its_rows() -> None:
+    import json
+
+    joints = 25
+    markup = empty_markup(SkeletonDefinition(tuple([JointSpec("j0")] + [JointSpec(f"j{j}", f"j{j - 1}") for j in range(1, joints)])),
+                          30_000)
+    points = np.full((30_000, joints, 2), np.nan)
+    points[:, 0] = 1234.5678  # one predicted joint a row: the other 24 are written as nulls
+    result = PrelabelResult(np.arange(30_000), points, np.full((30_000, joints), 0.9), [], None)
+    apply_edit(markup, fill_predicted(markup, result))
+    written = len(json.dumps(markup.extra[PREDICTED_KEY]))
+    assert written <= project_prelabel.RECORDED_CHARS and len(markup.extra[PREDICTED_KEY]["rows"]) > 1000
+
+
+def test_undoing_a_second_run_reads_the_first_runs_points_as_predicted_again() -> None:
+    markup = empty_markup(SkeletonDefinition((JointSpec("a"), JointSpec("b", "a"))), 3)
+    first = fill_predicted(markup, PrelabelResult(np.array([1, 2]), np.full((2, 2, 2), 3.0), np.full((2, 2), 0.9), [], None))
+    apply_edit(markup, first)
+    second = fill_predicted(markup, PrelabelResult(np.array([1]), np.full((1, 2, 2), 7.0), np.full((1, 2), 0.8), [], None))
+    apply_edit(markup, second)
+    assert predicted_points(markup)[1:].all()
+    apply_edit(markup, second, forward=False)  # back to the first run's points
+    np.testing.assert_array_equal(markup.points[1], np.full((2, 2), 3.0))
+    assert predicted_points(markup)[1:].all()
+    assert project_prelabel.predicted_in_row(markup, 1).all()
+    apply_edit(markup, first, forward=False)  # nothing predicted is left
+    assert not predicted_points(markup).any()

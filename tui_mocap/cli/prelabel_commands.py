@@ -56,6 +56,7 @@ def _progress_reporter():
 
 def _prelabel_csv(args: argparse.Namespace, csv_path: Path) -> int:
     from ..learning.labelled_folder import format_result, least_sure_rows, prelabel_folder
+    from ..learning.learners import model_said
     from ..learning.model import LearningError
 
     if args.output is None:
@@ -76,7 +77,7 @@ def _prelabel_csv(args: argparse.Namespace, csv_path: Path) -> int:
     print_warnings(result.warnings)
     write_output(format_result(result), args.output)
     print(f"{args.output}: learnt from {counted(result.model.frames_learnt, 'frame')}, "
-          f"predicted {counted(len(result.predicted_rows), 'row')}", file=sys.stderr)
+          f"predicted {counted(len(result.predicted_rows), 'row')} ({model_said(result.model)})", file=sys.stderr)
     told = sys.stderr if args.output == "-" else sys.stdout  # never into the CSV written to standard output
     for index, confidence in least_sure_rows(result, args.suggest_frames):
         print(f"label next: {index} (least sure point {confidence:.2f})", file=told)

@@ -47,6 +47,28 @@ def method_of(model: LearntModel) -> str:
     return "network" if isinstance(model, NetworkModel) else "patches"
 
 
+def learner_said(method: str, seconds: float, reused: bool = False, warm_started: bool = False) -> str:
+    """Which learner made a model and how, for the message after a run.
+
+    >>> learner_said("patches", 2.96)
+    'the patch learner, 3.0 s'
+    >>> learner_said("network", 131.2, warm_started=True)
+    'the network, learning on from the last one, 131 s'
+    >>> learner_said("network", 131.2, reused=True)
+    'the network learnt from these labels before'
+    """
+    name = "the network" if method == "network" else "the patch learner"
+    if reused:
+        return f"{name} learnt from these labels before"
+    how = ", learning on from the last one" if warm_started else ""
+    return f"{name}{how}, {seconds:.0f} s" if seconds >= 10 else f"{name}{how}, {seconds:.1f} s"
+
+
+def model_said(model: LearntModel, reused: bool = False) -> str:
+    """:func:`learner_said` of a model."""
+    return learner_said(method_of(model), model.seconds, reused, bool(getattr(model, "warm_started", False)))
+
+
 def train_any(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray], points: np.ndarray,
               progress: Progress = no_progress, method: str = "auto", start: LearntModel | None = None) -> LearntModel:
     """Learn with the chosen learner; the network starts from ``start`` when it is a

@@ -75,6 +75,9 @@ def check_training_set(names: Sequence[str], points: np.ndarray, shapes: Sequenc
     if frames < MIN_FRAMES:
         raise LearningError(f"{frames} labelled frame{'s' if frames != 1 else ''}: label at least {MIN_FRAMES} "
                             "frames (every part on each) before learning")
+    if len(names) < 2:
+        raise LearningError(f"one part ({names[0] if names else 'none'}) to learn from: label at least 2 parts, "
+                            "which tell the learner which way the body faces")
     never = [names[p] for p in range(len(names)) if not labelled[:, p].any()]
     if never:
         raise LearningError(f"never labelled: {', '.join(never)}; label each part on at least one frame")
@@ -109,6 +112,7 @@ def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.
     # skeleton only.
     images = [image for image, keep in zip(images, known) if keep]
     points, centres, angles = points[known], centres[known], angles[known]
+    _check_parts_on_turnable_frames(names, points, partners, spatial.heading)
     progress(0.3, "learning the whole body")
     offsets = body_offsets(points, centres, angles)
     reach = np.nanmax(np.abs(offsets), axis=(0, 1)) + BODY_MARGIN * size
@@ -128,6 +132,19 @@ def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.
     progress(1.0, "learnt")
     return PartModel(names, exemplars, body, spatial, size, images[0].shape[:2], learnt, time.perf_counter() - started,
                      weight)
+
+
+def _check_parts_on_turnable_frames(names: list[str], points: np.ndarray, partners: np.ndarray,
+                                    heading: tuple[int, int]) -> None:
+    """A :class:`LearningError` when a part (and its mirror partner, whose mirrored patches
+    stand in for it) is labelled only on frames that lack a heading part: nothing would show
+    what it looks like."""
+    labelled = np.isfinite(points).all(axis=-1).any(axis=0)
+    missing = [names[p] for p in range(len(names)) if not (labelled[p] or labelled[partners[p]])]
+    if missing:
+        first, second = (names[p] for p in heading)
+        raise LearningError(f"{', '.join(missing)}: labelled only on frames without both {first} and {second}; "
+                            f"label {'it' if len(missing) == 1 else 'them'} on a frame that has both")
 
 
 @dataclass(frozen=True)

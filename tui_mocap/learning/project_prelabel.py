@@ -24,7 +24,11 @@ REVIEW_BELOW = 0.5  # predicted points less sure than this are flagged on the ti
 # later track leaves the record stale but never wrong.
 PREDICTED_KEY = "prelabel_predicted"
 SAME_POINT_PX = 1e-3  # the record keeps 3 decimals
-RECORDED_POINTS = 60_000  # ~1.3 MB of JSON, a third of what a project reads; rows beyond read as tracked
+# The record's JSON is kept in markup.npz at 4 bytes a character and written with every save:
+# rows beyond this many characters (about 20,000 points) read as tracked. Each recorded point
+# costs up to 22 characters, each other joint of its row 6 ("null, ").
+RECORDED_CHARS = 400_000
+POINT_CHARS, EMPTY_CHARS, ROW_CHARS = 22, 6, 12
 TRAINING_SHARE = {"patches": 0.2, "network": 0.8}  # of the progress bar, by learner
 
 
@@ -42,8 +46,9 @@ class PrelabelResult:
     frames: np.ndarray  # the rows predicted
     points: np.ndarray  # (rows, joints, 2)
     confidence: np.ndarray  # (rows, joints)
-    skipped: list[int]  # rows whose image could not be read
+    skipped: list[int]  # rows whose image could not be read or is not the size of those learnt from
     model: LearntModel
+    reused: bool = False  # the model came from the cache: it learnt from these labels before
 
 
 class PrelabelCancelled(Exception):
@@ -87,12 +92,12 @@ def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress =
         if image is None:
             raise LearningError(f"cannot read the image of frame {int(row) + 1}, which has your points")
         images.append(image)
-    model = _cached_or_trained(plan, images, progress, cache_folder, method)
+    model, reused = _cached_or_trained(plan, images, progress, cache_folder, method)
     done, points, confidence, skipped = [], [], [], []
     for n, row in enumerate(plan.predict_frames):
         image = read_frame(int(row))
-        if image is None:
-            skipped.append(int(row))
+        if image is None or image.shape[:2] != tuple(model.frame_shape):
+            skipped.append(int(row))  # unreadable, or not the size of the frames learnt from
             continue
         found = predict_any(model, image)
         done.append(int(row))
@@ -101,17 +106,18 @@ def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress =
         progress(share + (1.0 - share) * (n + 1) / len(plan.predict_frames), "pre-labelling")
     joints = len(plan.names)
     return PrelabelResult(np.array(done, np.int64), np.array(points).reshape(-1, joints, 2),
-                          np.array(confidence, np.float32).reshape(-1, joints), skipped, model)
+                          np.array(confidence, np.float32).reshape(-1, joints), skipped, model, reused)
 
 
 def _cached_or_trained(plan: PrelabelPlan, images: list[np.ndarray], progress: Progress,
-                       cache_folder: Path | None, method: str) -> LearntModel:
+                       cache_folder: Path | None, method: str) -> tuple[LearntModel, bool]:
+    """The model kept in the cache for these labels (and True), else one learnt now."""
     signature = training_signature(plan.names, plan.parents, images, plan.points, method)
     model = read_model(cache_folder, signature) if cache_folder is not None else None
     share = TRAINING_SHARE[method]
     if model is not None:
         progress(share, "the model learnt from these labels before")
-        return model
+        return model, True
     previous = read_model(cache_folder, None) if cache_folder is not None and method == "network" else None
     model = train_any(plan.names, plan.parents, images, plan.points, lambda f, what: progress(share * f, what), method,
                       previous)
@@ -120,7 +126,7 @@ def _cached_or_trained(plan: PrelabelPlan, images: list[np.ndarray], progress: P
             write_model(cache_folder, signature, model)
         except OSError:
             pass  # the cache only saves time: a project on a full or read-only disk learns again next time
-    return model
+    return model, False
 
 
 def fill_predicted(markup: Markup, result: PrelabelResult) -> Edit:
@@ -156,7 +162,8 @@ def frames_to_label(result: PrelabelResult, count: int) -> list[int]:
 
 def predicted_record(markup: Markup, result: PrelabelResult, filled: np.ndarray) -> dict:
     """The record of predicted points after a run filled ``filled`` (frames, joints): this
-    run's points there, and the earlier runs' where they still stand.
+    run's points there, and the earlier runs' where they still stand; under ``replaced``, the
+    earlier run's points this run put others over, so that undoing this run finds them again.
 
     >>> from ..annotation.markup import empty_markup
     >>> from ..annotation.skeleton_definition import JointSpec, SkeletonDefinition
@@ -165,25 +172,50 @@ def predicted_record(markup: Markup, result: PrelabelResult, filled: np.ndarray)
     >>> predicted_record(m, r, np.array([[False, False], [True, False]]))
     {'rows': [1], 'points': [[[1.0, 1.0], None]]}
     """
-    points = np.where(predicted_points(markup)[..., None], markup.points, np.nan)
+    standing = np.where(predicted_points(markup)[..., None], markup.points, np.nan)
+    points = standing.copy()
     points[result.frames] = np.where(filled[result.frames][..., None], result.points, points[result.frames])
+    overwritten = np.zeros(filled.shape, bool)
+    overwritten[result.frames] = filled[result.frames]
+    replaced = np.where((overwritten & np.isfinite(standing).all(axis=-1))[..., None], standing, np.nan)
     held = np.isfinite(points).all(axis=-1)
+    held_before = np.isfinite(replaced).all(axis=-1)
     this_run = np.zeros(len(points), bool)
     this_run[result.frames] = True
     # This run's rows first, then the earlier ones still standing, as many as the record holds.
-    rows = np.concatenate([np.flatnonzero(held.any(axis=1) & this_run), np.flatnonzero(held.any(axis=1) & ~this_run)])
-    rows = np.sort(rows[np.cumsum(held[rows].sum(axis=1)) <= RECORDED_POINTS])
-    return {"rows": rows.tolist(),
-            "points": [[[round(x, 3), round(y, 3)] if np.isfinite(x) and np.isfinite(y) else None for x, y in row]
-                       for row in points[rows].tolist()]}
+    any_held = held.any(axis=1)
+    rows = np.concatenate([np.flatnonzero(any_held & this_run), np.flatnonzero(any_held & ~this_run)])
+    joints = held.shape[1]
+    cost = _record_chars(held[rows].sum(axis=1), joints)
+    if held_before.any():
+        cost = cost + _record_chars(held_before[rows].sum(axis=1), joints)
+    rows = np.sort(rows[np.cumsum(cost) <= RECORDED_CHARS])
+    record: dict = {"rows": rows.tolist(), "points": _as_json(points[rows])}
+    if held_before[rows].any():
+        record["replaced"] = _as_json(replaced[rows])
+    return record
+
+
+def _record_chars(points_per_row: np.ndarray, joints: int) -> np.ndarray:
+    return POINT_CHARS * points_per_row + EMPTY_CHARS * (joints - points_per_row) + ROW_CHARS
+
+
+def _as_json(points: np.ndarray) -> list:
+    return [[[round(x, 3), round(y, 3)] if np.isfinite(x) and np.isfinite(y) else None for x, y in row]
+            for row in points.tolist()]
+
+
+def _matches(markup: Markup, rows: np.ndarray, points: np.ndarray) -> np.ndarray:
+    return (np.linalg.norm(markup.points[rows] - points, axis=-1) <= SAME_POINT_PX) & markup.suggested[rows]
 
 
 def predicted_points(markup: Markup) -> np.ndarray:
     """(frames, joints) the point is a suggestion the learner made, still where it put it."""
     found = np.zeros(markup.points.shape[:2], bool)
-    rows, points = _recorded(markup)
-    if rows.size:
-        found[rows] = (np.linalg.norm(markup.points[rows] - points, axis=-1) <= SAME_POINT_PX) & markup.suggested[rows]
+    for layer in ("points", "replaced"):
+        rows, points = _recorded(markup, layer=layer)
+        if rows.size:
+            found[rows] |= _matches(markup, rows, points)
     return found
 
 
@@ -193,21 +225,25 @@ def predicted_in_row(markup: Markup, row: int) -> np.ndarray:
     record = markup.extra.get(PREDICTED_KEY)
     if not isinstance(record, dict) or not isinstance(record.get("rows"), list) or row not in record["rows"]:
         return found
-    rows, points = _recorded(markup, [record["rows"].index(row)])
-    if rows.size:
-        found = (np.linalg.norm(markup.points[row] - points[0], axis=-1) <= SAME_POINT_PX) & markup.suggested[row]
+    for layer in ("points", "replaced"):
+        rows, points = _recorded(markup, [record["rows"].index(row)], layer)
+        if rows.size:
+            found |= _matches(markup, rows, points)[0]
     return found
 
 
-def _recorded(markup: Markup, entries: list[int] | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """The record's rows and ``(rows, joints, 2)`` points (NaN: not predicted) that fit this
-    mark-up (``entries``: only those of the record); none when it was written for other joints."""
+def _recorded(markup: Markup, entries: list[int] | None = None, layer: str = "points") -> tuple[np.ndarray, np.ndarray]:
+    """The record's rows and ``(rows, joints, 2)`` points of ``layer`` (NaN: not predicted)
+    that fit this mark-up (``entries``: only those of the record); none when it was written for
+    other joints or has no such layer."""
     none = np.zeros(0, np.int64), np.zeros((0, markup.points.shape[1], 2))
     record = markup.extra.get(PREDICTED_KEY)
     if not isinstance(record, dict):
         return none
     try:
-        rows_listed, points_listed = list(record.get("rows", [])), list(record.get("points", []))
+        if layer not in record:
+            return none
+        rows_listed, points_listed = list(record.get("rows", [])), list(record.get(layer, []))
         if entries is not None:
             rows_listed, points_listed = [rows_listed[e] for e in entries], [points_listed[e] for e in entries]
         rows = np.asarray(rows_listed, np.int64).reshape(-1)

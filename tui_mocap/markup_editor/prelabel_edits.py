@@ -9,9 +9,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+from ..learning.learners import model_said
 from ..learning.model import Progress, no_progress
 from ..learning.project_prelabel import (PrelabelPlan, PrelabelResult, fill_predicted, frames_to_label as ranked_frames,
                                          plan_prelabel as plan_markup_prelabel, run_prelabel)
+from ..playback import frame_label
 from .action_error import MarkupActionError
 
 if TYPE_CHECKING:
@@ -41,8 +43,13 @@ def apply_prelabel(session: MarkupSession, result: PrelabelResult) -> str:
         raise MarkupActionError("the skeleton or the frames changed while learning ran: press L again")
     session._pending = None
     session._do(fill_predicted(markup, result))
-    skipped = f"; {len(result.skipped)} frames skipped (unreadable images)" if result.skipped else ""
-    return f"learnt from {result.model.frames_learnt} frames, pre-labelled {result.frames.size}{skipped} (A accepts a frame)"
+    skipped = ""
+    if result.skipped:
+        named = ", ".join(frame_label(row, markup.frame_count) for row in result.skipped[:3])
+        more = f" and {len(result.skipped) - 3} more" if len(result.skipped) > 3 else ""
+        skipped = (f"; skipped {named}{more}: unreadable, or not the size of the frames learnt from")
+    return (f"learnt from {result.model.frames_learnt} frames, pre-labelled {result.frames.size}{skipped} "
+            f"({model_said(result.model, result.reused)}; A accepts a frame)")
 
 
 def frames_to_label(session: MarkupSession, result: PrelabelResult, count: int) -> list[int]:
