@@ -355,3 +355,20 @@ def test_a_part_labelled_only_where_the_body_cannot_be_turned_is_named() -> None
     name = definition.names[middle]
     with pytest.raises(LearningError, match=f"{name}: labelled only on frames without both .*; label it on a frame"):
         train(definition.names, definition.parents, [images[i] for i in (0, 3, 5)], points)
+
+
+def test_learner_finds_the_body_seen_from_its_other_side() -> None:
+    """Labelled facing one way, the horse filmed from its other side (its mirror image) is
+    found; its near legs are then the other side's."""
+    from tui_mocap.learning.spatial import mirror_partners
+
+    images, truth, definition = textured_horse(9)
+    model = train(definition.names, definition.parents, [images[i] for i in (0, 3, 6)], truth[[0, 3, 6]])
+    partners = mirror_partners(definition.names)
+    width = images[0].shape[1]
+    errors = []
+    for frame in (1, 4, 7):
+        seen = truth[frame].copy()
+        seen[:, 0] = width - 1 - seen[:, 0]
+        errors.append(np.linalg.norm(predict(model, images[frame][:, ::-1].copy()).points - seen[partners], axis=-1))
+    assert np.median(errors) < 5.0  # 33-44 px when the tree knew only the side it was labelled from

@@ -16,7 +16,8 @@ from .features import grey
 from .locate import BodyTemplates, body_hypotheses, build_body_templates
 from .held_out import chosen_halves, chosen_unary_weight, confusers, largest_half
 from .peaks import peak_candidates, subpixel
-from .spatial import SpatialModel, solve_tree, learn_spatial, mirror_partners, sides_corrected, spanning_tree
+from .spatial import (SpatialModel, learn_spatial, mirror_partners, sides_corrected, solve_tree_either_way,
+                      spanning_tree)
 
 MIN_FRAMES = 2  # fewer labelled frames than this give a learner nothing to generalise from
 CANDIDATES = 32  # local maxima per part (in its window of the body's frame) handed to the tree
@@ -167,7 +168,7 @@ def place_parts(model: PartModel, fine: np.ndarray, centre: np.ndarray, angle: f
     corners = exemplars.windows[:, :2]
     candidates = [(xy + corner).astype(np.float64) for (xy, _), corner in zip(found, corners)]
     unary = [-model.unary_weight * values for _, values in found]
-    solution = solve_tree(spatial, candidates, unary, FINE_HEADINGS)
+    solution = solve_tree_either_way(spatial, candidates, unary, FINE_HEADINGS)
     picked = solution.picked
     chosen = np.array([subpixel(part_map, xy[k:k + 1])[0] for part_map, (xy, _), k in zip(maps, found, picked)])
     strength = np.array([values[k] for (_, values), k in zip(found, picked)])

@@ -5,7 +5,7 @@ left/right of paired parts checked against the side the labels put them on."""
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -182,6 +182,35 @@ class TreeSolution:
     picked: np.ndarray  # (parts,) the chosen candidate of each part
     cost: float  # the configuration's total cost
     marginals: list[np.ndarray]  # per part (k,): the least total cost with the part at each candidate
+
+
+def mirrored(model: SpatialModel) -> SpatialModel:
+    """The tree of the body seen in a mirror (an animal filmed from its other side): each
+    part's offset is its partner's with the body's across axis flipped, as the mirrored patches
+    of a left part are its right partner's.
+
+    >>> m = learn_spatial(np.array([[[0.0, 0.0], [10.0, 3.0]]]), np.array([-1, 0]), np.arange(2))
+    >>> mirrored(m).offset_mean.round(6).tolist() == (m.offset_mean * [1, -1]).round(6).tolist()
+    True
+    """
+    if model.offset_mean is None or model.offset_precision is None:
+        return model
+    flip = np.diag([1.0, -1.0])
+    partners = model.partners
+    return replace(model, offset_mean=model.offset_mean[partners] * np.array([1.0, -1.0]),
+                   offset_precision=flip @ model.offset_precision[partners] @ flip)
+
+
+def solve_tree_either_way(model: SpatialModel, candidates: list[np.ndarray], unary: list[np.ndarray],
+                          headings: np.ndarray | None = None) -> TreeSolution:
+    """:func:`solve_tree` for the body as labelled and as seen in a mirror; the cheaper wins,
+    and each part's min-marginals are the least over both."""
+    straight = solve_tree(model, candidates, unary, headings)
+    if model.offset_mean is None:
+        return straight
+    flipped = solve_tree(mirrored(model), candidates, unary, headings)
+    best = straight if straight.cost <= flipped.cost else flipped
+    return TreeSolution(best.picked, best.cost, [np.minimum(a, b) for a, b in zip(straight.marginals, flipped.marginals)])
 
 
 def solve_tree(model: SpatialModel, candidates: list[np.ndarray], unary: list[np.ndarray],

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..model import LearningError, Prediction
 from ..peaks import peak_candidates
-from ..spatial import SpatialModel, sides_corrected, solve_tree
+from ..spatial import SpatialModel, sides_corrected, solve_tree_either_way
 from .augment import STRIDE, map_centres, prepared, to_frame
 from .state import NetworkModel
 from .unet import build_network, denormals_flushed, set_threads
@@ -99,7 +99,7 @@ def predict_network(model: NetworkModel, image: np.ndarray) -> Prediction:
         values.append(value)
         unary.append(-UNARY_WEIGHT * value)
     working = [np.stack([xs[c[:, 0]], ys[c[:, 1]]], axis=1) for c in candidates]
-    picked = solve_tree(working_spatial(model.spatial, model.scale), working, unary).picked
+    picked = solve_tree_either_way(working_spatial(model.spatial, model.scale), working, unary).picked
     cells = np.array([log_peak(maps[p], *(int(v) for v in candidates[p][k])) for p, k in enumerate(picked)])
     points = to_frame(cells * STRIDE + (STRIDE - 1) / 2.0, model.scale)
     points = sides_corrected(model.spatial, points)
