@@ -62,3 +62,25 @@ def test_clicks_counted_on_a_tiny_project(tmp_path: Path) -> None:
     assert count.wrong_first[4] == wrong and count.wrong_random[4] == pytest.approx(wrong)
     assert 0 <= count.wrong_first[1] <= wrong and count.wrong_random[1] == pytest.approx(wrong / 4)
     assert 0 <= count.carried <= count.needed and count.seconds > 0
+
+
+def test_the_patch_learner_finds_a_body_the_turning_camera_shows_differently(corpus: Path) -> None:
+    """The rendered elephant, filmed by a camera going 70 degrees round it over a textured
+    field: the labelled bodies' mean does not find them all, so some are kept as templates of
+    their own, and the held-out frames are found (their median error was ~230 px before)."""
+    from prelabel_rendered import FRAMES_RENDERED, split
+    from rendered_scenes import capture_frames
+
+    from tui_mocap.learning.locate import LOCATE_HEADINGS
+    from tui_mocap.learning.model import predict, train
+
+    capture = CAPTURES[1]
+    assert "elephant" in capture.label
+    _, learn, held = split()
+    rendered = render_capture(capture, CAMERAS[0], spread_frames(capture_frames(capture, corpus), FRAMES_RENDERED), corpus,
+                              sides_differ=True, seed=1)  # the bench's "elephant level 640x480 L/R"
+    model = train(rendered.names, rendered.parents, [rendered.images[i] for i in learn], rendered.points[learn])
+    assert len(model.body.templates) > 2 * LOCATE_HEADINGS  # bodies of their own beside the mean
+    error = np.array([np.linalg.norm(predict(model, rendered.images[i]).points - rendered.points[i], axis=-1)
+                      for i in held[::8]])
+    assert np.median(error) < 10.0

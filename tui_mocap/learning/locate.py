@@ -1,5 +1,5 @@
 """Finding the animal before its parts: the labelled frames' whole bodies, turned to each of
-36 headings (and mirrored) and averaged, are matched over the frame at a coarse scale; the
+36 headings and averaged (and apart from them, their mirror images), are matched over the frame at a coarse scale; the
 strongest matches, with their headings, are where the parts are then looked for."""
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ from .peaks import peak_candidates
 LOCATE_POSE_PX = 24.0  # the coarse pass sees the pose about this big: the body, not its parts
 LOCATE_HEADINGS = 36  # every 10 degrees
 HYPOTHESES = 3  # places handed to the fine pass, each with its best heading and the opposite one
+OWN_BODIES = 8  # labelled bodies kept as templates of their own where their mean does not find them
+LOST_RATIO = 0.25  # of the pose's size: a body found farther than this from its labels is lost
 KEPT_SCORE = 0.8  # of the best place's correlation: weaker places are not worth the fine pass
 
 
@@ -27,7 +29,10 @@ class BodyTemplates:
 
     @property
     def headings(self) -> np.ndarray:
-        return np.arange(len(self.templates)) * 2 * np.pi / len(self.templates)
+        """Each template's heading: the body as labelled at every heading, then (where kept
+        apart) the body seen from its other side at every heading."""
+        turns = np.arange(LOCATE_HEADINGS) * 2 * np.pi / LOCATE_HEADINGS
+        return np.tile(turns, max(1, len(self.templates) // LOCATE_HEADINGS))
 
 
 def body_mask(side: int, heading: float, reach: np.ndarray) -> np.ndarray:
@@ -46,27 +51,49 @@ def body_mask(side: int, heading: float, reach: np.ndarray) -> np.ndarray:
 
 
 def build_body_templates(images: list[np.ndarray], centres: np.ndarray, angles: np.ndarray, reach: np.ndarray,
-                         size: float) -> BodyTemplates:
-    """The mean of the labelled bodies (and of their mirror images) about each body's centre,
-    turned to every heading, inside the ellipse ``reach`` px along and across the body (outside
-    it the template is flat, so it adds nothing to the correlation)."""
+                         size: float, own_bodies: int = 0) -> BodyTemplates:
+    """The mean of the labelled bodies about each body's centre (and apart, of their mirror
+    images), turned to every heading, inside the ellipse ``reach`` px along and across the body
+    (outside it the template is flat, so it adds nothing to the correlation); and beside it up
+    to ``own_bodies`` of the labelled bodies each on its own."""
     scale = min(1.0, LOCATE_POSE_PX / size)
     reach = np.maximum(np.asarray(reach, float) * scale, 1.0)
     side = odd(2 * reach.max())
     origin = np.array([side // 2, side // 2], float)
     headings = np.arange(LOCATE_HEADINGS) * 2 * np.pi / LOCATE_HEADINGS
-    sums = np.zeros((LOCATE_HEADINGS, side, side), np.float64)
-    for image, centre, angle in zip(images, centres, angles):
+    # The body and its mirror image are kept apart: a body seen from the side is not its own
+    # mirror image (its legs would be on both sides of its heading), and averaged together
+    # neither looks like the body any more.
+    own = np.unique(np.linspace(0, len(images) - 1, min(len(images), own_bodies)).round().astype(int)) \
+        if own_bodies else np.zeros(0, int)
+    sums = np.zeros((1 + len(own), 2, LOCATE_HEADINGS, side, side), np.float64)
+    for number, (image, centre, angle) in enumerate(zip(images, centres, angles)):
         coarse = scaled(grey(image), scale)
+        slots = [0] + [1 + int(k) for k in np.flatnonzero(own == number)]
         for mirrored in (False, True):
             for h, heading in enumerate(headings):
                 matrix = body_affine(to_scaled(centre, scale), float(angle), 1.0, origin, mirrored, float(heading))
-                sums[h] += warp(coarse, matrix, (side, side))
-    templates = sums / max(1, 2 * len(images))
-    for template, heading in zip(templates, headings):
+                warped = warp(coarse, matrix, (side, side))
+                for slot in slots:
+                    sums[slot, int(mirrored), h] += warped
+    sums[0] /= max(1, len(images))
+    templates = sums.reshape(-1, side, side)
+    for template, heading in zip(templates, np.tile(headings, 2 * (1 + len(own)))):
         inside = body_mask(side, float(heading), reach)
         template[~inside] = template[inside].mean()
     return BodyTemplates(templates.astype(np.float32), scale)
+
+
+def located_templates(images: list[np.ndarray], centres: np.ndarray, angles: np.ndarray, reach: np.ndarray,
+                      size: float) -> BodyTemplates:
+    """The mean body's templates when they find every labelled body where its labels are;
+    else (a camera going round the animal shows it differently from frame to frame) with a few
+    labelled bodies of their own beside them."""
+    body = build_body_templates(images, centres, angles, reach, size)
+    found = np.array([body_hypotheses(body, image)[0, :2] for image in images])
+    if (np.linalg.norm(found - centres, axis=1) <= LOST_RATIO * size).all():
+        return body
+    return build_body_templates(images, centres, angles, reach, size, OWN_BODIES)
 
 
 def body_scores(body: BodyTemplates, image: np.ndarray) -> np.ndarray:

@@ -13,7 +13,7 @@ from .body_frame import apply_affine, body_poses, inverse_affine
 from .exemplars import (ExemplarSet, body_crop, body_frames, body_offsets, build_exemplars, default_halves, from_scaled,
                         part_scores, part_windows, scaled)
 from .features import grey
-from .locate import BodyTemplates, body_hypotheses, build_body_templates
+from .locate import BodyTemplates, body_hypotheses, located_templates
 from .held_out import chosen_halves, chosen_unary_weight, confusers, largest_half
 from .peaks import peak_candidates, subpixel
 from .spatial import (SpatialModel, learn_spatial, mirror_partners, sides_corrected, solve_tree_either_way,
@@ -117,7 +117,7 @@ def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.
     progress(0.3, "learning the whole body")
     offsets = body_offsets(points, centres, angles)
     reach = np.nanmax(np.abs(offsets), axis=(0, 1)) + BODY_MARGIN * size
-    body = build_body_templates(images, centres, angles, reach, size)
+    body = located_templates(images, centres, angles, reach, size)
     progress(0.4, "turning the labelled frames")
     frames = body_frames(images, points, partners, size, centres, angles)
     layout = part_windows(frames, size, largest_half(size, frames.scale))
