@@ -87,22 +87,42 @@ def check_training_set(names: Sequence[str], points: np.ndarray, shapes: Sequenc
         raise LearningError(f"the labelled frames differ in size ({', '.join(sizes)}); learn from one video's frames")
 
 
-def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray], points: np.ndarray,
-          progress: Progress = no_progress) -> PartModel:
-    """Learn from ``images`` and their ``(frames, parts, 2)`` labels (NaN = not placed).
-    ``parents`` is the skeleton's tree (None: joined by how rigidly the labels move)."""
-    started = time.perf_counter()
+@dataclass(frozen=True)
+class TrainingSet:
+    """What both learners start from: the labelled frames and the skeleton they show."""
+    names: list[str]
+    images: list[np.ndarray]  # the frames with labels
+    points: np.ndarray  # (frames, parts, 2) their labels, NaN where not placed
+    parents: np.ndarray  # the tree the parts hang in
+    partners: np.ndarray  # each part's left/right partner (itself if none)
+    spatial: SpatialModel
+    size: float  # the labelled pose's size in px
+
+
+def training_set(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray],
+                 points: np.ndarray) -> TrainingSet:
+    """The frames that have labels, checked (:func:`check_training_set`), and the skeleton's
+    tree (``parents``, or when None the parts joined by how rigidly their labels move)."""
     names = list(names)
     check_training_set(names, points, [image.shape[:2] for image in images])
     labelled_frames = np.isfinite(points).all(axis=-1).any(axis=1)
     images = [image for image, keep in zip(images, labelled_frames) if keep]
     points = points[labelled_frames]
-    progress(0.1, "learning the skeleton")
-    if parents is None:
-        parents = spanning_tree(points)
+    tree = spanning_tree(points) if parents is None else np.asarray(parents)
     partners = mirror_partners(names)
-    spatial = learn_spatial(points, np.asarray(parents), partners)
-    size = max(pose_size(points), 8.0)
+    return TrainingSet(names, images, points, tree, partners, learn_spatial(points, tree, partners),
+                       max(pose_size(points), 8.0))
+
+
+def train(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray], points: np.ndarray,
+          progress: Progress = no_progress) -> PartModel:
+    """Learn from ``images`` and their ``(frames, parts, 2)`` labels (NaN = not placed).
+    ``parents`` is the skeleton's tree (None: joined by how rigidly the labels move)."""
+    started = time.perf_counter()
+    progress(0.1, "learning the skeleton")
+    labelled = training_set(names, parents, images, points)
+    names, images, points, parents = labelled.names, labelled.images, labelled.points, labelled.parents
+    partners, spatial, size = labelled.partners, labelled.spatial, labelled.size
     centres, angles, known = body_poses(points, spatial.heading)
     if not known.any():
         first, second = (names[p] for p in spatial.heading)

@@ -11,8 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from ..model import LearningError, Progress, check_training_set, no_progress, pose_size
-from ..spatial import learn_spatial, mirror_partners, spanning_tree
+from ..model import LearningError, Progress, no_progress, training_set
 from .augment import Augmentation, batch, prepared, rotation_range, to_working, working_scale
 from .state import Architecture, NetworkModel
 from .unet import build_network, denormals_flushed, set_threads, weights_of
@@ -57,17 +56,10 @@ def train_network(names: Sequence[str], parents: np.ndarray | None, images: Sequ
     import torch
 
     began = time.perf_counter()
-    names = list(names)
-    check_training_set(names, points, [image.shape[:2] for image in images])
-    keep = np.isfinite(points).all(axis=-1).any(axis=1)
-    images = [image for image, kept in zip(images, keep) if kept]
-    points = points[keep]
     progress(0.0, "learning the skeleton")
-    if parents is None:
-        parents = spanning_tree(points)
-    partners = mirror_partners(names)
-    spatial = learn_spatial(points, np.asarray(parents), partners)
-    size = max(pose_size(points), 8.0)
+    labelled = training_set(names, parents, images, points)
+    names, images, points = labelled.names, labelled.images, labelled.points
+    partners, spatial, size = labelled.partners, labelled.spatial, labelled.size
     architecture = Architecture(len(names))
     warm = start is not None and start.can_start(names, architecture)
     scale = working_scale(size)
