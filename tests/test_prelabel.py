@@ -372,3 +372,18 @@ def test_learner_finds_the_body_seen_from_its_other_side() -> None:
         seen[:, 0] = width - 1 - seen[:, 0]
         errors.append(np.linalg.norm(predict(model, images[frame][:, ::-1].copy()).points - seen[partners], axis=-1))
     assert np.median(errors) < 5.0  # 33-44 px when the tree knew only the side it was labelled from
+
+
+def test_a_frame_of_another_size_is_skipped_and_named(tmp_path: Path) -> None:
+    session, _ = placed_session(tmp_path)
+    try:
+        odd = session.project.folder / "frames" / "frame_000006.png"
+        image = cv2.imread(str(odd))
+        cv2.imwrite(str(odd), cv2.resize(image, (image.shape[1] // 2, image.shape[0] // 2)))
+        result = session.compute_prelabel(session.plan_prelabel())
+        assert result.skipped == [6] and 6 not in result.frames.tolist() and result.frames.size == 5
+        said = session.apply_prelabel(result)
+        assert "skipped Frame 7/8: unreadable, or not the size of the frames learnt from" in said
+        assert not session.markup.present[6].any()
+    finally:
+        session.project.close()
