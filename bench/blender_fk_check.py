@@ -29,8 +29,10 @@ Blender specifics (Debian's Blender 3.4 importer):
 
 from __future__ import annotations
 
+import contextlib
 import json
 import sys
+from collections.abc import Iterator
 
 BLENDER_IMPORT_OPTIONS = dict(
     axis_forward="-Z",
@@ -46,11 +48,11 @@ BLENDER_IMPORT_OPTIONS = dict(
 # --------------------------------------------------------------------------- inside Blender
 
 
-def blender_dump(bvh_path: str, out_path: str, frames: list[int]) -> None:
+@contextlib.contextmanager
+def open_accepting_mode_u() -> Iterator[None]:
+    """Blender's BVH importer opens files with mode ``'rU'``, which Python 3.11 refuses:
+    while it runs, ``open`` drops the ``U``."""
     import builtins
-
-    import bpy
-    from bpy_extras.io_utils import axis_conversion
 
     real_open = builtins.open
 
@@ -61,10 +63,18 @@ def blender_dump(bvh_path: str, out_path: str, frames: list[int]) -> None:
 
     builtins.open = open_without_u
     try:
-        before = set(bpy.data.objects)
-        result = bpy.ops.import_anim.bvh(filepath=bvh_path, **BLENDER_IMPORT_OPTIONS)
+        yield
     finally:
         builtins.open = real_open
+
+
+def blender_dump(bvh_path: str, out_path: str, frames: list[int]) -> None:
+    import bpy
+    from bpy_extras.io_utils import axis_conversion
+
+    with open_accepting_mode_u():
+        before = set(bpy.data.objects)
+        result = bpy.ops.import_anim.bvh(filepath=bvh_path, **BLENDER_IMPORT_OPTIONS)
     if "FINISHED" not in result:
         raise RuntimeError(f"import_anim.bvh returned {result}")
     armatures = [ob for ob in bpy.data.objects if ob not in before and ob.type == "ARMATURE"]
@@ -90,7 +100,7 @@ def blender_dump(bvh_path: str, out_path: str, frames: list[int]) -> None:
         for bone in arm.pose.bones:
             heads[bone.name].append(list(world @ bone.head))
             tails[bone.name].append(list(world @ bone.tail))
-    with real_open(out_path, "w") as out:
+    with open(out_path, "w") as out:
         json.dump(
             {
                 "blender": bpy.app.version_string,

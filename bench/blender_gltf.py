@@ -9,13 +9,18 @@ bench/blender_gltf.py -- COMMAND ...``:
 
 Debian's Blender 3.4 glTF importer asks numpy for ``np.bool``, which numpy 1.24 removed, on
 every file with a mesh; the alias is put back before importing. Its BVH importer opens files
-with mode ``'rU'`` (refused by Python 3.11): ``open`` is wrapped as in blender_fk_check.py.
+with mode ``'rU'`` (refused by Python 3.11): blender_fk_check.py's ``open_accepting_mode_u`` wraps it.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+from blender_fk_check import open_accepting_mode_u  # noqa: E402
 
 
 def import_gltf_heads(path: str, out_path: str, times: list[float]) -> None:
@@ -48,24 +53,12 @@ def import_gltf_heads(path: str, out_path: str, times: list[float]) -> None:
 
 
 def export_bvh_as_gltf(bvh_path: str, scale: float, glb_path: str, gltf_path: str) -> None:
-    import builtins
-
     import bpy
 
     bpy.ops.wm.read_factory_settings(use_empty=True)
-    real_open = builtins.open
-
-    def open_without_u(file, mode="r", *args, **kwargs):
-        if isinstance(mode, str) and "U" in mode:
-            mode = mode.replace("U", "") or "r"
-        return real_open(file, mode, *args, **kwargs)
-
-    builtins.open = open_without_u
-    try:
+    with open_accepting_mode_u():
         result = bpy.ops.import_anim.bvh(filepath=bvh_path, axis_forward="-Z", axis_up="Y", global_scale=scale,
                                          rotate_mode="NATIVE", update_scene_fps=True, update_scene_duration=True)
-    finally:
-        builtins.open = real_open
     if "FINISHED" not in result:
         raise RuntimeError(f"import_anim.bvh returned {result}")
     for path, kind in ((glb_path, "GLB"), (gltf_path, "GLTF_SEPARATE")):
@@ -73,7 +66,7 @@ def export_bvh_as_gltf(bvh_path: str, scale: float, glb_path: str, gltf_path: st
         if "FINISHED" not in result:
             raise RuntimeError(f"export_scene.gltf returned {result}")
     scene = bpy.context.scene
-    with real_open(glb_path + ".json", "w") as out:
+    with open(glb_path + ".json", "w") as out:
         json.dump({"blender": bpy.app.version_string, "frame_start": scene.frame_start, "frame_end": scene.frame_end,
                    "fps": scene.render.fps / scene.render.fps_base}, out)
 
