@@ -46,15 +46,21 @@ def cell_of(picture: MarkupPicture, point: np.ndarray) -> tuple[int, int]:
     return picture.view.source_to_cell(float(point[0]), float(point[1]))
 
 
+async def hips_clicked(app: MarkupApp, pilot) -> tuple[MarkupSession, MarkupPicture, np.ndarray]:
+    """The first click of a templated mark-up, which places the hips: the session, the
+    picture and where the hips went."""
+    session, picture = app.session, app.screen.query_one(MarkupPicture)
+    await pilot.click(MarkupPicture, offset=(20, 8))
+    return session, picture, session.markup.points[0, 0].copy()
+
+
 # ---- the mouse's rule ----------------------------------------------------------------------------
 
 @run_async
 async def test_a_click_one_cell_beside_a_placed_joint_places_the_prompted_joint_there(tmp_path: Path) -> None:
     app = templated_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
-        session, picture = app.session, app.screen.query_one(MarkupPicture)
-        await pilot.click(MarkupPicture, offset=(20, 8))
-        hips = session.markup.points[0, 0].copy()
+        session, picture, hips = await hips_clicked(app, pilot)
         assert session.joint_name == "spine"  # the prompt moves on
         col, row = cell_of(picture, hips)
         for offset in ((col + 1, row), (col, row + 1)):  # one cell right, then one below: both beside the marker
@@ -70,9 +76,7 @@ async def test_a_click_one_cell_beside_a_placed_joint_places_the_prompted_joint_
 async def test_a_click_on_a_markers_own_cell_selects_it_and_the_next_click_places_the_next_joint(tmp_path: Path) -> None:
     app = templated_app(tmp_path)
     async with app.run_test(size=SIZE) as pilot:
-        session, picture = app.session, app.screen.query_one(MarkupPicture)
-        await pilot.click(MarkupPicture, offset=(20, 8))
-        hips = session.markup.points[0, 0].copy()
+        session, picture, hips = await hips_clicked(app, pilot)
         await pilot.click(MarkupPicture, offset=cell_of(picture, hips))  # on the marker: selects, moves nothing
         assert session.joint_name == "hips"
         assert session.markup.points[0, 0].tolist() == pytest.approx(hips.tolist())
