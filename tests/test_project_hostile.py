@@ -4,12 +4,12 @@ project folders (bench/fuzz_projects.py) is refused with a located error by ``ex
 
 from __future__ import annotations
 
-import hashlib
 import io
 import json
 import os
 import shutil
 import signal
+import sys
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
@@ -25,6 +25,10 @@ from tui_mocap.project import LOCK_FILE, MARKUP_FILE, PROJECT_FILE, ProjectError
 from tui_mocap.project.archive import ArrayHeader
 from tui_mocap.project.load import MAX_PROJECT_BYTES
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+
+from fuzz_projects import fingerprint  # noqa: E402  (the fuzzer's check that nothing changed)
+
 HANG_SECONDS = 30  # any one command of a case; a blocked open would wait for ever
 
 
@@ -37,21 +41,6 @@ def valid_project(tmp_path_factory) -> Path:
     place_everywhere(session)
     session.project.close()
     return folder
-
-
-def _fingerprint(*roots: Path) -> dict[str, str]:
-    seen = {}
-    for root in roots:
-        for dirpath, dirnames, filenames in os.walk(root):
-            for name in dirnames + filenames:
-                path = Path(dirpath) / name
-                if path.is_symlink():
-                    seen[str(path)] = "link " + os.readlink(path)
-                elif path.is_file():
-                    seen[str(path)] = hashlib.sha1(path.read_bytes()).hexdigest()
-                else:
-                    seen[str(path)] = "dir" if path.is_dir() else "special"
-    return seen
 
 
 def _arrays(path: Path) -> dict[str, np.ndarray]:
@@ -215,7 +204,7 @@ def test_a_hostile_project_is_refused_with_a_located_error_and_left_as_it_is(
     (folder / "cache").mkdir(exist_ok=True)
     outside.mkdir()
     at_fault = mutate(folder, outside)
-    before = _fingerprint(folder, outside)
+    before = fingerprint(folder, outside)
     previous = signal.signal(signal.SIGALRM, _alarm)
     try:
         for command in (["export", str(folder), "--format", "dlc-csv", "-o", str(tmp_path / "labels.csv")],
@@ -238,17 +227,17 @@ def test_a_hostile_project_is_refused_with_a_located_error_and_left_as_it_is(
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, previous)
-    assert _fingerprint(folder, outside) == before
+    assert fingerprint(folder, outside) == before
     assert not (tmp_path / "labels.csv").exists() and not (tmp_path / "motion.bvh").exists()
 
 
 def test_the_valid_project_itself_exports_and_converts(valid_project: Path, tmp_path: Path) -> None:
     folder = tmp_path / "horse.mocap"
     shutil.copytree(valid_project, folder, symlinks=True)
-    before = _fingerprint(folder)
+    before = fingerprint(folder)
     assert main(["export", str(folder), "--format", "dlc-csv", "-o", str(tmp_path / "labels.csv")]) == 0
     assert main(["convert", str(folder), "-o", str(tmp_path / "motion.bvh")]) == 0
-    assert _fingerprint(folder) == before
+    assert fingerprint(folder) == before
 
 
 @pytest.mark.parametrize("lock", ["", '{"pid": "x"}', "[" * 100_000, "fifo", "link"])
@@ -263,7 +252,7 @@ def test_convert_leaves_an_unreadable_lock_as_it_is_and_never_blocks_on_it(valid
         (folder / LOCK_FILE).symlink_to(tmp_path / "elsewhere")
     else:
         (folder / LOCK_FILE).write_text(lock)
-    before = _fingerprint(folder, tmp_path / "elsewhere") if lock == "link" else _fingerprint(folder)
+    before = fingerprint(folder, tmp_path / "elsewhere") if lock == "link" else fingerprint(folder)
     previous = signal.signal(signal.SIGALRM, _alarm)
     signal.alarm(HANG_SECONDS)
     try:
@@ -276,7 +265,7 @@ def test_convert_leaves_an_unreadable_lock_as_it_is_and_never_blocks_on_it(valid
         assert code == 1 and err.startswith(f"{folder / LOCK_FILE}: error: "), err
     else:
         assert code == 0, err
-    assert (_fingerprint(folder, tmp_path / "elsewhere") if lock == "link" else _fingerprint(folder)) == before
+    assert (fingerprint(folder, tmp_path / "elsewhere") if lock == "link" else fingerprint(folder)) == before
 
 
 def test_a_whole_file_error_has_no_made_up_position(tmp_path: Path) -> None:
