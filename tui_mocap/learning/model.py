@@ -14,7 +14,7 @@ from .exemplars import (ExemplarSet, body_crop, body_frames, body_offsets, build
                         part_scores, part_windows, scaled)
 from .features import grey
 from .locate import BodyTemplates, body_hypotheses, located_templates
-from .held_out import chosen_halves, chosen_unary_weight, confusers, largest_half
+from .held_out import MISS_RATIO, chosen_halves, chosen_unary_weight, confusers, largest_half
 from .peaks import peak_candidates, subpixel
 from .spatial import (SpatialModel, learn_spatial, mirror_partners, sides_corrected, solve_tree_either_way,
                       spanning_tree)
@@ -22,7 +22,6 @@ from .spatial import (SpatialModel, learn_spatial, mirror_partners, sides_correc
 MIN_FRAMES = 2  # fewer labelled frames than this give a learner nothing to generalise from
 CANDIDATES = 32  # local maxima per part (in its window of the body's frame) handed to the tree
 FINE_HEADINGS = np.radians(np.arange(-30.0, 31.0, 5.0))  # the body's heading about the coarse pass's
-MISS_RATIO = 0.1  # of the pose's size: a point this far from the right place is wrong
 BODY_MARGIN = 0.15  # of the pose's size: the whole-body template's reach past the outermost labels
 UNARY_WEIGHT = 20.0  # a part's correlation of 1 against a bone off by ~6 spreads, unless the labels choose
 EVEN_GAP = 0.05  # a rival placing whose parts correlate 0.05 worse: an even bet
@@ -44,7 +43,7 @@ class PartModel:
     frame_shape: tuple[int, int]  # (height, width) of the frames learnt from
     frames_learnt: int
     seconds: float
-    unary_weight: float = 20.0  # the parts' correlations against the bones' costs, chosen on the labels
+    unary_weight: float = UNARY_WEIGHT  # the parts' correlations against the bones' costs, chosen on the labels
 
 
 @dataclass(frozen=True)
