@@ -186,28 +186,56 @@ def test_predictions_are_suggestions_in_one_undo_step(tmp_path: Path) -> None:
         session.place(*(truth[2, 3] + 0.25))  # one point of the user's on a frame to predict
         edits = len(session.history.done)
         plan = session.plan_prelabel()
-        assert plan.learn_frames.tolist() == [0, 2, 4] and 2 not in plan.predict_frames
+        assert plan.learn_frames.tolist() == [0, 2, 4] and plan.predict_frames.tolist() == [1, 2, 3, 5, 6, 7]
         result = session.compute_prelabel(plan)
         said = session.apply_prelabel(result)
-        assert said.startswith("learnt from 3 frames, pre-labelled 5")
+        assert said.startswith("learnt from 3 frames, pre-labelled 6 (1 of them around the points there)")
         markup = session.markup
         assert len(session.history.done) == edits + 1
         np.testing.assert_array_equal(markup.points[[0, 4]], users)
+        # The user's point stays the user's, and the rest of its frame is suggested around it.
         np.testing.assert_allclose(markup.points[2, 3], truth[2, 3] + 0.25)
+        assert markup.source[2, 3] == PointSource.USER
+        others = np.arange(markup.points.shape[1]) != 3
+        assert markup.suggested[2, others].all()
+        assert np.median(np.linalg.norm(markup.points[2, others] - truth[2, others], axis=-1)) < 3.0
         rows = [1, 3, 5, 6, 7]
         assert markup.suggested[rows].all() and not markup.used[rows].any()
         assert ((markup.confidence[rows] > 0) & (markup.confidence[rows] <= 1)).all()
         assert np.median(np.linalg.norm(markup.points[rows] - truth[rows], axis=-1)) < 3.0
-        assert sorted(session.frames_to_label(result, 5)) == rows
+        assert sorted(session.frames_to_label(result, 6)) == sorted(rows + [2])
         session.select_frame(1)
         session.accept_suggestions()
         assert (session.markup.source[1] == PointSource.TRACKED).all()
         session.undo()
         session.undo()  # the accept, then the whole run
         assert not session.markup.present[rows].any()
+        assert session.markup.present[2].tolist() == others.__invert__().tolist()
         np.testing.assert_array_equal(session.markup.points[[0, 4]], users)
     finally:
         session.project.close()
+
+
+def test_a_frame_the_user_labelled_in_part_is_completed_around_their_points() -> None:
+    images, truth, definition = textured_horse(8)
+    learn = [0, 4]
+    model = train(definition.names, definition.parents, [images[i] for i in learn], truth[learn])
+    frame = 6
+    free = predict(model, images[frame])
+    worst = int(np.argmax(np.linalg.norm(free.points - truth[frame], axis=-1)))
+    fixed = np.full_like(truth[frame], np.nan)
+    fixed[worst] = truth[frame, worst] + (2.0, -1.0)  # where the user put it
+    held = predict(model, images[frame], fixed)
+    np.testing.assert_array_equal(held.points[worst], fixed[worst])
+    assert held.confidence[worst] == 1.0
+    others = np.arange(len(truth[frame])) != worst
+    errors = np.linalg.norm(held.points[others] - truth[frame, others], axis=-1)
+    assert np.median(errors) < 3.0
+    # A point held far from where the learner would put it stays where the user put it.
+    far = np.full_like(fixed, np.nan)
+    far[0] = truth[frame, 0] + (40.0, 0.0)
+    moved = predict(model, images[frame], far)
+    np.testing.assert_array_equal(moved.points[0], far[0])
 
 
 def test_the_model_is_kept_in_the_cache_and_reused_while_the_labels_stay(tmp_path: Path) -> None:
@@ -243,6 +271,30 @@ def test_learning_needs_the_users_points(tmp_path: Path) -> None:
     try:
         with pytest.raises(LearningError, match="1 labelled frame: label at least 2 frames"):
             session.compute_prelabel(session.plan_prelabel())
+    finally:
+        session.project.close()
+
+
+def test_an_accepted_frame_is_not_pre_labelled_again(tmp_path: Path) -> None:
+    session, _ = placed_session(tmp_path, count=4, frames=(0, 2))
+    try:
+        session.apply_prelabel(session.compute_prelabel(session.plan_prelabel()))
+        session.select_frame(1)
+        session.accept_suggestions()
+        accepted = session.markup.points[1].copy()
+        plan = session.plan_prelabel()
+        assert plan.predict_frames.tolist() == [3]
+        session.apply_prelabel(session.compute_prelabel(plan))
+        np.testing.assert_array_equal(session.markup.points[1], accepted)
+    finally:
+        session.project.close()
+
+
+def test_nothing_to_pre_label_when_every_joint_is_the_users(tmp_path: Path) -> None:
+    session, _ = placed_session(tmp_path, count=3, frames=(0, 1, 2))
+    try:
+        with pytest.raises(LearningError, match="every joint of every frame is placed or accepted: nothing to pre-label"):
+            session.plan_prelabel()
     finally:
         session.project.close()
 

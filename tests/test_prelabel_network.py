@@ -67,8 +67,8 @@ def test_mirror_images_keep_left_and_right() -> None:
     rng = np.random.default_rng(1)
     sides = []
     for n in range(200):
-        grey = frames[n % 6][..., 0].astype(np.float32)
-        _, labels = sample(grey, points[n % 6], augmentation, rng)
+        frame = frames[n % 6].astype(np.float32)
+        _, labels = sample(frame, points[n % 6], augmentation, rng)
         sides.append((side_of(labels, 1), side_of(labels, 2)))
     truth = (side_of(points[0], 1), side_of(points[0], 2))
     # Every crop, mirrored or not, has the left ear on the animal's left.
@@ -110,6 +110,14 @@ def test_the_network_learns_the_animal_and_keeps_its_sides() -> None:
     assert ((confidence >= 0) & (confidence <= 1)).all() and np.median(confidence) > 0.3
     assert told[0] == 0.0 and told[-1] == 1.0 and told == sorted(told)
     assert model.steps == QUICK_STEPS and not model.warm_started
+    # A frame the user labelled in part: their point is held, the others solved around it.
+    frame = held[int(np.argmax(error.max(axis=1)))]
+    worst = int(np.argmax(np.linalg.norm(predict_any(model, frames[frame]).points - points[frame], axis=-1)))
+    fixed = np.full_like(points[frame], np.nan)
+    fixed[worst] = points[frame, worst] + 0.5
+    completed = predict_any(model, frames[frame], fixed)
+    np.testing.assert_array_equal(completed.points[worst], fixed[worst])
+    assert completed.confidence[worst] == 1.0 and completed.points.shape == points[frame].shape
 
 
 @needs_torch

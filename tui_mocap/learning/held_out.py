@@ -12,7 +12,7 @@ import numpy as np
 from .body_frame import body_affine, warp
 from .exemplars import BodyFrames, cut_patches, odd, window_scores
 from .peaks import peak_candidates
-from .spatial import SpatialModel, learn_spatial, solve_tree
+from .spatial import learn_spatial, solve_tree
 
 CONFUSERS_PER_FRAME = 1  # of each labelled frame, each way round
 CANDIDATE_WEIGHTS = (10.0, 20.0, 40.0, 80.0)  # the parts' correlations against the bones' costs

@@ -80,10 +80,11 @@ def train_any(names: Sequence[str], parents: np.ndarray | None, images: Sequence
     return train_network(names, parents, images, points, progress, start if isinstance(start, NetworkModel) else None)
 
 
-def predict_any(model: LearntModel, image: np.ndarray) -> Prediction:
-    """Every part's point on one frame, by the learner that made ``model``."""
+def predict_any(model: LearntModel, image: np.ndarray, fixed: np.ndarray | None = None) -> Prediction:
+    """Every part's point on one frame, by the learner that made ``model``; the parts in
+    ``fixed`` (``(parts, 2)``, NaN where free: the user's points) held where they are."""
     if isinstance(model, NetworkModel):
         from .network.inference import predict_network
 
-        return predict_network(model, image)
-    return predict(model, image)
+        return predict_network(model, image, fixed)
+    return predict(model, image, fixed)

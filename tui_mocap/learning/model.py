@@ -11,12 +11,12 @@ import numpy as np
 
 from .body_frame import apply_affine, body_poses, inverse_affine
 from .exemplars import (ExemplarSet, body_crop, body_frames, body_offsets, build_exemplars, default_halves, from_scaled,
-                        part_scores, part_windows, scaled)
+                        part_scores, part_windows, scaled, to_scaled)
 from .features import grey
 from .locate import BodyTemplates, body_hypotheses, located_templates
 from .held_out import MISS_RATIO, chosen_halves, chosen_unary_weight, confusers, largest_half
 from .peaks import peak_candidates, subpixel
-from .spatial import (SpatialModel, learn_spatial, mirror_partners, sides_corrected, solve_tree_either_way,
+from .spatial import (SpatialModel, clamped, learn_spatial, mirror_partners, sides_kept, solve_tree_either_way,
                       spanning_tree)
 
 MIN_FRAMES = 2  # fewer labelled frames than this give a learner nothing to generalise from
@@ -176,23 +176,32 @@ class Placement:
     rival: np.ndarray  # (parts,) the least cost of a configuration with the part a miss away (inf: none)
 
 
-def place_parts(model: PartModel, fine: np.ndarray, centre: np.ndarray, angle: float) -> Placement:
+def place_parts(model: PartModel, fine: np.ndarray, centre: np.ndarray, angle: float, fixed: np.ndarray | None = None
+                ) -> Placement:
     """The parts about a body at ``centre`` facing ``angle``: each part's best matches in its
-    window of the body's frame, of which the tree keeps the configuration whose bones fit."""
+    window of the body's frame, of which the tree keeps the configuration whose bones fit
+    (each part in ``fixed`` held where it is, as a perfect match)."""
     exemplars = model.exemplars
     crop, matrix = body_crop(exemplars, fine, centre, angle)
     spatial = _scaled_spatial(model.spatial, exemplars.scale)
     maps = [part_scores(exemplars, crop, part) for part in range(len(model.names))]
     found = [peak_candidates(part_map, CANDIDATES) for part_map in maps]
     corners = exemplars.windows[:, :2]
+    held = held_parts(fixed, len(model.names))
+    fixed_crop = None if fixed is None else apply_affine(matrix, to_scaled(fixed, exemplars.scale)) - corners
     candidates = [(xy + corner).astype(np.float64) for (xy, _), corner in zip(found, corners)]
     unary = [-model.unary_weight * values for _, values in found]
+    candidates, unary = clamped(candidates, unary, None if fixed_crop is None else fixed_crop + corners,
+                                -model.unary_weight)
+    found = [(np.zeros((1, 2)), np.ones(1)) if held[p] else f for p, f in enumerate(found)]  # a held part: one perfect match
     solution = solve_tree_either_way(spatial, candidates, unary, FINE_HEADINGS)
     picked = solution.picked
-    chosen = np.array([subpixel(part_map, xy[k:k + 1])[0] for part_map, (xy, _), k in zip(maps, found, picked)])
+    chosen = np.array([fixed_crop[p] if held[p] else subpixel(part_map, xy[k:k + 1])[0]
+                       for p, (part_map, (xy, _), k) in enumerate(zip(maps, found, picked))])
     strength = np.array([values[k] for (_, values), k in zip(found, picked)])
     miss = MISS_RATIO * model.size * exemplars.scale
-    rival = np.array([_rival(xy, marginal, k, miss) for (xy, _), marginal, k in zip(found, solution.marginals, picked)])
+    rival = np.array([np.inf if held[p] else _rival(xy, marginal, k, miss)
+                      for p, ((xy, _), marginal, k) in enumerate(zip(found, solution.marginals, picked))])
     in_fine = apply_affine(inverse_affine(matrix), chosen + corners)
     return Placement(solution.cost, from_scaled(in_fine, exemplars.scale), strength, rival)
 
@@ -208,19 +217,31 @@ def _rival(xy: np.ndarray, marginal: np.ndarray, chosen: int, miss: float) -> fl
     return float(marginal[far].min()) if far.any() else np.inf
 
 
-def predict(model: PartModel, image: np.ndarray) -> Prediction:
+def predict(model: PartModel, image: np.ndarray, fixed: np.ndarray | None = None) -> Prediction:
     """Every part's point on one frame and how sure the model is of it: the body found at a
     coarse scale (a few places and headings), then at each the parts in the body's own frame;
-    the place whose parts and bones fit best wins."""
+    the place whose parts and bones fit best wins. ``fixed`` (``(parts, 2)``, NaN where
+    free) holds the parts the user placed where they are (sure), and the rest are solved
+    around them."""
     if image.shape[:2] != model.frame_shape:
         h, w = model.frame_shape
         raise LearningError(f"a {image.shape[1]}x{image.shape[0]} frame; the model learnt from {w}x{h} frames")
     fine = scaled(grey(image), model.exemplars.scale)
-    placements = sorted((place_parts(model, fine, np.array([x, y]), float(angle))
+    placements = sorted((place_parts(model, fine, np.array([x, y]), float(angle), fixed)
                          for x, y, angle, _ in body_hypotheses(model.body, image)), key=lambda placement: placement.cost)
     best = placements[0]
-    points = sides_corrected(model.spatial, best.points)
-    return Prediction(points, confidence(best, placements[1:], MISS_RATIO * model.size, model.unary_weight))
+    points = sides_kept(model.spatial, best.points, fixed)
+    sure = confidence(best, placements[1:], MISS_RATIO * model.size, model.unary_weight)
+    return Prediction(points, np.where(held_parts(fixed, len(points)), 1.0, sure))
+
+
+def held_parts(fixed: np.ndarray | None, parts: int) -> np.ndarray:
+    """(parts,) which parts ``fixed`` holds.
+
+    >>> held_parts(np.array([[1.0, 2.0], [np.nan, np.nan]]), 2).tolist(), held_parts(None, 2).tolist()
+    ([True, False], [False, False])
+    """
+    return np.zeros(parts, bool) if fixed is None else np.isfinite(fixed).all(axis=1)
 
 
 def confidence(best: Placement, others: Sequence[Placement], miss: float, weight: float = UNARY_WEIGHT
@@ -239,7 +260,8 @@ def confidence(best: Placement, others: Sequence[Placement], miss: float, weight
         apart = np.linalg.norm(other.points - best.points, axis=1) >= miss
         rival[apart] = np.minimum(rival[apart], other.cost)
     gap = np.maximum(rival - best.cost, 0.0) / weight
-    return np.where(np.isfinite(gap), gap / (gap + EVEN_GAP), 1.0)
+    finite = np.isfinite(gap)
+    return np.where(finite, np.where(finite, gap, 0.0) / (np.where(finite, gap, 0.0) + EVEN_GAP), 1.0)
 
 
 def _scaled_spatial(spatial: SpatialModel, scale: float) -> SpatialModel:

@@ -1,6 +1,7 @@
-"""Pre-labelling a project's mark-up: the points the user placed teach the learner, the
-frames where the user placed none get every joint as a suggestion (with its confidence),
-in one undoable edit; nothing the user placed is changed."""
+"""Pre-labelling a project's mark-up: the points the user placed teach the learner, and
+every joint the user has not placed gets a suggestion (with its confidence): on frames
+with none of the user's points every joint, on frames with some the others, solved around
+the user's; in one undoable edit; nothing the user placed is changed."""
 
 from __future__ import annotations
 
@@ -37,8 +38,9 @@ class PrelabelPlan:
     names: list[str]
     parents: np.ndarray
     learn_frames: np.ndarray  # rows the user placed points on
-    predict_frames: np.ndarray  # rows with none of the user's points
+    predict_frames: np.ndarray  # rows with a joint to fill (see open_joints)
     points: np.ndarray  # (learn frames, joints, 2) the user's visible points, NaN elsewhere
+    fixed: np.ndarray | None = None  # (predict frames, joints, 2) the points there that count and are seen, NaN elsewhere
 
 
 @dataclass(frozen=True)
@@ -60,21 +62,30 @@ def users_points(markup: Markup) -> np.ndarray:
     return markup.present & (markup.source == PointSource.USER) & (markup.visibility == Visibility.VISIBLE)
 
 
+def open_joints(markup: Markup) -> np.ndarray:
+    """(frames, joints) what a run may fill: no point, or a suggestion, and nothing the user
+    set (a joint the user said is absent stays absent)."""
+    return (~markup.present | markup.suggested) & (markup.source != PointSource.USER)
+
+
 def plan_prelabel(markup: Markup, frames: Sequence[int] | None = None) -> PrelabelPlan:
-    """What to learn from and what to predict (``frames`` limits the prediction)."""
+    """What to learn from and what to predict (``frames`` limits the prediction): every
+    frame with a joint to fill, the points there that count (the user's and the accepted
+    ones, seen) held where they are."""
     placed = users_points(markup)
     learn = np.flatnonzero(placed.any(axis=1))
-    without = ~(markup.present & (markup.source == PointSource.USER)).any(axis=1)
     chosen = np.zeros(markup.frame_count, bool)
     chosen[list(frames) if frames is not None else slice(None)] = True
-    predict_frames = np.flatnonzero(without & chosen)
+    predict_frames = np.flatnonzero(open_joints(markup).any(axis=1) & chosen)
     points = np.where(placed[learn][..., None], markup.points[learn], np.nan)
+    held = (markup.used & (markup.visibility == Visibility.VISIBLE))[predict_frames]
+    fixed = np.where(held[..., None], markup.points[predict_frames], np.nan)
     names = markup.skeleton.names
     if len(names) < 2:
         raise LearningError("the skeleton has one joint: build the skeleton (b) before learning")
     if predict_frames.size == 0:
-        raise LearningError("every frame has points you placed: nothing to pre-label")
-    return PrelabelPlan(names, markup.skeleton.parents, learn, predict_frames, points)
+        raise LearningError("every joint of every frame is placed or accepted: nothing to pre-label")
+    return PrelabelPlan(names, markup.skeleton.parents, learn, predict_frames, points, fixed)
 
 
 def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress = no_progress,
@@ -99,7 +110,7 @@ def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress =
         if image is None or image.shape[:2] != tuple(model.frame_shape):
             skipped.append(int(row))  # unreadable, or not the size of the frames learnt from
             continue
-        found = predict_any(model, image)
+        found = predict_any(model, image, None if plan.fixed is None else plan.fixed[n])
         done.append(int(row))
         points.append(found.points)
         confidence.append(found.confidence)
@@ -139,8 +150,7 @@ def fill_predicted(markup: Markup, result: PrelabelResult) -> Edit:
     points[result.frames] = result.points
     confidence = np.zeros_like(markup.confidence)
     confidence[result.frames] = result.confidence
-    open_ = predicted[:, None] & (~markup.present | (markup.source == PointSource.SUGGESTED))
-    open_ &= markup.source != PointSource.USER
+    open_ = predicted[:, None] & open_joints(markup)
     # The whole mark-up as the edit's region: the history stores slices, not lists of rows.
     region = (slice(None), slice(None))
     markup.extra[PREDICTED_KEY] = predicted_record(markup, result, open_)

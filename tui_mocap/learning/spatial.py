@@ -269,6 +269,42 @@ def _bone_costs(turns: np.ndarray, mean: np.ndarray, precision: np.ndarray, offs
     return (weights @ monomials).reshape((len(turns),) + offset.shape[:2]) + 0.5 * constant
 
 
+def clamped(candidates: list[np.ndarray], unary: list[np.ndarray], fixed: np.ndarray | None, fixed_unary: float
+            ) -> tuple[list[np.ndarray], list[np.ndarray]]:
+    """The tree's candidates with each part in ``fixed`` (``(parts, 2)`` in the candidates'
+    coordinates, NaN where free) held to that one point at ``fixed_unary``: the rest of the
+    body is then solved around the points the user placed.
+
+    >>> c, u = clamped([np.zeros((3, 2)), np.ones((2, 2))], [np.zeros(3), np.zeros(2)], np.array([[np.nan, np.nan], [5.0, 6.0]]), -1.0)
+    >>> [len(x) for x in c], c[1].tolist(), u[1].tolist()
+    ([3, 1], [[5.0, 6.0]], [-1.0])
+    """
+    if fixed is None:
+        return candidates, unary
+    held = np.isfinite(fixed).all(axis=1)
+    return ([fixed[p][None].astype(np.float64) if held[p] else c for p, c in enumerate(candidates)],
+            [np.full(1, fixed_unary) if held[p] else u for p, u in enumerate(unary)])
+
+
+def sides_kept(model: SpatialModel, points: np.ndarray, fixed: np.ndarray | None) -> np.ndarray:
+    """:func:`sides_corrected`, unless the correction would move a fixed point (``fixed``
+    as in :func:`clamped`, in the points' coordinates); the fixed points exactly as given.
+
+    >>> m = SpatialModel(np.array([-1, 0, 0, 0]), np.zeros(4), np.ones(4), np.array([0, 2, 1, 3]), (0, 3), np.array([0, 1, -1, 0]))
+    >>> pts = np.array([[0, 0], [5, -1], [5, 1], [10, 0]], float)
+    >>> sides_kept(m, pts, np.array([[np.nan] * 2, [5.0, -1.0], [np.nan] * 2, [np.nan] * 2]))[1].tolist()
+    [5.0, -1.0]
+    """
+    corrected = sides_corrected(model, points)
+    if fixed is None:
+        return corrected
+    held = np.isfinite(fixed).all(axis=1)
+    if not np.array_equal(corrected[held], points[held]):
+        corrected = points.copy()
+    corrected[held] = fixed[held]
+    return corrected
+
+
 def sides_corrected(model: SpatialModel, points: np.ndarray) -> np.ndarray:
     """``(parts, 2)`` points with each left/right pair swapped when both lie on the sides
     opposite to where the labels put them.

@@ -42,13 +42,15 @@ def apply_prelabel(session: MarkupSession, result: PrelabelResult) -> str:
             or (result.frames.size and result.frames.max() >= markup.frame_count):
         raise MarkupActionError("the skeleton or the frames changed while learning ran: press L again")
     session._pending = None
+    around = int(markup.used[result.frames].any(axis=1).sum()) if result.frames.size else 0
     session._do(fill_predicted(markup, result))
     skipped = ""
     if result.skipped:
         named = ", ".join(frame_label(row, markup.frame_count) for row in result.skipped[:3])
         more = f" and {len(result.skipped) - 3} more" if len(result.skipped) > 3 else ""
         skipped = (f"; skipped {named}{more}: unreadable, or not the size of the frames learnt from")
-    return (f"learnt from {result.model.frames_learnt} frames, pre-labelled {result.frames.size}{skipped} "
+    completed = f" ({around} of them around the points there)" if around else ""
+    return (f"learnt from {result.model.frames_learnt} frames, pre-labelled {result.frames.size}{completed}{skipped} "
             f"({model_said(result.model, result.reused)}; A accepts a frame)")
 
 

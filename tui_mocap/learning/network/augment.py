@@ -1,7 +1,8 @@
-"""Training samples for the network, with numpy and OpenCV only: frames at the working
-scale (the labelled pose about ``WORKING_POSE_PX`` across), each crop one affine warp of
-a frame (shift, turn, zoom, mirror image with the left and right parts traded),
-brightness, contrast, blur and noise on top, and each part's Gaussian target map."""
+"""Training samples for the network, with numpy and OpenCV only: frames in colour at the
+working scale (the labelled pose about ``WORKING_POSE_PX`` across), each crop one affine
+warp of a frame (shift, turn, zoom, mirror image with the left and right parts traded),
+brightness, contrast, colour balance, blur and noise on top, and each part's Gaussian
+target map."""
 
 from __future__ import annotations
 
@@ -21,6 +22,8 @@ TURNING = 0.9  # labels whose headings agree less than this (mean resultant leng
 ROTATION_MARGIN = np.radians(20.0)  # turns beyond those labelled, for a subject that barely turns
 ZOOM_RANGE = 0.15  # crops are zoomed by up to this fraction either way
 BACKGROUND_SHARE = 0.25  # crops anywhere in the frame, so that the rest of the scene scores low
+COLOUR_JITTER = 0.15  # each colour's gain (log) and offset vary by up to this: light and white balance change
+GREY_SHARE = 0.15  # crops shown without colour, so that shape is learnt as well as colour
 
 
 def working_scale(pose_px: float) -> float:
@@ -46,15 +49,27 @@ def to_frame(points: np.ndarray, scale: float) -> np.ndarray:
     return (points + 0.5) / scale - 0.5
 
 
-def prepared(image: np.ndarray, scale: float) -> np.ndarray:
-    """A frame as the network reads it: grey, at the working scale, zero mean and unit spread.
+def prepared(image: np.ndarray, scale: float, channels: int = 3) -> np.ndarray:
+    """A frame as the network reads it, ``(h, w, channels)`` at the working scale: grey
+    (``channels`` 1) or its colours (a grey frame's one channel repeated), each channel
+    less its mean, all over the one spread, so that colours keep their relations.
 
     >>> frame = prepared(np.arange(16, dtype=np.uint8).reshape(4, 4), 0.5)
     >>> frame.shape, round(float(frame.mean()), 6) + 0.0
-    ((2, 2), 0.0)
+    ((2, 2, 3), 0.0)
+    >>> prepared(np.zeros((4, 4, 3), np.uint8), 1.0, channels=1).shape
+    (4, 4, 1)
     """
-    frame = scaled(grey(image), scale)
-    return ((frame - frame.mean()) / max(float(frame.std()), 1e-3)).astype(np.float32)
+    if channels == 1 or image.ndim == 2:
+        frame = grey(image)[:, :, None]
+    else:
+        frame = image[..., :3].astype(np.float32)
+    frame = scaled(frame, scale)
+    frame = frame.reshape(frame.shape[0], frame.shape[1], -1)  # OpenCV drops a single channel's axis
+    if frame.shape[2] != channels:
+        frame = np.repeat(frame, channels, axis=2)
+    frame = frame - frame.mean(axis=(0, 1))
+    return (frame / max(float(frame.std()), 1e-3)).astype(np.float32)
 
 
 def rotation_range(points: np.ndarray, heading: tuple[int, int]) -> float:
@@ -150,7 +165,7 @@ def sample(frame: np.ndarray, points: np.ndarray, augmentation: Augmentation, rn
     """One augmented crop of a prepared frame and its labels in the crop's pixels
     (``(parts, 2)``, NaN where the frame has none)."""
     side = augmentation.side
-    height, width = frame.shape
+    height, width, channels = frame.shape
     labelled = points[np.isfinite(points).all(axis=1)]
     if rng.random() < BACKGROUND_SHARE or not len(labelled):
         centre = rng.uniform((0.0, 0.0), (width - 1.0, height - 1.0))
@@ -161,6 +176,7 @@ def sample(frame: np.ndarray, points: np.ndarray, augmentation: Augmentation, rn
     zoom = float(np.exp(rng.uniform(-ZOOM_RANGE, ZOOM_RANGE)))
     affine = crop_transform(centre, angle, zoom, mirror, side)
     crop = cv2.warpAffine(frame, affine, (side, side), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT101)
+    crop = crop.reshape(side, side, channels)
     labels = transformed(affine, points)
     if mirror:
         labels = mirrored_labels(labels, augmentation.partners)
@@ -168,24 +184,33 @@ def sample(frame: np.ndarray, points: np.ndarray, augmentation: Augmentation, rn
 
 
 def photometric(crop: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-    """Contrast, brightness, sometimes a blur, and noise, on a prepared (zero-mean) crop."""
+    """Contrast, brightness, each colour's gain and offset (and sometimes no colour at all),
+    sometimes a blur, and noise, on a prepared (zero-mean) ``(side, side, channels)`` crop."""
+    channels = crop.shape[2]
     crop = crop * float(np.exp(rng.uniform(-0.4, 0.4))) + float(rng.uniform(-0.4, 0.4))
+    if channels > 1:
+        if rng.random() < GREY_SHARE:
+            crop = np.repeat(crop.mean(axis=2, keepdims=True), channels, axis=2)
+        else:
+            crop = crop * np.exp(rng.uniform(-COLOUR_JITTER, COLOUR_JITTER, channels)) \
+                + rng.uniform(-COLOUR_JITTER, COLOUR_JITTER, channels)
     if rng.random() < 0.3:
-        crop = cv2.GaussianBlur(crop, (0, 0), float(rng.uniform(0.5, 1.5)))
+        crop = cv2.GaussianBlur(crop, (0, 0), float(rng.uniform(0.5, 1.5))).reshape(crop.shape)
     noise = float(rng.uniform(0.0, 0.15))
     return (crop + rng.normal(0.0, noise, crop.shape)).astype(np.float32)
 
 
 def batch(frames: list[np.ndarray], points: np.ndarray, augmentation: Augmentation, rng: np.random.Generator,
           count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``count`` crops ``(count, 1, side, side)``, their target maps ``(count, parts, m, m)``
+    """``count`` crops ``(count, channels, side, side)``, their target maps ``(count, parts, m, m)``
     and which parts are labelled ``(count, parts)`` (the others are left out of the loss)."""
     side = augmentation.side
-    crops = np.empty((count, 1, side, side), np.float32)
+    crops = np.empty((count, frames[0].shape[2], side, side), np.float32)
     maps = np.empty((count, points.shape[1], side // STRIDE, side // STRIDE), np.float32)
     known = np.empty((count, points.shape[1]), np.float32)
     for n, chosen in enumerate(rng.integers(0, len(frames), count)):
-        crops[n, 0], labels = sample(frames[chosen], points[chosen], augmentation, rng)
+        crop, labels = sample(frames[chosen], points[chosen], augmentation, rng)
+        crops[n] = crop.transpose(2, 0, 1)
         maps[n] = gaussian_maps(labels, side)
         known[n] = np.isfinite(labels).all(axis=1)
     return crops, maps, known

@@ -9,10 +9,10 @@ from dataclasses import replace
 import cv2
 import numpy as np
 
-from ..model import LearningError, Prediction
+from ..model import LearningError, Prediction, held_parts
 from ..peaks import peak_candidates
-from ..spatial import SpatialModel, sides_corrected, solve_tree_either_way
-from .augment import STRIDE, map_centres, prepared, to_frame
+from ..spatial import SpatialModel, clamped, sides_kept, solve_tree_either_way
+from .augment import STRIDE, map_centres, prepared, to_frame, to_working
 from .state import NetworkModel
 from .unet import build_network, denormals_flushed, set_threads
 
@@ -22,7 +22,9 @@ FLOOR = 0.02  # peaks lower than this are no candidates (but a part always keeps
 
 
 def heatmaps(model: NetworkModel, image: np.ndarray) -> np.ndarray:
-    """``(parts, h, w)`` maps of a frame: the working scale over ``STRIDE``."""
+    """``(parts, h, w)`` maps of a frame: the working scale over ``STRIDE``; the mean of the
+    frame's maps and its mirror image's (flipped back, left and right parts traded), as the
+    network learnt both."""
     import torch
 
     if model._module is None:
@@ -30,13 +32,28 @@ def heatmaps(model: NetworkModel, image: np.ndarray) -> np.ndarray:
         network = build_network(model.architecture, model.weights)
         network.eval()
         model._module = network
-    frame = prepared(image, model.scale)
+    frame = prepared(image, model.scale, model.architecture.channels)
     multiple = model.architecture.multiple
-    height, width = frame.shape
+    height, width = frame.shape[:2]
     padded = cv2.copyMakeBorder(frame, 0, -height % multiple, 0, -width % multiple, cv2.BORDER_REFLECT101)
+    padded = padded.reshape(padded.shape[0], padded.shape[1], -1).transpose(2, 0, 1)
+    both = np.ascontiguousarray(np.stack([padded, padded[:, :, ::-1]]))
     with torch.inference_mode(), denormals_flushed():
-        maps = model._module(torch.from_numpy(padded)[None, None])[0].numpy()
+        maps = model._module(torch.from_numpy(both)).numpy()
+    maps = mirror_mean(maps[0], maps[1], model.spatial.partners)
     return maps[:, :-(-height // STRIDE), :-(-width // STRIDE)]
+
+
+def mirror_mean(maps: np.ndarray, mirror_maps: np.ndarray, partners: np.ndarray) -> np.ndarray:
+    """The mean of a frame's ``(parts, h, w)`` maps and those of its mirror image, flipped
+    back with each part's map its partner's. On a side whose input length is even (the
+    padded frame's), map column j of the mirror image is column ``w - 1 - j`` of the frame.
+
+    >>> m = np.array([[[1.0, 0.0]], [[0.0, 0.0]]]); mirrored = np.array([[[0.0, 0.0]], [[1.0, 0.0]]])
+    >>> mirror_mean(m, mirrored, np.array([1, 0]))[0].tolist()
+    [[0.5, 0.5]]
+    """
+    return 0.5 * (maps + mirror_maps[partners][:, :, ::-1])
 
 
 def log_peak(part_map: np.ndarray, x: int, y: int) -> tuple[float, float]:
@@ -83,8 +100,10 @@ def bone_fit(spatial: SpatialModel, points: np.ndarray) -> np.ndarray:
     return fit
 
 
-def predict_network(model: NetworkModel, image: np.ndarray) -> Prediction:
-    """Every part's point on one frame and how sure the network is of it."""
+def predict_network(model: NetworkModel, image: np.ndarray, fixed: np.ndarray | None = None) -> Prediction:
+    """Every part's point on one frame and how sure the network is of it; the parts in
+    ``fixed`` (``(parts, 2)``, NaN where free) are held where the user placed them (sure) and
+    the rest are solved around them."""
     if image.shape[:2] != model.frame_shape:
         h, w = model.frame_shape
         raise LearningError(f"a {image.shape[1]}x{image.shape[0]} frame; the model learnt from {w}x{h} frames")
@@ -98,10 +117,13 @@ def predict_network(model: NetworkModel, image: np.ndarray) -> Prediction:
         candidates.append(cells)
         values.append(value)
         unary.append(-UNARY_WEIGHT * value)
+    held = held_parts(fixed, len(maps))
     working = [np.stack([xs[c[:, 0]], ys[c[:, 1]]], axis=1) for c in candidates]
+    working, unary = clamped(working, unary, None if fixed is None else to_working(fixed, model.scale), -UNARY_WEIGHT)
     picked = solve_tree_either_way(working_spatial(model.spatial, model.scale), working, unary).picked
-    cells = np.array([log_peak(maps[p], *(int(v) for v in candidates[p][k])) for p, k in enumerate(picked)])
+    cells = np.array([(0.0, 0.0) if held[p] else log_peak(maps[p], *(int(v) for v in candidates[p][k]))
+                      for p, k in enumerate(picked)])
     points = to_frame(cells * STRIDE + (STRIDE - 1) / 2.0, model.scale)
-    points = sides_corrected(model.spatial, points)
-    strength = np.clip([values[p][k] for p, k in enumerate(picked)], 0.0, 1.0)
-    return Prediction(points, strength * bone_fit(model.spatial, points))
+    points = sides_kept(model.spatial, points, fixed)
+    strength = np.clip([1.0 if held[p] else values[p][k] for p, k in enumerate(picked)], 0.0, 1.0)
+    return Prediction(points, np.where(held, 1.0, strength * bone_fit(model.spatial, points)))

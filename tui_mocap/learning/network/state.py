@@ -16,23 +16,28 @@ class Architecture:
     parts: int
     widths: tuple[int, ...] = (16, 24, 32, 48, 64)  # channels at strides 2, 4, 8, 16, 32
     bottleneck_dilations: tuple[int, ...] = (1, 2)  # extra convs at the coarsest level, for a pose-wide view
+    channels: int = 3  # the input's colour channels (1: grey, as networks cached before colour were)
 
     def as_array(self) -> np.ndarray:
         """The numbers as one integer array (for the cache).
 
         >>> Architecture.from_array(Architecture(3).as_array()) == Architecture(3)
         True
+        >>> Architecture.from_array(Architecture(3).as_array()[:-1]).channels  # cached before colour
+        1
         """
         return np.array([self.parts, len(self.widths), *self.widths, len(self.bottleneck_dilations),
-                         *self.bottleneck_dilations], np.int64)
+                         *self.bottleneck_dilations, self.channels], np.int64)
 
     @staticmethod
     def from_array(numbers: np.ndarray) -> Architecture:
         values = [int(v) for v in numbers]
         depth = values[1]
         widths = tuple(values[2:2 + depth])
-        dilations = tuple(values[3 + depth:3 + depth + values[2 + depth]])
-        return Architecture(values[0], widths, dilations)
+        end = 3 + depth + values[2 + depth]
+        dilations = tuple(values[3 + depth:end])
+        channels = values[end] if len(values) > end else 1
+        return Architecture(values[0], widths, dilations, channels)
 
     @property
     def multiple(self) -> int:

@@ -70,7 +70,7 @@ def train_network(names: Sequence[str], parents: np.ndarray | None, images: Sequ
     torch.manual_seed(SEED)
     rng = np.random.default_rng(SEED)
     network = build_network(architecture, start.weights if warm else None)
-    frames = [prepared(image, scale) for image in images]
+    frames = [prepared(image, scale, architecture.channels) for image in images]
     augmentation = Augmentation(crop_side(architecture.multiple, size * scale), rotation_range(points, spatial.heading),
                                 partners)
     working_points = to_working(points, scale)

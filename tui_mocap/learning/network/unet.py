@@ -32,7 +32,7 @@ def _network_class() -> type:
             super().__init__()
             widths = architecture.widths
             self.down = nn.ModuleList()
-            previous = 1
+            previous = architecture.channels
             for width in widths:
                 self.down.append(nn.Sequential(conv(previous, width, stride=2), conv(width, width)))
                 previous = width
