@@ -4,7 +4,7 @@ CollectedData_Pranav.csv): the network learner, the patch learner and the per-pa
 normalised cross-correlation baseline (each part's 32 px patches from the learnt frames,
 best match over the whole frame) side by side in one run.
 
-    nice python bench/bench_prelabel.py [--corpus ../shared/corpus] [--quick] [--methods network,patches,NCC]
+    nice python bench/bench_prelabel.py [--corpus ../shared/corpus] [--quick] [--methods network,patches,NCC] [--seeds K]
 
 Learns from every 5th frame (24) and predicts the other 92, then from 10 and from 5 frames
 evenly spread (a learning curve); reports per method the median error, PCK at 5 and 10 px
@@ -12,7 +12,9 @@ evenly spread (a learning curve); reports per method the median error, PCK at 5 
 memory so far (max RSS). Then the warm start: the network learnt from the 10 frames learns
 on from the 24 with its shorter budget, beside learning the 24 from random weights.
 Without PyTorch (the ``learn`` extra) the network's rows and the warm start are left out,
-with a line saying so. ``--quick`` predicts every 4th held-out frame only.
+with a line saying so. ``--quick`` predicts every 4th held-out frame only. ``--seeds K``,
+instead of the table, learns the 24 frames' network with each of K training seeds (the first
+weights and the crops drawn), to show how far one run's figures are from another's.
 """
 
 from __future__ import annotations
@@ -86,6 +88,8 @@ def main() -> int:
     parser.add_argument("--corpus", default=str(Path(__file__).resolve().parents[2] / "shared" / "corpus"))
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--methods", default="network,patches,NCC", help="which rows, comma-separated")
+    parser.add_argument("--seeds", type=int, default=1, metavar="K",
+                        help="instead of the table: the network from 24 frames learnt with each of K training seeds")
     args = parser.parse_args()
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     folder = Path(args.corpus) / "video" / "dlc_openfield_labeled_m4s1"
@@ -98,6 +102,10 @@ def main() -> int:
         methods.remove("network")
     print(f"{'learnt from':>11} {'method':>8} {'median px':>9} {'PCK@5':>6} {'PCK@10':>6} {'train s':>7} {'CPU s':>7} "
           f"{'frames/s':>8} {'peak MiB':>7}  per part median px / PCK@10")
+    if args.seeds > 1:
+        if "network" in methods:
+            seed_spread(labels, images, args.seeds, args.quick)
+        return 0
     networks = {}
     for count in (24, 10, 5):
         learn = np.arange(0, frames, 5) if count == 24 else np.linspace(0, frames - 1, count).round().astype(int)
@@ -127,6 +135,27 @@ def main() -> int:
     if 24 in networks and 10 in networks:
         warm_start(labels, images, networks, args.quick)
     return 0
+
+
+def seed_spread(labels, images: list[np.ndarray], seeds: int, quick: bool) -> None:
+    """The network from 24 frames learnt with each of ``seeds`` training seeds (the first
+    weights and the crops drawn): how far one run's figures are from another's."""
+    from tui_mocap.learning.network.training import SEED, train_network
+
+    frames = len(images)
+    learn = np.arange(0, frames, 5)
+    held = np.setdiff1d(np.arange(frames), learn)[:: 4 if quick else 1]
+    medians, pcks = [], []
+    for seed in range(SEED, SEED + seeds):
+        model, wall, cpu = timed(lambda: train_network(labels.bodyparts, None, [images[i] for i in learn],
+                                                       labels.points[learn], seed=seed))
+        found, rate_wall, _ = timed(lambda: np.array([predict_any(model, images[i]).points for i in held]))
+        score = scores(found, labels.points[held])
+        medians.append(score["median"])
+        pcks.append(score["pck10"])
+        print_row(f"24, seed {seed}", "network", score, wall, cpu, len(held) / rate_wall, labels.bodyparts)
+    print(f"{'':>11} over {seeds} seeds: median {min(medians):.2f}-{max(medians):.2f} px (mean {np.mean(medians):.2f}), "
+          f"PCK@10 {min(pcks):.2f}-{max(pcks):.2f} (mean {np.mean(pcks):.2f})")
 
 
 def warm_start(labels, images: list[np.ndarray], networks: dict, quick: bool) -> None:

@@ -23,7 +23,7 @@ from .network.state import Architecture, NetworkModel
 from .spatial import SpatialModel
 
 CACHE_NAME = "prelabel_model.npz"
-FORMAT = "tui-mocap prelabel model 6"  # bumped when the learner's model changes, so old ones read as absent
+FORMAT = "tui-mocap prelabel model 7"  # bumped when the learner's model changes, so old ones read as absent
 
 
 WEIGHT = "weight:"  # the prefix of a network's weight arrays among the file's names

@@ -48,11 +48,12 @@ def learning_rate(step: int, steps: int) -> float:
 
 
 def train_network(names: Sequence[str], parents: np.ndarray | None, images: Sequence[np.ndarray], points: np.ndarray,
-                  progress: Progress = no_progress, start: NetworkModel | None = None, steps: int | None = None
-                  ) -> NetworkModel:
+                  progress: Progress = no_progress, start: NetworkModel | None = None, steps: int | None = None,
+                  seed: int = SEED) -> NetworkModel:
     """Learn from ``images`` and their ``(frames, parts, 2)`` labels (NaN = not placed),
     starting from ``start`` when it is a network of the same parts (then with
-    ``WARM_STEPS``); ``steps`` overrides the budget. ``progress`` may raise to cancel."""
+    ``WARM_STEPS``); ``steps`` overrides the budget; ``seed`` draws the first weights and the
+    crops (the same seed, the same network). ``progress`` may raise to cancel."""
     import torch
 
     began = time.perf_counter()
@@ -67,8 +68,8 @@ def train_network(names: Sequence[str], parents: np.ndarray | None, images: Sequ
         scale = start.scale  # the weights learnt the animal at that size; zoom covers the difference
     budget = steps if steps is not None else (WARM_STEPS if warm else STEPS)
     set_threads()
-    torch.manual_seed(SEED)
-    rng = np.random.default_rng(SEED)
+    torch.manual_seed(seed)
+    rng = np.random.default_rng(seed)
     network = build_network(architecture, start.weights if warm else None)
     frames = [prepared(image, scale, architecture.channels) for image in images]
     augmentation = Augmentation(crop_side(architecture.multiple, size * scale), rotation_range(points, spatial.heading),
