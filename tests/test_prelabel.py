@@ -189,7 +189,7 @@ def test_predictions_are_suggestions_in_one_undo_step(tmp_path: Path) -> None:
         assert plan.learn_frames.tolist() == [0, 2, 4] and plan.predict_frames.tolist() == [1, 2, 3, 5, 6, 7]
         result = session.compute_prelabel(plan)
         said = session.apply_prelabel(result)
-        assert said.startswith("learnt from 3 frames, pre-labelled 6 (1 of them around the points there)")
+        assert said.startswith("learnt from 3 frames, pre-labelled 6, 1 of them around the points already there (")
         markup = session.markup
         assert len(session.history.done) == edits + 1
         np.testing.assert_array_equal(markup.points[[0, 4]], users)

@@ -49,7 +49,7 @@ def apply_prelabel(session: MarkupSession, result: PrelabelResult) -> str:
         named = ", ".join(frame_label(row, markup.frame_count) for row in result.skipped[:3])
         more = f" and {len(result.skipped) - 3} more" if len(result.skipped) > 3 else ""
         skipped = (f"; skipped {named}{more}: unreadable, or not the size of the frames learnt from")
-    completed = f" ({around} of them around the points there)" if around else ""
+    completed = f", {around} of them around the points already there" if around else ""
     return (f"learnt from {result.model.frames_learnt} frames, pre-labelled {result.frames.size}{completed}{skipped} "
             f"({model_said(result.model, result.reused)}; A accepts a frame)")
 
