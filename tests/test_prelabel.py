@@ -5,6 +5,7 @@ points untouched), the mark-up's L with its progress and stop, and the bad input
 from __future__ import annotations
 
 import asyncio
+import sys
 import time
 from pathlib import Path
 
@@ -356,6 +357,28 @@ async def _test_learn_key(tmp_path: Path) -> None:
         assert session.markup.suggested[[1, 2, 3, 5, 6, 7]].all() and len(session.history.done) == edits + 1
         await pilot.press("N")
         assert session.frame == app.screen._label_next[-1] and session.frame not in (0, 4)
+
+
+def test_ctrl_l_learns_with_the_patch_learner_whichever_L_uses(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "torch", None)  # PyTorch absent: import torch raises ImportError
+    monkeypatch.setenv("TUI_MOCAP_LEARNER", "network")
+    asyncio.run(_test_quick_learn_key(tmp_path))
+
+
+async def _test_quick_learn_key(tmp_path: Path) -> None:
+    session, _ = placed_session(tmp_path)
+    app = MarkupApp(session)
+    async with app.run_test(size=SIZE) as pilot:
+        edits = len(session.history.done)
+        await pilot.press("L")
+        await until_learnt(pilot)
+        messages = [str(n.message) for n in app._notifications]
+        assert any("the network learner needs PyTorch" in m for m in messages) and len(session.history.done) == edits
+        await pilot.press("ctrl+l")
+        await until_learnt(pilot)
+        messages = [str(n.message) for n in app._notifications]
+        assert any("(the patch learner, " in m and "pre-labelled 6" in m for m in messages), messages
+        assert session.markup.suggested[[1, 2, 3, 5, 6, 7]].all() and len(session.history.done) == edits + 1
 
 
 def test_a_learner_that_fails_unexpectedly_is_told_and_the_session_goes_on(tmp_path: Path) -> None:

@@ -43,6 +43,8 @@ MARKUP_BINDINGS: list[Binding] = [replace(b, priority=True) for b in [
             tooltip="Side of the selected joint (and the joints below it): left, right, none -- left and right for the depth"),
     Binding("N", "next_to_label", "Label next", key_display="N", show=False,
             tooltip="Label next: go to the next frame the learner was least sure of"),
+    Binding("ctrl+l", "learn('patches')", "Learn quickly", key_display="^l", show=False,
+            tooltip="Learn quickly with the patch learner (seconds, no PyTorch), whichever learner L uses (^l again stops it)"),
     *_VCR_QUIET,
     *SIDE_PANEL_BINDINGS,
     Binding("left", "cursor(-1, 0)", "Cursor left", show=False),

@@ -1,7 +1,8 @@
 """Learning on the mark-up screen: `L` learns from the points the user placed and
 pre-labels the other frames in a background worker (progress on the info line; `L` again
 stops it), the result lands as suggestions in one undo step, and `N` steps through the
-frames the model was least sure of."""
+frames the model was least sure of. `ctrl+l` does what `L` does with the patch learner,
+whichever learner `L` would use (seconds instead of the network's minutes)."""
 
 from __future__ import annotations
 
@@ -46,9 +47,9 @@ def learning_status(fraction: float | None, what: str) -> str:
 
 
 def run_learning(session: MarkupSession, plan: PrelabelPlan, stop: threading.Event,
-                 post: Callable[[Message], bool]) -> None:
-    """The worker's body: learn and predict, posting progress; ``stop`` set stops it at
-    the next step. It only reads the session."""
+                 post: Callable[[Message], bool], method: str = "auto") -> None:
+    """The worker's body: learn and predict with ``method``'s learner, posting progress;
+    ``stop`` set stops it at the next step. It only reads the session."""
     last = [0.0]
 
     def progress(fraction: float, what: str) -> None:
@@ -60,7 +61,7 @@ def run_learning(session: MarkupSession, plan: PrelabelPlan, stop: threading.Eve
             post(LearningProgress(fraction, what))
 
     try:
-        result: PrelabelResult | LearningError | PrelabelCancelled = session.compute_prelabel(plan, progress)
+        result: PrelabelResult | LearningError | PrelabelCancelled = session.compute_prelabel(plan, progress, method)
     except (LearningError, PrelabelCancelled) as outcome:
         result = outcome
     except Exception as error:  # noqa: BLE001 - a failed run must not end the session the user is marking up
@@ -87,7 +88,9 @@ class PrelabelActions:
     def learning_note(self) -> str:
         return learning_status(self.learning_fraction, self.learning_what)
 
-    def action_learn(self) -> None:
+    def action_learn(self, method: str = "auto") -> None:
+        """Learn and pre-label with ``method``'s learner (auto: as the environment says,
+        else the network when PyTorch imports); while a run goes on, stop it."""
         if self._stop_learning is not None:
             self._stop_learning.set()
             self.notify("stopping the learner", timeout=2)
@@ -100,11 +103,11 @@ class PrelabelActions:
         self._stop_learning = threading.Event()
         self.learning_fraction, self.learning_what = 0.0, "learning"
         self._info()
-        self._learn_in_background(plan, self._stop_learning)
+        self._learn_in_background(plan, self._stop_learning, method)
 
     @work(thread=True, exclusive=True, group="learning")
-    def _learn_in_background(self, plan: PrelabelPlan, stop: threading.Event) -> None:
-        run_learning(self.session, plan, stop, self.post_message)
+    def _learn_in_background(self, plan: PrelabelPlan, stop: threading.Event, method: str) -> None:
+        run_learning(self.session, plan, stop, self.post_message, method)
 
     def on_learning_progress(self, message: LearningProgress) -> None:
         if self._stop_learning is not None:
