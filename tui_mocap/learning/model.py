@@ -188,15 +188,14 @@ def place_parts(model: PartModel, fine: np.ndarray, centre: np.ndarray, angle: f
     found = [peak_candidates(part_map, CANDIDATES) for part_map in maps]
     corners = exemplars.windows[:, :2]
     held = held_parts(fixed, len(model.names))
-    fixed_crop = None if fixed is None else apply_affine(matrix, to_scaled(fixed, exemplars.scale)) - corners
+    fixed_crop = None if fixed is None else apply_affine(matrix, to_scaled(fixed, exemplars.scale))
     candidates = [(xy + corner).astype(np.float64) for (xy, _), corner in zip(found, corners)]
     unary = [-model.unary_weight * values for _, values in found]
-    candidates, unary = clamped(candidates, unary, None if fixed_crop is None else fixed_crop + corners,
-                                -model.unary_weight)
+    candidates, unary = clamped(candidates, unary, fixed_crop, -model.unary_weight)
     found = [(np.zeros((1, 2)), np.ones(1)) if held[p] else f for p, f in enumerate(found)]  # a held part: one perfect match
     solution = solve_tree_either_way(spatial, candidates, unary, FINE_HEADINGS)
     picked = solution.picked
-    chosen = np.array([fixed_crop[p] if held[p] else subpixel(part_map, xy[k:k + 1])[0]
+    chosen = np.array([fixed_crop[p] - corners[p] if held[p] else subpixel(part_map, xy[k:k + 1])[0]
                        for p, (part_map, (xy, _), k) in enumerate(zip(maps, found, picked))])
     strength = np.array([values[k] for (_, values), k in zip(found, picked)])
     miss = MISS_RATIO * model.size * exemplars.scale
@@ -261,7 +260,8 @@ def confidence(best: Placement, others: Sequence[Placement], miss: float, weight
         rival[apart] = np.minimum(rival[apart], other.cost)
     gap = np.maximum(rival - best.cost, 0.0) / weight
     finite = np.isfinite(gap)
-    return np.where(finite, np.where(finite, gap, 0.0) / (np.where(finite, gap, 0.0) + EVEN_GAP), 1.0)
+    gap = np.where(finite, gap, 0.0)  # no rival (a part held where the user put it): sure
+    return np.where(finite, gap / (gap + EVEN_GAP), 1.0)
 
 
 def _scaled_spatial(spatial: SpatialModel, scale: float) -> SpatialModel:
