@@ -164,7 +164,9 @@ def _side_axis(points: np.ndarray, partners: np.ndarray) -> tuple[int, int] | No
     for a in middle:
         for b in middle:
             if a < b:
-                gap = np.nanmedian(np.linalg.norm(points[:, a] - points[:, b], axis=-1))
+                distances = np.linalg.norm(points[:, a] - points[:, b], axis=-1)
+                distances = distances[np.isfinite(distances)]  # frames with both parts labelled
+                gap = float(np.median(distances)) if distances.size else np.nan
                 if np.isfinite(gap) and gap > best:
                     best, pair = float(gap), (a, b)
     return pair
