@@ -103,8 +103,10 @@ def main() -> int:
     print(f"{'learnt from':>11} {'method':>8} {'median px':>9} {'PCK@5':>6} {'PCK@10':>6} {'train s':>7} {'CPU s':>7} "
           f"{'frames/s':>8} {'peak MiB':>7}  per part median px / PCK@10")
     if args.seeds > 1:
-        if "network" in methods:
-            seed_spread(labels, images, args.seeds, args.quick)
+        if "network" not in methods:
+            print("--seeds: the seeds are the network's, and it is not among the methods here")
+            return 1
+        seed_spread(labels, images, args.seeds, args.quick)
         return 0
     networks = {}
     for count in (24, 10, 5):

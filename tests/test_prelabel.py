@@ -14,11 +14,11 @@ import numpy as np
 import pytest
 from markup_projects import make_project
 
-from tui_mocap.annotation.markup import PointSource
+from tui_mocap.annotation.markup import PointSource, Visibility
 from tui_mocap.cli import main
 from tui_mocap.formats.dlc_csv import format_dlc_csv, read_dlc_csv
 from tui_mocap.learning.model import LearningError, predict, train
-from tui_mocap.learning.model_cache import CACHE_NAME
+from tui_mocap.learning.model_cache import cache_file
 from tui_mocap.markup_editor.action_error import MarkupActionError
 from tui_mocap.markup_editor.session import MarkupSession
 from tui_mocap.synthetic import HORSE_END_NAMES, orthographic_view, trotting_horse
@@ -242,7 +242,7 @@ def test_a_frame_the_user_labelled_in_part_is_completed_around_their_points() ->
 def test_the_model_is_kept_in_the_cache_and_reused_while_the_labels_stay(tmp_path: Path) -> None:
     session, truth = placed_session(tmp_path)
     try:
-        cached = session.project.cache_folder / CACHE_NAME
+        cached = session.project.cache_folder / cache_file("patches")
         first = session.compute_prelabel(session.plan_prelabel())
         assert cached.is_file()
         said: list[str] = []
@@ -287,6 +287,28 @@ def test_an_accepted_frame_is_not_pre_labelled_again(tmp_path: Path) -> None:
         assert plan.predict_frames.tolist() == [3]
         session.apply_prelabel(session.compute_prelabel(plan))
         np.testing.assert_array_equal(session.markup.points[1], accepted)
+    finally:
+        session.project.close()
+
+
+def test_a_hidden_point_of_the_users_is_kept_and_never_ranks_its_frame(tmp_path: Path) -> None:
+    session, truth = placed_session(tmp_path, count=4, frames=(0, 2))
+    try:
+        session.select_frame(3)
+        session.select_joint(5)
+        session.place(*(truth[3, 5] + 30.0))  # a guess where the joint is hidden
+        session.select_joint(5)
+        session.cycle_visibility()  # visible -> occluded
+        assert session.markup.visibility[3, 5] == Visibility.OCCLUDED
+        hidden = session.markup.points[3, 5].copy()
+        plan = session.plan_prelabel()
+        row = plan.predict_frames.tolist().index(3)
+        assert not plan.fillable[row, 5] and not np.isfinite(plan.fixed[row, 5]).any()
+        result = session.compute_prelabel(plan)
+        assert result.confidence[row, 5] == 1.0  # N is sent by the points it fills, not by this one
+        session.apply_prelabel(result)
+        np.testing.assert_array_equal(session.markup.points[3, 5], hidden)
+        assert session.markup.source[3, 5] == PointSource.USER and session.markup.suggested[3, np.arange(29) != 5].all()
     finally:
         session.project.close()
 

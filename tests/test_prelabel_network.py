@@ -144,7 +144,7 @@ def test_a_network_round_trips_through_the_cache(tmp_path: Path) -> None:
     model = train_network(NAMES, None, frames[:3], points[:3], steps=3)
     signature = training_signature(NAMES, None, frames[:3], points[:3], "network")
     write_model(tmp_path, signature, model)
-    with np.load(tmp_path / "prelabel_model.npz", allow_pickle=False) as archive:  # plain arrays, nothing pickled
+    with np.load(tmp_path / "prelabel_network.npz", allow_pickle=False) as archive:  # plain arrays, nothing pickled
         assert str(archive["kind"]) == "network" and all(archive[key].dtype != object for key in archive.files)
     again = read_model(tmp_path, signature)
     assert method_of(again) == "network" and again.architecture == model.architecture and again.scale == model.scale
@@ -153,6 +153,11 @@ def test_a_network_round_trips_through_the_cache(tmp_path: Path) -> None:
     np.testing.assert_allclose(predict_any(again, frames[3]).points, predict_any(model, frames[3]).points, atol=1e-4)
     assert read_model(tmp_path, training_signature(NAMES, None, frames[:3], points[:3], "patches")) is None
     assert method_of(read_model(tmp_path, None)) == "network"  # what a warm start reads
+    # The quick patch learner keeps its own file: the network that took minutes stays.
+    patches = train_any(NAMES, None, frames[:3], points[:3], method="patches")
+    write_model(tmp_path, training_signature(NAMES, None, frames[:3], points[:3], "patches"), patches)
+    assert method_of(read_model(tmp_path, signature)) == "network"
+    assert method_of(read_model(tmp_path, None, "patches")) == "patches"
 
 
 @needs_torch

@@ -1,4 +1,5 @@
-"""A learnt model kept in the project's ``cache/prelabel_model.npz``, signed by what it learnt
+"""A learnt model kept in the project's ``cache/prelabel_network.npz`` (or
+``prelabel_patches.npz``: one file per learner), signed by what it learnt
 from (the learner, the part names, the tree, the labels and the frames' pixels): a second run
 on the same labels reuses it instead of learning again; any change to them reads as no model
 (but a network can still start from it). Either learner's model is stored as named arrays
@@ -22,7 +23,6 @@ from .model import PartModel
 from .network.state import Architecture, NetworkModel
 from .spatial import SpatialModel
 
-CACHE_NAME = "prelabel_model.npz"
 FORMAT = "tui-mocap prelabel model 7"  # bumped when the learner's model changes, so old ones read as absent
 
 
@@ -106,20 +106,30 @@ def model_from_arrays(arrays: dict[str, np.ndarray]) -> LearntModel:
                      int(arrays["frames_learnt"]), float(arrays["seconds"]), float(arrays["unary_weight"]))
 
 
+def cache_file(method: str) -> str:
+    """The cache's file of a learner's model: one each, so that the quick patch learner
+    never takes the place of a network that took minutes to learn.
+
+    >>> cache_file("network"), cache_file("patches")
+    ('prelabel_network.npz', 'prelabel_patches.npz')
+    """
+    return f"prelabel_{method}.npz"
+
+
 def write_model(folder: Path, signature: str, model: LearntModel) -> None:
-    """Store ``model`` as ``folder/prelabel_model.npz`` with the signature of what it learnt from."""
+    """Store ``model`` in its learner's file in ``folder`` with the signature of what it learnt from."""
     buffer = io.BytesIO()
     np.savez(buffer, signature=np.array(signature), **model_arrays(model))
     folder.mkdir(parents=True, exist_ok=True)
-    atomic_write_bytes(folder / CACHE_NAME, buffer.getvalue())
+    atomic_write_bytes(folder / cache_file("network" if isinstance(model, NetworkModel) else "patches"), buffer.getvalue())
 
 
-def read_model(folder: Path, signature: str | None) -> LearntModel | None:
-    """The stored model when it learnt from what ``signature`` names (any model with None:
-    a network to start from); None when there is none, it learnt from something else, or
-    the file is unreadable."""
+def read_model(folder: Path, signature: str | None, method: str = "network") -> LearntModel | None:
+    """``method``'s stored model when it learnt from what ``signature`` names (any with
+    None: a network to start from); None when there is none, it learnt from something else,
+    or the file is unreadable."""
     try:
-        with np.load(folder / CACHE_NAME, allow_pickle=False) as archive:
+        with np.load(folder / cache_file(method), allow_pickle=False) as archive:
             if signature is not None and str(archive["signature"]) != signature:
                 return None
             return model_from_arrays({key: archive[key] for key in archive.files})

@@ -41,6 +41,7 @@ class PrelabelPlan:
     predict_frames: np.ndarray  # rows with a joint to fill (see open_joints)
     points: np.ndarray  # (learn frames, joints, 2) the user's visible points, NaN elsewhere
     fixed: np.ndarray | None = None  # (predict frames, joints, 2) the points there that count and are seen, NaN elsewhere
+    fillable: np.ndarray | None = None  # (predict frames, joints) the joints a run fills there (see open_joints)
 
 
 @dataclass(frozen=True)
@@ -63,8 +64,9 @@ def users_points(markup: Markup) -> np.ndarray:
 
 
 def open_joints(markup: Markup) -> np.ndarray:
-    """(frames, joints) what a run may fill: no point, or a suggestion, and nothing the user
-    set (a joint the user said is absent stays absent)."""
+    """(frames, joints) what a run may fill: no point (never placed, or marked absent: the
+    mark-up does not tell them apart, and tracking fills both too), or a suggestion; never a
+    point of the user's, seen or hidden."""
     return (~markup.present | markup.suggested) & (markup.source != PointSource.USER)
 
 
@@ -85,7 +87,8 @@ def plan_prelabel(markup: Markup, frames: Sequence[int] | None = None) -> Prelab
         raise LearningError("the skeleton has one joint: build the skeleton (b) before learning")
     if predict_frames.size == 0:
         raise LearningError("every joint of every frame is placed or accepted: nothing to pre-label")
-    return PrelabelPlan(names, markup.skeleton.parents, learn, predict_frames, points, fixed)
+    return PrelabelPlan(names, markup.skeleton.parents, learn, predict_frames, points, fixed,
+                        open_joints(markup)[predict_frames])
 
 
 def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress = no_progress,
@@ -113,7 +116,8 @@ def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress =
         found = predict_any(model, image, None if plan.fixed is None else plan.fixed[n])
         done.append(int(row))
         points.append(found.points)
-        confidence.append(found.confidence)
+        # Only the joints a run fills may send the user to a frame (N): not a hidden point of theirs.
+        confidence.append(found.confidence if plan.fillable is None else np.where(plan.fillable[n], found.confidence, 1.0))
         progress(share + (1.0 - share) * (n + 1) / len(plan.predict_frames), "pre-labelling")
     joints = len(plan.names)
     return PrelabelResult(np.array(done, np.int64), np.array(points).reshape(-1, joints, 2),
@@ -124,12 +128,12 @@ def _cached_or_trained(plan: PrelabelPlan, images: list[np.ndarray], progress: P
                        cache_folder: Path | None, method: str) -> tuple[LearntModel, bool]:
     """The model kept in the cache for these labels (and True), else one learnt now."""
     signature = training_signature(plan.names, plan.parents, images, plan.points, method)
-    model = read_model(cache_folder, signature) if cache_folder is not None else None
+    model = read_model(cache_folder, signature, method) if cache_folder is not None else None
     share = TRAINING_SHARE[method]
     if model is not None:
         progress(share, "the model learnt from these labels before")
         return model, True
-    previous = read_model(cache_folder, None) if cache_folder is not None and method == "network" else None
+    previous = read_model(cache_folder, None, "network") if cache_folder is not None and method == "network" else None
     model = train_any(plan.names, plan.parents, images, plan.points, lambda f, what: progress(share * f, what), method,
                       previous)
     if cache_folder is not None:

@@ -289,20 +289,23 @@ def clamped(candidates: list[np.ndarray], unary: list[np.ndarray], fixed: np.nda
 
 
 def sides_kept(model: SpatialModel, points: np.ndarray, fixed: np.ndarray | None) -> np.ndarray:
-    """:func:`sides_corrected`, unless the correction would move a fixed point (``fixed``
-    as in :func:`clamped`, in the points' coordinates); the fixed points exactly as given.
+    """:func:`sides_corrected`, but for a pair with a fixed part (``fixed`` as in
+    :func:`clamped`, in the points' coordinates), which stays as solved: the user's point
+    says which side it is; the fixed points exactly as given.
 
     >>> m = SpatialModel(np.array([-1, 0, 0, 0]), np.zeros(4), np.ones(4), np.array([0, 2, 1, 3]), (0, 3), np.array([0, 1, -1, 0]))
     >>> pts = np.array([[0, 0], [5, -1], [5, 1], [10, 0]], float)
-    >>> sides_kept(m, pts, np.array([[np.nan] * 2, [5.0, -1.0], [np.nan] * 2, [np.nan] * 2]))[1].tolist()
-    [5.0, -1.0]
+    >>> sides_corrected(m, pts)[1].tolist(), sides_kept(m, pts, np.array([[np.nan] * 2, [5.0, -1.0], [np.nan] * 2, [np.nan] * 2]))[1].tolist()
+    ([5.0, 1.0], [5.0, -1.0])
     """
     corrected = sides_corrected(model, points)
     if fixed is None:
         return corrected
+    corrected = corrected.copy()  # without a side axis it is ``points`` itself
     held = np.isfinite(fixed).all(axis=1)
-    if not np.array_equal(corrected[held], points[held]):
-        corrected = points.copy()
+    swapped = (corrected != points).any(axis=1)
+    kept = swapped & (held | held[model.partners])
+    corrected[kept] = points[kept]
     corrected[held] = fixed[held]
     return corrected
 

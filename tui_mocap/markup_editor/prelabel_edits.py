@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+from ..annotation.markup import Visibility
 from ..learning.learners import model_said
 from ..learning.model import Progress, no_progress
 from ..learning.project_prelabel import (PrelabelPlan, PrelabelResult, fill_predicted, frames_to_label as ranked_frames,
@@ -42,7 +43,8 @@ def apply_prelabel(session: MarkupSession, result: PrelabelResult) -> str:
             or (result.frames.size and result.frames.max() >= markup.frame_count):
         raise MarkupActionError("the skeleton or the frames changed while learning ran: press L again")
     session._pending = None
-    around = int(markup.used[result.frames].any(axis=1).sum()) if result.frames.size else 0
+    held = markup.used & (markup.visibility == Visibility.VISIBLE)  # what the learner held in place
+    around = int(held[result.frames].any(axis=1).sum()) if result.frames.size else 0
     session._do(fill_predicted(markup, result))
     skipped = ""
     if result.skipped:

@@ -124,6 +124,8 @@ def predict_network(model: NetworkModel, image: np.ndarray, fixed: np.ndarray | 
     cells = np.array([(0.0, 0.0) if held[p] else log_peak(maps[p], *(int(v) for v in candidates[p][k]))
                       for p, k in enumerate(picked)])
     points = to_frame(cells * STRIDE + (STRIDE - 1) / 2.0, model.scale)
+    if fixed is not None:
+        points[held] = fixed[held]  # where the user put them, before the sides are judged
     points = sides_kept(model.spatial, points, fixed)
     strength = np.clip([1.0 if held[p] else values[p][k] for p, k in enumerate(picked)], 0.0, 1.0)
     return Prediction(points, np.where(held, 1.0, strength * bone_fit(model.spatial, points)))
