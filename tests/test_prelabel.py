@@ -135,6 +135,12 @@ def test_bad_folders_are_told_where_and_why(tmp_path: Path, capsys: pytest.Captu
     assert main(["prelabel", str(one), "-o", out]) == 1
     assert "1 labelled frame: label at least 2 frames" in capsys.readouterr().err
 
+    full, _, _ = labelled_folder(tmp_path / "full", count=4, labelled=(0, 1, 2, 3))
+    assert main(["prelabel", str(full), "-o", out]) == 1
+    err = capsys.readouterr().err
+    assert f"{full}: error: every row with an image has labels: nothing to predict" in err and "--images DIR" in err
+    assert not Path(out).exists()  # refused before learning, nothing written
+
     never, _, _ = labelled_folder(tmp_path / "never")
     lines = [line.split(",") for line in never.read_text().splitlines()]
     for line in lines[3:]:

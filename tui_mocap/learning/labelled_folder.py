@@ -70,6 +70,9 @@ def prelabel_folder(csv_path: str | Path, images_dir: str | Path | None = None, 
         points = np.concatenate([points, np.full((len(extra),) + points.shape[1:], np.nan)])
     labelled = np.isfinite(points).all(axis=-1).any(axis=1)
     usable = np.array([p is not None for p in paths])
+    if not (~labelled & usable).any():  # before minutes of learning for nothing
+        more = "" if images_dir is not None else ", or give --images DIR to predict a folder's images"
+        raise LearningError(f"every row with an image has labels: nothing to predict (add rows with empty cells{more})")
     train_rows = np.flatnonzero(labelled & usable)
     images = []
     for row in train_rows:
