@@ -89,11 +89,13 @@ def located_templates(images: list[np.ndarray], centres: np.ndarray, angles: np.
     """The mean body's templates when they find every labelled body where its labels are;
     else (a camera going round the animal shows it differently from frame to frame) with a few
     labelled bodies of their own beside them."""
-    body = build_body_templates(images, centres, angles, reach, size)
+    with_own = build_body_templates(images, centres, angles, reach, size, OWN_BODIES)
+    # The mean body's templates come first (and its mirror image's): 2 per heading.
+    body = BodyTemplates(with_own.templates[:2 * LOCATE_HEADINGS], with_own.scale)
     found = np.array([body_hypotheses(body, image)[0, :2] for image in images])
     if (np.linalg.norm(found - centres, axis=1) <= LOST_RATIO * size).all():
         return body
-    return build_body_templates(images, centres, angles, reach, size, OWN_BODIES)
+    return with_own
 
 
 def body_scores(body: BodyTemplates, image: np.ndarray) -> np.ndarray:

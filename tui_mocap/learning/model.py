@@ -16,8 +16,8 @@ from .features import grey
 from .locate import BodyTemplates, body_hypotheses, located_templates
 from .held_out import MISS_RATIO, chosen_halves, chosen_unary_weight, confusers, largest_half
 from .peaks import peak_candidates, subpixel
-from .spatial import (SpatialModel, clamped, learn_spatial, mirror_partners, sides_kept, solve_tree_either_way,
-                      spanning_tree)
+from .spatial import (SpatialModel, clamped, held_parts, learn_spatial, mirror_partners, scaled_spatial, sides_kept,
+                      solve_tree_either_way, spanning_tree)
 
 MIN_FRAMES = 2  # fewer labelled frames than this give a learner nothing to generalise from
 CANDIDATES = 32  # local maxima per part (in its window of the body's frame) handed to the tree
@@ -183,7 +183,7 @@ def place_parts(model: PartModel, fine: np.ndarray, centre: np.ndarray, angle: f
     (each part in ``fixed`` held where it is, as a perfect match)."""
     exemplars = model.exemplars
     crop, matrix = body_crop(exemplars, fine, centre, angle)
-    spatial = _scaled_spatial(model.spatial, exemplars.scale)
+    spatial = scaled_spatial(model.spatial, exemplars.scale)
     maps = [part_scores(exemplars, crop, part) for part in range(len(model.names))]
     found = [peak_candidates(part_map, CANDIDATES) for part_map in maps]
     corners = exemplars.windows[:, :2]
@@ -216,15 +216,26 @@ def _rival(xy: np.ndarray, marginal: np.ndarray, chosen: int, miss: float) -> fl
     return float(marginal[far].min()) if far.any() else np.inf
 
 
+def check_frame_shape(learnt: tuple[int, int], image: np.ndarray) -> None:
+    """A :class:`LearningError` when ``image`` is not the ``(height, width)`` a model learnt from.
+
+    >>> check_frame_shape((2, 3), np.zeros((2, 4)))
+    Traceback (most recent call last):
+    ...
+    tui_mocap.learning.model.LearningError: a 4x2 frame; the model learnt from 3x2 frames
+    """
+    if tuple(image.shape[:2]) != tuple(learnt):
+        h, w = learnt
+        raise LearningError(f"a {image.shape[1]}x{image.shape[0]} frame; the model learnt from {w}x{h} frames")
+
+
 def predict(model: PartModel, image: np.ndarray, fixed: np.ndarray | None = None) -> Prediction:
     """Every part's point on one frame and how sure the model is of it: the body found at a
     coarse scale (a few places and headings), then at each the parts in the body's own frame;
     the place whose parts and bones fit best wins. ``fixed`` (``(parts, 2)``, NaN where
     free) holds the parts the user placed where they are (sure), and the rest are solved
     around them."""
-    if image.shape[:2] != model.frame_shape:
-        h, w = model.frame_shape
-        raise LearningError(f"a {image.shape[1]}x{image.shape[0]} frame; the model learnt from {w}x{h} frames")
+    check_frame_shape(model.frame_shape, image)
     fine = scaled(grey(image), model.exemplars.scale)
     placements = sorted((place_parts(model, fine, np.array([x, y]), float(angle), fixed)
                          for x, y, angle, _ in body_hypotheses(model.body, image)), key=lambda placement: placement.cost)
@@ -232,15 +243,6 @@ def predict(model: PartModel, image: np.ndarray, fixed: np.ndarray | None = None
     points = sides_kept(model.spatial, best.points, fixed)
     sure = confidence(best, placements[1:], MISS_RATIO * model.size, model.unary_weight)
     return Prediction(points, np.where(held_parts(fixed, len(points)), 1.0, sure))
-
-
-def held_parts(fixed: np.ndarray | None, parts: int) -> np.ndarray:
-    """(parts,) which parts ``fixed`` holds.
-
-    >>> held_parts(np.array([[1.0, 2.0], [np.nan, np.nan]]), 2).tolist(), held_parts(None, 2).tolist()
-    ([True, False], [False, False])
-    """
-    return np.zeros(parts, bool) if fixed is None else np.isfinite(fixed).all(axis=1)
 
 
 def confidence(best: Placement, others: Sequence[Placement], miss: float, weight: float = UNARY_WEIGHT
@@ -262,11 +264,6 @@ def confidence(best: Placement, others: Sequence[Placement], miss: float, weight
     finite = np.isfinite(gap)
     gap = np.where(finite, gap, 0.0)  # no rival (a part held where the user put it): sure
     return np.where(finite, gap / (gap + EVEN_GAP), 1.0)
-
-
-def _scaled_spatial(spatial: SpatialModel, scale: float) -> SpatialModel:
-    return replace(spatial, length=spatial.length * scale, spread=spatial.spread * scale,
-                   offset_mean=spatial.offset_mean * scale, offset_precision=spatial.offset_precision / scale ** 2)
 
 
 def least_sure(confidences: np.ndarray, count: int) -> np.ndarray:

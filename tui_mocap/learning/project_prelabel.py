@@ -40,8 +40,8 @@ class PrelabelPlan:
     learn_frames: np.ndarray  # rows the user placed points on
     predict_frames: np.ndarray  # rows with a joint to fill (see open_joints)
     points: np.ndarray  # (learn frames, joints, 2) the user's visible points, NaN elsewhere
-    fixed: np.ndarray | None = None  # (predict frames, joints, 2) the points there that count and are seen, NaN elsewhere
-    fillable: np.ndarray | None = None  # (predict frames, joints) the joints a run fills there (see open_joints)
+    fixed: np.ndarray  # (predict frames, joints, 2) the points there that count and are seen (held_points), NaN elsewhere
+    fillable: np.ndarray  # (predict frames, joints) the joints a run fills there (see open_joints)
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,12 @@ def open_joints(markup: Markup) -> np.ndarray:
     return (~markup.present | markup.suggested) & (markup.source != PointSource.USER)
 
 
+def held_points(markup: Markup) -> np.ndarray:
+    """(frames, joints) the points a run holds where they are: they count (placed or
+    accepted) and are seen."""
+    return markup.used & (markup.visibility == Visibility.VISIBLE)
+
+
 def plan_prelabel(markup: Markup, frames: Sequence[int] | None = None) -> PrelabelPlan:
     """What to learn from and what to predict (``frames`` limits the prediction): every
     frame with a joint to fill, the points there that count (the user's and the accepted
@@ -78,17 +84,16 @@ def plan_prelabel(markup: Markup, frames: Sequence[int] | None = None) -> Prelab
     learn = np.flatnonzero(placed.any(axis=1))
     chosen = np.zeros(markup.frame_count, bool)
     chosen[list(frames) if frames is not None else slice(None)] = True
-    predict_frames = np.flatnonzero(open_joints(markup).any(axis=1) & chosen)
+    fillable = open_joints(markup)
+    predict_frames = np.flatnonzero(fillable.any(axis=1) & chosen)
     points = np.where(placed[learn][..., None], markup.points[learn], np.nan)
-    held = (markup.used & (markup.visibility == Visibility.VISIBLE))[predict_frames]
-    fixed = np.where(held[..., None], markup.points[predict_frames], np.nan)
+    fixed = np.where(held_points(markup)[predict_frames][..., None], markup.points[predict_frames], np.nan)
     names = markup.skeleton.names
     if len(names) < 2:
         raise LearningError("the skeleton has one joint: build the skeleton (b) before learning")
     if predict_frames.size == 0:
         raise LearningError("every joint of every frame is placed or accepted: nothing to pre-label")
-    return PrelabelPlan(names, markup.skeleton.parents, learn, predict_frames, points, fixed,
-                        open_joints(markup)[predict_frames])
+    return PrelabelPlan(names, markup.skeleton.parents, learn, predict_frames, points, fixed, fillable[predict_frames])
 
 
 def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress = no_progress,
@@ -100,24 +105,23 @@ def run_prelabel(plan: PrelabelPlan, read_frame: ReadFrame, progress: Progress =
     learner (see :func:`~.learners.chosen_method`)."""
     method = chosen_method(method)
     share = TRAINING_SHARE[method]
-    images = []
-    for row in plan.learn_frames:
-        image = read_frame(int(row))
-        if image is None:
-            raise LearningError(f"cannot read the image of frame {int(row) + 1}, which has your points")
-        images.append(image)
-    model, reused = _cached_or_trained(plan, images, progress, cache_folder, method)
+    learnt = {}  # row -> image: a frame labelled in part is learnt from and predicted, read once
+    for row in plan.learn_frames.tolist():
+        learnt[row] = read_frame(row)
+        if learnt[row] is None:
+            raise LearningError(f"cannot read the image of frame {row + 1}, which has your points")
+    model, reused = _cached_or_trained(plan, list(learnt.values()), progress, cache_folder, method)
     done, points, confidence, skipped = [], [], [], []
     for n, row in enumerate(plan.predict_frames):
-        image = read_frame(int(row))
+        image = learnt[int(row)] if int(row) in learnt else read_frame(int(row))
         if image is None or image.shape[:2] != tuple(model.frame_shape):
             skipped.append(int(row))  # unreadable, or not the size of the frames learnt from
             continue
-        found = predict_any(model, image, None if plan.fixed is None else plan.fixed[n])
+        found = predict_any(model, image, plan.fixed[n])
         done.append(int(row))
         points.append(found.points)
         # Only the joints a run fills may send the user to a frame (N): not a hidden point of theirs.
-        confidence.append(found.confidence if plan.fillable is None else np.where(plan.fillable[n], found.confidence, 1.0))
+        confidence.append(np.where(plan.fillable[n], found.confidence, 1.0))
         progress(share + (1.0 - share) * (n + 1) / len(plan.predict_frames), "pre-labelling")
     joints = len(plan.names)
     return PrelabelResult(np.array(done, np.int64), np.array(points).reshape(-1, joints, 2),

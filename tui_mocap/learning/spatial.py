@@ -271,6 +271,21 @@ def _bone_costs(turns: np.ndarray, mean: np.ndarray, precision: np.ndarray, offs
     return (weights @ monomials).reshape((len(turns),) + offset.shape[:2]) + 0.5 * constant
 
 
+def scaled_spatial(model: SpatialModel, scale: float) -> SpatialModel:
+    """The tree's lengths and offsets in pixels of a frame resized by ``scale``."""
+    return replace(model, length=model.length * scale, spread=model.spread * scale,
+                   offset_mean=model.offset_mean * scale, offset_precision=model.offset_precision / scale ** 2)
+
+
+def held_parts(fixed: np.ndarray | None, parts: int) -> np.ndarray:
+    """(parts,) which parts ``fixed`` (``(parts, 2)``, NaN where free) holds.
+
+    >>> held_parts(np.array([[1.0, 2.0], [np.nan, np.nan]]), 2).tolist(), held_parts(None, 2).tolist()
+    ([True, False], [False, False])
+    """
+    return np.zeros(parts, bool) if fixed is None else np.isfinite(fixed).all(axis=1)
+
+
 def clamped(candidates: list[np.ndarray], unary: list[np.ndarray], fixed: np.ndarray | None, fixed_unary: float
             ) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """The tree's candidates with each part in ``fixed`` (``(parts, 2)`` in the candidates'
@@ -283,7 +298,7 @@ def clamped(candidates: list[np.ndarray], unary: list[np.ndarray], fixed: np.nda
     """
     if fixed is None:
         return candidates, unary
-    held = np.isfinite(fixed).all(axis=1)
+    held = held_parts(fixed, len(candidates))
     return ([fixed[p][None].astype(np.float64) if held[p] else c for p, c in enumerate(candidates)],
             [np.full(1, fixed_unary) if held[p] else u for p, u in enumerate(unary)])
 
@@ -302,7 +317,7 @@ def sides_kept(model: SpatialModel, points: np.ndarray, fixed: np.ndarray | None
     if fixed is None:
         return corrected
     corrected = corrected.copy()  # without a side axis it is ``points`` itself
-    held = np.isfinite(fixed).all(axis=1)
+    held = held_parts(fixed, len(points))
     swapped = (corrected != points).any(axis=1)
     kept = swapped & (held | held[model.partners])
     corrected[kept] = points[kept]

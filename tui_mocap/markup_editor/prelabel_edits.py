@@ -9,11 +9,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from ..annotation.markup import Visibility
 from ..learning.learners import model_said
 from ..learning.model import Progress, no_progress
 from ..learning.project_prelabel import (PrelabelPlan, PrelabelResult, fill_predicted, frames_to_label as ranked_frames,
-                                         plan_prelabel as plan_markup_prelabel, run_prelabel)
+                                         held_points, plan_prelabel as plan_markup_prelabel,
+                                         run_prelabel)
 from ..playback import frame_label
 from .action_error import MarkupActionError
 
@@ -43,8 +43,7 @@ def apply_prelabel(session: MarkupSession, result: PrelabelResult) -> str:
             or (result.frames.size and result.frames.max() >= markup.frame_count):
         raise MarkupActionError("the skeleton or the frames changed while learning ran: press L again")
     session._pending = None
-    held = markup.used & (markup.visibility == Visibility.VISIBLE)  # what the learner held in place
-    around = int(held[result.frames].any(axis=1).sum()) if result.frames.size else 0
+    around = int(held_points(markup)[result.frames].any(axis=1).sum()) if result.frames.size else 0
     session._do(fill_predicted(markup, result))
     skipped = ""
     if result.skipped:

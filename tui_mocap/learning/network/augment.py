@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from ..body_frame import apply_affine
 from ..exemplars import scaled
 from ..features import grey
 
@@ -33,20 +34,6 @@ def working_scale(pose_px: float) -> float:
     (0.5, 2.0)
     """
     return float(min(MAX_UPSCALE, WORKING_POSE_PX / max(pose_px, 1.0)))
-
-
-def to_working(points: np.ndarray, scale: float) -> np.ndarray:
-    """Frame pixels to working pixels (pixel centres map to pixel centres).
-
-    >>> to_working(np.array([1.5]), 0.5).tolist(), to_frame(to_working(np.array([3.0]), 0.25), 0.25).tolist()
-    ([0.5], [3.0])
-    """
-    return (points + 0.5) * scale - 0.5
-
-
-def to_frame(points: np.ndarray, scale: float) -> np.ndarray:
-    """Working pixels back to frame pixels."""
-    return (points + 0.5) / scale - 0.5
 
 
 def prepared(image: np.ndarray, scale: float, channels: int = 3) -> np.ndarray:
@@ -109,15 +96,6 @@ def crop_transform(centre: np.ndarray, angle: float, zoom: float, mirror: bool, 
     return np.hstack([linear, (middle - linear @ centre)[:, None]])
 
 
-def transformed(affine: np.ndarray, points: np.ndarray) -> np.ndarray:
-    """``(..., 2)`` points through a 2x3 affine.
-
-    >>> transformed(np.array([[2.0, 0, 1], [0, 2.0, 0]]), np.array([[1.0, 1.0]])).tolist()
-    [[3.0, 2.0]]
-    """
-    return points @ affine[:, :2].T + affine[:, 2]
-
-
 def map_centres(side: int, stride: int = STRIDE) -> np.ndarray:
     """The input-pixel coordinate of each target-map pixel's centre along one axis.
 
@@ -177,7 +155,7 @@ def sample(frame: np.ndarray, points: np.ndarray, augmentation: Augmentation, rn
     affine = crop_transform(centre, angle, zoom, mirror, side)
     crop = cv2.warpAffine(frame, affine, (side, side), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_REFLECT101)
     crop = crop.reshape(side, side, channels)
-    labels = transformed(affine, points)
+    labels = apply_affine(affine, points)
     if mirror:
         labels = mirrored_labels(labels, augmentation.partners)
     return photometric(crop, rng), labels

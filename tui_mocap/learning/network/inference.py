@@ -4,15 +4,15 @@ left/right the labels show), sub-pixel peaks and a confidence per point."""
 
 from __future__ import annotations
 
-from dataclasses import replace
 
 import cv2
 import numpy as np
 
-from ..model import LearningError, Prediction, held_parts
-from ..peaks import peak_candidates
-from ..spatial import SpatialModel, clamped, sides_kept, solve_tree_either_way
-from .augment import STRIDE, map_centres, prepared, to_frame, to_working
+from ..exemplars import from_scaled, to_scaled
+from ..model import Prediction, check_frame_shape
+from ..peaks import peak_candidates, subpixel
+from ..spatial import SpatialModel, clamped, held_parts, scaled_spatial, sides_kept, solve_tree_either_way
+from .augment import STRIDE, map_centres, prepared
 from .state import NetworkModel
 from .unet import build_network, denormals_flushed, set_threads
 
@@ -57,30 +57,17 @@ def mirror_mean(maps: np.ndarray, mirror_maps: np.ndarray, partners: np.ndarray)
 
 
 def log_peak(part_map: np.ndarray, x: int, y: int) -> tuple[float, float]:
-    """The peak near (x, y) to a fraction of a pixel: a parabola through the logarithm of
-    each axis's neighbours (exact for a Gaussian peak).
+    """The peak near (x, y) to a fraction of a pixel: the parabola of :func:`~..peaks.subpixel`
+    through the logarithm of its neighbours (exact for a Gaussian peak).
 
     >>> xs = np.arange(5.0); g = np.exp(-((xs - 2.3) ** 2) / 2)[None, :] * np.ones((3, 1))
     >>> round(log_peak(g.astype(np.float32), 2, 1)[0], 6)
     2.3
     """
-    height, width = part_map.shape
-    logged = np.log(np.clip(part_map[max(y - 1, 0):y + 2, max(x - 1, 0):x + 2], 1e-4, None))
-    cy, cx = y - max(y - 1, 0), x - max(x - 1, 0)
-    found = [float(x), float(y)]
-    for axis, (centre, line) in enumerate(((cx, logged[cy]), (cy, logged[:, cx]))):
-        if 0 < centre < len(line) - 1:
-            before, mid, after = float(line[centre - 1]), float(line[centre]), float(line[centre + 1])
-            bend = before - 2 * mid + after
-            if bend < 0:
-                found[axis] += float(np.clip(0.5 * (before - after) / bend, -0.5, 0.5))
-    return found[0], found[1]
-
-
-def working_spatial(spatial: SpatialModel, scale: float) -> SpatialModel:
-    """The tree's lengths and offsets in working pixels."""
-    return replace(spatial, length=spatial.length * scale, spread=spatial.spread * scale,
-                   offset_mean=spatial.offset_mean * scale, offset_precision=spatial.offset_precision / scale ** 2)
+    left, top = max(x - 1, 0), max(y - 1, 0)
+    logged = np.log(np.clip(part_map[top:y + 2, left:x + 2], 1e-4, None))
+    found = subpixel(logged, np.array([[x - left, y - top]]))[0]
+    return float(found[0] + left), float(found[1] + top)
 
 
 def bone_fit(spatial: SpatialModel, points: np.ndarray) -> np.ndarray:
@@ -104,9 +91,7 @@ def predict_network(model: NetworkModel, image: np.ndarray, fixed: np.ndarray | 
     """Every part's point on one frame and how sure the network is of it; the parts in
     ``fixed`` (``(parts, 2)``, NaN where free) are held where the user placed them (sure) and
     the rest are solved around them."""
-    if image.shape[:2] != model.frame_shape:
-        h, w = model.frame_shape
-        raise LearningError(f"a {image.shape[1]}x{image.shape[0]} frame; the model learnt from {w}x{h} frames")
+    check_frame_shape(model.frame_shape, image)
     maps = heatmaps(model, image)
     ys, xs = map_centres(STRIDE * maps.shape[1]), map_centres(STRIDE * maps.shape[2])
     candidates, unary, values = [], [], []
@@ -119,11 +104,11 @@ def predict_network(model: NetworkModel, image: np.ndarray, fixed: np.ndarray | 
         unary.append(-UNARY_WEIGHT * value)
     held = held_parts(fixed, len(maps))
     working = [np.stack([xs[c[:, 0]], ys[c[:, 1]]], axis=1) for c in candidates]
-    working, unary = clamped(working, unary, None if fixed is None else to_working(fixed, model.scale), -UNARY_WEIGHT)
-    picked = solve_tree_either_way(working_spatial(model.spatial, model.scale), working, unary).picked
+    working, unary = clamped(working, unary, None if fixed is None else to_scaled(fixed, model.scale), -UNARY_WEIGHT)
+    picked = solve_tree_either_way(scaled_spatial(model.spatial, model.scale), working, unary).picked
     cells = np.array([(0.0, 0.0) if held[p] else log_peak(maps[p], *(int(v) for v in candidates[p][k]))
                       for p, k in enumerate(picked)])
-    points = to_frame(cells * STRIDE + (STRIDE - 1) / 2.0, model.scale)
+    points = from_scaled(cells * STRIDE + (STRIDE - 1) / 2.0, model.scale)
     if fixed is not None:
         points[held] = fixed[held]  # where the user put them, before the sides are judged
     points = sides_kept(model.spatial, points, fixed)

@@ -12,7 +12,8 @@ from typing import Any
 import numpy as np
 
 from ..model import LearningError, Progress, no_progress, training_set
-from .augment import Augmentation, batch, prepared, rotation_range, to_working, working_scale
+from ..exemplars import to_scaled
+from .augment import Augmentation, batch, prepared, rotation_range, working_scale
 from .state import Architecture, NetworkModel
 from .unet import build_network, denormals_flushed, set_threads, weights_of
 
@@ -74,7 +75,7 @@ def train_network(names: Sequence[str], parents: np.ndarray | None, images: Sequ
     frames = [prepared(image, scale, architecture.channels) for image in images]
     augmentation = Augmentation(crop_side(architecture.multiple, size * scale), rotation_range(points, spatial.heading),
                                 partners)
-    working_points = to_working(points, scale)
+    working_points = to_scaled(points, scale)
     optimiser = torch.optim.Adam(network.parameters(), lr=learning_rate(0, budget))
     network.train()
     with denormals_flushed():
